@@ -1,0 +1,1 @@
+# DQN trainer and transfer learning (filled in by the DQN work).

@@ -1,0 +1,11 @@
+# Path follower progress, published on ~status.
+uint8 IDLE=0
+uint8 FOLLOWING=1
+uint8 ARRIVED=2
+uint8 BLOCKED=3
+std_msgs/Header header
+uint8 state
+uint32 target_index       # index of the pose being driven to
+uint32 num_poses
+float64 distance_remaining  # m along the path
+string message
