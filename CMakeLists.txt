@@ -45,3 +45,4 @@ endfunction()
 include(cmake/core.cmake)   # ROS-free core: maps, MDP, evaluation, tools (validate_map)
 include(cmake/dqn.cmake)    # ROS-free DQN + transfer, train/evaluate/transfer tools, bench
 include(cmake/sim.cmake)    # ROS-free Bullet world + simulator / follower nodes
+include(cmake/transfer.cmake)  # beta-decay transfer learning core + transfer tool

@@ -1,0 +1,1 @@
+# beta-decay transfer learning (filled in by the transfer work).
