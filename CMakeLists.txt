@@ -41,8 +41,12 @@ function(ln_add_gtest name)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${LN_GTEST_DIR})
 endfunction()
 
-# One file per area, so the parts can grow independently.
-include(cmake/core.cmake)   # ROS-free core: maps, MDP, evaluation, tools (validate_map)
-include(cmake/dqn.cmake)    # ROS-free DQN + transfer, train/evaluate/transfer tools, bench
-include(cmake/sim.cmake)    # ROS-free Bullet world + simulator / follower nodes
-include(cmake/transfer.cmake)  # beta-decay transfer learning core + transfer tool
+# One file per area, so the parts can grow independently. LN_AREAS lets a developer configure a subset.
+#   core:     ROS-free maps, MDP, evaluation, validate_map
+#   dqn:      ROS-free DQN trainer, train/evaluate tools, bench
+#   transfer: beta-decay transfer learning core + transfer tool
+#   sim:      ROS-free Bullet world + tb3_sim_node / path_follower_node
+set(LN_AREAS core dqn transfer sim CACHE STRING "Areas to build (cmake/<area>.cmake)")
+foreach(area ${LN_AREAS})
+  include(cmake/${area}.cmake)
+endforeach()

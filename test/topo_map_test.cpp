@@ -1,0 +1,204 @@
+// TopoMap: the shipped maps load with the SPEC §7 counts; every malformed case is refused with its own message.
+#include <gtest/gtest.h>
+
+#include <set>
+#include <string>
+
+#include "lifelong_nav/topo_map.h"
+
+using lifelong_nav::Branch;
+using lifelong_nav::MapError;
+using lifelong_nav::NodeKind;
+using lifelong_nav::TopoMap;
+
+namespace
+{
+const std::string kRoot = LN_SOURCE_DIR;
+const std::string kFixtures = kRoot + "/test/fixtures/maps/";
+
+std::string loadError(const std::string& path)
+{
+  try
+  {
+    TopoMap::load(path);
+  }
+  catch (const MapError& e)
+  {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(TopoMap, SmallMapStructure)
+{
+  const TopoMap map = TopoMap::load(kFixtures + "small.yaml");
+  EXPECT_EQ(map.name(), "small");
+  EXPECT_EQ(map.frameId(), "map");
+  EXPECT_EQ(map.numNodes(), 7);
+  EXPECT_EQ(map.numStates(), 8);
+  EXPECT_EQ(map.unknownState(), 7);
+  EXPECT_EQ(map.stateName(7), "U");
+  EXPECT_EQ(map.find("U"), 7);
+  EXPECT_EQ(map.find("Nowhere"), -1);
+  EXPECT_EQ(map.home(), 0);
+  ASSERT_EQ(map.numGoals(), 3);
+  EXPECT_EQ(map.goals(), (std::vector<int>{ 2, 4, 5 }));  // file order
+  EXPECT_EQ(map.goalIndex(4), 1);
+  EXPECT_EQ(map.goalIndex(3), -1);
+  EXPECT_EQ(map.numWaypoints(), 3);
+  EXPECT_EQ(map.depth(), 3);
+  const int v1 = map.find("V1");
+  EXPECT_EQ(map.child(v1, Branch::Left), map.find("D1"));
+  EXPECT_EQ(map.child(v1, Branch::Forward), map.find("V2"));
+  EXPECT_EQ(map.child(v1, Branch::Right), map.find("D2"));
+  EXPECT_EQ(map.parent(v1), map.home());
+  EXPECT_EQ(map.parent(map.home()), -1);
+  EXPECT_EQ(map.node(map.find("D3")).via.size(), 1u);
+  EXPECT_DOUBLE_EQ(map.node(map.find("D3")).via[0].y, 0.75);
+  EXPECT_EQ(map.node(map.find("V1")).kind, NodeKind::Waypoint);
+}
+
+TEST(TopoMap, FingerprintFollowsStructureNotPoses)
+{
+  const std::string base = "name: t\nnodes:\n  - {name: Home, kind: home, x: 0, y: 0}\n";
+  const TopoMap a = TopoMap::fromYaml(base + "  - {name: D1, kind: destination, x: 1, y: 0, parent: Home, branch: forward}\n", "a");
+  const TopoMap moved =
+      TopoMap::fromYaml(base + "  - {name: D1, kind: destination, x: 7, y: 3, parent: Home, branch: forward}\n", "b");
+  const TopoMap other_branch =
+      TopoMap::fromYaml(base + "  - {name: D1, kind: destination, x: 1, y: 0, parent: Home, branch: left}\n", "c");
+  EXPECT_EQ(a.fingerprint(), moved.fingerprint());
+  EXPECT_NE(a.fingerprint(), other_branch.fingerprint());
+  EXPECT_EQ(a.fingerprint().size(), 16u);
+}
+
+TEST(TopoMap, WorldPathIsResolvedAgainstTheMapFile)
+{
+  const TopoMap map = TopoMap::load(kRoot + "/maps/house.yaml");
+  ASSERT_FALSE(map.worldPath().empty());
+  EXPECT_EQ(map.worldPath().rfind(kRoot + "/maps/", 0), 0u) << map.worldPath();
+}
+
+struct ShippedMap
+{
+  const char* file;
+  int nodes;
+  int goals;
+  int waypoints;  // -1: not fixed by the SPEC
+};
+
+class ShippedMaps : public ::testing::TestWithParam<ShippedMap>
+{
+};
+
+TEST_P(ShippedMaps, LoadWithSpecCounts)
+{
+  const ShippedMap& m = GetParam();
+  const TopoMap map = TopoMap::load(kRoot + "/maps/" + m.file);
+  EXPECT_EQ(map.numNodes(), m.nodes);
+  EXPECT_EQ(map.numStates(), m.nodes + 1);
+  EXPECT_EQ(map.numGoals(), m.goals);
+  if (m.waypoints >= 0)
+  {
+    EXPECT_EQ(map.numWaypoints(), m.waypoints);
+  }
+  EXPECT_EQ(map.node(map.home()).name, "Home");
+}
+
+INSTANTIATE_TEST_SUITE_P(Maps, ShippedMaps,
+                         ::testing::Values(ShippedMap{ "house.yaml", 14, 8, 5 }, ShippedMap{ "house_obstacle.yaml", 18, 8, -1 },
+                                           ShippedMap{ "hospital.yaml", 52, 28, 23 },
+                                           ShippedMap{ "maze.yaml", 107, 18, 88 }),
+                         [](const ::testing::TestParamInfo<ShippedMap>& info) {
+                           std::string s = info.param.file;
+                           return s.substr(0, s.find('.'));
+                         });
+
+struct BadCase
+{
+  const char* fixture;
+  const char* node;     // the node the message must name ("" when the fault is not a node's)
+  const char* problem;  // what the message must say
+};
+
+class MalformedMaps : public ::testing::TestWithParam<BadCase>
+{
+};
+
+TEST_P(MalformedMaps, RefusedWithMessageNamingFileAndNode)
+{
+  const BadCase& c = GetParam();
+  const std::string path = kFixtures + "bad_" + c.fixture + ".yaml";
+  const std::string msg = loadError(path);
+  ASSERT_FALSE(msg.empty()) << path << " was accepted";
+  EXPECT_EQ(msg.rfind(path + ": ", 0), 0u) << "message does not start with the file: " << msg;
+  if (*c.node)
+  {
+    EXPECT_NE(msg.find(std::string("node '") + c.node + "'"), std::string::npos) << msg;
+  }
+  EXPECT_NE(msg.find(c.problem), std::string::npos) << msg;
+}
+
+const BadCase kBadCases[] = {
+  { "duplicate_name", "V1", "duplicate name" },
+  { "unknown_parent", "D1", "unknown parent 'Nowhere'" },
+  { "cycle", "VA", "cycle" },
+  { "unreachable", "Orphan", "unreachable from Home" },
+  { "two_children_one_branch", "D2", "already has a left child 'D1'" },
+  { "destination_with_child", "D1", "destination must be a leaf" },
+  { "bad_kind", "D1", "bad kind 'kitchen'" },
+  { "bad_branch", "D1", "bad branch 'up'" },
+  { "bad_name", "Room 1", "bad name" },
+  { "node_named_u", "U", "reserved" },
+  { "non_numeric", "D1", "coordinate 'x' is not a number: 'east'" },
+  { "non_finite", "D1", "coordinate 'y' is not finite" },
+  { "infinite", "D1", "coordinate 'x' is not finite" },
+  { "missing_coordinate", "D1", "missing coordinate 'y'" },
+  { "no_home", "", "no home node" },
+  { "two_homes", "Home2", "second home node" },
+  { "no_destination", "", "no destination node" },
+  { "missing_parent", "D1", "missing 'parent'" },
+  { "unknown_key", "D1", "unknown key 'colour'" },
+  { "home_with_parent", "Home", "must not have a parent" },
+  { "bad_via", "D1", "'via[0]' must be a pair" },
+  { "not_yaml", "", "not valid YAML" },
+  { "empty", "", "empty map file" },
+  { "comment_only", "", "empty map file" },
+  { "no_nodes", "", "'nodes' is empty" },
+  { "not_mapping", "", "must be a YAML mapping" },
+};
+
+INSTANTIATE_TEST_SUITE_P(Fixtures, MalformedMaps, ::testing::ValuesIn(kBadCases),
+                         [](const ::testing::TestParamInfo<BadCase>& info) { return std::string(info.param.fixture); });
+
+TEST(TopoMap, EveryMalformedCaseHasItsOwnMessage)
+{
+  std::set<std::string> problems;
+  for (const BadCase& c : kBadCases)
+  {
+    std::string msg = loadError(kFixtures + "bad_" + c.fixture + ".yaml");
+    msg = msg.substr(msg.find(": ") + 2);  // drop the file name, which differs anyway
+    problems.insert(msg);
+  }
+  // empty and comment-only are the same fault and share a message.
+  EXPECT_EQ(problems.size(), std::size(kBadCases) - 1);
+}
+
+TEST(TopoMap, MissingFileIsAMapError)
+{
+  const std::string msg = loadError(kFixtures + "does_not_exist.yaml");
+  EXPECT_NE(msg.find("does_not_exist.yaml: cannot open"), std::string::npos) << msg;
+}
+
+TEST(TopoMap, ParentMayComeLaterInTheFile)
+{
+  const TopoMap map = TopoMap::fromYaml(
+      "nodes:\n"
+      "  - {name: D1, kind: destination, x: 2, y: 0, parent: V1, branch: left}\n"
+      "  - {name: Home, kind: home, x: 0, y: 0}\n"
+      "  - {name: V1, kind: waypoint, x: 1, y: 0, parent: Home, branch: forward}\n",
+      "later");
+  EXPECT_EQ(map.home(), 1);
+  EXPECT_EQ(map.parent(0), 2);
+  EXPECT_EQ(map.node(0).depth, 2);
+}
