@@ -1,0 +1,163 @@
+"""Draw a topological map to PNG (matplotlib, Agg backend, ROS-free).
+
+* :func:`render_tree` — the map as a tree, like the paper's Fig. 4/5: Home on top, children
+  ordered left / forward / right, kinds coloured, branch letters L/F/R on the edges.
+* :func:`render_floor_plan` — the map over its world: walls, obstacles, node poses, and edges
+  following their via points.
+"""
+
+import math
+import os
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.patches import Polygon  # noqa: E402
+
+from lifelong_nav.topomap import write_atomic  # noqa: E402,F401  (re-exported for scripts)
+
+KIND_COLOURS = {"home": "#f4b400", "waypoint": "#8ab4f8", "destination": "#f28b82"}
+KIND_EDGE = {"home": "#8a6500", "waypoint": "#1a5bb8", "destination": "#a50e0e"}
+BRANCH_ORDER = ("left", "forward", "right")
+BRANCH_LETTER = {"left": "L", "forward": "F", "right": "R"}
+
+
+def _legend(ax, topo, loc="upper right"):
+    from matplotlib.lines import Line2D
+    handles = [
+        Line2D([], [], marker="o", ls="", markersize=9, markerfacecolor=KIND_COLOURS[k],
+               markeredgecolor=KIND_EDGE[k], label="%s (%d)" % (k, sum(1 for n in topo.nodes if n.kind == k)))
+        for k in ("home", "waypoint", "destination")
+    ]
+    ax.legend(handles=handles, loc=loc, fontsize=8, framealpha=0.9)
+
+
+def _title(topo):
+    return "%s: %d nodes + U = %d states, %d destinations, %d waypoints" % (
+        topo.name, topo.num_nodes, topo.num_states, topo.num_goals, topo.num_waypoints)
+
+
+def tree_layout(topo):
+    """x (in leaf slots) and depth of every node; children ordered left, forward, right."""
+    pos = {}
+    next_slot = [0]
+
+    def place(name):
+        n = topo.by_name[name]
+        kids = [n.children[b] for b in BRANCH_ORDER if b in n.children]
+        if not kids:
+            pos[name] = (float(next_slot[0]), n.depth)
+            next_slot[0] += 1
+        else:
+            for k in kids:
+                place(k)
+            pos[name] = ((pos[kids[0]][0] + pos[kids[-1]][0]) / 2.0, n.depth)
+
+    import sys
+    sys.setrecursionlimit(max(1000, 4 * topo.num_nodes + 100))
+    place(topo.home.name)
+    return pos, next_slot[0]
+
+
+def render_tree(topo, path, dpi=110):
+    """Write the tree drawing of ``topo`` to ``path`` (PNG)."""
+    pos, leaves = tree_layout(topo)
+    depth = topo.depth
+    big = topo.num_nodes > 40
+    # Size the canvas so that node labels never overlap: one leaf slot ~0.55 in, one level ~0.7 in.
+    sx = 0.62 if not big else 0.42
+    sy = 0.9 if not big else 0.55
+    w = max(6.0, leaves * sx + 1.0)
+    h = max(4.0, (depth + 1) * sy + 1.2)
+    fig, ax = plt.subplots(figsize=(w, h))
+    radius_pt = 15 if not big else 10
+    font = 8 if not big else 5.5
+    for n in topo.nodes:
+        if n.parent is None:
+            continue
+        (x0, y0), (x1, y1) = pos[n.parent], pos[n.name]
+        ax.plot([x0, x1], [-y0, -y1], color="#777777", lw=1.0, zorder=1)
+        mx, my = x0 + 0.55 * (x1 - x0), -(y0 + 0.55 * (y1 - y0))
+        ax.text(mx, my, BRANCH_LETTER[n.branch], fontsize=font, ha="center", va="center", color="#333333",
+                zorder=3, bbox=dict(boxstyle="round,pad=0.12", fc="white", ec="none", alpha=0.85))
+    for n in topo.nodes:
+        x, y = pos[n.name]
+        ax.scatter([x], [-y], s=(2 * radius_pt) ** 2, c=KIND_COLOURS[n.kind], edgecolors=KIND_EDGE[n.kind],
+                   linewidths=1.2, zorder=2)
+        ax.text(x, -y, n.name, fontsize=font, ha="center", va="center", zorder=4, fontweight="bold")
+    ax.set_xlim(-0.8, leaves - 0.2)
+    ax.set_ylim(-depth - 0.6, 0.6)
+    ax.axis("off")
+    ax.set_title(_title(topo) + ", depth %d" % depth, fontsize=10)
+    _legend(ax, topo)
+    fig.tight_layout()
+    _save(fig, path, dpi)
+
+
+def render_floor_plan(topo, world, path, dpi=110, labels=True):
+    """Write the floor plan of ``topo`` over ``world`` (a :class:`lifelong_nav.world.World`) to ``path``."""
+    x0, y0, x1, y1 = world.bounds() if world is not None and world.boxes() else _node_bounds(topo)
+    nx0, ny0, nx1, ny1 = _node_bounds(topo)
+    x0, y0, x1, y1 = min(x0, nx0), min(y0, ny0), max(x1, nx1), max(y1, ny1)
+    span = max(x1 - x0, y1 - y0, 1.0)
+    scale = 11.0 / span
+    fig, ax = plt.subplots(figsize=(max(5.0, (x1 - x0) * scale + 1.0), max(4.0, (y1 - y0) * scale + 1.0)))
+    if world is not None:
+        for b in world.walls:
+            ax.add_patch(Polygon(b.corners(), closed=True, fc="#404040", ec="#404040", lw=0.3, zorder=1))
+        for b in world.obstacles:
+            ax.add_patch(Polygon(b.corners(), closed=True, fc="#d93025", ec="#7a1010", lw=1.0, zorder=5,
+                                 hatch="xx"))
+            ax.text(b.x, b.y + b.sy / 2.0 + 0.15 * span / 14.0, b.name, color="#a50e0e", fontsize=8,
+                    ha="center", va="bottom", zorder=6, fontweight="bold")
+        rx, ry, ryaw = world.robot
+        L = 0.04 * span
+        ax.annotate("", xy=(rx + L * math.cos(ryaw), ry + L * math.sin(ryaw)), xytext=(rx, ry),
+                    arrowprops=dict(arrowstyle="-|>", color="#0b8043", lw=1.5), zorder=7)
+    big = topo.num_nodes > 40
+    for p, c in topo.edges():
+        pts = topo.edge_polyline(c)
+        ax.plot([q[0] for q in pts], [q[1] for q in pts], color="#1a73e8", lw=1.2 if not big else 0.9,
+                alpha=0.8, zorder=2)
+    ms = 70 if not big else 28
+    for kind in ("waypoint", "destination", "home"):
+        ns = [n for n in topo.nodes if n.kind == kind]
+        ax.scatter([n.x for n in ns], [n.y for n in ns], s=ms, c=KIND_COLOURS[kind], edgecolors=KIND_EDGE[kind],
+                   linewidths=1.0, zorder=3)
+    if labels:
+        fs = 8 if not big else 5
+        off = 0.012 * span
+        for n in topo.nodes:
+            ax.text(n.x + off, n.y + off, n.name, fontsize=fs, zorder=4, color="#202124",
+                    bbox=dict(boxstyle="round,pad=0.1", fc="white", ec="none", alpha=0.7))
+    pad = 0.03 * span
+    ax.set_xlim(x0 - pad, x1 + pad)
+    ax.set_ylim(y0 - pad, y1 + pad)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.grid(True, color="#e8eaed", lw=0.5, zorder=0)
+    ax.set_title(_title(topo), fontsize=10)
+    _legend(ax, topo, loc="best")
+    fig.tight_layout()
+    _save(fig, path, dpi)
+
+
+def _node_bounds(topo):
+    xs = [n.x for n in topo.nodes] + [p[0] for n in topo.nodes for p in n.via]
+    ys = [n.y for n in topo.nodes] + [p[1] for n in topo.nodes for p in n.via]
+    return min(xs), min(ys), max(xs), max(ys)
+
+
+def _save(fig, path, dpi):
+    """Save atomically: a temp PNG renamed over ``path``."""
+    d = os.path.dirname(os.path.abspath(path))
+    tmp = os.path.join(d, ".%s.tmp%d.png" % (os.path.basename(path), os.getpid()))
+    try:
+        fig.savefig(tmp, dpi=dpi)
+        os.replace(tmp, path)
+    finally:
+        plt.close(fig)
+        if os.path.exists(tmp):
+            os.unlink(tmp)
