@@ -1,0 +1,271 @@
+// β-decay transfer learning core: β₀, the β schedule, the EEE step choice of each variant, action mapping, refusals.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "lifelong_nav/beta_schedule.h"
+#include "lifelong_nav/evaluation.h"
+#include "lifelong_nav/transfer.h"
+
+using namespace lifelong_nav;
+
+namespace
+{
+const std::string kMaps = std::string(LN_SOURCE_DIR) + "/maps/";
+
+struct HousePair
+{
+  TopoMap source = TopoMap::load(kMaps + "house.yaml");
+  TopoMap target = TopoMap::load(kMaps + "house_obstacle.yaml");
+};
+
+// A small map and a variant of it with W1 renamed (same place) and a new branch.
+const char* kSmall = R"(name: small
+nodes:
+  - {name: Home, kind: home, x: 0.0, y: 0.0}
+  - {name: V1, kind: waypoint, x: 1.0, y: 0.0, parent: Home, branch: forward}
+  - {name: D1, kind: destination, x: 1.0, y: 1.0, parent: V1, branch: left}
+  - {name: D2, kind: destination, x: 2.0, y: 0.0, parent: V1, branch: forward}
+)";
+const char* kSmallRenamed = R"(name: small_renamed
+nodes:
+  - {name: Home, kind: home, x: 0.0, y: 0.0}
+  - {name: W1, kind: waypoint, x: 1.01, y: 0.0, parent: Home, branch: forward}
+  - {name: D1, kind: destination, x: 1.0, y: 1.0, parent: W1, branch: left}
+  - {name: X1, kind: waypoint, x: 1.0, y: -1.0, parent: W1, branch: right}
+  - {name: D2, kind: destination, x: 2.0, y: -1.0, parent: X1, branch: left}
+  - {name: D3, kind: destination, x: 5.0, y: 5.0, parent: X1, branch: forward}
+)";
+const char* kDisjoint = R"(name: other
+nodes:
+  - {name: Start, kind: home, x: 0.0, y: 0.0}
+  - {name: A, kind: destination, x: 1.0, y: 0.0, parent: Start, branch: forward}
+  - {name: B, kind: destination, x: 0.0, y: 1.0, parent: Start, branch: left}
+)";
+}  // namespace
+
+TEST(StateMatching, HouseToHouseObstacleBeta0Is15Over19)
+{
+  HousePair p;
+  StateMatching m(p.source, p.target);
+  EXPECT_EQ(m.targetStates(), 19);
+  EXPECT_EQ(m.matched(), 15);
+  EXPECT_EQ(m.matchedNodes(), 14);
+  EXPECT_DOUBLE_EQ(m.beta0(), 15.0 / 19.0);
+  EXPECT_EQ(m.sourceState(p.target.find("X1")), -1);
+  EXPECT_EQ(m.sourceState(p.target.find("V2")), p.source.find("V2"));
+  EXPECT_EQ(m.sourceState(p.target.unknownState()), p.source.unknownState());
+  for (int g : p.target.goals())
+    EXPECT_EQ(m.sourceGoalState(g), p.source.find(p.target.stateName(g))) << p.target.stateName(g);
+  EXPECT_EQ(m.sourceGoalState(p.target.find("V1")), -1);  // a waypoint is no goal
+}
+
+TEST(StateMatching, ByPositionMatchesARenamedPlace)
+{
+  const TopoMap s = TopoMap::fromYaml(kSmall, "small");
+  const TopoMap t = TopoMap::fromYaml(kSmallRenamed, "small_renamed");
+  StateMatching by_name(s, t);
+  EXPECT_EQ(by_name.matched(), 4);  // Home D1 D2 U of 7
+  EXPECT_DOUBLE_EQ(by_name.beta0(), 4.0 / 7.0);
+  MatchOptions opt;
+  opt.by_position = true;
+  StateMatching by_pos(s, t, opt);
+  EXPECT_EQ(by_pos.matched(), 5);
+  EXPECT_EQ(by_pos.matchedByPosition(), 1);
+  EXPECT_EQ(by_pos.sourceState(t.find("W1")), s.find("V1"));
+  EXPECT_EQ(by_pos.sourceGoalState(t.find("D3")), -1);
+  opt.position_tolerance = 0.001;
+  EXPECT_EQ(StateMatching(s, t, opt).matched(), 4);
+}
+
+TEST(StateMatching, IdenticalMapsGiveBetaOne)
+{
+  HousePair p;
+  EXPECT_DOUBLE_EQ(StateMatching(p.source, p.source).beta0(), 1.0);
+}
+
+TEST(StateMatching, NoSharedNodeIsRefused)
+{
+  HousePair p;
+  const TopoMap other = TopoMap::fromYaml(kDisjoint, "other.yaml");
+  StateMatching m(p.source, other);
+  EXPECT_EQ(m.matched(), 1);  // U only
+  EXPECT_EQ(m.matchedNodes(), 0);
+  try
+  {
+    requireSharedStates(m, p.source, other);
+    FAIL() << "expected MapError";
+  }
+  catch (const MapError& e)
+  {
+    EXPECT_NE(std::string(e.what()).find("no state in common"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("other.yaml"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(requireSharedStates(StateMatching(p.source, p.target), p.source, p.target));
+}
+
+TEST(BetaDecaySchedule, FollowsEquation5WithBetaMinOneTenth)
+{
+  const BetaDecaySchedule s(0.78, 1300);
+  EXPECT_DOUBLE_EQ(s.initial(), 0.78);
+  EXPECT_DOUBLE_EQ(s.minimum(), 0.078);
+  EXPECT_NEAR(s.factor(), std::pow(0.1, 1.0 / 1300.0), 1e-15);
+  EXPECT_NEAR(s.factor(), 0.998230, 1e-6);
+  EXPECT_DOUBLE_EQ(s.value(0), 0.78);
+  EXPECT_NEAR(s.value(1), 0.78 * s.factor(), 1e-15);
+  EXPECT_NEAR(s.value(650), 0.78 * std::sqrt(0.1), 1e-12);
+  EXPECT_NEAR(s.value(1300), 0.078, 1e-12);
+  EXPECT_DOUBLE_EQ(s.value(5000), 0.078);  // stays at β_min
+}
+
+TEST(BetaDecaySchedule, ExplicitMinimumAndConstant)
+{
+  const BetaDecaySchedule s(0.5, 100, 0.25);
+  EXPECT_NEAR(s.value(100), 0.25, 1e-12);
+  EXPECT_NEAR(s.value(50), 0.5 * std::sqrt(0.5), 1e-12);
+  const BetaDecaySchedule c = BetaDecaySchedule::constant(0.3);
+  EXPECT_DOUBLE_EQ(c.value(0), 0.3);
+  EXPECT_DOUBLE_EQ(c.value(100000), 0.3);
+  EXPECT_DOUBLE_EQ(BetaDecaySchedule(0.0, 10).value(5), 0.0);
+  EXPECT_THROW(BetaDecaySchedule(1.5, 10), ArgumentError);
+  EXPECT_THROW(BetaDecaySchedule(0.5, 0), ArgumentError);
+  EXPECT_THROW(BetaDecaySchedule(0.5, 10, 0.6), ArgumentError);
+  EXPECT_THROW(BetaDecaySchedule::constant(-0.1), ArgumentError);
+}
+
+TEST(TransferVariant, ParseAndSchedules)
+{
+  for (const char* n : { "none", "no-beta", "constant-beta", "beta-decay" })
+    EXPECT_STREQ(toString(transferVariantFromString(n)), n);
+  EXPECT_THROW(transferVariantFromString("beta"), ArgumentError);
+  EXPECT_DOUBLE_EQ(makeBetaSchedule(TransferVariant::None, 0.7, 100).value(0), 0.0);
+  EXPECT_DOUBLE_EQ(makeBetaSchedule(TransferVariant::NoBeta, 0.7, 100).value(50), 1.0);
+  EXPECT_DOUBLE_EQ(makeBetaSchedule(TransferVariant::ConstantBeta, 0.7, 100).value(99), 0.7);
+  EXPECT_NEAR(makeBetaSchedule(TransferVariant::BetaDecay, 0.7, 100).value(100), 0.07, 1e-12);
+}
+
+TEST(ActionMapping, MapsByName)
+{
+  ActionMapping map;
+  for (int a = 0; a < kNumActions; ++a)
+    EXPECT_STREQ(toString(map(static_cast<Action>(a))), toString(static_cast<Action>(a)));
+}
+
+namespace
+{
+struct ChoiceFrequencies
+{
+  double experience = 0, exploration = 0, exploitation = 0;
+  int forward = 0;
+};
+
+// Step choices at one (state, goal) over many draws with a fixed seed.
+ChoiceFrequencies frequencies(const HousePair& p, TransferVariant v, int episode, const std::string& state,
+                              const std::string& goal, double epsilon, int draws = 20000)
+{
+  const TreeDistances source_dist(p.source);
+  const StateMatching m(p.source, p.target);
+  EeeStepChooser chooser(m, oraclePolicy(source_dist), makeBetaSchedule(v, m.beta0(), 1300));
+  chooser.beginEpisode(episode);
+  Rng rng(42);
+  // The target network's greedy action stands in as "backward", so a source action ("forward" here) is recognisable.
+  const Policy target_greedy = [](int, int) { return Action::Backward; };
+  ChoiceFrequencies f;
+  for (int i = 0; i < draws; ++i)
+  {
+    const StepDecision d = chooser.choose(p.target.find(state), p.target.find(goal), epsilon, rng, target_greedy);
+    if (d.choice == StepChoice::Experience)
+    {
+      f.experience += 1.0 / draws;
+      EXPECT_EQ(d.action, Action::Forward);  // the source's V1 → V2 move, mapped by name
+    }
+    else if (d.choice == StepChoice::Exploration)
+      f.exploration += 1.0 / draws;
+    else
+    {
+      f.exploitation += 1.0 / draws;
+      EXPECT_EQ(d.action, Action::Backward);
+    }
+    f.forward += d.action == Action::Forward;
+  }
+  return f;
+}
+}  // namespace
+
+TEST(EeeStepChooser, VariantFrequenciesAtASharedState)
+{
+  HousePair p;
+  const double b0 = 15.0 / 19.0;
+  // none: never the source; ε = 0.3 splits the rest.
+  ChoiceFrequencies f = frequencies(p, TransferVariant::None, 0, "V1", "D4", 0.3);
+  EXPECT_EQ(f.experience, 0.0);
+  EXPECT_NEAR(f.exploration, 0.3, 0.015);
+  // no-beta: always the source where it applies.
+  f = frequencies(p, TransferVariant::NoBeta, 700, "V1", "D4", 0.3);
+  EXPECT_NEAR(f.experience, 1.0, 1e-9);
+  // constant-beta: β₀ whatever the episode, then ε-greedy on the remaining 1 − β₀.
+  f = frequencies(p, TransferVariant::ConstantBeta, 1000, "V1", "D4", 0.5);
+  EXPECT_NEAR(f.experience, b0, 0.015);
+  EXPECT_NEAR(f.exploration, (1 - b0) * 0.5, 0.015);
+  EXPECT_NEAR(f.exploitation, (1 - b0) * 0.5, 0.015);
+  // beta-decay: β₀ at the start, β₀·e^650 half-way, β_min = 0.1·β₀ at the end.
+  f = frequencies(p, TransferVariant::BetaDecay, 0, "V1", "D4", 0.0);
+  EXPECT_NEAR(f.experience, b0, 0.015);
+  EXPECT_NEAR(f.exploitation, 1 - b0, 0.015);
+  f = frequencies(p, TransferVariant::BetaDecay, 650, "V1", "D4", 0.0);
+  EXPECT_NEAR(f.experience, b0 * std::sqrt(0.1), 0.015);
+  f = frequencies(p, TransferVariant::BetaDecay, 1300, "V1", "D4", 0.0);
+  EXPECT_NEAR(f.experience, 0.1 * b0, 0.01);
+}
+
+TEST(EeeStepChooser, NoExperienceAtANewStateOrForANewGoal)
+{
+  HousePair p;
+  for (TransferVariant v : { TransferVariant::NoBeta, TransferVariant::ConstantBeta, TransferVariant::BetaDecay })
+  {
+    const ChoiceFrequencies f = frequencies(p, v, 0, "X1", "D4", 0.25, 4000);  // X1 is new in the target
+    EXPECT_EQ(f.experience, 0.0) << toString(v);
+    EXPECT_NEAR(f.exploration, 0.25, 0.03) << toString(v);
+  }
+}
+
+TEST(EeeStepChooser, ExactCountsForAFixedSeedAreReproducible)
+{
+  HousePair p;
+  const TreeDistances source_dist(p.source);
+  const StateMatching m(p.source, p.target);
+  auto run = [&](uint64_t seed) {
+    EeeStepChooser chooser(m, oraclePolicy(source_dist), makeBetaSchedule(TransferVariant::BetaDecay, m.beta0(), 100));
+    Rng rng(seed);
+    StepChoiceCounts c;
+    for (int e = 0; e < 100; ++e)
+    {
+      chooser.beginEpisode(e);
+      for (int i = 0; i < 10; ++i)
+        c.add(chooser.choose(p.target.find("V2"), p.target.find("D8"), 0.2, rng, [](int, int) { return Action::Left; })
+                  .choice);
+    }
+    return c;
+  };
+  const StepChoiceCounts a = run(7), b = run(7), c = run(8);
+  EXPECT_EQ(a.experience, b.experience);
+  EXPECT_EQ(a.exploration, b.exploration);
+  EXPECT_EQ(a.total(), 1000);
+  EXPECT_TRUE(a.experience != c.experience || a.exploration != c.exploration);
+  // Mean β over the 100 episodes: β₀ (1 − e^100) / (100 (1 − e)) = β₀ · 0.9 / (100 (1 − 0.1^0.01)) ≈ 0.312.
+  EXPECT_NEAR(static_cast<double>(a.experience), 312.0, 50.0);
+}
+
+TEST(EeeStepChooser, NoneConsumesNoRandomNumberForBeta)
+{
+  HousePair p;
+  const StateMatching m(p.source, p.target);
+  EeeStepChooser chooser(m, Policy(), makeBetaSchedule(TransferVariant::None, m.beta0(), 100));
+  Rng a(3), b(3);
+  Action act;
+  EXPECT_FALSE(chooser.experience(p.target.find("V1"), p.target.find("D1"), a, &act));
+  EXPECT_EQ(a.next(), b.next());
+  EXPECT_THROW(EeeStepChooser(m, Policy(), makeBetaSchedule(TransferVariant::NoBeta, m.beta0(), 100)),
+               ArgumentError);
+}
