@@ -1,0 +1,66 @@
+# lifelong_nav — one entry point for users and CI.
+#   make demo   install, build, train, drive, transfer, report
+#   make test   install, build, run every test (gtest, pytest, rostest); last line "N passed, N failed"
+#   make build  install, build; leaves build/devel/setup.bash
+#   make bench / make reproduce   long runs (benchmarks, paper reproduction)
+SHELL := /bin/bash
+# Debian's /usr/bin/python3 is the one that has rospy; a pyenv python3 earlier on PATH must not win.
+export PATH := /usr/bin:/bin:/usr/sbin:/sbin:$(PATH)
+
+BUILD_DIR ?= $(CURDIR)/build
+JOBS ?= 2
+PY := /usr/bin/python3
+
+APT_PACKAGES := build-essential cmake catkin ros-base-dev libroscpp-dev python3-rospy libactionlib-dev \
+  libactionlib-msgs-dev libtf2-ros-dev libtf2-dev python3-rostest rosbash python3-catkin-pkg \
+  libnav-msgs-dev libgeometry-msgs-dev libsensor-msgs-dev libstd-msgs-dev libstd-srvs-dev \
+  libvisualization-msgs-dev libros-rosgraph-msgs-dev python3-actionlib python3-tf2-ros \
+  python3-nav-msgs python3-geometry-msgs python3-sensor-msgs python3-std-msgs python3-std-srvs \
+  python3-visualization-msgs python3-rosgraph-msgs \
+  libeigen3-dev libbullet-dev libyaml-cpp-dev libgtest-dev \
+  python3-yaml python3-numpy python3-matplotlib python3-pytest
+
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+
+.PHONY: all deps build test demo bench reproduce clean format
+
+all: build
+
+# Installs only what is missing, so a second run is a no-op and needs no network.
+deps:
+	@missing=""; for p in $(APT_PACKAGES); do \
+	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q "install ok installed" || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  echo "[deps] installing:$$missing"; \
+	  $(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get update -qq && \
+	  $(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends $$missing >/dev/null; \
+	else echo "[deps] all apt packages present"; fi
+
+$(BUILD_DIR)/Makefile: CMakeLists.txt package.xml $(wildcard cmake/*.cmake)
+	@mkdir -p $(BUILD_DIR)
+	cmake -S $(CURDIR) -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=Release -DPYTHON_EXECUTABLE=$(PY) \
+	  -DCATKIN_DEVEL_PREFIX=$(BUILD_DIR)/devel -DLN_AREAS="core;dqn;transfer;sim" > $(BUILD_DIR)/cmake.log \
+	  || { cat $(BUILD_DIR)/cmake.log; exit 1; }
+
+build: deps $(BUILD_DIR)/Makefile
+	cmake --build $(BUILD_DIR) -j$(JOBS)
+	@test -f $(BUILD_DIR)/devel/setup.bash && echo "[build] source $(BUILD_DIR)/devel/setup.bash"
+
+test: build
+	$(PY) tools/run_tests.py --build-dir $(BUILD_DIR)
+
+demo: build
+	BUILD_DIR=$(BUILD_DIR) bash tools/demo.sh
+
+bench: build
+	BUILD_DIR=$(BUILD_DIR) bash bench/run_bench.sh
+
+reproduce: build
+	BUILD_DIR=$(BUILD_DIR) bash tools/reproduce/run_all.sh
+
+format:
+	find include src test bench -name '*.cpp' -o -name '*.h' | xargs clang-format -i
+
+clean:
+	rm -rf $(BUILD_DIR)
