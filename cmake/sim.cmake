@@ -1,2 +1,34 @@
-# Bullet world, tb3_sim_node, path_follower_node (filled in by the simulator work).
-add_library(lifelong_nav_sim INTERFACE)
+# Bullet world, tb3_sim_node, path_follower_node, their tests and the simulator benchmark.
+
+# ROS-free: the Bullet world, the drive model and the follower's control law. No catkin include dirs here,
+# so an accidental ros/ include in src/sim fails to compile.
+add_library(lifelong_nav_sim
+  src/sim/world_file.cpp
+  src/sim/diff_drive.cpp
+  src/sim/world.cpp
+  src/sim/follower_controller.cpp)
+target_include_directories(lifelong_nav_sim PUBLIC include)
+target_include_directories(lifelong_nav_sim SYSTEM PUBLIC ${BULLET_INCLUDE_DIRS})
+target_link_libraries(lifelong_nav_sim PUBLIC ${BULLET_LIBRARIES} yaml-cpp)
+set_target_properties(lifelong_nav_sim PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# ROS nodes: classes in src/ros, thin mains.
+add_executable(tb3_sim_node src/ros/tb3_sim_ros.cpp src/ros/tb3_sim_node.cpp)
+target_include_directories(tb3_sim_node SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(tb3_sim_node lifelong_nav_sim ${catkin_LIBRARIES})
+add_dependencies(tb3_sim_node ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
+
+add_executable(path_follower_node src/ros/path_follower_ros.cpp src/ros/path_follower_node.cpp)
+target_include_directories(path_follower_node SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(path_follower_node lifelong_nav_sim ${catkin_LIBRARIES})
+add_dependencies(path_follower_node ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
+
+# Unit tests without roscore.
+ln_add_gtest(world_test SOURCES test/world_test.cpp LIBRARIES lifelong_nav_sim)
+ln_add_gtest(world_file_sim_test SOURCES test/world_file_sim_test.cpp LIBRARIES lifelong_nav_sim)
+ln_add_gtest(follower_controller_test SOURCES test/follower_controller_test.cpp LIBRARIES lifelong_nav_sim)
+
+# Real-time factor benchmark (ROS-free); bench/run_sim_bench.sh runs it and writes docs/bench_sim.md.
+add_executable(sim_bench bench/sim_bench.cpp)
+target_link_libraries(sim_bench lifelong_nav_sim)
+set_target_properties(sim_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)

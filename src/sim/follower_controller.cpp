@@ -1,0 +1,172 @@
+#include "lifelong_nav/sim/follower_controller.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "lifelong_nav/exceptions.h"
+
+namespace lifelong_nav
+{
+namespace sim
+{
+double wrapAngle(double a)
+{
+  a = std::fmod(a + M_PI, 2.0 * M_PI);
+  if (a <= 0.0)
+    a += 2.0 * M_PI;
+  return a - M_PI;
+}
+
+void FollowerParams::validate() const
+{
+  const std::pair<const char*, double> positive[] = {
+    { "max_linear_speed", max_linear_speed },     { "max_angular_speed", max_angular_speed },
+    { "waypoint_tolerance", waypoint_tolerance }, { "goal_tolerance", goal_tolerance },
+    { "heading_gain", heading_gain },             { "linear_gain", linear_gain },
+    { "rotate_in_place_angle", rotate_in_place_angle }, { "blocked_timeout", blocked_timeout },
+    { "max_linear_acceleration", max_linear_acceleration },
+    { "max_angular_acceleration", max_angular_acceleration },
+  };
+  for (const auto& [name, v] : positive)
+    if (!std::isfinite(v) || v <= 0.0)
+      throw ArgumentError(std::string("follower parameter '") + name + "' must be finite and > 0, got " +
+                          std::to_string(v));
+  if (!std::isfinite(progress_epsilon) || progress_epsilon < 0.0)
+    throw ArgumentError("follower parameter 'progress_epsilon' must be finite and >= 0");
+  if (!std::isfinite(corner_angle) || corner_angle < 0.0)
+    throw ArgumentError("follower parameter 'corner_angle' must be finite and >= 0");
+}
+
+FollowerController::FollowerController(const FollowerParams& params) : params_(params)
+{
+  params_.validate();
+  limits_.max_linear_speed = params_.max_linear_speed;
+  limits_.max_angular_speed = params_.max_angular_speed;
+  limits_.max_linear_acceleration = params_.max_linear_acceleration;
+  limits_.max_angular_acceleration = params_.max_angular_acceleration;
+}
+
+bool FollowerController::setPath(const std::vector<Pose2D>& points, double now)
+{
+  for (const auto& p : points)
+    if (!std::isfinite(p.x) || !std::isfinite(p.y))
+    {
+      clear("path refused: it has a non-finite point");
+      return false;
+    }
+  if (points.empty())
+  {
+    clear("empty path: stopped");
+    return true;
+  }
+  path_ = points;
+  tail_length_.assign(path_.size(), 0.0);
+  for (size_t i = path_.size() - 1; i-- > 0;)
+    tail_length_[i] = tail_length_[i + 1] + std::hypot(path_[i + 1].x - path_[i].x, path_[i + 1].y - path_[i].y);
+  target_ = 0;
+  state_ = FollowerState::Following;
+  message_ = "following a path of " + std::to_string(path_.size()) + " poses";
+  remaining_ = tail_length_[0];
+  best_remaining_ = std::numeric_limits<double>::infinity();
+  last_progress_time_ = now;
+  return true;
+}
+
+void FollowerController::clear(const std::string& why)
+{
+  path_.clear();
+  tail_length_.clear();
+  target_ = 0;
+  remaining_ = 0.0;
+  state_ = FollowerState::Idle;
+  message_ = why;
+  output_ = BodyVelocity();
+}
+
+double FollowerController::remainingFrom(const Pose2D& robot) const
+{
+  const Pose2D& t = path_[target_];
+  return std::hypot(t.x - robot.x, t.y - robot.y) + tail_length_[target_];
+}
+
+BodyVelocity FollowerController::stopAndHold(FollowerState state, const std::string& message)
+{
+  state_ = state;
+  message_ = message;
+  output_ = BodyVelocity();
+  return output_;
+}
+
+BodyVelocity FollowerController::update(const Pose2D& robot, double now)
+{
+  const double dt = last_update_time_ < 0.0 ? 0.0 : std::max(0.0, now - last_update_time_);
+  last_update_time_ = now;
+  if (state_ != FollowerState::Following)
+  {
+    output_ = BodyVelocity();
+    return output_;
+  }
+  if (!std::isfinite(robot.x) || !std::isfinite(robot.y) || !std::isfinite(robot.yaw))
+    return stopAndHold(FollowerState::Following, "robot pose is not finite: holding");
+
+  const size_t last = path_.size() - 1;
+  // Pass every intermediate point already within tolerance (the first is usually where the robot stands).
+  while (target_ < last &&
+         std::hypot(path_[target_].x - robot.x, path_[target_].y - robot.y) < params_.waypoint_tolerance)
+    ++target_;
+
+  const Pose2D& t = path_[target_];
+  const double dx = t.x - robot.x, dy = t.y - robot.y;
+  const double dist = std::hypot(dx, dy);
+  remaining_ = remainingFrom(robot);
+
+  if (target_ == last && dist < params_.goal_tolerance)
+    return stopAndHold(FollowerState::Arrived,
+                       "arrived within " + std::to_string(dist) + " m of the last pose");
+
+  if (remaining_ < best_remaining_ - params_.progress_epsilon || best_remaining_ == std::numeric_limits<double>::infinity())
+  {
+    best_remaining_ = remaining_;
+    last_progress_time_ = now;
+  }
+  else if (now - last_progress_time_ > params_.blocked_timeout)
+  {
+    return stopAndHold(FollowerState::Blocked, "blocked: no progress for " + std::to_string(params_.blocked_timeout) +
+                                                   " s, " + std::to_string(remaining_) + " m from the goal");
+  }
+
+  const double error = wrapAngle(std::atan2(dy, dx) - robot.yaw);
+  BodyVelocity target;
+  // Turn towards the error but never faster than can be stopped within it at the angular acceleration.
+  const double w_stop = std::sqrt(2.0 * params_.max_angular_acceleration * std::fabs(error));
+  target.angular = std::copysign(std::min({ params_.heading_gain * std::fabs(error), w_stop,
+                                            params_.max_angular_speed }),
+                                 error);
+  if (std::fabs(error) < params_.rotate_in_place_angle)
+  {
+    double v = params_.max_linear_speed * std::cos(error);
+    // Slow for the last point and for sharp corners, so the turn happens near the point, not past it.
+    bool slow = target_ == last;
+    if (!slow)
+    {
+      const Pose2D& n = path_[target_ + 1];
+      const double turn = wrapAngle(std::atan2(n.y - t.y, n.x - t.x) - std::atan2(dy, dx));
+      slow = std::fabs(turn) > params_.corner_angle;
+    }
+    if (slow)
+    {
+      const double left = target_ == last ? dist : std::max(0.0, dist - 0.5 * params_.waypoint_tolerance);
+      v = std::min({ v, params_.linear_gain * dist + 0.02,
+                     std::sqrt(2.0 * params_.max_linear_acceleration * 0.5 * left) + 0.01 });
+    }
+    target.linear = std::max(0.0, v);
+  }
+  output_ = dt > 0.0 ? rampVelocity(limits_, output_, target, dt) : target;
+  BodyVelocity clamped;
+  clampCommand(limits_, output_, clamped);
+  output_ = clamped;
+  return output_;
+}
+}  // namespace sim
+}  // namespace lifelong_nav

@@ -1,0 +1,451 @@
+#include "lifelong_nav/sim/world.h"
+
+#include <btBulletDynamicsCommon.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <set>
+
+#include "lifelong_nav/rng.h"
+
+namespace lifelong_nav
+{
+namespace sim
+{
+namespace
+{
+// Collision groups: static geometry, the robot, and lidar rays. Rays see only static geometry, so the
+// lidar (which sits inside the robot's cylinder) never hits its own body.
+constexpr int kStaticGroup = 1;
+constexpr int kRobotGroup = 2;
+constexpr int kRayGroup = 4;
+
+// Bullet rounds convex shapes by their margin; keep it small so walls are where the file says.
+constexpr double kMaxMargin = 0.004;
+// Overlap tolerance for spawning, teleporting and adding obstacles, m.
+constexpr double kOverlapTolerance = 1e-4;
+
+double yawOf(const btTransform& t)
+{
+  const btQuaternion q = t.getRotation();
+  return std::atan2(2.0 * (q.w() * q.z() + q.x() * q.y()), 1.0 - 2.0 * (q.y() * q.y() + q.z() * q.z()));
+}
+
+btTransform planarTransform(double x, double y, double z, double yaw)
+{
+  btTransform t;
+  t.setIdentity();
+  t.setOrigin(btVector3(x, y, z));
+  t.setRotation(btQuaternion(btVector3(0, 0, 1), yaw));
+  return t;
+}
+
+struct StaticBox
+{
+  BoxSpec spec;
+  std::unique_ptr<btBoxShape> shape;
+  std::unique_ptr<btRigidBody> body;
+};
+
+// Deepest penetration reported by a contact query.
+struct DeepestContact : public btCollisionWorld::ContactResultCallback
+{
+  double min_distance = std::numeric_limits<double>::infinity();
+  DeepestContact()
+  {
+    m_collisionFilterGroup = kRobotGroup;
+    m_collisionFilterMask = kStaticGroup;
+  }
+  btScalar addSingleResult(btManifoldPoint& cp, const btCollisionObjectWrapper*, int, int,
+                           const btCollisionObjectWrapper*, int, int) override
+  {
+    min_distance = std::min(min_distance, static_cast<double>(cp.getDistance()));
+    return 0;
+  }
+};
+}  // namespace
+
+struct World::Impl
+{
+  WorldSpec spec;
+  WorldConfig config;
+
+  std::unique_ptr<btDefaultCollisionConfiguration> collision_config;
+  std::unique_ptr<btCollisionDispatcher> dispatcher;
+  std::unique_ptr<btDbvtBroadphase> broadphase;
+  std::unique_ptr<btSequentialImpulseConstraintSolver> solver;
+  std::unique_ptr<btDiscreteDynamicsWorld> world;
+
+  std::vector<std::unique_ptr<StaticBox>> walls;
+  std::map<std::string, std::unique_ptr<StaticBox>> obstacles;
+  std::unique_ptr<btCylinderShapeZ> robot_shape;
+  std::unique_ptr<btRigidBody> robot;
+
+  BodyVelocity command;
+  BodyVelocity drive;
+  int64_t time_ns = 0;
+  uint64_t steps = 0;
+  Rng wheel_rng;
+  Rng lidar_rng;
+  std::set<const btCollisionObject*> touching;
+  uint32_t contacts = 0;
+
+  // Bodies must leave the Bullet world before either is destroyed (also when the constructor throws).
+  ~Impl()
+  {
+    if (!world)
+      return;
+    if (robot)
+      world->removeRigidBody(robot.get());
+    for (auto& b : walls)
+      world->removeRigidBody(b->body.get());
+    for (auto& kv : obstacles)
+      world->removeRigidBody(kv.second->body.get());
+  }
+
+  std::unique_ptr<StaticBox> makeBox(const BoxSpec& b) const
+  {
+    auto box = std::make_unique<StaticBox>();
+    box->spec = b;
+    const double h = config.wall_height;
+    box->shape = std::make_unique<btBoxShape>(btVector3(0.5 * b.size_x, 0.5 * b.size_y, 0.5 * h));
+    box->shape->setMargin(std::min(kMaxMargin, 0.25 * std::min({ b.size_x, b.size_y, h })));
+    btRigidBody::btRigidBodyConstructionInfo info(0.0, nullptr, box->shape.get());
+    info.m_startWorldTransform = planarTransform(b.x, b.y, 0.5 * h, b.yaw);
+    info.m_friction = 0.0;
+    info.m_restitution = 0.0;
+    box->body = std::make_unique<btRigidBody>(info);
+    return box;
+  }
+
+  void addStatic(StaticBox& box)
+  {
+    world->addRigidBody(box.body.get(), kStaticGroup, kRobotGroup | kRayGroup);
+  }
+
+  void removeStatic(StaticBox& box)
+  {
+    touching.erase(box.body.get());
+    world->removeRigidBody(box.body.get());
+  }
+
+  btTransform robotTransform(const Pose2D& p) const
+  {
+    return planarTransform(p.x, p.y, 0.5 * config.robot.height, p.yaw);
+  }
+
+  Pose2D pose() const
+  {
+    const btTransform& t = robot->getWorldTransform();
+    return { t.getOrigin().x(), t.getOrigin().y(), yawOf(t) };
+  }
+
+  // Deepest penetration of the robot, at its current transform, into static geometry.
+  double robotClearance()
+  {
+    robot->setInterpolationWorldTransform(robot->getWorldTransform());
+    DeepestContact cb;
+    world->contactTest(robot.get(), cb);
+    return cb.min_distance;
+  }
+
+  void updateContacts()
+  {
+    // Closest gap to every object the robot has a contact manifold with.
+    std::map<const btCollisionObject*, double> gap;
+    const int n = dispatcher->getNumManifolds();
+    for (int i = 0; i < n; ++i)
+    {
+      const btPersistentManifold* m = dispatcher->getManifoldByIndexInternal(i);
+      const btCollisionObject* other = nullptr;
+      if (m->getBody0() == robot.get())
+        other = m->getBody1();
+      else if (m->getBody1() == robot.get())
+        other = m->getBody0();
+      if (other == nullptr)
+        continue;
+      for (int j = 0; j < m->getNumContacts(); ++j)
+      {
+        const double d = m->getContactPoint(j).getDistance();
+        auto it = gap.find(other);
+        if (it == gap.end())
+          gap.emplace(other, d);
+        else
+          it->second = std::min(it->second, d);
+      }
+    }
+    for (auto it = touching.begin(); it != touching.end();)
+    {
+      auto g = gap.find(*it);
+      if (g == gap.end() || g->second > config.contact.end_distance)
+        it = touching.erase(it);
+      else
+        ++it;
+    }
+    for (const auto& [object, d] : gap)
+      if (d <= config.contact.begin_distance && touching.insert(object).second)
+        ++contacts;
+  }
+};
+
+World::World(const WorldSpec& spec, const WorldConfig& config) : impl_(std::make_unique<Impl>())
+{
+  Impl& w = *impl_;
+  w.spec = spec;
+  w.config = config;
+  config.robot.drive.validate();
+  const auto& rc = config.robot;
+  const auto& lc = config.lidar;
+  if (!(std::isfinite(rc.radius) && rc.radius > 0 && std::isfinite(rc.height) && rc.height > 0 &&
+        std::isfinite(rc.mass) && rc.mass > 0 && std::isfinite(rc.wheel_noise) && rc.wheel_noise >= 0))
+    throw ArgumentError("robot: radius, height and mass must be finite and > 0, wheel_noise >= 0");
+  if (!(lc.beams > 0 && std::isfinite(lc.range_min) && std::isfinite(lc.range_max) && lc.range_min >= 0 &&
+        lc.range_max > lc.range_min && std::isfinite(lc.noise_stddev) && lc.noise_stddev >= 0 &&
+        std::isfinite(lc.x) && std::isfinite(lc.y) && std::isfinite(lc.z)))
+    throw ArgumentError("lidar: need beams > 0, 0 <= range_min < range_max, finite mount pose, noise_stddev >= 0");
+  if (!(std::isfinite(config.wall_height) && config.wall_height > 0))
+    throw ArgumentError("wall_height must be finite and > 0");
+  if (!(config.contact.begin_distance >= 0 && config.contact.end_distance >= config.contact.begin_distance &&
+        std::isfinite(config.contact.end_distance)))
+    throw ArgumentError("contact: need 0 <= begin_distance <= end_distance");
+  // Two independent streams, so turning lidar noise on does not change the trajectory.
+  w.wheel_rng.reseed(config.seed * 2 + 1);
+  w.lidar_rng.reseed(config.seed * 2 + 2);
+
+  w.collision_config = std::make_unique<btDefaultCollisionConfiguration>();
+  w.dispatcher = std::make_unique<btCollisionDispatcher>(w.collision_config.get());
+  w.broadphase = std::make_unique<btDbvtBroadphase>();
+  w.solver = std::make_unique<btSequentialImpulseConstraintSolver>();
+  w.world = std::make_unique<btDiscreteDynamicsWorld>(w.dispatcher.get(), w.broadphase.get(), w.solver.get(),
+                                                      w.collision_config.get());
+  w.world->setGravity(btVector3(0, 0, 0));  // planar robot: the floor carries it, nothing falls
+
+  for (const auto& b : spec.walls)
+  {
+    w.walls.push_back(w.makeBox(b));
+    w.addStatic(*w.walls.back());
+  }
+  for (const auto& b : spec.obstacles)
+  {
+    validateObstacle(b, spec.source);
+    auto box = w.makeBox(b);
+    w.addStatic(*box);
+    w.obstacles[b.name] = std::move(box);
+  }
+
+  w.robot_shape = std::make_unique<btCylinderShapeZ>(btVector3(rc.radius, rc.radius, 0.5 * rc.height));
+  w.robot_shape->setMargin(kMaxMargin);
+  btVector3 inertia(0, 0, 0);
+  w.robot_shape->calculateLocalInertia(rc.mass, inertia);
+  btRigidBody::btRigidBodyConstructionInfo info(rc.mass, nullptr, w.robot_shape.get(), inertia);
+  info.m_startWorldTransform = w.robotTransform(spec.robot);
+  info.m_friction = 0.0;  // the drive sets the velocity; friction would only add spin at a wall
+  info.m_restitution = 0.0;
+  w.robot = std::make_unique<btRigidBody>(info);
+  w.robot->setLinearFactor(btVector3(1, 1, 0));
+  w.robot->setAngularFactor(btVector3(0, 0, 1));
+  w.robot->setActivationState(DISABLE_DEACTIVATION);
+  w.world->addRigidBody(w.robot.get(), kRobotGroup, kStaticGroup);
+
+  const double clearance = w.robotClearance();
+  if (clearance < -kOverlapTolerance)
+    throw WorldError((spec.source.empty() ? std::string("world") : spec.source) + ": robot spawn pose (" +
+                     std::to_string(spec.robot.x) + ", " + std::to_string(spec.robot.y) +
+                     ") overlaps a wall or an obstacle");
+}
+
+World::~World() = default;
+
+CommandResult World::setCommand(double linear, double angular)
+{
+  return clampCommand(impl_->config.robot.drive, { linear, angular }, impl_->command);
+}
+
+BodyVelocity World::command() const
+{
+  return impl_->command;
+}
+
+void World::stop()
+{
+  impl_->command = BodyVelocity();
+}
+
+void World::step(double dt)
+{
+  if (!std::isfinite(dt) || dt <= 0.0)
+    throw ArgumentError("World::step: dt must be finite and > 0, got " + std::to_string(dt));
+  Impl& w = *impl_;
+  const DiffDriveLimits& limits = w.config.robot.drive;
+  w.drive = rampVelocity(limits, w.drive, w.command, dt);
+  BodyVelocity executed = w.drive;
+  if (w.config.robot.wheel_noise > 0.0)
+  {
+    WheelSpeeds wheels = toWheels(limits, w.drive);
+    wheels.left *= 1.0 + w.config.robot.wheel_noise * w.wheel_rng.normal();
+    wheels.right *= 1.0 + w.config.robot.wheel_noise * w.wheel_rng.normal();
+    executed = fromWheels(limits, wheels);
+  }
+  const double yaw = yawOf(w.robot->getWorldTransform());
+  w.robot->setLinearVelocity(btVector3(executed.linear * std::cos(yaw), executed.linear * std::sin(yaw), 0));
+  w.robot->setAngularVelocity(btVector3(0, 0, executed.angular));
+  // One fixed step of exactly dt, no sub-stepping or interpolation: this is what makes runs repeatable.
+  w.world->stepSimulation(static_cast<btScalar>(dt), 0, static_cast<btScalar>(dt));
+  w.updateContacts();
+  w.time_ns += static_cast<int64_t>(std::llround(dt * 1e9));
+  ++w.steps;
+}
+
+double World::time() const
+{
+  return static_cast<double>(impl_->time_ns) * 1e-9;
+}
+
+int64_t World::timeNanoseconds() const
+{
+  return impl_->time_ns;
+}
+
+uint64_t World::steps() const
+{
+  return impl_->steps;
+}
+
+RobotState World::robot() const
+{
+  const Impl& w = *impl_;
+  RobotState s;
+  s.pose = w.pose();
+  const btVector3 v = w.robot->getLinearVelocity();
+  s.velocity.linear = v.x() * std::cos(s.pose.yaw) + v.y() * std::sin(s.pose.yaw);
+  s.velocity.angular = w.robot->getAngularVelocity().z();
+  return s;
+}
+
+BodyVelocity World::driveVelocity() const
+{
+  return impl_->drive;
+}
+
+void World::scan(std::vector<float>& ranges)
+{
+  Impl& w = *impl_;
+  const LidarConfig& lc = w.config.lidar;
+  ranges.resize(static_cast<size_t>(lc.beams));
+  const Pose2D p = w.pose();
+  const double c = std::cos(p.yaw), s = std::sin(p.yaw);
+  const btVector3 from(p.x + c * lc.x - s * lc.y, p.y + s * lc.x + c * lc.y, lc.z);
+  const double step = 2.0 * M_PI / lc.beams;
+  for (int i = 0; i < lc.beams; ++i)
+  {
+    const double a = p.yaw + i * step;
+    const btVector3 to = from + btVector3(std::cos(a), std::sin(a), 0) * lc.range_max;
+    btCollisionWorld::ClosestRayResultCallback cb(from, to);
+    cb.m_collisionFilterGroup = kRayGroup;
+    cb.m_collisionFilterMask = kStaticGroup;
+    w.world->rayTest(from, to, cb);
+    float r = std::numeric_limits<float>::infinity();
+    if (cb.hasHit())
+    {
+      double d = cb.m_closestHitFraction * lc.range_max;
+      if (lc.noise_stddev > 0.0)
+        d += lc.noise_stddev * w.lidar_rng.normal();
+      if (d < lc.range_min)
+        r = -std::numeric_limits<float>::infinity();
+      else if (d <= lc.range_max)
+        r = static_cast<float>(d);
+    }
+    ranges[static_cast<size_t>(i)] = r;
+  }
+}
+
+uint32_t World::contactCount() const
+{
+  return impl_->contacts;
+}
+
+bool World::inContact() const
+{
+  return !impl_->touching.empty();
+}
+
+bool World::addObstacle(const BoxSpec& box)
+{
+  Impl& w = *impl_;
+  validateObstacle(box, "add obstacle");
+  auto fresh = w.makeBox(box);
+  DeepestContact cb;
+  w.world->contactPairTest(w.robot.get(), fresh->body.get(), cb);
+  if (cb.min_distance < -kOverlapTolerance)
+    throw WorldError("add obstacle: '" + box.name + "' would overlap the robot");
+  bool replaced = false;
+  auto it = w.obstacles.find(box.name);
+  if (it != w.obstacles.end())
+  {
+    w.removeStatic(*it->second);
+    w.obstacles.erase(it);
+    replaced = true;
+  }
+  w.addStatic(*fresh);
+  w.obstacles[box.name] = std::move(fresh);
+  return replaced;
+}
+
+bool World::removeObstacle(const std::string& name)
+{
+  Impl& w = *impl_;
+  auto it = w.obstacles.find(name);
+  if (it == w.obstacles.end())
+    return false;
+  w.removeStatic(*it->second);
+  w.obstacles.erase(it);
+  return true;
+}
+
+std::vector<std::string> World::obstacleNames() const
+{
+  std::vector<std::string> names;
+  for (const auto& kv : impl_->obstacles)
+    names.push_back(kv.first);
+  return names;
+}
+
+void World::resetRobot(const Pose2D& pose)
+{
+  Impl& w = *impl_;
+  if (!std::isfinite(pose.x) || !std::isfinite(pose.y) || !std::isfinite(pose.yaw))
+    throw WorldError("reset pose: pose must be finite");
+  const btTransform old = w.robot->getWorldTransform();
+  w.robot->setWorldTransform(w.robotTransform(pose));
+  if (w.robotClearance() < -kOverlapTolerance)
+  {
+    w.robot->setWorldTransform(old);
+    w.robot->setInterpolationWorldTransform(old);
+    throw WorldError("reset pose: (" + std::to_string(pose.x) + ", " + std::to_string(pose.y) +
+                     ") overlaps a wall or an obstacle");
+  }
+  w.robot->setLinearVelocity(btVector3(0, 0, 0));
+  w.robot->setAngularVelocity(btVector3(0, 0, 0));
+  w.robot->clearForces();
+  w.command = BodyVelocity();
+  w.drive = BodyVelocity();
+  // Old manifolds describe the old pose; drop them so a teleport neither counts nor hides a contact.
+  w.world->getBroadphase()->getOverlappingPairCache()->cleanProxyFromPairs(w.robot->getBroadphaseHandle(),
+                                                                           w.dispatcher.get());
+  w.world->updateSingleAabb(w.robot.get());
+  w.touching.clear();
+}
+
+const WorldSpec& World::spec() const
+{
+  return impl_->spec;
+}
+
+const WorldConfig& World::config() const
+{
+  return impl_->config;
+}
+}  // namespace sim
+}  // namespace lifelong_nav
