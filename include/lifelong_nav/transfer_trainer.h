@@ -1,0 +1,144 @@
+/// @file transfer_trainer.h
+/// A β-decay transfer run (SPEC §5): a new DQN agent sized for the target map, trained by the DQN trainer with the
+/// EEE step choice plugged into its action hook, logged per episode (ε, β, step choices) and evaluated periodically,
+/// plus the Taylor & Stone metrics (jumpstart, time-to-threshold, time-to-converge).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "lifelong_nav/dqn.h"
+#include "lifelong_nav/mlp.h"
+#include "lifelong_nav/transfer.h"
+
+namespace lifelong_nav
+{
+/// Transfer options. Defaults are the paper's (`paper` profile): name matching, fresh target network.
+struct TransferConfig
+{
+  TransferVariant variant = TransferVariant::BetaDecay;
+  /// Episodes over which β decays from β₀ to β_min (0: like ε — the profile's ε decay episodes, else the run's).
+  int beta_decay_episodes = 0;
+  double beta_min = -1.0;  ///< negative: 0.1 · β₀
+  MatchOptions matching;   ///< by_position is beyond the paper
+  /// Beyond the paper: start the target network from the source weights — the first-layer columns of matched
+  /// states and goals and all deeper layers (the target hidden size is then the source's). Unmatched columns keep
+  /// their random initialisation.
+  bool warm_start = false;
+  double threshold = 0.425;  ///< training success threshold of time-to-threshold
+  int window = 100;          ///< episodes of the jumpstart and of the moving training success
+  int eval_every = 100;      ///< evaluate the target greedy policy every N episodes (and before training)
+};
+
+/// One episode of a transfer run as logged (the CSV row of docs/transfer.md).
+struct TransferEpisodeRecord
+{
+  EpisodeRecord episode;
+  double beta = 0.0;
+  StepChoiceCounts choices;
+};
+
+/// Taylor & Stone metrics; a negative value means "never reached" (null in JSON, None in Python).
+struct TransferMetrics
+{
+  double jumpstart = -1.0;     ///< mean training success over the first `window` episodes
+  int time_to_threshold = -1;  ///< first episode k ≥ window whose `window`-episode moving success ≥ threshold
+  int time_to_converge = -1;   ///< first evaluation episode with 100 % testing success
+};
+
+/// Mean of the first `window` successes (fewer if the run is shorter); -1 when empty.
+double jumpstart(const std::vector<int>& success, int window = 100);
+/// First 1-based episode k ≥ window at which the mean success of episodes k−window+1..k ≥ threshold; -1 if never.
+int timeToThreshold(const std::vector<int>& success, double threshold = 0.425, int window = 100);
+/// First evaluation episode with testing success 100 %; -1 if never.
+int timeToConverge(const std::vector<EvalRecord>& evals);
+
+struct TransferResult
+{
+  TrainResult train;                          ///< the trainer's result (its evals exclude episode 0)
+  std::vector<TransferEpisodeRecord> log;     ///< one per episode
+  std::vector<EvalRecord> evals;              ///< episode 0 first, then every eval_every, then the last
+  StepChoiceCounts choices;                   ///< over the whole run
+  TransferMetrics metrics;
+  EvaluationResult final_evaluation;
+};
+
+/// Greedy policy of a source network over source state indices (input one-hot(s) ‖ one-hot(goal) of `source_map`).
+/// Throws ModelError when the network does not fit the map (input width ≠ |S| + |G| or not 4 outputs).
+Policy sourceGreedyPolicy(const TopoMap& source_map, const Mlp& source_network);
+
+/// Warm start: a target network of `target_shape` (hidden must equal the source's) with the source's weights copied
+/// for matched states and goals and for every deeper layer; other first-layer columns from `rng` (Glorot).
+Mlp warmStartNetwork(const TopoMap& source_map, const Mlp& source_network, const TopoMap& target_map,
+                     const StateMatching& matching, Rng& rng);
+
+class TransferTrainer
+{
+public:
+  /// Throws MapError when the maps share no node, ModelError when the source network does not fit the source
+  /// map, ArgumentError on a bad configuration. The maps and the network must outlive the trainer.
+  TransferTrainer(const TopoMap& source_map, const Mlp& source_network, const TopoMap& target_map,
+                  DqnConfig target_config, TransferConfig config, uint64_t seed);
+  ~TransferTrainer();
+
+  const StateMatching& matching() const
+  {
+    return matching_;
+  }
+  double beta0() const
+  {
+    return matching_.beta0();
+  }
+  const DqnAgent& agent() const
+  {
+    return *agent_;
+  }
+  const DqnConfig& targetConfig() const
+  {
+    return agent_->config();
+  }
+  const TransferConfig& config() const
+  {
+    return config_;
+  }
+  /// The β schedule of the variant (β ≡ 0 for `none`, ≡ 1 for `no-beta`).
+  const BetaDecaySchedule& schedule() const
+  {
+    return chooser_->schedule();
+  }
+
+  /// Called after every episode and after every evaluation (progress reporting, CSV writing).
+  void setEpisodeCallback(std::function<void(const TransferEpisodeRecord&)> cb)
+  {
+    on_episode_ = std::move(cb);
+  }
+  void setEvalCallback(std::function<void(const EvalRecord&)> cb)
+  {
+    on_eval_ = std::move(cb);
+  }
+
+  /// Train for the configured episodes (fewer when the profile stops at convergence).
+  TransferResult run();
+
+private:
+  const TopoMap* source_map_;
+  const TopoMap* target_map_;
+  TransferConfig config_;
+  uint64_t seed_;
+  StateMatching matching_;
+  NavMdp mdp_;
+  Policy source_policy_;
+  std::unique_ptr<DqnAgent> agent_;
+  std::unique_ptr<EeeStepChooser> chooser_;
+  std::function<void(const TransferEpisodeRecord&)> on_episode_;
+  std::function<void(const EvalRecord&)> on_eval_;
+};
+
+/// CSV writers for the formats of docs/transfer.md, atomic (temporary file + rename); throw ArgumentError naming
+/// the path on I/O failure.
+void writeTrainingCsv(const std::string& path, const std::vector<TransferEpisodeRecord>& log);
+void writeEvaluationCsv(const std::string& path, const std::vector<EvalRecord>& evals);
+}  // namespace lifelong_nav
