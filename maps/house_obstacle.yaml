@@ -7,21 +7,21 @@ name: house_obstacle
 frame_id: map
 world: house_obstacle_world.yaml
 nodes:
-  - {name: Home, kind: home, x: 0.0, y: 0.0}
-  - {name: V1, kind: waypoint, x: 3.0, y: 0.0, parent: Home, branch: forward}
-  - {name: D1, kind: destination, x: 3.0, y: 3.4, parent: V1, branch: left}
-  - {name: D2, kind: destination, x: 3.0, y: -2.3, parent: V1, branch: right}
-  - {name: X1, kind: waypoint, x: 4.5, y: 0.0, parent: V1, branch: forward}
-  - {name: X2, kind: waypoint, x: 4.5, y: -2.6, parent: X1, branch: right}
-  - {name: X3, kind: waypoint, x: 6.6, y: -2.6, parent: X2, branch: left}
-  - {name: X4, kind: waypoint, x: 6.6, y: 0.0, parent: X3, branch: left}
-  - {name: V2, kind: waypoint, x: 8.0, y: 0.0, parent: X4, branch: right}
-  - {name: V3, kind: waypoint, x: 8.0, y: 3.5, parent: V2, branch: left}
-  - {name: V4, kind: waypoint, x: 8.0, y: -3.3, parent: V2, branch: right}
-  - {name: D3, kind: destination, x: 12.0, y: 0.0, parent: V2, branch: forward}
-  - {name: D4, kind: destination, x: 10.9, y: 3.5, parent: V3, branch: right}
-  - {name: D5, kind: destination, x: 5.85, y: 3.5, parent: V3, branch: left}
-  - {name: D6, kind: destination, x: 10.9, y: -3.3, parent: V4, branch: left}
-  - {name: V5, kind: waypoint, x: 8.0, y: -5.4, parent: V4, branch: forward}
-  - {name: D7, kind: destination, x: 5.6, y: -5.4, parent: V5, branch: right}
-  - {name: D8, kind: destination, x: 10.9, y: -5.4, parent: V5, branch: left}
+  - {name: Home, kind: home, x: 0.0, y: 0.0}  # entrance hall (front door)
+  - {name: V1, kind: waypoint, x: 3.0, y: 0.0, parent: Home, branch: forward}  # hall, at the living-room and study doors
+  - {name: D1, kind: destination, x: 3.0, y: 3.4, parent: V1, branch: left}  # living room
+  - {name: D2, kind: destination, x: 3.0, y: -2.3, parent: V1, branch: right}  # study
+  - {name: X1, kind: waypoint, x: 4.5, y: 0.0, parent: V1, branch: forward}  # hall, at the boot-room door (detour)
+  - {name: X2, kind: waypoint, x: 4.5, y: -2.6, parent: X1, branch: right}  # boot room, south end (detour)
+  - {name: X3, kind: waypoint, x: 6.6, y: -2.6, parent: X2, branch: left}  # boot room, east end (detour)
+  - {name: X4, kind: waypoint, x: 6.6, y: 0.0, parent: X3, branch: left}  # hall, east boot-room door (detour)
+  - {name: V2, kind: waypoint, x: 8.0, y: 0.0, parent: X4, branch: right}  # hall crossing with the north and south corridors
+  - {name: V3, kind: waypoint, x: 8.0, y: 3.5, parent: V2, branch: left}  # north corridor, kitchen and dining doors
+  - {name: V4, kind: waypoint, x: 8.0, y: -3.3, parent: V2, branch: right}  # south corridor, bathroom door
+  - {name: D3, kind: destination, x: 12.0, y: 0.0, parent: V2, branch: forward}  # utility room / back door
+  - {name: D4, kind: destination, x: 10.9, y: 3.5, parent: V3, branch: right}  # kitchen
+  - {name: D5, kind: destination, x: 5.85, y: 3.5, parent: V3, branch: left}  # dining room
+  - {name: D6, kind: destination, x: 10.9, y: -3.3, parent: V4, branch: left}  # bathroom
+  - {name: V5, kind: waypoint, x: 8.0, y: -5.4, parent: V4, branch: forward}  # south corridor end, bedroom doors
+  - {name: D7, kind: destination, x: 5.6, y: -5.4, parent: V5, branch: right}  # bedroom 2
+  - {name: D8, kind: destination, x: 10.9, y: -5.4, parent: V5, branch: left}  # master bedroom

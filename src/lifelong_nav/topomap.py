@@ -308,8 +308,12 @@ def _fmt(v):
     return "0.0" if s == "-0.0" else s
 
 
-def dump_map(name, nodes, world=None, frame_id="map", header=None):
-    """YAML text of a map. ``nodes`` are :class:`Node` objects in state order; one flow line per node."""
+def dump_map(name, nodes, world=None, frame_id="map", header=None, comments=None):
+    """YAML text of a map. ``nodes`` are :class:`Node` objects in state order; one flow line per node.
+
+    ``comments`` optionally maps node names to a trailing ``# ...`` comment (e.g. the room).
+    """
+    comments = comments or {}
     lines = []
     for h in (header or "").strip("\n").splitlines():
         lines.append(("# " + h).rstrip())
@@ -324,7 +328,10 @@ def dump_map(name, nodes, world=None, frame_id="map", header=None):
             fields += ["parent: %s" % n.parent, "branch: %s" % n.branch]
         if n.via:
             fields.append("via: [%s]" % ", ".join("[%s, %s]" % (_fmt(a), _fmt(b)) for a, b in n.via))
-        lines.append("  - {%s}" % ", ".join(fields))
+        line = "  - {%s}" % ", ".join(fields)
+        if n.name in comments:
+            line += "  # " + comments[n.name]
+        lines.append(line)
     return "\n".join(lines) + "\n"
 
 
