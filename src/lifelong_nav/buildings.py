@@ -253,8 +253,8 @@ HOSPITAL_ROOMS = {}  # filled by hospital(): node name -> place
 
 def hospital():
     fp = FloorPlan()
-    fp.room(-5.0, -3.0, 1.4, 3.0, "entrance lobby")
-    fp.room(-5.0, -1.2, 72.0, 1.2, "main corridor")
+    fp.room(-5.0, -3.0, 1.4, 3.0, "entrance")
+    fp.room(-5.0, -1.2, 72.0, 1.2)
     rows = [("Home", "home", 0.0, 0.0, None, None)]
     rooms = {"Home": "main entrance lobby"}
     wp = iter(range(1, 100))
@@ -273,7 +273,7 @@ def hospital():
         # Driving north, left is west (-x); driving south, left is east (+x).
         side_x = {"left": -sgn, "right": sgn}
         corridor_end = 16.0 if second else 9.0
-        _rect(fp, X - 1.0, sgn * 1.2, X + 1.0, sgn * corridor_end, "%s corridor" % dept)
+        _rect(fp, X - 1.0, sgn * 1.2, X + 1.0, sgn * corridor_end)
         levels = [(5.5, 1.3, 9.0 if second else corridor_end, first)]
         if second:
             levels.append((12.5, 9.1, 16.0, second))

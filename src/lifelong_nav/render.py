@@ -95,14 +95,23 @@ def render_tree(topo, path, dpi=110):
     _save(fig, path, dpi)
 
 
-def render_floor_plan(topo, world, path, dpi=110, labels=True):
-    """Write the floor plan of ``topo`` over ``world`` (a :class:`lifelong_nav.world.World`) to ``path``."""
+def render_floor_plan(topo, world, path, dpi=110, labels=True, rooms=None):
+    """Write the floor plan of ``topo`` over ``world`` (a :class:`lifelong_nav.world.World`) to ``path``.
+
+    ``rooms``: optional (label, x0, y0, x1, y1) rectangles whose labels are written in their corner.
+    """
     x0, y0, x1, y1 = world.bounds() if world is not None and world.boxes() else _node_bounds(topo)
     nx0, ny0, nx1, ny1 = _node_bounds(topo)
     x0, y0, x1, y1 = min(x0, nx0), min(y0, ny0), max(x1, nx1), max(y1, ny1)
     span = max(x1 - x0, y1 - y0, 1.0)
-    scale = 11.0 / span
-    fig, ax = plt.subplots(figsize=(max(5.0, (x1 - x0) * scale + 1.0), max(4.0, (y1 - y0) * scale + 1.0)))
+    scale = (11.0 if span < 40 else 16.0) / span
+    fig, ax = plt.subplots(figsize=(max(5.0, (x1 - x0) * scale + 1.0), max(4.0, (y1 - y0) * scale + 1.2)))
+    import textwrap
+    for label, rx0, ry0, rx1, ry1 in rooms or []:
+        # Wrap to the room's width: about 11 characters per inch at 6.5 pt.
+        chars = max(6, int((rx1 - rx0) * scale * 12))
+        ax.text(rx0 + 0.15, ry1 - 0.15, "\n".join(textwrap.wrap(label, chars, break_long_words=False)), fontsize=6.5, color="#5f6368",
+                ha="left", va="top", zorder=1, style="italic")
     if world is not None:
         for b in world.walls:
             ax.add_patch(Polygon(b.corners(), closed=True, fc="#404040", ec="#404040", lw=0.3, zorder=1))
@@ -126,7 +135,7 @@ def render_floor_plan(topo, world, path, dpi=110, labels=True):
         ax.scatter([n.x for n in ns], [n.y for n in ns], s=ms, c=KIND_COLOURS[kind], edgecolors=KIND_EDGE[kind],
                    linewidths=1.0, zorder=3)
     if labels:
-        fs = 8 if not big else 5
+        fs = 8 if not big else 6
         off = 0.012 * span
         for n in topo.nodes:
             ax.text(n.x + off, n.y + off, n.name, fontsize=fs, zorder=4, color="#202124",
