@@ -1,1 +1,52 @@
-# DQN trainer and transfer learning (filled in by the DQN work).
+# DQN trainer (ROS-free): network, Adam, replay, agent + training loop, profiles, model files;
+# the train/evaluate tools, their tests and the trainer benchmark.
+#
+# Build flags: the trainer's speed is the point of this library, so its own sources are compiled with -O3 and,
+# unless LN_DQN_NATIVE=OFF, -march=native (AVX2/AVX-512 where the CPU has them). Results are deterministic for
+# a given seed and build; a build for another instruction set may round differently (FMA contraction, vector
+# width), so numbers are reproducible per build, not bit-identical across CPUs. -fno-math-errno lets sqrt
+# vectorise without changing any result; no -ffast-math. No Eigen type crosses the library's headers, and
+# -Bsymbolic keeps the library's own (native-flag) Eigen instantiations from being interposed.
+option(LN_DQN_NATIVE "Compile the DQN trainer with -march=native" ON)
+
+add_library(lifelong_nav_dqn
+  src/core/mlp.cpp
+  src/core/adam.cpp
+  src/core/replay_buffer.cpp
+  src/core/dqn.cpp
+  src/core/profiles.cpp
+  src/core/model_file.cpp)
+target_link_libraries(lifelong_nav_dqn PUBLIC lifelong_nav_core)
+target_include_directories(lifelong_nav_dqn PUBLIC include)
+target_include_directories(lifelong_nav_dqn SYSTEM PRIVATE ${EIGEN3_INCLUDE_DIRS})
+set(LN_DQN_FLAGS -O3 -fno-math-errno -DEIGEN_NO_DEBUG -Wno-maybe-uninitialized)  # GCC 12 false positives in AVX-512 intrinsics
+if(LN_DQN_NATIVE)
+  list(APPEND LN_DQN_FLAGS -march=native)
+endif()
+target_compile_options(lifelong_nav_dqn PRIVATE ${LN_DQN_FLAGS})
+target_link_options(lifelong_nav_dqn PRIVATE -Wl,-Bsymbolic)
+set_target_properties(lifelong_nav_dqn PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# Command-line tools (after catkin_package: they land in devel/lib/lifelong_nav, so `rosrun lifelong_nav train`).
+add_library(lifelong_nav_cli STATIC src/tools/cli_common.cpp)
+target_link_libraries(lifelong_nav_cli PUBLIC lifelong_nav_dqn)
+add_executable(train src/tools/train.cpp)
+target_link_libraries(train lifelong_nav_cli)
+add_executable(evaluate src/tools/evaluate.cpp)
+target_link_libraries(evaluate lifelong_nav_cli)
+
+ln_add_gtest(mlp_test SOURCES test/mlp_test.cpp LIBRARIES lifelong_nav_dqn)
+ln_add_gtest(adam_test SOURCES test/adam_test.cpp LIBRARIES lifelong_nav_dqn)
+ln_add_gtest(replay_buffer_test SOURCES test/replay_buffer_test.cpp LIBRARIES lifelong_nav_dqn)
+ln_add_gtest(dqn_test SOURCES test/dqn_test.cpp LIBRARIES lifelong_nav_dqn)
+ln_add_gtest(model_file_test SOURCES test/model_file_test.cpp LIBRARIES lifelong_nav_dqn)
+ln_add_gtest(cli_test SOURCES test/cli_test.cpp LIBRARIES lifelong_nav_dqn)
+add_dependencies(cli_test train evaluate)
+target_compile_definitions(cli_test PRIVATE LN_TRAIN_BIN="$<TARGET_FILE:train>" LN_EVALUATE_BIN="$<TARGET_FILE:evaluate>")
+
+# Trainer benchmark: bench/run_bench.sh runs it and writes docs/bench.md.
+add_executable(dqn_bench bench/dqn_bench.cpp)
+target_include_directories(dqn_bench SYSTEM PRIVATE ${EIGEN3_INCLUDE_DIRS})
+target_compile_options(dqn_bench PRIVATE ${LN_DQN_FLAGS})
+target_link_libraries(dqn_bench lifelong_nav_dqn)
+set_target_properties(dqn_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)

@@ -1,0 +1,202 @@
+// dqn_bench — trainer throughput on the maze-size network (126 → 190 → 190 → 4, batch 32), one thread.
+// Prints one JSON line: the DQN update rate of both profiles' update rules, env steps/s of the training loop,
+// and the machine's dense SGEMM rate for the same shapes with a naive dense-input update as the reference.
+#include <Eigen/Core>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+#include <string>
+
+#include "lifelong_nav/dqn.h"
+#include "lifelong_nav/json.h"
+#include "lifelong_nav/profiles.h"
+
+namespace
+{
+using namespace lifelong_nav;
+using Clock = std::chrono::steady_clock;
+
+double since(Clock::time_point t0)
+{
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// A random ternary tree with `nodes` real nodes and `dests` leaf destinations (maze-sized by default).
+std::string syntheticMap(int nodes, int dests, uint64_t seed)
+{
+  Rng rng(seed);
+  std::vector<std::array<int, 3>> kids(1, { { -1, -1, -1 } });
+  std::vector<int> parent(1, -1), branch(1, 0);
+  while (static_cast<int>(kids.size()) < nodes)
+  {
+    const int p = static_cast<int>(rng.below(static_cast<uint32_t>(kids.size())));
+    const int b = static_cast<int>(rng.below(3));
+    if (kids[p][b] >= 0)
+      continue;
+    kids[p][b] = static_cast<int>(kids.size());
+    kids.push_back({ { -1, -1, -1 } });
+    parent.push_back(p);
+    branch.push_back(b);
+  }
+  std::vector<int> leaves;
+  for (int i = 1; i < nodes; ++i)
+    if (kids[i][0] < 0 && kids[i][1] < 0 && kids[i][2] < 0)
+      leaves.push_back(i);
+  std::vector<char> dest(nodes, 0);
+  for (int k = 0; k < dests && k < static_cast<int>(leaves.size()); ++k)
+    dest[leaves[k]] = 1;
+  static const char* br[] = { "left", "right", "forward" };
+  std::ostringstream y;
+  y << "name: synthetic\nframe_id: map\nnodes:\n  - {name: Home, kind: home, x: 0.0, y: 0.0}\n";
+  for (int i = 1; i < nodes; ++i)
+    y << "  - {name: N" << i << ", kind: " << (dest[i] ? "destination" : "waypoint") << ", x: " << i
+      << ".0, y: 0.0, parent: " << (parent[i] == 0 ? std::string("Home") : "N" + std::to_string(parent[i]))
+      << ", branch: " << br[branch[i]] << "}\n";
+  return y.str();
+}
+
+double updateRate(const NavMdp& mdp, DqnConfig c, double seconds)
+{
+  c.replay_capacity = 100000;
+  DqnAgent agent(mdp, c, 1);
+  Rng rng(7);
+  const int S = mdp.numStates();
+  const std::vector<int>& goals = mdp.map().goals();
+  for (int i = 0; i < 50000; ++i)
+  {
+    Transition t;
+    t.state = static_cast<int>(rng.below(static_cast<uint32_t>(S - 1)));
+    t.goal = goals[rng.below(static_cast<uint32_t>(goals.size()))];
+    t.action = static_cast<uint8_t>(rng.below(4));
+    t.next = mdp.transition(t.state, static_cast<Action>(t.action));
+    t.done = t.next == t.goal || t.next == S - 1;
+    t.reward = t.next == t.goal ? 100.f : (t.next == S - 1 ? -100.f : -1.f);
+    agent.remember(t);
+  }
+  for (int i = 0; i < 200; ++i)
+    agent.update(rng);
+  int64_t n = 0;
+  const auto t0 = Clock::now();
+  while (since(t0) < seconds)
+  {
+    for (int i = 0; i < 100; ++i)
+      agent.update(rng);
+    n += 100;
+  }
+  return n / since(t0);
+}
+
+// A dense-input update done the obvious way (what the "naive dense Eigen" figure refers to), with the same
+// flags: dense one-hot inputs, dense first layer forward and backward, separate s and s' passes, dense Adam.
+double denseReferenceRate(int n, int h, int B, double seconds, double& gflops)
+{
+  using M = Eigen::MatrixXf;
+  M W1 = M::Random(h, n), W2 = M::Random(h, h), W3 = M::Random(4, h);
+  Eigen::VectorXf b1 = Eigen::VectorXf::Zero(h), b2 = b1, b3 = Eigen::VectorXf::Zero(4);
+  M X = M::Zero(n, B), X2 = M::Zero(n, B);
+  for (int b = 0; b < B; ++b)
+  {
+    X(b % n, b) = 1.f;
+    X((b * 7 + 3) % n, b) = 1.f;
+    X2((b * 5 + 1) % n, b) = 1.f;
+  }
+  M mW1 = M::Zero(h, n), vW1 = mW1, mW2 = M::Zero(h, h), vW2 = mW2;
+  auto once = [&]() {
+    M a1 = ((W1 * X2).colwise() + b1).cwiseMax(0.f);
+    M a2 = ((W2 * a1).colwise() + b2).cwiseMax(0.f);
+    M qn = (W3 * a2).colwise() + b3;
+    M h1 = ((W1 * X).colwise() + b1).cwiseMax(0.f);
+    M h2 = ((W2 * h1).colwise() + b2).cwiseMax(0.f);
+    M q = (W3 * h2).colwise() + b3;
+    M dq = (q - qn) * (1.f / B);
+    M gW3 = dq * h2.transpose();
+    M d2 = (W3.transpose() * dq).cwiseProduct((h2.array() > 0.f).matrix().cast<float>());
+    M gW2 = d2 * h1.transpose();
+    M d1 = (W2.transpose() * d2).cwiseProduct((h1.array() > 0.f).matrix().cast<float>());
+    M gW1 = d1 * X.transpose();
+    mW1 = 0.9f * mW1 + 0.1f * gW1;
+    vW1 = 0.999f * vW1 + 0.001f * gW1.cwiseAbs2();
+    W1.array() -= 0.001f * mW1.array() / (vW1.array().sqrt() + 1e-7f);
+    mW2 = 0.9f * mW2 + 0.1f * gW2;
+    vW2 = 0.999f * vW2 + 0.001f * gW2.cwiseAbs2();
+    W2.array() -= 0.001f * mW2.array() / (vW2.array().sqrt() + 1e-7f);
+    W3 -= 0.001f * gW3;
+  };
+  for (int i = 0; i < 50; ++i)
+    once();
+  int64_t k = 0;
+  auto t0 = Clock::now();
+  while (since(t0) < seconds)
+  {
+    once();
+    ++k;
+  }
+  const double rate = k / since(t0);
+  // Pure SGEMM rate for the hidden layer shape (h×h times h×B), the reference ceiling.
+  M A = M::Random(h, h), Bm = M::Random(h, B), C(h, B);
+  int64_t g = 0;
+  t0 = Clock::now();
+  while (since(t0) < seconds)
+  {
+    for (int i = 0; i < 100; ++i)
+    {
+      C.noalias() = A * Bm;
+      Bm(0, 0) = C(1, 1) * 1e-9f;
+    }
+    g += 100;
+  }
+  gflops = 2.0 * h * h * B * g / since(t0) / 1e9;
+  return rate;
+}
+
+double envStepRate(const NavMdp& mdp, const DqnConfig& base, double& updates_per_s, int episodes)
+{
+  DqnConfig c = base;
+  c.episodes = episodes;
+  DqnAgent agent(mdp, c, 3);
+  Trainer trainer(mdp, agent, 3);
+  const TrainResult r = trainer.run();
+  updates_per_s = r.updates / r.wall_s;
+  return r.env_steps / r.wall_s;
+}
+}  // namespace
+
+int main(int argc, char** argv)
+{
+  const double seconds = argc > 1 ? std::atof(argv[1]) : 2.0;
+  const TopoMap map = TopoMap::fromYaml(syntheticMap(107, 18, 11), "synthetic maze-size map");
+  const NavMdp mdp(map);
+  DqnConfig paper = paperProfile(map);
+  paper.hidden = 190;
+  DqnConfig fast = fastProfile(map);
+  fast.hidden = 190;
+  DqnConfig fast32 = fast;
+  fast32.batch_size = 32;
+  const double paper_rate = updateRate(mdp, paper, seconds);
+  const double fast32_rate = updateRate(mdp, fast32, seconds);
+  const double fast_rate = updateRate(mdp, fast, seconds);
+  double gflops = 0.0;
+  const double dense = denseReferenceRate(mdp.inputSize(), 190, 32, seconds, gflops);
+  double loop_updates = 0.0;
+  const double env = envStepRate(mdp, paper, loop_updates, 3000);
+  // Flops of one paper update: 4 GEMMs of h×h×B (forward s and s', backward dW2 and dH1) dominate.
+  const double flops_per_update = 4.0 * 2.0 * 190 * 190 * 32;
+  lifelong_nav::JsonObject j;
+  j.add("network", "126-190-190-4")
+      .add("states", map.numStates())
+      .add("goals", map.numGoals())
+      .add("batch", 32)
+      .add("paper_updates_per_s", paper_rate)
+      .add("fast_rule_batch32_updates_per_s", fast32_rate)
+      .add("fast_updates_per_s", fast_rate)
+      .add("fast_batch", fast.batch_size)
+      .add("dense_reference_updates_per_s", dense)
+      .add("sgemm_190x190x32_gflops", gflops)
+      .add("paper_update_gflops", paper_rate * flops_per_update / 1e9)
+      .add("training_loop_env_steps_per_s", env)
+      .add("training_loop_updates_per_s", loop_updates)
+      .add("seconds_per_measurement", seconds);
+  std::cout << j.str() << std::endl;
+  return 0;
+}

@@ -1,0 +1,236 @@
+/// @file dqn.h
+/// Deep Q-learning over the navigation MDP (SPEC §3, §4): the configuration of a training run, the agent
+/// (online network, optional target network, Adam, replay) and a reusable training loop with hooks, so the
+/// transfer learner can inject its "experience" action and follow every episode.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "lifelong_nav/adam.h"
+#include "lifelong_nav/evaluation.h"
+#include "lifelong_nav/mdp.h"
+#include "lifelong_nav/mlp.h"
+#include "lifelong_nav/replay_buffer.h"
+#include "lifelong_nav/rng.h"
+
+namespace lifelong_nav
+{
+/// Everything a training run depends on. profiles.h fills it for `paper` and `fast`.
+struct DqnConfig
+{
+  std::string profile = "paper";
+  int hidden = 0;                 ///< h of both hidden layers
+  int episodes = 0;               ///< training episodes
+  double gamma = 0.95;            ///< discount
+  AdamConfig adam;                ///< α = 0.001
+  int batch_size = 32;
+  size_t replay_capacity = 50000;  ///< transitions kept
+  int learning_starts = 32;        ///< transitions in the buffer before the first update
+  int updates_per_step = 1;        ///< gradient steps per environment step
+  double epsilon_initial = 1.0;
+  double epsilon_min = 0.1;
+  /// Episodes over which ε decays from initial to min by eq. 5 (0: `episodes`). ε then stays at min.
+  int epsilon_decay_episodes = 0;
+
+  // Beyond the paper (all off in `paper`).
+  bool double_dqn = false;        ///< a* from the online net, its value from the target net
+  int target_update_period = 0;   ///< updates between hard target-network copies; 0: bootstrap from the online net
+  int her_goals = 0;              ///< hindsight relabelling: extra goals per transition (-1: every goal)
+  bool sparse_adam = false;       ///< lazy Adam for the W1 columns (moments of untouched columns not decayed)
+  bool stop_when_optimal = false; ///< stop at the first evaluation with 100 % success and optimal paths
+  int eval_every = 0;             ///< evaluate the greedy policy every N episodes (0: never during training)
+
+  /// Single-goal network of Table 1 (input one-hot(s) only, n = |S|, every episode heads for this state). -1: off.
+  int fixed_goal = -1;
+};
+
+/// The learner: online network, target network when configured, Adam, replay buffer.
+class DqnAgent
+{
+public:
+  /// Initialises the network from `seed` (Glorot uniform). Throws ArgumentError on a bad configuration.
+  DqnAgent(const NavMdp& mdp, const DqnConfig& config, uint64_t seed);
+  /// An agent around existing weights (e.g. loaded from a model file); shape must match the MDP.
+  DqnAgent(const NavMdp& mdp, const DqnConfig& config, const Mlp& network);
+
+  const NavMdp& mdp() const
+  {
+    return *mdp_;
+  }
+  const DqnConfig& config() const
+  {
+    return config_;
+  }
+  const Mlp& network() const
+  {
+    return online_;
+  }
+  Mlp& network()
+  {
+    return online_;
+  }
+  ReplayBuffer& replay()
+  {
+    return replay_;
+  }
+  const ReplayBuffer& replay() const
+  {
+    return replay_;
+  }
+  /// Gradient steps taken.
+  int64_t updates() const
+  {
+    return updates_;
+  }
+
+  /// Q(s, g, ·) of the online network; `goal_state` is a state index.
+  void qValues(int state, int goal_state, float q[kNumActions]) const;
+  /// argmax_a Q(s, g, a), ties to the lowest action index.
+  Action greedy(int state, int goal_state) const;
+  /// Random action with probability ε, else greedy.
+  Action epsilonGreedy(int state, int goal_state, double epsilon, Rng& rng) const;
+  /// The greedy policy, for evaluate(). It refers to this agent.
+  Policy policy() const;
+
+  void remember(const Transition& t)
+  {
+    replay_.add(t);
+  }
+  /// Whether the buffer holds enough transitions to learn.
+  bool ready() const;
+  /// One gradient step on a uniformly sampled batch (eq. 4). Returns the batch loss.
+  double update(Rng& rng);
+  /// Copy the online weights into the target network (no-op without one).
+  void syncTarget();
+
+private:
+  void hotIndices(int state, int goal_state, int& hot0, int& hot1) const;
+  const NavMdp* mdp_;
+  DqnConfig config_;
+  Mlp online_;
+  std::unique_ptr<Mlp> target_;
+  Adam adam_;
+  ReplayBuffer replay_;
+  int64_t updates_ = 0;
+  // Batch scratch.
+  std::vector<uint32_t> idx_;
+  std::vector<int> hot0_, hot1_, thot0_, thot1_;
+  std::vector<float> q_, tq_, dq_, y_;
+  std::vector<int> boot_;
+};
+
+/// One training episode as logged.
+struct EpisodeRecord
+{
+  int episode = 0;  ///< 1-based
+  double epsilon = 0.0;
+  double reward = 0.0;
+  bool success = false;
+  int steps = 0;
+  int start = -1;
+  int goal = -1;
+};
+
+/// One periodic test evaluation.
+struct EvalRecord
+{
+  int episode = 0;
+  double test_success_rate = 0.0;
+  double optimal_path_rate = 0.0;
+};
+
+/// What an action hook sees before each step.
+struct StepContext
+{
+  int episode = 0;  ///< 1-based
+  int state = -1;
+  int goal = -1;    ///< goal state index
+  int step = 0;     ///< steps taken so far in this episode
+  double epsilon = 0.0;
+};
+
+/// Decides the action instead of ε-greedy when it returns true (the transfer "experience" step).
+using ActionHook = std::function<bool(const StepContext&, Rng&, Action&)>;
+
+struct TrainResult
+{
+  int episodes = 0;
+  int64_t env_steps = 0;
+  int64_t updates = 0;
+  double wall_s = 0.0;
+  std::vector<EpisodeRecord> episodes_log;
+  std::vector<EvalRecord> evals;
+  int converged_episode = -1;  ///< first evaluation with 100 % success and optimal paths, -1 if none
+};
+
+/// The ε-greedy training loop of SPEC §3–4 over a DqnAgent.
+class Trainer
+{
+public:
+  Trainer(const NavMdp& mdp, DqnAgent& agent, uint64_t seed);
+
+  void setActionHook(ActionHook hook)
+  {
+    hook_ = std::move(hook);
+  }
+  /// Called after every episode.
+  void setEpisodeCallback(std::function<void(const EpisodeRecord&)> cb)
+  {
+    on_episode_ = std::move(cb);
+  }
+  /// Called after every periodic evaluation.
+  void setEvalCallback(std::function<void(const EvalRecord&, const EvaluationResult&)> cb)
+  {
+    on_eval_ = std::move(cb);
+  }
+
+  /// Run config.episodes episodes (fewer when stop_when_optimal fires).
+  TrainResult run();
+  /// Run one episode with the current ε, then decay ε (eq. 5).
+  EpisodeRecord runEpisode();
+
+  double epsilon() const
+  {
+    return epsilon_;
+  }
+  /// Per-episode factor of eq. 5: (ε_min / ε_init)^(1 / N).
+  double epsilonDecay() const
+  {
+    return decay_;
+  }
+  int episode() const
+  {
+    return episode_;
+  }
+  int64_t envSteps() const
+  {
+    return env_steps_;
+  }
+  Rng& rng()
+  {
+    return rng_;
+  }
+
+private:
+  void storeWithHindsight(const Transition& t, bool revisit);
+  const NavMdp* mdp_;
+  DqnAgent* agent_;
+  TreeDistances distances_;
+  Rng rng_;
+  ActionHook hook_;
+  std::function<void(const EpisodeRecord&)> on_episode_;
+  std::function<void(const EvalRecord&, const EvaluationResult&)> on_eval_;
+  double epsilon_ = 1.0;
+  double decay_ = 1.0;
+  int episode_ = 0;
+  int64_t env_steps_ = 0;
+  std::vector<int> single_starts_;
+};
+
+/// Per-episode ε factor of eq. 5.
+double epsilonDecayFactor(double epsilon_initial, double epsilon_min, int episodes);
+}  // namespace lifelong_nav

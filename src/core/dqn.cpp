@@ -1,0 +1,413 @@
+// DQN agent and training loop. The batch update stacks s and s' into one forward pass when the online network
+// provides the bootstrap values, so the hidden-layer GEMM runs once on 2·B columns instead of twice on B.
+#include "lifelong_nav/dqn.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <string>
+
+#include "lifelong_nav/exceptions.h"
+
+#if defined(__SSE__)
+#include <pmmintrin.h>
+#include <xmmintrin.h>
+#endif
+
+namespace lifelong_nav
+{
+namespace
+{
+MlpShape shapeFor(const NavMdp& mdp, const DqnConfig& c)
+{
+  MlpShape s;
+  s.inputs = c.fixed_goal >= 0 ? mdp.numStates() : mdp.inputSize();
+  s.hidden = c.hidden;
+  s.outputs = kNumActions;
+  return s;
+}
+
+void checkConfig(const NavMdp& mdp, const DqnConfig& c)
+{
+  if (c.hidden <= 0)
+    throw ArgumentError("DQN: hidden size must be positive, got " + std::to_string(c.hidden));
+  if (c.batch_size <= 0)
+    throw ArgumentError("DQN: batch size must be positive, got " + std::to_string(c.batch_size));
+  if (c.replay_capacity == 0)
+    throw ArgumentError("DQN: replay capacity must be positive");
+  if (c.updates_per_step < 0)
+    throw ArgumentError("DQN: updates per step must be >= 0");
+  if (!(c.gamma >= 0.0 && c.gamma <= 1.0))
+    throw ArgumentError("DQN: gamma must be in [0, 1], got " + std::to_string(c.gamma));
+  if (!(c.epsilon_initial > 0.0 && c.epsilon_min > 0.0 && c.epsilon_min <= c.epsilon_initial &&
+        c.epsilon_initial <= 1.0))
+    throw ArgumentError("DQN: need 0 < epsilon_min <= epsilon_initial <= 1");
+  if (c.fixed_goal >= mdp.numStates())
+    throw ArgumentError("DQN: fixed goal " + std::to_string(c.fixed_goal) + " is not a state");
+}
+
+// Adam's first moment of a W1 column decays by β1 every step the column is not sampled and reaches the denormal
+// range after ~800 steps; denormal arithmetic is ~100x slower on x86, which made Adam half of the update time.
+// Updates therefore run with flush-to-zero / denormals-are-zero (as TensorFlow does), restored afterwards.
+class FlushDenormals
+{
+public:
+  FlushDenormals()
+  {
+#if defined(__SSE__)
+    saved_ = _mm_getcsr();
+    _mm_setcsr(saved_ | 0x8040);  // FTZ | DAZ
+#endif
+  }
+  ~FlushDenormals()
+  {
+#if defined(__SSE__)
+    _mm_setcsr(saved_);
+#endif
+  }
+
+private:
+  unsigned saved_ = 0;
+};
+
+int argmax4(const float* q)
+{
+  int best = 0;
+  for (int a = 1; a < kNumActions; ++a)
+    if (q[a] > q[best])
+      best = a;
+  return best;
+}
+}  // namespace
+
+double epsilonDecayFactor(double epsilon_initial, double epsilon_min, int episodes)
+{
+  if (episodes <= 0)
+    return 1.0;
+  return std::pow(epsilon_min / epsilon_initial, 1.0 / episodes);
+}
+
+DqnAgent::DqnAgent(const NavMdp& mdp, const DqnConfig& config, uint64_t seed)
+  : DqnAgent(mdp, config, Mlp(shapeFor(mdp, (checkConfig(mdp, config), config))))
+{
+  // Weights come from their own stream so that changing how the trainer draws does not change the init.
+  Rng init(seed * 0x9E3779B97F4A7C15ULL + 0x5EED);
+  online_.initialize(init);
+  syncTarget();
+}
+
+DqnAgent::DqnAgent(const NavMdp& mdp, const DqnConfig& config, const Mlp& network)
+  : mdp_(&mdp), config_(config), online_(network), adam_(network.numParams(), config.adam),
+    replay_(config.replay_capacity)
+{
+  checkConfig(mdp, config);
+  const MlpShape want = shapeFor(mdp, config);
+  if (network.shape().inputs != want.inputs || network.shape().outputs != want.outputs)
+    throw ArgumentError("DQN: network has " + std::to_string(network.shape().inputs) + " inputs, the map needs " +
+                        std::to_string(want.inputs));
+  config_.hidden = network.shape().hidden;
+  if (config_.target_update_period > 0)
+    target_.reset(new Mlp(online_));
+}
+
+void DqnAgent::syncTarget()
+{
+  if (target_)
+    target_->params() = online_.params();
+}
+
+void DqnAgent::hotIndices(int state, int goal_state, int& hot0, int& hot1) const
+{
+  if (config_.fixed_goal >= 0)
+  {
+    hot0 = state;
+    hot1 = -1;
+    return;
+  }
+  const auto idx = mdp_->inputIndices(state, goal_state);
+  hot0 = idx.first;
+  hot1 = idx.second;
+}
+
+void DqnAgent::qValues(int state, int goal_state, float q[kNumActions]) const
+{
+  int h0, h1;
+  hotIndices(state, goal_state, h0, h1);
+  online_.predict(h0, h1, q);
+}
+
+Action DqnAgent::greedy(int state, int goal_state) const
+{
+  float q[kNumActions];
+  qValues(state, goal_state, q);
+  return static_cast<Action>(argmax4(q));
+}
+
+Action DqnAgent::epsilonGreedy(int state, int goal_state, double epsilon, Rng& rng) const
+{
+  if (rng.uniform() < epsilon)
+    return static_cast<Action>(rng.below(kNumActions));
+  return greedy(state, goal_state);
+}
+
+Policy DqnAgent::policy() const
+{
+  return [this](int s, int g) { return greedy(s, g); };
+}
+
+bool DqnAgent::ready() const
+{
+  return replay_.size() >= static_cast<size_t>(std::max(config_.learning_starts, 1)) &&
+         config_.updates_per_step > 0;
+}
+
+double DqnAgent::update(Rng& rng)
+{
+  const FlushDenormals ftz;
+  const int B = config_.batch_size;
+  const bool single = config_.fixed_goal >= 0;
+  replay_.sample(rng, B, idx_);
+
+  // Columns 0..B-1: s. When the online net bootstraps (no target net) or selects (double DQN), the
+  // non-terminal s' follow in columns B.. of the same forward.
+  const bool online_next = !target_ || config_.double_dqn;
+  hot0_.resize(static_cast<size_t>(2 * B));
+  hot1_.resize(static_cast<size_t>(2 * B));
+  thot0_.clear();
+  thot1_.clear();
+  boot_.clear();
+  for (int b = 0; b < B; ++b)
+  {
+    const Transition& t = replay_[idx_[static_cast<size_t>(b)]];
+    hotIndices(t.state, t.goal, hot0_[static_cast<size_t>(b)], hot1_[static_cast<size_t>(b)]);
+    if (!t.done)
+    {
+      int h0, h1;
+      hotIndices(t.next, t.goal, h0, h1);
+      boot_.push_back(b);
+      thot0_.push_back(h0);
+      thot1_.push_back(h1);
+    }
+  }
+  const int K = static_cast<int>(boot_.size());
+  int cols = B;
+  if (online_next)
+  {
+    std::copy(thot0_.begin(), thot0_.end(), hot0_.begin() + B);
+    std::copy(thot1_.begin(), thot1_.end(), hot1_.begin() + B);
+    cols += K;
+  }
+  q_.resize(static_cast<size_t>(kNumActions * cols));
+  online_.forward(hot0_.data(), single ? nullptr : hot1_.data(), cols, q_.data());
+
+  // Bootstrap values max_a' Q'(s', a') for the non-terminal samples.
+  y_.resize(static_cast<size_t>(B));
+  for (int b = 0; b < B; ++b)
+    y_[static_cast<size_t>(b)] = replay_[idx_[static_cast<size_t>(b)]].reward;
+  if (K > 0)
+  {
+    const float gamma = static_cast<float>(config_.gamma);
+    if (target_)
+    {
+      tq_.resize(static_cast<size_t>(kNumActions * K));
+      target_->forward(thot0_.data(), single ? nullptr : thot1_.data(), K, tq_.data());
+    }
+    for (int k = 0; k < K; ++k)
+    {
+      float next;
+      if (!target_)
+      {
+        const float* q = &q_[static_cast<size_t>(kNumActions * (B + k))];
+        next = q[argmax4(q)];
+      }
+      else if (config_.double_dqn)
+      {
+        const int a = argmax4(&q_[static_cast<size_t>(kNumActions * (B + k))]);
+        next = tq_[static_cast<size_t>(kNumActions * k + a)];
+      }
+      else
+      {
+        const float* q = &tq_[static_cast<size_t>(kNumActions * k)];
+        next = q[argmax4(q)];
+      }
+      y_[static_cast<size_t>(boot_[static_cast<size_t>(k)])] += gamma * next;
+    }
+  }
+
+  // Eq. 4 averaged over the batch: L = 1/B Σ (Q(s,a) − y)²; dL/dQ(s,a) = 2 (Q − y) / B, zero elsewhere.
+  dq_.assign(static_cast<size_t>(kNumActions * B), 0.f);
+  double loss = 0.0;
+  for (int b = 0; b < B; ++b)
+  {
+    const int a = replay_[idx_[static_cast<size_t>(b)]].action;
+    const float err = q_[static_cast<size_t>(kNumActions * b + a)] - y_[static_cast<size_t>(b)];
+    loss += static_cast<double>(err) * err;
+    dq_[static_cast<size_t>(kNumActions * b + a)] = 2.f * err / static_cast<float>(B);
+  }
+  online_.backward(dq_.data(), B);
+
+  const MlpLayout& L = online_.layout();
+  if (config_.sparse_adam)
+    adam_.stepSparse(online_.params().data(), online_.grads().data(), L.w1, static_cast<size_t>(config_.hidden),
+                     online_.touchedInputs(), L.b1);
+  else
+    adam_.step(online_.params().data(), online_.grads().data());
+
+  ++updates_;
+  if (target_ && updates_ % config_.target_update_period == 0)
+    syncTarget();
+  return loss / B;
+}
+
+// ---------------------------------------------------------------------------------------------------------
+
+Trainer::Trainer(const NavMdp& mdp, DqnAgent& agent, uint64_t seed)
+  : mdp_(&mdp), agent_(&agent), distances_(mdp.map()), rng_(seed)
+{
+  const DqnConfig& c = agent.config();
+  epsilon_ = c.epsilon_initial;
+  decay_ = epsilonDecayFactor(c.epsilon_initial, c.epsilon_min,
+                              c.epsilon_decay_episodes > 0 ? c.epsilon_decay_episodes : c.episodes);
+  if (c.fixed_goal >= 0)
+    for (int s : mdp.startStates())
+      if (s != c.fixed_goal)
+        single_starts_.push_back(s);
+}
+
+void Trainer::storeWithHindsight(const Transition& t, bool revisit)
+{
+  agent_->remember(t);
+  const DqnConfig& c = agent_->config();
+  if (c.her_goals == 0 || c.fixed_goal >= 0)
+    return;
+  const Rewards& R = mdp_->rewards();
+  const int unknown = mdp_->map().unknownState();
+  const std::vector<int>& goals = mdp_->map().goals();
+  auto relabel = [&](int g) {
+    if (g == t.goal || g == t.state)
+      return;
+    Transition h = t;
+    h.goal = g;
+    if (t.next == g)
+    {
+      h.reward = static_cast<float>(R.goal);
+      h.done = 1;
+    }
+    else if (t.next == unknown)
+    {
+      h.reward = static_cast<float>(R.unknown);
+      h.done = 1;
+    }
+    else
+    {
+      h.reward = static_cast<float>(revisit ? R.revisit : R.step);
+      h.done = 0;
+    }
+    agent_->remember(h);
+  };
+  if (c.her_goals < 0)
+  {
+    for (int g : goals)
+      relabel(g);
+  }
+  else
+  {
+    for (int k = 0; k < c.her_goals; ++k)
+      relabel(goals[rng_.below(static_cast<uint32_t>(goals.size()))]);
+  }
+}
+
+EpisodeRecord Trainer::runEpisode()
+{
+  const DqnConfig& c = agent_->config();
+  ++episode_;
+  int start, goal;
+  if (c.fixed_goal >= 0)
+  {
+    goal = c.fixed_goal;
+    start = single_starts_[rng_.below(static_cast<uint32_t>(single_starts_.size()))];
+  }
+  else
+  {
+    const auto sg = mdp_->sampleStartGoal(rng_);
+    start = sg.first;
+    goal = sg.second;
+  }
+  Episode ep(*mdp_, start, goal);
+  const float revisit_reward = static_cast<float>(mdp_->rewards().revisit);
+  StepContext ctx;
+  ctx.episode = episode_;
+  ctx.goal = goal;
+  ctx.epsilon = epsilon_;
+  while (!ep.done())
+  {
+    const int s = ep.state();
+    ctx.state = s;
+    ctx.step = ep.steps();
+    Action a;
+    if (!(hook_ && hook_(ctx, rng_, a)))
+      a = agent_->epsilonGreedy(s, goal, epsilon_, rng_);
+    const StepResult r = ep.step(a);
+    ++env_steps_;
+    Transition t;
+    t.state = s;
+    t.goal = goal;
+    t.next = r.next;
+    t.reward = static_cast<float>(r.reward);
+    t.action = static_cast<uint8_t>(a);
+    t.done = r.terminal ? 1 : 0;  // truncation bootstraps
+    storeWithHindsight(t, !r.terminal && t.reward == revisit_reward);
+    if (agent_->ready())
+      for (int k = 0; k < c.updates_per_step; ++k)
+        agent_->update(rng_);
+  }
+  EpisodeRecord rec;
+  rec.episode = episode_;
+  rec.epsilon = epsilon_;
+  rec.reward = ep.totalReward();
+  rec.success = ep.reachedGoal();
+  rec.steps = ep.steps();
+  rec.start = start;
+  rec.goal = goal;
+  epsilon_ = std::max(c.epsilon_min, epsilon_ * decay_);
+  return rec;
+}
+
+TrainResult Trainer::run()
+{
+  const DqnConfig& c = agent_->config();
+  const auto t0 = std::chrono::steady_clock::now();
+  TrainResult res;
+  const int64_t steps0 = env_steps_, updates0 = agent_->updates();
+  for (int e = 0; e < c.episodes; ++e)
+  {
+    EpisodeRecord rec = runEpisode();
+    res.episodes_log.push_back(rec);
+    if (on_episode_)
+      on_episode_(rec);
+    if (c.eval_every > 0 && c.fixed_goal < 0 && (episode_ % c.eval_every == 0 || e + 1 == c.episodes))
+    {
+      const EvaluationResult ev = evaluate(*mdp_, distances_, agent_->policy());
+      EvalRecord er;
+      er.episode = episode_;
+      er.test_success_rate = ev.testSuccessRate();
+      er.optimal_path_rate = ev.optimalPathRate();
+      res.evals.push_back(er);
+      if (on_eval_)
+        on_eval_(er, ev);
+      if (ev.optimal == ev.pairs && ev.pairs > 0)
+      {
+        if (res.converged_episode < 0)
+          res.converged_episode = episode_;
+        if (c.stop_when_optimal)
+          break;
+      }
+    }
+  }
+  res.episodes = static_cast<int>(res.episodes_log.size());
+  res.env_steps = env_steps_ - steps0;
+  res.updates = agent_->updates() - updates0;
+  res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return res;
+}
+}  // namespace lifelong_nav

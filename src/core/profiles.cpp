@@ -1,0 +1,87 @@
+#include "lifelong_nav/profiles.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "lifelong_nav/exceptions.h"
+
+namespace lifelong_nav
+{
+namespace
+{
+// The paper's three maps, recognised by their sizes (names vary between copies).
+struct PaperMap
+{
+  int states, goals, hidden, episodes;
+};
+constexpr PaperMap kPaperMaps[] = { { 15, 8, 48, 2200 }, { 53, 28, 128, 12000 }, { 108, 18, 190, 56000 } };
+
+const PaperMap* paperMap(const TopoMap& map)
+{
+  for (const PaperMap& p : kPaperMaps)
+    if (p.states == map.numStates() && p.goals == map.numGoals())
+      return &p;
+  return nullptr;
+}
+}  // namespace
+
+int paperHiddenSize(const TopoMap& map)
+{
+  if (const PaperMap* p = paperMap(map))
+    return p->hidden;
+  return static_cast<int>(std::ceil(1.5 * (map.numStates() + map.numGoals())));
+}
+
+int paperEpisodes(const TopoMap& map)
+{
+  if (const PaperMap* p = paperMap(map))
+    return p->episodes;
+  const double e = 2200.0 * std::pow(map.numStates() / 15.0, 1.64);
+  return std::max(100, static_cast<int>(std::ceil(e / 100.0)) * 100);
+}
+
+DqnConfig paperProfile(const TopoMap& map)
+{
+  DqnConfig c;
+  c.profile = "paper";
+  c.hidden = paperHiddenSize(map);
+  c.episodes = paperEpisodes(map);
+  c.gamma = 0.95;
+  c.adam.learning_rate = 0.001;
+  c.batch_size = 32;
+  c.replay_capacity = 50000;  // not given in the paper
+  c.learning_starts = 32;
+  c.updates_per_step = 1;
+  c.epsilon_initial = 1.0;
+  c.epsilon_min = 0.1;
+  return c;
+}
+
+DqnConfig fastProfile(const TopoMap& map)
+{
+  DqnConfig c = paperProfile(map);
+  c.profile = "fast";
+  c.double_dqn = true;
+  c.target_update_period = 250;
+  c.her_goals = -1;
+  c.sparse_adam = true;
+  c.batch_size = 64;
+  c.replay_capacity = 200000;
+  c.learning_starts = 256;
+  // An upper bound; the run stops at the first evaluation with every test pair optimal.
+  c.episodes = std::max(1000, c.episodes / 4);
+  c.epsilon_decay_episodes = std::max(200, c.episodes / 10);
+  c.eval_every = std::max(20, map.numStates());
+  c.stop_when_optimal = true;
+  return c;
+}
+
+DqnConfig profileByName(const std::string& name, const TopoMap& map)
+{
+  if (name == "paper")
+    return paperProfile(map);
+  if (name == "fast")
+    return fastProfile(map);
+  throw ArgumentError("unknown profile '" + name + "' (expected paper or fast)");
+}
+}  // namespace lifelong_nav

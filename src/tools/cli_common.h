@@ -1,0 +1,71 @@
+/// @file cli_common.h
+/// Shared helpers of the train and evaluate tools: strict `--key value` parsing, the JSON pieces both print,
+/// and a rate-limited progress line on stderr.
+#pragma once
+
+#include <chrono>
+#include <map>
+#include <set>
+#include <stdexcept>
+#include <string>
+
+#include "lifelong_nav/evaluation.h"
+#include "lifelong_nav/topo_map.h"
+
+namespace lifelong_nav
+{
+namespace cli
+{
+/// A bad command line; main prints the message and exits 2.
+class UsageError : public std::runtime_error
+{
+public:
+  using std::runtime_error::runtime_error;
+};
+
+/// `--key value` options; every key must be in `known`, `flags` take no value. Throws UsageError.
+class Args
+{
+public:
+  Args(int argc, char** argv, const std::set<std::string>& known, const std::set<std::string>& flags = {});
+  bool has(const std::string& key) const;
+  std::string str(const std::string& key, const std::string& fallback = "") const;
+  /// Required option; throws UsageError naming it when missing.
+  std::string required(const std::string& key) const;
+  long long integer(const std::string& key, long long fallback, long long min, long long max) const;
+  double real(const std::string& key, double fallback, double min, double max) const;
+  bool flag(const std::string& key) const;
+  bool helpRequested() const
+  {
+    return help_;
+  }
+
+private:
+  std::map<std::string, std::string> values_;
+  bool help_ = false;
+};
+
+/// JSON array of the pairs that were not optimal: start, goal, success, steps, tree distance, path.
+std::string failuresJson(const TopoMap& map, const EvaluationResult& ev);
+
+/// Prints at most one progress line per `period_s` seconds on stderr.
+class Progress
+{
+public:
+  explicit Progress(double period_s = 1.0) : period_s_(period_s), t0_(Clock::now()), last_(t0_)
+  {
+  }
+  /// Whether a line is due now (always true when `force`).
+  bool due(bool force = false);
+  double elapsed() const
+  {
+    return std::chrono::duration<double>(Clock::now() - t0_).count();
+  }
+
+private:
+  using Clock = std::chrono::steady_clock;
+  double period_s_;
+  Clock::time_point t0_, last_;
+};
+}  // namespace cli
+}  // namespace lifelong_nav
