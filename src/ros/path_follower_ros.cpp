@@ -1,1 +1,191 @@
+#include "path_follower_ros.h"
 
+#include <geometry_msgs/Twist.h>
+#include <tf2/exceptions.h>
+
+#include <cmath>
+
+namespace lifelong_nav
+{
+namespace
+{
+double yawOf(const geometry_msgs::Quaternion& q)
+{
+  return std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
+}
+}  // namespace
+
+PathFollowerRos::PathFollowerRos(const ros::NodeHandle& nh, const ros::NodeHandle& pnh)
+  : nh_(nh), pnh_(pnh), tf_listener_(tf_buffer_)
+{
+}
+
+bool PathFollowerRos::init()
+{
+  sim::FollowerParams p;
+  pnh_.param<std::string>("global_frame", global_frame_, global_frame_);
+  pnh_.param<std::string>("base_frame", base_frame_, base_frame_);
+  pnh_.param("control_rate", control_rate_, control_rate_);
+  pnh_.param("transform_tolerance", transform_tolerance_, transform_tolerance_);
+  pnh_.param("max_linear_speed", p.max_linear_speed, p.max_linear_speed);
+  pnh_.param("max_angular_speed", p.max_angular_speed, p.max_angular_speed);
+  pnh_.param("max_linear_acceleration", p.max_linear_acceleration, p.max_linear_acceleration);
+  pnh_.param("max_angular_acceleration", p.max_angular_acceleration, p.max_angular_acceleration);
+  pnh_.param("waypoint_tolerance", p.waypoint_tolerance, p.waypoint_tolerance);
+  pnh_.param("goal_tolerance", p.goal_tolerance, p.goal_tolerance);
+  pnh_.param("heading_gain", p.heading_gain, p.heading_gain);
+  pnh_.param("linear_gain", p.linear_gain, p.linear_gain);
+  pnh_.param("rotate_in_place_angle", p.rotate_in_place_angle, p.rotate_in_place_angle);
+  pnh_.param("corner_angle", p.corner_angle, p.corner_angle);
+  pnh_.param("blocked_timeout", p.blocked_timeout, p.blocked_timeout);
+  pnh_.param("progress_epsilon", p.progress_epsilon, p.progress_epsilon);
+  // TurtleBot3 Burger limits: the follower never asks for more than the base can do.
+  if (p.max_linear_speed > 0.22 || p.max_angular_speed > 2.84)
+  {
+    ROS_WARN("path_follower_node: speed limits above the TurtleBot3's (0.22 m/s, 2.84 rad/s) are capped to them");
+    p.max_linear_speed = std::min(p.max_linear_speed, 0.22);
+    p.max_angular_speed = std::min(p.max_angular_speed, 2.84);
+  }
+  if (!std::isfinite(control_rate_) || control_rate_ <= 0.0 || !std::isfinite(transform_tolerance_) ||
+      transform_tolerance_ < 0.0)
+  {
+    ROS_FATAL("path_follower_node: ~control_rate must be > 0 and ~transform_tolerance >= 0");
+    return false;
+  }
+  try
+  {
+    controller_ = std::make_unique<sim::FollowerController>(p);
+  }
+  catch (const std::exception& e)
+  {
+    ROS_FATAL("path_follower_node: %s", e.what());
+    return false;
+  }
+  cmd_pub_ = nh_.advertise<geometry_msgs::Twist>("cmd_vel", 10);
+  status_pub_ = pnh_.advertise<FollowerStatus>("status", 10, true);
+  path_sub_ = pnh_.subscribe("path", 1, &PathFollowerRos::onPath, this);
+  timer_ = nh_.createTimer(ros::Duration(1.0 / control_rate_), &PathFollowerRos::onTimer, this);
+  publishStatus();
+  ROS_INFO("path_follower_node: following %s in %s (base %s) at %g Hz", path_sub_.getTopic().c_str(),
+           global_frame_.c_str(), base_frame_.c_str(), control_rate_);
+  return true;
+}
+
+void PathFollowerRos::onPath(const nav_msgs::Path::ConstPtr& msg)
+{
+  try
+  {
+    std::vector<sim::Pose2D> points;
+    points.reserve(msg->poses.size());
+    for (const auto& ps : msg->poses)
+      points.push_back({ ps.pose.position.x, ps.pose.position.y, yawOf(ps.pose.orientation) });
+    path_frame_ = msg->header.frame_id.empty() ? global_frame_ : msg->header.frame_id;
+    const double now = ros::Time::now().toSec();
+    if (!controller_->setPath(points, now))
+      ROS_WARN("path_follower_node: %s", controller_->message().c_str());
+    else if (points.empty())
+      ROS_INFO("path_follower_node: empty path: stopping");
+    else
+      ROS_INFO("path_follower_node: new path of %zu poses in %s (replaces any previous one)", points.size(),
+               path_frame_.c_str());
+    if (controller_->state() != sim::FollowerState::Following)
+      publishStop();
+    else
+      stopped_ = false;
+    publishStatus();
+  }
+  catch (const std::exception& e)
+  {
+    ROS_ERROR("path_follower_node: path ignored: %s", e.what());
+  }
+}
+
+bool PathFollowerRos::lookupRobot(sim::Pose2D& pose)
+{
+  try
+  {
+    const geometry_msgs::TransformStamped t = tf_buffer_.lookupTransform(path_frame_, base_frame_, ros::Time(0));
+    const double age = (ros::Time::now() - t.header.stamp).toSec();
+    if (transform_tolerance_ > 0.0 && !t.header.stamp.isZero() && age > transform_tolerance_)
+    {
+      tf_problem_ = "transform " + path_frame_ + " -> " + base_frame_ + " is " + std::to_string(age) + " s old";
+      return false;
+    }
+    pose.x = t.transform.translation.x;
+    pose.y = t.transform.translation.y;
+    pose.yaw = yawOf(t.transform.rotation);
+    tf_problem_.clear();
+    return true;
+  }
+  catch (const tf2::TransformException& e)
+  {
+    tf_problem_ = e.what();
+    return false;
+  }
+}
+
+void PathFollowerRos::onTimer(const ros::TimerEvent&)
+{
+  try
+  {
+    if (controller_->state() != sim::FollowerState::Following)
+    {
+      if (!stopped_)
+        publishStop();
+      return;
+    }
+    sim::Pose2D robot;
+    if (!lookupRobot(robot))
+    {
+      ROS_WARN_THROTTLE(2.0, "path_follower_node: holding still, no robot pose: %s", tf_problem_.c_str());
+      if (!stopped_)
+        publishStop();
+      publishStatus();
+      return;
+    }
+    const sim::BodyVelocity v = controller_->update(robot, ros::Time::now().toSec());
+    if (controller_->state() == sim::FollowerState::Following)
+    {
+      geometry_msgs::Twist cmd;
+      cmd.linear.x = v.linear;
+      cmd.angular.z = v.angular;
+      cmd_pub_.publish(cmd);
+      stopped_ = false;
+    }
+    else
+    {
+      publishStop();
+      if (controller_->state() == sim::FollowerState::Blocked)
+        ROS_WARN("path_follower_node: %s", controller_->message().c_str());
+      else
+        ROS_INFO("path_follower_node: %s", controller_->message().c_str());
+    }
+    publishStatus();
+  }
+  catch (const std::exception& e)
+  {
+    ROS_ERROR_THROTTLE(1.0, "path_follower_node: control step failed: %s", e.what());
+    publishStop();
+  }
+}
+
+void PathFollowerRos::publishStop()
+{
+  cmd_pub_.publish(geometry_msgs::Twist());
+  stopped_ = true;
+}
+
+void PathFollowerRos::publishStatus()
+{
+  FollowerStatus s;
+  s.header.stamp = ros::Time::now();
+  s.header.frame_id = path_frame_.empty() ? global_frame_ : path_frame_;
+  s.state = static_cast<uint8_t>(controller_->state());
+  s.target_index = static_cast<uint32_t>(controller_->targetIndex());
+  s.num_poses = static_cast<uint32_t>(controller_->numPoints());
+  s.distance_remaining = controller_->distanceRemaining();
+  s.message = tf_problem_.empty() ? controller_->message() : "waiting for tf: " + tf_problem_;
+  status_pub_.publish(s);
+  last_state_ = controller_->state();
+}
+}  // namespace lifelong_nav

@@ -1,1 +1,14 @@
-int main() { return 0; }
+// tb3_sim_node: the Bullet TurtleBot3 Burger simulator (see tb3_sim_ros.h, docs/sim.md).
+#include <ros/ros.h>
+
+#include "tb3_sim_ros.h"
+
+int main(int argc, char** argv)
+{
+  ros::init(argc, argv, "tb3_sim_node");
+  lifelong_nav::Tb3SimRos sim(ros::NodeHandle(), ros::NodeHandle("~"));
+  if (!sim.init())
+    return 1;
+  sim.run();
+  return 0;
+}

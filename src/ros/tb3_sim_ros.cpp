@@ -1,1 +1,383 @@
+#include "tb3_sim_ros.h"
 
+#include <geometry_msgs/TransformStamped.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/callback_queue.h>
+#include <rosgraph_msgs/Clock.h>
+#include <sensor_msgs/LaserScan.h>
+#include <std_msgs/UInt32.h>
+
+#include <cmath>
+#include <thread>
+
+namespace lifelong_nav
+{
+namespace
+{
+geometry_msgs::Quaternion yawToQuaternion(double yaw)
+{
+  geometry_msgs::Quaternion q;
+  q.z = std::sin(0.5 * yaw);
+  q.w = std::cos(0.5 * yaw);
+  return q;
+}
+
+geometry_msgs::TransformStamped makeTransform(const std::string& parent, const std::string& child, double x,
+                                              double y, double z, double yaw, const ros::Time& stamp)
+{
+  geometry_msgs::TransformStamped t;
+  t.header.stamp = stamp;
+  t.header.frame_id = parent;
+  t.child_frame_id = child;
+  t.transform.translation.x = x;
+  t.transform.translation.y = y;
+  t.transform.translation.z = z;
+  t.transform.rotation = yawToQuaternion(yaw);
+  return t;
+}
+
+ros::Time fromNanoseconds(int64_t ns)
+{
+  ros::Time t;
+  t.fromNSec(static_cast<uint64_t>(ns));
+  return t;
+}
+
+// A rate parameter: read, checked finite and positive (or >= 0 when zero is allowed).
+bool readRate(const ros::NodeHandle& pnh, const std::string& name, double& value, bool zero_ok)
+{
+  pnh.param(name, value, value);
+  if (!std::isfinite(value) || value < 0.0 || (!zero_ok && value == 0.0))
+  {
+    ROS_FATAL("tb3_sim_node: parameter ~%s must be finite and %s, got %g", name.c_str(), zero_ok ? ">= 0" : "> 0",
+              value);
+    return false;
+  }
+  return true;
+}
+}  // namespace
+
+Tb3SimRos::Tb3SimRos(const ros::NodeHandle& nh, const ros::NodeHandle& pnh) : nh_(nh), pnh_(pnh)
+{
+}
+
+bool Tb3SimRos::init()
+{
+  if (!pnh_.getParam("world", world_path_) || world_path_.empty())
+  {
+    ROS_FATAL("tb3_sim_node: the parameter ~world (path of a world file, SPEC §8) is required");
+    return false;
+  }
+  if (!readRate(pnh_, "real_time_factor", real_time_factor_, true) ||
+      !readRate(pnh_, "physics_rate", physics_rate_, false) || !readRate(pnh_, "scan_rate", scan_rate_, false) ||
+      !readRate(pnh_, "odom_rate", odom_rate_, false) || !readRate(pnh_, "cmd_vel_timeout", cmd_vel_timeout_, false) ||
+      !readRate(pnh_, "clock_max_wall_rate", clock_max_wall_rate_, true))
+    return false;
+  pnh_.param("publish_map_to_odom", publish_map_to_odom_, true);
+  pnh_.param<std::string>("odom_frame", odom_frame_, "odom");
+  pnh_.param<std::string>("base_frame", base_frame_, "base_footprint");
+  pnh_.param<std::string>("scan_frame", scan_frame_, "base_scan");
+
+  sim::WorldConfig config;
+  auto& drive = config.robot.drive;
+  pnh_.param("wheel_radius", drive.wheel_radius, drive.wheel_radius);
+  pnh_.param("wheel_separation", drive.wheel_separation, drive.wheel_separation);
+  pnh_.param("max_linear_speed", drive.max_linear_speed, drive.max_linear_speed);
+  pnh_.param("max_angular_speed", drive.max_angular_speed, drive.max_angular_speed);
+  pnh_.param("max_linear_acceleration", drive.max_linear_acceleration, drive.max_linear_acceleration);
+  pnh_.param("max_angular_acceleration", drive.max_angular_acceleration, drive.max_angular_acceleration);
+  pnh_.param("robot_radius", config.robot.radius, config.robot.radius);
+  pnh_.param("wheel_noise", config.robot.wheel_noise, config.robot.wheel_noise);
+  pnh_.param("scan_noise_stddev", config.lidar.noise_stddev, config.lidar.noise_stddev);
+  pnh_.param("scan_range_min", config.lidar.range_min, config.lidar.range_min);
+  pnh_.param("scan_range_max", config.lidar.range_max, config.lidar.range_max);
+  pnh_.param("scan_beams", config.lidar.beams, config.lidar.beams);
+  int seed = 0;
+  pnh_.param("seed", seed, 0);
+  config.seed = static_cast<uint64_t>(seed);
+
+  try
+  {
+    const sim::WorldSpec spec = sim::loadWorldFile(world_path_);
+    world_ = std::make_unique<sim::World>(spec, config);
+  }
+  catch (const LifelongNavError& e)
+  {
+    ROS_FATAL("tb3_sim_node: %s", e.what());
+    return false;
+  }
+  map_frame_ = world_->spec().frame_id;
+  if (scan_rate_ > physics_rate_ || odom_rate_ > physics_rate_)
+    ROS_WARN("tb3_sim_node: ~scan_rate and ~odom_rate above ~physics_rate (%g Hz) are capped to it", physics_rate_);
+
+  clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
+  odom_pub_ = nh_.advertise<nav_msgs::Odometry>("odom", 10);
+  scan_pub_ = nh_.advertise<sensor_msgs::LaserScan>("scan", 5);
+  collisions_pub_ = pnh_.advertise<std_msgs::UInt32>("collisions", 1, true);
+  dropped_pub_ = pnh_.advertise<std_msgs::UInt32>("dropped_commands", 1, true);
+  clamped_pub_ = pnh_.advertise<std_msgs::UInt32>("clamped_commands", 1, true);
+  cmd_sub_ = nh_.subscribe("cmd_vel", 10, &Tb3SimRos::onCmdVel, this, ros::TransportHints().tcpNoDelay());
+  reset_srv_ = pnh_.advertiseService("reset_pose", &Tb3SimRos::onResetPose, this);
+  add_srv_ = pnh_.advertiseService("add_obstacle", &Tb3SimRos::onAddObstacle, this);
+  remove_srv_ = pnh_.advertiseService("remove_obstacle", &Tb3SimRos::onRemoveObstacle, this);
+
+  ROS_INFO("tb3_sim_node: world %s (%zu walls, %zu obstacles), physics %g Hz, scan %g Hz, odom %g Hz, "
+           "real-time factor %g%s",
+           world_path_.c_str(), world_->spec().walls.size(), world_->spec().obstacles.size(), physics_rate_,
+           scan_rate_, odom_rate_, real_time_factor_, real_time_factor_ == 0.0 ? " (as fast as possible)" : "");
+  return true;
+}
+
+ros::Time Tb3SimRos::simNow() const
+{
+  return fromNanoseconds(world_->timeNanoseconds());
+}
+
+void Tb3SimRos::publishStatic()
+{
+  const sim::LidarConfig& lidar = world_->config().lidar;
+  std::vector<geometry_msgs::TransformStamped> transforms;
+  transforms.push_back(makeTransform(base_frame_, scan_frame_, lidar.x, lidar.y, lidar.z, 0.0, simNow()));
+  // TurtleBot3's base_link sits 10 mm above base_footprint.
+  transforms.push_back(makeTransform(base_frame_, "base_link", 0.0, 0.0, 0.010, 0.0, simNow()));
+  if (publish_map_to_odom_)  // ground-truth odometry: the odom frame coincides with the world frame
+    transforms.push_back(makeTransform(map_frame_, odom_frame_, 0.0, 0.0, 0.0, 0.0, simNow()));
+  static_tf_.sendTransform(transforms);
+}
+
+void Tb3SimRos::publishClock(const ros::Time& now)
+{
+  rosgraph_msgs::Clock msg;
+  msg.clock = now;
+  clock_pub_.publish(msg);
+}
+
+void Tb3SimRos::publishOdom(const ros::Time& now)
+{
+  const sim::RobotState s = world_->robot();
+  nav_msgs::Odometry odom;
+  odom.header.stamp = now;
+  odom.header.frame_id = odom_frame_;
+  odom.child_frame_id = base_frame_;
+  odom.pose.pose.position.x = s.pose.x;
+  odom.pose.pose.position.y = s.pose.y;
+  odom.pose.pose.orientation = yawToQuaternion(s.pose.yaw);
+  odom.twist.twist.linear.x = s.velocity.linear;
+  odom.twist.twist.angular.z = s.velocity.angular;
+  // Planar robot: x, y, yaw are known well; z, roll, pitch are not estimated at all (large variance).
+  const double known = 1e-4, unknown = 1e6;
+  for (int i = 0; i < 6; ++i)
+  {
+    const bool planar = i == 0 || i == 1 || i == 5;
+    odom.pose.covariance[i * 6 + i] = planar ? known : unknown;
+    odom.twist.covariance[i * 6 + i] = planar ? known : unknown;
+  }
+  odom_pub_.publish(odom);
+  tf_.sendTransform(makeTransform(odom_frame_, base_frame_, s.pose.x, s.pose.y, 0.0, s.pose.yaw, now));
+}
+
+void Tb3SimRos::publishScan(const ros::Time& now)
+{
+  world_->scan(ranges_);
+  const sim::LidarConfig& lidar = world_->config().lidar;
+  sensor_msgs::LaserScan scan;
+  scan.header.stamp = now;
+  scan.header.frame_id = scan_frame_;
+  scan.angle_increment = static_cast<float>(2.0 * M_PI / lidar.beams);
+  scan.angle_min = 0.0f;
+  scan.angle_max = scan.angle_increment * static_cast<float>(lidar.beams - 1);
+  scan.time_increment = 0.0f;  // every beam is cast at the same instant
+  scan.scan_time = static_cast<float>(1.0 / scan_rate_);
+  scan.range_min = static_cast<float>(lidar.range_min);
+  scan.range_max = static_cast<float>(lidar.range_max);
+  scan.ranges = ranges_;
+  scan_pub_.publish(scan);
+}
+
+void Tb3SimRos::publishCounters()
+{
+  const uint32_t contacts = world_->contactCount();
+  if (!contacts_published_ || contacts != published_contacts_)
+  {
+    std_msgs::UInt32 msg;
+    msg.data = contacts;
+    collisions_pub_.publish(msg);
+    if (contacts_published_ && contacts > published_contacts_)
+    {
+      const sim::Pose2D p = world_->robot().pose;
+      ROS_WARN("tb3_sim_node: contact %u at t=%.3f s, robot at (%.3f, %.3f)", contacts, world_->time(), p.x, p.y);
+    }
+    published_contacts_ = contacts;
+    contacts_published_ = true;
+  }
+  if (counters_dirty_)
+  {
+    std_msgs::UInt32 msg;
+    msg.data = dropped_commands_;
+    dropped_pub_.publish(msg);
+    msg.data = clamped_commands_;
+    clamped_pub_.publish(msg);
+    counters_dirty_ = false;
+  }
+}
+
+void Tb3SimRos::onCmdVel(const geometry_msgs::Twist::ConstPtr& msg)
+{
+  try
+  {
+    const sim::CommandResult r = world_->setCommand(msg->linear.x, msg->angular.z);
+    if (r == sim::CommandResult::Rejected)
+    {
+      ++dropped_commands_;
+      counters_dirty_ = true;
+      ROS_WARN_THROTTLE(1.0, "tb3_sim_node: dropped a non-finite cmd_vel (v=%g, w=%g); %u dropped so far",
+                        msg->linear.x, msg->angular.z, dropped_commands_);
+      return;
+    }
+    if (r == sim::CommandResult::Clamped)
+    {
+      ++clamped_commands_;
+      counters_dirty_ = true;
+      ROS_WARN_THROTTLE(5.0, "tb3_sim_node: clamped cmd_vel (v=%g, w=%g) to |v|<=%g, |w|<=%g; %u clamped so far",
+                        msg->linear.x, msg->angular.z, world_->config().robot.drive.max_linear_speed,
+                        world_->config().robot.drive.max_angular_speed, clamped_commands_);
+    }
+    last_cmd_ns_ = world_->timeNanoseconds();
+  }
+  catch (const std::exception& e)
+  {
+    ROS_ERROR_THROTTLE(1.0, "tb3_sim_node: cmd_vel ignored: %s", e.what());
+  }
+}
+
+bool Tb3SimRos::onResetPose(ResetPose::Request& req, ResetPose::Response& res)
+{
+  try
+  {
+    world_->resetRobot({ req.x, req.y, req.yaw });
+    last_cmd_ns_ = -1;
+    res.success = true;
+    res.message = "robot at (" + std::to_string(req.x) + ", " + std::to_string(req.y) + ", " +
+                  std::to_string(req.yaw) + ")";
+  }
+  catch (const std::exception& e)
+  {
+    res.success = false;
+    res.message = e.what();
+    ROS_WARN("tb3_sim_node: reset_pose refused: %s", e.what());
+  }
+  return true;
+}
+
+bool Tb3SimRos::onAddObstacle(AddObstacle::Request& req, AddObstacle::Response& res)
+{
+  try
+  {
+    sim::BoxSpec box;
+    box.name = req.name;
+    box.x = req.x;
+    box.y = req.y;
+    box.size_x = req.size_x;
+    box.size_y = req.size_y;
+    box.yaw = req.yaw;
+    const bool replaced = world_->addObstacle(box);
+    res.success = true;
+    res.message = std::string(replaced ? "replaced" : "added") + " obstacle '" + req.name + "'";
+    ROS_INFO("tb3_sim_node: %s", res.message.c_str());
+  }
+  catch (const std::exception& e)
+  {
+    res.success = false;
+    res.message = e.what();
+    ROS_WARN("tb3_sim_node: add_obstacle refused: %s", e.what());
+  }
+  return true;
+}
+
+bool Tb3SimRos::onRemoveObstacle(RemoveObstacle::Request& req, RemoveObstacle::Response& res)
+{
+  try
+  {
+    res.success = world_->removeObstacle(req.name);
+    res.message = res.success ? "removed obstacle '" + req.name + "'" : "no obstacle named '" + req.name + "'";
+  }
+  catch (const std::exception& e)
+  {
+    res.success = false;
+    res.message = e.what();
+  }
+  return true;
+}
+
+void Tb3SimRos::run()
+{
+  const int64_t step_ns = std::llround(1e9 / physics_rate_);
+  const double dt = static_cast<double>(step_ns) * 1e-9;
+  const int64_t scan_ns = std::max(step_ns, static_cast<int64_t>(std::llround(1e9 / scan_rate_)));
+  const int64_t odom_ns = std::max(step_ns, static_cast<int64_t>(std::llround(1e9 / odom_rate_)));
+  const int64_t timeout_ns = std::llround(cmd_vel_timeout_ * 1e9);
+  const double clock_min_wall = clock_max_wall_rate_ > 0.0 ? 1.0 / clock_max_wall_rate_ : 0.0;
+  ros::CallbackQueue* queue = ros::getGlobalCallbackQueue();
+
+  publishStatic();
+  publishClock(simNow());
+  publishOdom(simNow());
+  publishScan(simNow());
+  publishCounters();
+  int64_t next_scan = scan_ns, next_odom = odom_ns;
+
+  // Pacing anchor: sim time `anchor_sim` should be reached at wall time `anchor_wall`.
+  ros::WallTime anchor_wall = ros::WallTime::now();
+  int64_t anchor_sim = world_->timeNanoseconds();
+  ros::WallTime last_clock_wall = anchor_wall;
+
+  while (ros::ok())
+  {
+    queue->callAvailable();
+    const int64_t now_ns = world_->timeNanoseconds();
+    if (last_cmd_ns_ >= 0 && now_ns - last_cmd_ns_ > timeout_ns)
+    {
+      world_->stop();  // cmd_vel watchdog: no command for cmd_vel_timeout (sim time) → stop
+      last_cmd_ns_ = -1;
+    }
+    world_->step(dt);
+    const int64_t t = world_->timeNanoseconds();
+    const ros::Time stamp = fromNanoseconds(t);
+    const bool odom_due = t >= next_odom, scan_due = t >= next_scan;
+    const ros::WallTime wall = ros::WallTime::now();
+    // /clock every step, but never faster than clock_max_wall_rate in wall time (when far faster than
+    // real time, rospy subscribers could not keep up); always before an odom or scan with that stamp.
+    if (odom_due || scan_due || (wall - last_clock_wall).toSec() >= clock_min_wall)
+    {
+      publishClock(stamp);
+      last_clock_wall = wall;
+    }
+    if (odom_due)
+    {
+      publishOdom(stamp);
+      next_odom += odom_ns * ((t - next_odom) / odom_ns + 1);
+    }
+    if (scan_due)
+    {
+      publishScan(stamp);
+      next_scan += scan_ns * ((t - next_scan) / scan_ns + 1);
+    }
+    publishCounters();
+
+    if (real_time_factor_ > 0.0)
+    {
+      const double ahead = static_cast<double>(t - anchor_sim) * 1e-9 / real_time_factor_ -
+                           (ros::WallTime::now() - anchor_wall).toSec();
+      if (ahead > 0.0)
+        ros::WallDuration(ahead).sleep();
+      else if (ahead < -0.25)
+      {
+        // Too slow to keep up (CPU starved): re-anchor instead of racing to catch up in a burst.
+        ROS_WARN_THROTTLE(10.0, "tb3_sim_node: cannot keep real-time factor %g; running behind", real_time_factor_);
+        anchor_wall = ros::WallTime::now();
+        anchor_sim = t;
+      }
+    }
+  }
+}
+}  // namespace lifelong_nav

@@ -1,0 +1,17 @@
+# path_follower_node defaults (private parameters, read once at start).
+global_frame: map                # frame assumed for a path with an empty frame_id
+base_frame: base_footprint       # robot frame looked up in tf2
+control_rate: 20.0               # Hz (ROS time, i.e. sim time under /use_sim_time)
+transform_tolerance: 0.5         # s, older robot transforms are not trusted (0 = any age)
+max_linear_speed: 0.22           # m/s (TurtleBot3 Burger limit)
+max_angular_speed: 2.0           # rad/s (robot limit 2.84)
+max_linear_acceleration: 1.0     # m/s^2
+max_angular_acceleration: 3.0    # rad/s^2
+waypoint_tolerance: 0.10         # m, an intermediate pose counts as passed within this
+goal_tolerance: 0.05             # m, the last pose counts as reached within this
+heading_gain: 2.5                # 1/s, w = gain * heading error
+linear_gain: 1.0                 # 1/s, v <= gain * distance when slowing for a corner or the goal
+rotate_in_place_angle: 0.6       # rad, turn on the spot when the heading error is larger
+corner_angle: 0.3                # rad, slow down for poses where the path turns more than this
+blocked_timeout: 10.0            # s without progress -> stop and report BLOCKED
+progress_epsilon: 0.05           # m, the distance remaining must shrink by this to count as progress

@@ -1,0 +1,26 @@
+# tb3_sim_node defaults (private parameters, read once at start). SPEC §8.
+# world: ""                      # required: path of the world file (YAML, SPEC §8); set by the launch file
+real_time_factor: 1.0            # sim s per wall s; 0 = as fast as possible
+physics_rate: 200.0              # Hz (sim time), Bullet step = 1/physics_rate
+scan_rate: 5.0                   # Hz (sim time), 360-beam lidar
+odom_rate: 50.0                  # Hz (sim time), odom topic and tf odom -> base_footprint
+cmd_vel_timeout: 0.5             # s (sim time) without cmd_vel before the robot is stopped
+clock_max_wall_rate: 1000.0      # Hz (wall time) cap on /clock messages when far faster than real time; 0 = every step
+publish_map_to_odom: true        # static identity map -> odom (ground-truth odometry, REP 105)
+odom_frame: odom
+base_frame: base_footprint
+scan_frame: base_scan
+# TurtleBot3 Burger
+wheel_radius: 0.033              # m
+wheel_separation: 0.160          # m
+max_linear_speed: 0.22           # m/s, |v| bound (larger commands are clamped)
+max_angular_speed: 2.84          # rad/s, |w| bound
+max_linear_acceleration: 2.5     # m/s^2
+max_angular_acceleration: 3.2    # rad/s^2
+robot_radius: 0.105              # m, collision cylinder
+wheel_noise: 0.0                 # relative std-dev of executed wheel speeds (slip); 0 = ideal
+scan_noise_stddev: 0.0           # m, Gaussian lidar range noise
+scan_range_min: 0.12             # m
+scan_range_max: 3.5              # m
+scan_beams: 360
+seed: 0                          # seeds wheel and lidar noise

@@ -1,0 +1,12 @@
+<!-- The Bullet TurtleBot3 Burger simulator alone: /clock, odom, scan, tf (map -> odom -> base_footprint -> base_scan). -->
+<launch>
+  <arg name="world" default="$(find lifelong_nav)/maps/house_world.yaml" doc="world file (SPEC §8)"/>
+  <arg name="real_time_factor" default="1.0" doc="sim s per wall s; 0 = as fast as possible"/>
+  <arg name="use_sim_time" default="true"/>
+  <param name="/use_sim_time" value="$(arg use_sim_time)"/>
+  <node pkg="lifelong_nav" type="tb3_sim_node" name="tb3_sim" output="screen" required="true">
+    <rosparam command="load" file="$(find lifelong_nav)/config/tb3_sim.yaml"/>
+    <param name="world" value="$(arg world)"/>
+    <param name="real_time_factor" value="$(arg real_time_factor)"/>
+  </node>
+</launch>

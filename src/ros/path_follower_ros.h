@@ -1,0 +1,54 @@
+/// @file path_follower_ros.h
+/// ROS wrapper of sim::FollowerController: follows a nav_msgs/Path received on ~path (poses in any
+/// frame tf2 can relate to ~base_frame, normally map) by publishing cmd_vel, and reports progress,
+/// arrival and blockage as lifelong_nav/FollowerStatus on ~status (latched). A new path replaces the
+/// old one; an empty path stops the robot.
+#pragma once
+
+#include <lifelong_nav/FollowerStatus.h>
+#include <nav_msgs/Path.h>
+#include <ros/ros.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+
+#include <memory>
+#include <string>
+
+#include "lifelong_nav/sim/follower_controller.h"
+
+namespace lifelong_nav
+{
+class PathFollowerRos
+{
+public:
+  PathFollowerRos(const ros::NodeHandle& nh, const ros::NodeHandle& pnh);
+
+  /// Read the parameters once, connect topics and start the control timer. Logs and returns false on error.
+  bool init();
+
+private:
+  void onPath(const nav_msgs::Path::ConstPtr& msg);
+  void onTimer(const ros::TimerEvent& event);
+  bool lookupRobot(sim::Pose2D& pose);
+  void publishStatus();
+  void publishStop();
+
+  ros::NodeHandle nh_, pnh_;
+  tf2_ros::Buffer tf_buffer_;
+  tf2_ros::TransformListener tf_listener_;
+  std::unique_ptr<sim::FollowerController> controller_;
+
+  std::string global_frame_ = "map";
+  std::string base_frame_ = "base_footprint";
+  std::string path_frame_;
+  double control_rate_ = 20.0;
+  double transform_tolerance_ = 0.5;
+
+  ros::Subscriber path_sub_;
+  ros::Publisher cmd_pub_, status_pub_;
+  ros::Timer timer_;
+  sim::FollowerState last_state_ = sim::FollowerState::Idle;
+  std::string tf_problem_;
+  bool stopped_ = true;
+};
+}  // namespace lifelong_nav

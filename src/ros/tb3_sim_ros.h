@@ -1,0 +1,77 @@
+/// @file tb3_sim_ros.h
+/// ROS wrapper of the Bullet world (SPEC §8): steps lifelong_nav::sim::World at ~physics_rate, paces
+/// it at ~real_time_factor against the wall clock (0 = as fast as possible), and publishes /clock,
+/// odom, tf (odom → base_footprint, static map → odom and base_footprint → base_scan), scan and
+/// ~collisions. Subscribes cmd_vel (with a watchdog); services ~reset_pose, ~add_obstacle, ~remove_obstacle.
+#pragma once
+
+#include <geometry_msgs/Twist.h>
+#include <lifelong_nav/AddObstacle.h>
+#include <lifelong_nav/RemoveObstacle.h>
+#include <lifelong_nav/ResetPose.h>
+#include <ros/ros.h>
+#include <tf2_ros/static_transform_broadcaster.h>
+#include <tf2_ros/transform_broadcaster.h>
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "lifelong_nav/sim/world.h"
+
+namespace lifelong_nav
+{
+class Tb3SimRos
+{
+public:
+  /// `nh` for the public topics (cmd_vel, odom, scan), `pnh` for parameters, ~collisions and services.
+  Tb3SimRos(const ros::NodeHandle& nh, const ros::NodeHandle& pnh);
+
+  /// Read the parameters once and build the world. Logs the reason and returns false on any error.
+  bool init();
+  /// Step, publish and pace until shutdown. Callbacks run on this thread between steps.
+  void run();
+
+private:
+  void onCmdVel(const geometry_msgs::Twist::ConstPtr& msg);
+  bool onResetPose(ResetPose::Request& req, ResetPose::Response& res);
+  bool onAddObstacle(AddObstacle::Request& req, AddObstacle::Response& res);
+  bool onRemoveObstacle(RemoveObstacle::Request& req, RemoveObstacle::Response& res);
+
+  void publishStatic();
+  void publishClock(const ros::Time& now);
+  void publishOdom(const ros::Time& now);
+  void publishScan(const ros::Time& now);
+  void publishCounters();
+  ros::Time simNow() const;
+
+  ros::NodeHandle nh_, pnh_;
+  std::unique_ptr<sim::World> world_;
+
+  // Parameters (see config/tb3_sim.yaml for units and defaults).
+  std::string world_path_;
+  double real_time_factor_ = 1.0;
+  double physics_rate_ = 200.0;
+  double scan_rate_ = 5.0;
+  double odom_rate_ = 50.0;
+  double cmd_vel_timeout_ = 0.5;
+  double clock_max_wall_rate_ = 1000.0;
+  bool publish_map_to_odom_ = true;
+  std::string map_frame_, odom_frame_, base_frame_, scan_frame_;
+
+  ros::Publisher clock_pub_, odom_pub_, scan_pub_, collisions_pub_, dropped_pub_, clamped_pub_;
+  ros::Subscriber cmd_sub_;
+  ros::ServiceServer reset_srv_, add_srv_, remove_srv_;
+  tf2_ros::TransformBroadcaster tf_;
+  tf2_ros::StaticTransformBroadcaster static_tf_;
+
+  int64_t last_cmd_ns_ = -1;  ///< sim time of the last accepted command, -1 = none since the last stop
+  uint32_t dropped_commands_ = 0;
+  uint32_t clamped_commands_ = 0;
+  bool counters_dirty_ = true;
+  uint32_t published_contacts_ = 0;
+  bool contacts_published_ = false;
+  std::vector<float> ranges_;
+};
+}  // namespace lifelong_nav
