@@ -304,3 +304,21 @@ TEST_F(TransferCli, RefusesBadArguments)
                 .status,
             2);
 }
+
+TEST(TransferTrainer, EpsilonFromBetaAndWarmStartOptions)
+{
+  const TopoMap house = TopoMap::load(kMaps + "house.yaml");
+  const TopoMap obstacle = TopoMap::load(kMaps + "house_obstacle.yaml");
+  TransferConfig tc;
+  tc.warm_start = true;
+  tc.epsilon_from_beta = true;
+  tc.eval_every = 0;
+  const Mlp src = randomNetwork(house, 48, 5);
+  TransferTrainer t(house, src, obstacle, smallConfig(obstacle, 10), tc, 1);
+  EXPECT_NEAR(t.targetConfig().epsilon_initial, 4.0 / 19.0, 1e-12);
+  EXPECT_NEAR(t.targetConfig().epsilon_min, 0.4 / 19.0, 1e-12);
+  EXPECT_EQ(t.targetConfig().hidden, 48);  // the source's, for the warm start
+  // A warm network acts like the source at a shared (state, goal) before any training.
+  const Policy source = sourceGreedyPolicy(house, src);
+  EXPECT_EQ(t.agent().greedy(obstacle.find("V3"), obstacle.find("D4")), source(house.find("V3"), house.find("D4")));
+}

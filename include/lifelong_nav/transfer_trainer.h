@@ -28,6 +28,10 @@ struct TransferConfig
   /// states and goals and all deeper layers (the target hidden size is then the source's). Unmatched columns keep
   /// their random initialisation.
   bool warm_start = false;
+  /// Beyond the paper: explore only as much as the map is new — ε from max(0.05, 1 − β₀) down to a tenth of that
+  /// (the paper's 1.0 → 0.1 ratio), instead of the profile's ε schedule. Meant for use with warm_start: a warm
+  /// network already knows the shared part, and ε = 1 would spend hundreds of episodes unlearning it.
+  bool epsilon_from_beta = false;
   double threshold = 0.425;  ///< training success threshold of time-to-threshold
   int window = 100;          ///< episodes of the jumpstart and of the moving training success
   int eval_every = 100;      ///< evaluate the target greedy policy every N episodes (and before training)

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -125,6 +126,11 @@ TransferTrainer::TransferTrainer(const TopoMap& source_map, const Mlp& source_ne
   if (config_.eval_every < 0)
     throw ArgumentError("transfer: --eval-every must be >= 0, got " + std::to_string(config_.eval_every));
   target_config.eval_every = config_.eval_every;
+  if (config_.epsilon_from_beta)
+  {
+    target_config.epsilon_initial = std::max(0.05, 1.0 - matching_.beta0());
+    target_config.epsilon_min = 0.1 * target_config.epsilon_initial;
+  }
   if (config_.warm_start)
   {
     target_config.hidden = source_network.shape().hidden;

@@ -20,15 +20,18 @@ void usage(std::ostream& os)
         "                --variant none|no-beta|constant-beta|beta-decay [--episodes N] [--seed S]\n"
         "                [--threshold T] [--eval-every N] --out MODEL\n"
         "                [--profile paper|fast] [--beta-episodes N] [--beta-min B] [--window N]\n"
-        "                [--warm-start] [--match-position] [--position-tolerance M]\n"
+        "                [--warm-start] [--epsilon-from-beta] [--match-position] [--position-tolerance M]\n"
+        "                [--epsilon-init E] [--epsilon-min E] [--epsilon-episodes N]\n"
         "                [--log EPISODES.csv] [--curve EVALS.csv] [--quiet]\n"
         "  --variant        none: from scratch; no-beta: beta = 1; constant-beta: beta = beta0; beta-decay: eq. 5\n"
         "  --episodes       training episodes (default: the profile's for the target map)\n"
         "  --threshold      training success threshold of time_to_threshold (default 0.425, the paper's)\n"
         "  --eval-every     test evaluation period in episodes (default 100; also before training)\n"
         "  --beta-episodes  episodes over which beta decays to beta_min (default: epsilon's)\n"
+        "  --epsilon-*      the target agent's epsilon schedule (eq. 5; default: the profile's, decaying over --episodes)\n"
         "  --beta-min       final beta (default 0.1 * beta0)\n"
         "  --warm-start     beyond the paper: start from the source weights of shared states and goals\n"
+        "  --epsilon-from-beta beyond the paper: epsilon from max(0.05, 1 - beta0) down to a tenth of that\n"
         "  --match-position beyond the paper: also match renamed nodes by position (within --position-tolerance m)\n"
         "  --log / --curve  per-episode CSV (episode,epsilon,beta,reward,success,steps,choice_*) and evaluation CSV\n"
         "Progress goes to stderr; the last stdout line is one JSON object with test_success_rate, optimal_path_rate,\n"
@@ -64,8 +67,8 @@ int main(int argc, char** argv)
     const cli::Args args(argc, argv,
                          { "source-map", "source-model", "map", "variant", "episodes", "seed", "threshold",
                            "eval-every", "out", "profile", "beta-episodes", "beta-min", "window",
-                           "position-tolerance", "log", "curve" },
-                         { "warm-start", "match-position", "quiet" });
+                           "position-tolerance", "log", "curve", "epsilon-init", "epsilon-min", "epsilon-episodes" },
+                         { "warm-start", "epsilon-from-beta", "match-position", "quiet" });
     if (args.helpRequested())
     {
       usage(std::cout);
@@ -83,6 +86,9 @@ int main(int argc, char** argv)
     tc.beta_decay_episodes = static_cast<int>(args.integer("beta-episodes", 0, 1, 100000000));
     tc.beta_min = args.real("beta-min", -1.0, 0.0, 1.0);
     tc.warm_start = args.flag("warm-start");
+    tc.epsilon_from_beta = args.flag("epsilon-from-beta");
+    if (tc.epsilon_from_beta && (args.has("epsilon-init") || args.has("epsilon-min")))
+      throw cli::UsageError("--epsilon-from-beta sets epsilon itself; do not combine it with --epsilon-init/--epsilon-min");
     tc.matching.by_position = args.flag("match-position");
     tc.matching.position_tolerance = args.real("position-tolerance", tc.matching.position_tolerance, 0.0, 1e6);
     const bool quiet = args.flag("quiet");
@@ -99,6 +105,12 @@ int main(int argc, char** argv)
     c.episodes = static_cast<int>(args.integer("episodes", c.episodes, 1, 100000000));
     if (args.has("episodes") && c.epsilon_decay_episodes > c.episodes)
       c.epsilon_decay_episodes = c.episodes;
+    c.epsilon_initial = args.real("epsilon-init", c.epsilon_initial, 1e-9, 1.0);
+    c.epsilon_min = args.real("epsilon-min", c.epsilon_min, 1e-9, 1.0);
+    if (c.epsilon_min > c.epsilon_initial)
+      throw cli::UsageError("--epsilon-min must not exceed --epsilon-init");
+    c.epsilon_decay_episodes =
+        static_cast<int>(args.integer("epsilon-episodes", c.epsilon_decay_episodes, 0, 100000000));
 
     probeWritable(out_path, "--out");
     if (args.has("log"))
@@ -189,11 +201,15 @@ int main(int argc, char** argv)
         .add("beta_min", trainer.schedule().minimum())
         .add("beta_decay", trainer.schedule().factor())
         .add("final_beta", res.log.empty() ? trainer.schedule().initial() : res.log.back().beta)
+        .add("epsilon_initial", tcfg.epsilon_initial)
+        .add("epsilon_min", tcfg.epsilon_min)
+        .add("epsilon_decay_episodes", tcfg.epsilon_decay_episodes > 0 ? tcfg.epsilon_decay_episodes : tcfg.episodes)
         .add("matched_states", trainer.matching().matched())
         .add("matched_by_position", trainer.matching().matchedByPosition())
         .add("target_states", map.numStates())
         .add("source_states", source_map.numStates())
         .add("warm_start", tc.warm_start)
+        .add("epsilon_from_beta", tc.epsilon_from_beta)
         .add("match_position", tc.matching.by_position)
         .raw("choices", choices.str())
         .add("profile", tcfg.profile)
