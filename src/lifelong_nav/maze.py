@@ -117,12 +117,15 @@ class CellGrid(object):
         fs_t, fl_t = _inner_runs(blocked.T, False)
         bs, bl = _inner_runs(blocked, True)
         bs_t, bl_t = _inner_runs(blocked.T, True)
-        if len(fl) == 0 or len(fl_t) == 0 or len(bl) == 0:
+        if len(fl) == 0 or len(fl_t) == 0:
             raise MazeError("%s: no maze structure (no corridors between walls)" % source)
         # Openings in a wall line are exactly one corridor wide and every other free run is wider;
-        # walls seen across are exactly one wall thick. Both are the shortest inner runs.
+        # walls seen across are exactly one wall thick. Both are the shortest inner runs. (A tiny
+        # maze may show no wall end-on; Moving AI walls are one pixel thick, and the pattern check
+        # below refuses the grid if that guess is wrong.)
         self.w = int(min(fl.min(), fl_t.min()))
-        self.t = int(min(bl.min(), bl_t.min()) if len(bl_t) else bl.min())
+        inner_walls = np.concatenate((bl, bl_t))
+        self.t = int(inner_walls.min()) if len(inner_walls) else 1
         self.p = self.w + self.t
         # A free run of exactly w starts right after a lattice line: that fixes the offsets.
         col_starts = fs[fl == self.w]

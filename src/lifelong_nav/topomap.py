@@ -346,3 +346,42 @@ def write_atomic(path, text):
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
+
+
+def branch_mismatches(topo, tolerance_deg=30.0):
+    """Edges whose branch label disagrees with the geometry: list of (child, label, angle_deg).
+
+    The heading at a node is the direction of the last segment of the edge entering it (for Home:
+    the first segment towards its forward child); each child's direction is the first segment of
+    its edge. Left is counter-clockwise (REP 103, y up). Home without a forward child is skipped.
+    """
+    def direction(a, b):
+        return (b[0] - a[0], b[1] - a[1])
+
+    out = []
+    for n in topo.nodes:
+        if not n.children:
+            continue
+        if n.parent is not None:
+            pts = topo.edge_polyline(n.name)
+            heading = direction(pts[-2], pts[-1])
+        elif "forward" in n.children:
+            pts = topo.edge_polyline(n.children["forward"])
+            heading = direction(pts[0], pts[1])
+        else:
+            continue
+        for label, child in n.children.items():
+            pts = topo.edge_polyline(child)
+            d = direction(pts[0], pts[1])
+            ang = math.degrees(math.atan2(heading[0] * d[1] - heading[1] * d[0], heading[0] * d[0] + heading[1] * d[1]))
+            if abs(ang) <= tolerance_deg:
+                geo = "forward"
+            elif tolerance_deg < ang < 180.0 - tolerance_deg:
+                geo = "left"
+            elif -180.0 + tolerance_deg < ang < -tolerance_deg:
+                geo = "right"
+            else:
+                geo = "backward"
+            if geo != label:
+                out.append((child, label, round(ang, 1)))
+    return out
