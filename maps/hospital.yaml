@@ -50,7 +50,7 @@ nodes:
   - {name: V19, kind: waypoint, x: 47.0, y: -5.5, parent: V4, branch: right}  # laboratories corridor
   - {name: D20, kind: destination, x: 50.75, y: -5.5, parent: V19, branch: left}  # pathology lab
   - {name: D21, kind: destination, x: 43.25, y: -5.5, parent: V19, branch: right}  # blood bank
-  - {name: V20, kind: waypoint, x: 60.0, y: 5.5, parent: V5, branch: left}  # wards corridor
+  - {name: V20, kind: waypoint, x: 60.0, y: 5.5, parent: V5, branch: left}  # wards corridor, fire doors
   - {name: V21, kind: waypoint, x: 60.0, y: 12.5, parent: V20, branch: forward}  # wards corridor
   - {name: D22, kind: destination, x: 56.25, y: 12.5, parent: V21, branch: left}  # ward A
   - {name: D23, kind: destination, x: 63.75, y: 12.5, parent: V21, branch: right}  # ward B

@@ -281,7 +281,7 @@ def hospital():
         for k, (yc, y0, y1, rlist) in enumerate(levels):
             wname = "V%d" % next(wp)
             rows.append((wname, "waypoint", X, sgn * yc, parent, branch))
-            rooms[wname] = "%s corridor" % dept
+            rooms[wname] = "%s corridor" % dept if any(r[2] for r in rlist) else "%s corridor, fire doors" % dept
             for rside, label, mapped in rlist:
                 sx = side_x[rside]
                 _rect(fp, X + sx * 1.1, sgn * y0, X + sx * 6.4, sgn * y1, label)

@@ -18,8 +18,8 @@ KINDS = ("home", "waypoint", "destination")
 BRANCHES = ("left", "right", "forward")
 UNKNOWN = "U"
 _NAME_RE = re.compile(r"^[A-Za-z0-9_]+$")
-_TOP_KEYS = {"name", "frame_id", "world", "nodes"}
-_NODE_KEYS = {"name", "kind", "x", "y", "parent", "branch", "via"}
+_TOP_KEYS = {"name", "frame_id", "world", "description", "nodes"}  # as the C++ loader
+_NODE_KEYS = {"name", "kind", "x", "y", "parent", "branch", "via", "description"}
 
 
 class MapError(Exception):
