@@ -170,3 +170,47 @@ def md_table(header, rows):
     for r in rows:
         out.append("| " + " | ".join(str(c) for c in r) + " |")
     return "\n".join(out) + "\n"
+
+
+# ---------------------------------------------------------------------------------------------------------
+# One map change: a source model per seed, then every configuration for every seed
+# ---------------------------------------------------------------------------------------------------------
+
+def run_change(runner, group, source_map, target_map, seeds, configs, source_profile="paper", source_models=None):
+    """configs: list of (label, variant, extra_args, episodes). Returns (sources, {label: [result per seed]}).
+
+    `source_models` (one per seed) replaces training a source model on `source_map` per seed.
+    """
+    if source_models is None:
+        sources = runner.parallel(lambda s: runner.train(source_map, s, source_profile), [(s,) for s in seeds])
+    else:
+        sources = [{"model": m} for m in source_models]
+    out = {}
+    for label, variant, extra, episodes in configs:
+        items = [(i, s) for i, s in enumerate(seeds)]
+        out[label] = runner.parallel(
+            lambda i, s: runner.transfer("%s/%s" % (group, label), source_map, sources[i]["model"], target_map,
+                                         variant, s, episodes, extra), items)
+    return sources, out
+
+
+def summarise(results, budget, threshold=tm.DEFAULT_THRESHOLD):
+    """Metrics of one configuration over seeds: mean_ci dicts plus the raw per-seed values."""
+    runs = load_runs(results)
+    m = metric_summary(runs, threshold)
+    s = {
+        "n": len(runs),
+        "jumpstart": tm.mean_ci(m["jumpstart"]),
+        "time_to_threshold": tm.mean_ci(m["time_to_threshold"]),
+        "time_to_converge": tm.mean_ci(m["time_to_converge"]),
+        "time_to_converge_censored": tm.mean_ci(censored(m["time_to_converge"], budget)),
+        "final_test_success": tm.mean_ci([r["json"]["test_success_rate"] for r in runs]),
+        "per_seed": m,
+    }
+    return runs, s
+
+
+def paired_ratio(num, den):
+    """Mean and 95 % interval of per-seed ratios num[i] / den[i] over seeds where both exist and den > 0."""
+    rs = [a / float(b) for a, b in zip(num, den) if a is not None and b is not None and b > 0]
+    return tm.mean_ci(rs)
