@@ -41,23 +41,22 @@ def _title(topo):
 def tree_layout(topo):
     """x (in leaf slots) and depth of every node; children ordered left, forward, right."""
     pos = {}
-    next_slot = [0]
-
-    def place(name):
+    slot = 0
+    # Post-order walk without recursion (a maze can be thousands of levels deep).
+    stack = [(topo.home.name, False)]
+    while stack:
+        name, done = stack.pop()
         n = topo.by_name[name]
         kids = [n.children[b] for b in BRANCH_ORDER if b in n.children]
         if not kids:
-            pos[name] = (float(next_slot[0]), n.depth)
-            next_slot[0] += 1
-        else:
-            for k in kids:
-                place(k)
+            pos[name] = (float(slot), n.depth)
+            slot += 1
+        elif done:
             pos[name] = ((pos[kids[0]][0] + pos[kids[-1]][0]) / 2.0, n.depth)
-
-    import sys
-    sys.setrecursionlimit(max(1000, 4 * topo.num_nodes + 100))
-    place(topo.home.name)
-    return pos, next_slot[0]
+        else:
+            stack.append((name, True))
+            stack.extend((k, False) for k in reversed(kids))
+    return pos, slot
 
 
 def render_tree(topo, path, dpi=110):

@@ -274,18 +274,30 @@ def from_yaml(text, source="<yaml>", base_dir=None):
             _fail(source, "node '%s': parent '%s' already has child '%s' on branch %s"
                   % (n.name, p.name, p.children[n.branch], n.branch))
         p.children[n.branch] = n.name
-    # Every node must reach Home by following parents; a walk that revisits a node is a cycle.
+    # Every node must be reachable from Home through the children links (breadth first, so that
+    # deep maps cost O(N)); a node that is not sits on, or hangs below, a cycle of parents.
     home = homes[0]
+    home.depth = 0
+    reached = {home.name}
+    queue = deque([home])
+    while queue:
+        cur = queue.popleft()
+        for child in cur.children.values():
+            c = seen[child]
+            if c.name not in reached:
+                reached.add(c.name)
+                c.depth = cur.depth + 1
+                queue.append(c)
     for n in nodes:
+        if n.name in reached:
+            continue
         chain = [n.name]
         cur = n
-        while cur.parent is not None:
-            if cur.parent in chain:
-                _fail(source, "node '%s': cycle through parents (%s), not reachable from '%s'"
-                      % (n.name, " -> ".join(chain + [cur.parent]), home.name))
+        while cur.parent not in chain:
             chain.append(cur.parent)
             cur = seen[cur.parent]
-        n.depth = len(chain) - 1
+        _fail(source, "node '%s': cycle through parents (%s), not reachable from '%s'"
+              % (n.name, " -> ".join(chain + [cur.parent]), home.name))
     return TopoMap(name, frame_id, nodes, world, source)
 
 

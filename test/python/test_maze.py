@@ -105,6 +105,56 @@ def synthetic_grid(n_r, n_c, passages, corridor=3, blocked_cells=()):
     return "type octile\nheight %d\nwidth %d\nmap\n%s\n" % (H, W, "\n".join("".join(r) for r in g))
 
 
+def random_maze(corridor, size, seed):
+    """A Moving AI style perfect maze (depth-first): walls on rows/columns k*pitch, cut at ``size``."""
+    import random
+    p = corridor + 1
+    n = len(range(1, size, p))
+    rnd = random.Random(seed)
+    g = [["@"] * size for _ in range(size)]
+
+    def fill(r0, r1, c0, c1):
+        for r in range(r0, min(r1, size)):
+            for c in range(c0, min(c1, size)):
+                g[r][c] = "."
+    for i in range(n):
+        for j in range(n):
+            fill(1 + p * i, 1 + p * i + corridor, 1 + p * j, 1 + p * j + corridor)
+    seen, stack = {(0, 0)}, [(0, 0)]
+    while stack:
+        i, j = stack[-1]
+        nb = [(i + a, j + b) for a, b in ((1, 0), (-1, 0), (0, 1), (0, -1))
+              if 0 <= i + a < n and 0 <= j + b < n and (i + a, j + b) not in seen]
+        if not nb:
+            stack.pop()
+            continue
+        a, b = rnd.choice(nb)
+        seen.add((a, b))
+        stack.append((a, b))
+        if a != i:
+            fill(p * max(i, a), p * max(i, a) + 1, 1 + p * j, 1 + p * j + corridor)
+        else:
+            fill(1 + p * i, 1 + p * i + corridor, p * max(j, b), p * max(j, b) + 1)
+    return "type octile\nheight %d\nwidth %d\nmap\n%s\n" % (size, size, "\n".join("".join(r) for r in g))
+
+
+@pytest.mark.parametrize("corridor,size", [(1, 41), (2, 63), (4, 70), (8, 95), (5, 77)])
+def test_other_corridor_widths_and_cut_grids(tmp_path, corridor, size):
+    """Mazes of other widths (Moving AI also ships 1, 2, 4, 8) and grids cut mid-cell."""
+    grid = tmp_path / "g.map"
+    text = random_maze(corridor, size, seed=corridor)
+    grid.write_text(text)
+    cells = grid_cells(text.splitlines()[4:], corridor + 1)
+    keep = sum(1 for d in cells.values() if len(d) != 2)
+    out = tmp_path / "g.yaml"
+    proc, res = run_tool(grid, "--destinations", 3, "--cell-metres", 1.0, "--out", out)
+    assert proc.returncode == 0, proc.stderr
+    assert res["pitch"] == corridor + 1 and res["cells"] == len(cells)
+    m = load_map(str(out))
+    assert m.num_nodes == keep and m.num_goals == 3
+    assert branch_mismatches(m) == []
+
+
 @pytest.fixture(scope="module")
 def maze32(tmp_path_factory):
     out = tmp_path_factory.mktemp("m32") / "m32.yaml"
