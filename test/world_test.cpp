@@ -137,6 +137,13 @@ TEST(World, LidarMeasuresTheDistanceToAKnownWall)
   for (float r : ranges)
     EXPECT_TRUE(std::isinf(r) || r >= lidar.range_min);
 
+  // A box turned 45° presents its corner: 2 m ahead minus half its diagonal.
+  world.resetRobot({ -1.0, 1.2, 0.0 });
+  world.addObstacle(box("diamond", 1.0 - 0.3, 1.2, 0.4, 0.4, M_PI / 4.0));
+  world.scan(ranges);
+  EXPECT_NEAR(ranges[0], 1.7 - 0.2 * std::sqrt(2.0) - lidar.x, 0.01);
+  world.removeObstacle("diamond");
+
   // Turned to face +y the wall is to the right (beam 270).
   world.resetRobot({ 0.0, 0.0, M_PI / 2.0 });
   world.scan(ranges);

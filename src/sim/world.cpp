@@ -42,6 +42,58 @@ btTransform planarTransform(double x, double y, double z, double yaw)
   return t;
 }
 
+// One lidar beam through Bullet's broadphase (the dynamic AABB tree culls the boxes), with an exact
+// slab test against each candidate box in its own frame. Bullet's generic convex ray cast gives the same
+// answer up to its margins but costs ~10x more, and the lidar is most of the simulator's time.
+struct BeamCallback : public btBroadphaseRayCallback
+{
+  btVector3 from, to;
+  double fraction = 1.0;  // of the beam length, closest hit so far
+
+  BeamCallback(const btVector3& f, const btVector3& t) : from(f), to(t)
+  {
+    btVector3 dir = to - from;
+    dir.normalize();
+    for (int i = 0; i < 3; ++i)
+    {
+      m_rayDirectionInverse[i] = dir[i] == btScalar(0) ? btScalar(BT_LARGE_FLOAT) : btScalar(1) / dir[i];
+      m_signs[i] = m_rayDirectionInverse[i] < 0.0;
+    }
+    m_lambda_max = dir.dot(to - from);
+  }
+
+  bool process(const btBroadphaseProxy* proxy) override
+  {
+    if ((proxy->m_collisionFilterGroup & kStaticGroup) == 0)
+      return true;
+    const auto* object = static_cast<const btCollisionObject*>(proxy->m_clientObject);
+    const auto* box = dynamic_cast<const btBoxShape*>(object->getCollisionShape());
+    if (box == nullptr)
+      return true;
+    const btTransform inv = object->getWorldTransform().inverse();
+    const btVector3 a = inv * from, b = inv * to, d = b - a;
+    const btVector3 half = box->getHalfExtentsWithMargin();
+    double t_in = 0.0, t_out = fraction;
+    for (int i = 0; i < 3 && t_in <= t_out; ++i)
+    {
+      if (std::fabs(d[i]) < 1e-12)
+      {
+        if (a[i] < -half[i] || a[i] > half[i])
+          return true;
+        continue;
+      }
+      double t0 = (-half[i] - a[i]) / d[i], t1 = (half[i] - a[i]) / d[i];
+      if (t0 > t1)
+        std::swap(t0, t1);
+      t_in = std::max(t_in, t0);
+      t_out = std::min(t_out, t1);
+    }
+    if (t_in <= t_out && t_in < fraction)
+      fraction = t_in;
+    return true;
+  }
+};
+
 struct StaticBox
 {
   BoxSpec spec;
@@ -342,14 +394,12 @@ void World::scan(std::vector<float>& ranges)
   {
     const double a = p.yaw + i * step;
     const btVector3 to = from + btVector3(std::cos(a), std::sin(a), 0) * lc.range_max;
-    btCollisionWorld::ClosestRayResultCallback cb(from, to);
-    cb.m_collisionFilterGroup = kRayGroup;
-    cb.m_collisionFilterMask = kStaticGroup;
-    w.world->rayTest(from, to, cb);
+    BeamCallback cb(from, to);
+    w.broadphase->rayTest(from, to, cb);
     float r = std::numeric_limits<float>::infinity();
-    if (cb.hasHit())
+    if (cb.fraction < 1.0)
     {
-      double d = cb.m_closestHitFraction * lc.range_max;
+      double d = cb.fraction * lc.range_max;
       if (lc.noise_stddev > 0.0)
         d += lc.noise_stddev * w.lidar_rng.normal();
       if (d < lc.range_min)
