@@ -104,15 +104,15 @@ int main(int argc, char** argv)
       }
       const double wall_s = seconds(Clock::now() - t0);
       const auto pose = world.robot().pose;
-      std::printf("{\"world\": \"%s\", \"walls\": %zu, \"obstacles\": %zu, \"physics_rate_hz\": %g, "
-                  "\"scan_rate_hz\": %g, \"beams\": %d, \"sim_s\": %.3f, \"wall_s\": %.4f, \"real_time_factor\": %.1f, "
-                  "\"us_per_step\": %.3f, \"us_per_scan\": %.2f, \"steps\": %ld, \"scans\": %ld, \"contacts\": %u, "
-                  "\"build_ms\": %.2f, \"final_pose\": [%.3f, %.3f, %.3f]}\n",
-                  path.c_str(), spec.walls.size(), spec.obstacles.size(), physics_rate, scan_rate,
-                  world.config().lidar.beams, world.time(), wall_s, world.time() / wall_s,
-                  1e6 * seconds(physics) / static_cast<double>(steps),
-                  1e6 * seconds(lidar) / static_cast<double>(std::max(1L, scans)), steps, scans,
-                  world.contactCount(), 1e3 * build_s, pose.x, pose.y, pose.yaw);
+      std::printf(
+          "{\"world\": \"%s\", \"walls\": %zu, \"obstacles\": %zu, \"physics_rate_hz\": %g, "
+          "\"scan_rate_hz\": %g, \"beams\": %d, \"sim_s\": %.3f, \"wall_s\": %.4f, \"real_time_factor\": %.1f, "
+          "\"us_per_step\": %.3f, \"us_per_scan\": %.2f, \"steps\": %ld, \"scans\": %ld, \"contacts\": %u, "
+          "\"build_ms\": %.2f, \"final_pose\": [%.3f, %.3f, %.3f]}\n",
+          path.c_str(), spec.walls.size(), spec.obstacles.size(), physics_rate, scan_rate, world.config().lidar.beams,
+          world.time(), wall_s, world.time() / wall_s, 1e6 * seconds(physics) / static_cast<double>(steps),
+          1e6 * seconds(lidar) / static_cast<double>(std::max(1L, scans)), steps, scans, world.contactCount(),
+          1e3 * build_s, pose.x, pose.y, pose.yaw);
       std::fflush(stdout);
     }
     catch (const std::exception& e)

@@ -27,6 +27,7 @@ add_dependencies(path_follower_node ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin
 ln_add_gtest(world_test SOURCES test/world_test.cpp LIBRARIES lifelong_nav_sim)
 ln_add_gtest(world_file_sim_test SOURCES test/world_file_sim_test.cpp LIBRARIES lifelong_nav_sim)
 ln_add_gtest(follower_controller_test SOURCES test/follower_controller_test.cpp LIBRARIES lifelong_nav_sim)
+ln_add_gtest(sim_ros_free_test SOURCES test/sim_ros_free_test.cpp)
 
 # Real-time factor benchmark (ROS-free); bench/run_sim_bench.sh runs it and writes docs/bench_sim.md.
 add_executable(sim_bench bench/sim_bench.cpp)

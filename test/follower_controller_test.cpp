@@ -12,7 +12,7 @@ using namespace lifelong_nav::sim;
 
 namespace
 {
-constexpr double kDt = 0.005;       // physics step, s
+constexpr double kDt = 0.005;         // physics step, s
 constexpr int kStepsPerControl = 10;  // 20 Hz control
 
 std::string fixture(const std::string& name)
@@ -49,9 +49,9 @@ TEST(FollowerController, ReachesTheEndOfAStraightPath)
 {
   World world(loadWorldFile(fixture("open_field.yaml")));
   FollowerController follower;
-  ASSERT_TRUE(follower.setPath({ { 0, 0, 0 }, { 1.0, 0, 0 }, { 2.0, 0, 0 } }, world.time()));
+  ASSERT_TRUE(follower.setPath({{0, 0, 0}, {1.0, 0, 0}, {2.0, 0, 0}}, world.time()));
   EXPECT_EQ(drive(world, follower, 30.0), FollowerState::Arrived);
-  EXPECT_LT(distanceTo(world, { 2.0, 0, 0 }), follower.params().goal_tolerance);
+  EXPECT_LT(distanceTo(world, {2.0, 0, 0}), follower.params().goal_tolerance);
   EXPECT_NEAR(follower.distanceRemaining(), 0.0, follower.params().goal_tolerance);
   EXPECT_EQ(follower.targetIndex(), 2u);
   EXPECT_LT(world.time(), 2.0 / 0.22 + 3.0);  // close to full speed most of the way
@@ -61,14 +61,16 @@ TEST(FollowerController, TurnsCornersInsideACorridor)
 {
   // An L-shaped corridor 0.6 m wide: the follower must turn without touching its walls.
   WorldSpec spec;
-  spec.walls = { { "", 0.7, 0.3, 2.0, 0.05, 0.0 },        { "", 1.0, -0.3, 2.6, 0.05, 0.0 },
-                 { "", 1.7, 1.3, 2.0, 0.05, M_PI / 2 },   { "", 2.3, 1.0, 2.6, 0.05, M_PI / 2 },
-                 { "", -0.3, 0.0, 0.6, 0.05, M_PI / 2 } };
+  spec.walls = {{"", 0.7, 0.3, 2.0, 0.05, 0.0},
+                {"", 1.0, -0.3, 2.6, 0.05, 0.0},
+                {"", 1.7, 1.3, 2.0, 0.05, M_PI / 2},
+                {"", 2.3, 1.0, 2.6, 0.05, M_PI / 2},
+                {"", -0.3, 0.0, 0.6, 0.05, M_PI / 2}};
   World world(spec);
   FollowerController follower;
-  follower.setPath({ { 0, 0, 0 }, { 2.0, 0, 0 }, { 2.0, 2.0, 0 } }, world.time());
+  follower.setPath({{0, 0, 0}, {2.0, 0, 0}, {2.0, 2.0, 0}}, world.time());
   EXPECT_EQ(drive(world, follower, 40.0), FollowerState::Arrived);
-  EXPECT_LT(distanceTo(world, { 2.0, 2.0, 0 }), 0.05);
+  EXPECT_LT(distanceTo(world, {2.0, 2.0, 0}), 0.05);
   EXPECT_EQ(world.contactCount(), 0u);
 }
 
@@ -76,7 +78,7 @@ TEST(FollowerController, EmptyPathStopsAndNewPathReplacesTheOld)
 {
   World world(loadWorldFile(fixture("open_field.yaml")));
   FollowerController follower;
-  follower.setPath({ { 2.0, 0, 0 } }, world.time());
+  follower.setPath({{2.0, 0, 0}}, world.time());
   drive(world, follower, 2.0);
   EXPECT_EQ(follower.state(), FollowerState::Following);
   EXPECT_GT(world.robot().pose.x, 0.1);
@@ -87,9 +89,9 @@ TEST(FollowerController, EmptyPathStopsAndNewPathReplacesTheOld)
   EXPECT_EQ(v.linear, 0.0);
   EXPECT_EQ(v.angular, 0.0);
 
-  follower.setPath({ { 0.0, 1.0, 0 } }, world.time());
+  follower.setPath({{0.0, 1.0, 0}}, world.time());
   EXPECT_EQ(drive(world, follower, 30.0), FollowerState::Arrived);
-  EXPECT_LT(distanceTo(world, { 0.0, 1.0, 0 }), 0.05);
+  EXPECT_LT(distanceTo(world, {0.0, 1.0, 0}), 0.05);
 }
 
 TEST(FollowerController, ReportsBlockedWhenNoProgressIsMade)
@@ -98,7 +100,7 @@ TEST(FollowerController, ReportsBlockedWhenNoProgressIsMade)
   FollowerParams params;
   params.blocked_timeout = 3.0;
   FollowerController follower(params);
-  follower.setPath({ { 0, 0, 0 }, { 2.0, 0, 0 } }, world.time());
+  follower.setPath({{0, 0, 0}, {2.0, 0, 0}}, world.time());
   EXPECT_EQ(drive(world, follower, 30.0), FollowerState::Blocked);
   EXPECT_LT(world.time(), 1.0 / 0.22 + params.blocked_timeout + 2.0);
   const BodyVelocity v = follower.update(world.robot().pose, world.time());
@@ -110,11 +112,11 @@ TEST(FollowerController, ReportsBlockedWhenNoProgressIsMade)
 TEST(FollowerController, RefusesNonFinitePathsAndParameters)
 {
   FollowerController follower;
-  EXPECT_FALSE(follower.setPath({ { NAN, 0, 0 } }, 0.0));
+  EXPECT_FALSE(follower.setPath({{NAN, 0, 0}}, 0.0));
   EXPECT_EQ(follower.state(), FollowerState::Idle);
   FollowerParams bad;
   bad.max_linear_speed = -1.0;
-  EXPECT_THROW(FollowerController{ bad }, lifelong_nav::ArgumentError);
+  EXPECT_THROW(FollowerController{bad}, lifelong_nav::ArgumentError);
   EXPECT_NEAR(wrapAngle(3.0 * M_PI), M_PI, 1e-12);
   EXPECT_NEAR(wrapAngle(-0.5), -0.5, 1e-12);
 }

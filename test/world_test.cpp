@@ -138,14 +138,14 @@ TEST(World, LidarMeasuresTheDistanceToAKnownWall)
     EXPECT_TRUE(std::isinf(r) || r >= lidar.range_min);
 
   // A box turned 45° presents its corner: 2 m ahead minus half its diagonal.
-  world.resetRobot({ -1.0, 1.2, 0.0 });
+  world.resetRobot({-1.0, 1.2, 0.0});
   world.addObstacle(box("diamond", 1.0 - 0.3, 1.2, 0.4, 0.4, M_PI / 4.0));
   world.scan(ranges);
   EXPECT_NEAR(ranges[0], 1.7 - 0.2 * std::sqrt(2.0) - lidar.x, 0.01);
   world.removeObstacle("diamond");
 
   // Turned to face +y the wall is to the right (beam 270).
-  world.resetRobot({ 0.0, 0.0, M_PI / 2.0 });
+  world.resetRobot({0.0, 0.0, M_PI / 2.0});
   world.scan(ranges);
   EXPECT_NEAR(ranges[270], 1.0 - lidar.y, 0.01 + std::fabs(lidar.x));
   EXPECT_TRUE(std::isinf(ranges[0]));
@@ -165,7 +165,7 @@ TEST(World, ObstaclesCanBeAddedAndRemovedAtRunTime)
   EXPECT_NEAR(ranges[0], 1.8 - world.config().lidar.x, 0.01);
   EXPECT_THROW(world.addObstacle(box("on_robot", 0.0, 0.0, 0.4, 0.4)), lifelong_nav::WorldError);
   EXPECT_THROW(world.addObstacle(box("bad name", 3.0, 0.0, 0.4, 0.4)), lifelong_nav::WorldError);
-  EXPECT_EQ(world.obstacleNames(), std::vector<std::string>{ "cuboid" });
+  EXPECT_EQ(world.obstacleNames(), std::vector<std::string>{"cuboid"});
 
   world.setCommand(0.22, 0.0);
   run(world, 10.0);
@@ -184,14 +184,14 @@ TEST(World, ResetPoseTeleportsAndRefusesWalls)
   World world(loadWorldFile(fixture("wall_ahead.yaml")));
   world.setCommand(0.2, 0.5);
   run(world, 1.0);
-  world.resetRobot({ -1.0, -1.0, 1.0 });
+  world.resetRobot({-1.0, -1.0, 1.0});
   EXPECT_NEAR(world.robot().pose.x, -1.0, 1e-5);
   EXPECT_NEAR(world.robot().pose.y, -1.0, 1e-5);
   EXPECT_NEAR(world.robot().pose.yaw, 1.0, 1e-5);
   EXPECT_DOUBLE_EQ(world.command().linear, 0.0);
-  EXPECT_THROW(world.resetRobot({ 1.05, 0.0, 0.0 }), lifelong_nav::WorldError);
+  EXPECT_THROW(world.resetRobot({1.05, 0.0, 0.0}), lifelong_nav::WorldError);
   EXPECT_NEAR(world.robot().pose.x, -1.0, 1e-5);
-  EXPECT_THROW(world.resetRobot({ NAN, 0.0, 0.0 }), lifelong_nav::WorldError);
+  EXPECT_THROW(world.resetRobot({NAN, 0.0, 0.0}), lifelong_nav::WorldError);
 }
 
 TEST(World, SameSeedSameTrajectory)

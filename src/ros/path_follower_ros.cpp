@@ -17,8 +17,7 @@ double yawOf(const geometry_msgs::Quaternion& q)
 
 PathFollowerRos::PathFollowerRos(const ros::NodeHandle& nh, const ros::NodeHandle& pnh)
   : nh_(nh), pnh_(pnh), tf_listener_(tf_buffer_)
-{
-}
+{}
 
 bool PathFollowerRos::init()
 {
@@ -78,7 +77,7 @@ void PathFollowerRos::onPath(const nav_msgs::Path::ConstPtr& msg)
     std::vector<sim::Pose2D> points;
     points.reserve(msg->poses.size());
     for (const auto& ps : msg->poses)
-      points.push_back({ ps.pose.position.x, ps.pose.position.y, yawOf(ps.pose.orientation) });
+      points.push_back({ps.pose.position.x, ps.pose.position.y, yawOf(ps.pose.orientation)});
     path_frame_ = msg->header.frame_id.empty() ? global_frame_ : msg->header.frame_id;
     const double now = ros::Time::now().toSec();
     if (!controller_->setPath(points, now))

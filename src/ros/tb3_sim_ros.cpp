@@ -22,8 +22,8 @@ geometry_msgs::Quaternion yawToQuaternion(double yaw)
   return q;
 }
 
-geometry_msgs::TransformStamped makeTransform(const std::string& parent, const std::string& child, double x,
-                                              double y, double z, double yaw, const ros::Time& stamp)
+geometry_msgs::TransformStamped makeTransform(const std::string& parent, const std::string& child, double x, double y,
+                                              double z, double yaw, const ros::Time& stamp)
 {
   geometry_msgs::TransformStamped t;
   t.header.stamp = stamp;
@@ -58,8 +58,7 @@ bool readRate(const ros::NodeHandle& pnh, const std::string& name, double& value
 }  // namespace
 
 Tb3SimRos::Tb3SimRos(const ros::NodeHandle& nh, const ros::NodeHandle& pnh) : nh_(nh), pnh_(pnh)
-{
-}
+{}
 
 bool Tb3SimRos::init()
 {
@@ -121,10 +120,11 @@ bool Tb3SimRos::init()
   add_srv_ = pnh_.advertiseService("add_obstacle", &Tb3SimRos::onAddObstacle, this);
   remove_srv_ = pnh_.advertiseService("remove_obstacle", &Tb3SimRos::onRemoveObstacle, this);
 
-  ROS_INFO("tb3_sim_node: world %s (%zu walls, %zu obstacles), physics %g Hz, scan %g Hz, odom %g Hz, "
-           "real-time factor %g%s",
-           world_path_.c_str(), world_->spec().walls.size(), world_->spec().obstacles.size(), physics_rate_,
-           scan_rate_, odom_rate_, real_time_factor_, real_time_factor_ == 0.0 ? " (as fast as possible)" : "");
+  ROS_INFO(
+      "tb3_sim_node: world %s (%zu walls, %zu obstacles), physics %g Hz, scan %g Hz, odom %g Hz, "
+      "real-time factor %g%s",
+      world_path_.c_str(), world_->spec().walls.size(), world_->spec().obstacles.size(), physics_rate_, scan_rate_,
+      odom_rate_, real_time_factor_, real_time_factor_ == 0.0 ? " (as fast as possible)" : "");
   return true;
 }
 
@@ -254,11 +254,11 @@ bool Tb3SimRos::onResetPose(ResetPose::Request& req, ResetPose::Response& res)
 {
   try
   {
-    world_->resetRobot({ req.x, req.y, req.yaw });
+    world_->resetRobot({req.x, req.y, req.yaw});
     last_cmd_ns_ = -1;
     res.success = true;
-    res.message = "robot at (" + std::to_string(req.x) + ", " + std::to_string(req.y) + ", " +
-                  std::to_string(req.yaw) + ")";
+    res.message =
+        "robot at (" + std::to_string(req.x) + ", " + std::to_string(req.y) + ", " + std::to_string(req.yaw) + ")";
   }
   catch (const std::exception& e)
   {
@@ -366,8 +366,8 @@ void Tb3SimRos::run()
 
     if (real_time_factor_ > 0.0)
     {
-      const double ahead = static_cast<double>(t - anchor_sim) * 1e-9 / real_time_factor_ -
-                           (ros::WallTime::now() - anchor_wall).toSec();
+      const double ahead =
+          static_cast<double>(t - anchor_sim) * 1e-9 / real_time_factor_ - (ros::WallTime::now() - anchor_wall).toSec();
       if (ahead > 0.0)
         ros::WallDuration(ahead).sleep();
       else if (ahead < -0.25)

@@ -47,8 +47,8 @@ CommandResult clampCommand(const DiffDriveLimits& limits, const BodyVelocity& co
     return CommandResult::Rejected;
   out.linear = std::clamp(command.linear, -limits.max_linear_speed, limits.max_linear_speed);
   out.angular = std::clamp(command.angular, -limits.max_angular_speed, limits.max_angular_speed);
-  return (out.linear == command.linear && out.angular == command.angular) ? CommandResult::Accepted :
-                                                                            CommandResult::Clamped;
+  return (out.linear == command.linear && out.angular == command.angular) ? CommandResult::Accepted
+                                                                          : CommandResult::Clamped;
 }
 
 BodyVelocity rampVelocity(const DiffDriveLimits& limits, const BodyVelocity& current, const BodyVelocity& target,
@@ -57,7 +57,8 @@ BodyVelocity rampVelocity(const DiffDriveLimits& limits, const BodyVelocity& cur
   BodyVelocity v;
   const bool unlimited_lin = limits.max_linear_acceleration <= 0.0;
   const bool unlimited_ang = limits.max_angular_acceleration <= 0.0;
-  v.linear = unlimited_lin ? target.linear : approach(current.linear, target.linear, limits.max_linear_acceleration * dt);
+  v.linear =
+      unlimited_lin ? target.linear : approach(current.linear, target.linear, limits.max_linear_acceleration * dt);
   v.angular =
       unlimited_ang ? target.angular : approach(current.angular, target.angular, limits.max_angular_acceleration * dt);
   return v;
@@ -66,14 +67,14 @@ BodyVelocity rampVelocity(const DiffDriveLimits& limits, const BodyVelocity& cur
 WheelSpeeds toWheels(const DiffDriveLimits& limits, const BodyVelocity& body)
 {
   const double half = 0.5 * limits.wheel_separation;
-  return { (body.linear - body.angular * half) / limits.wheel_radius,
-           (body.linear + body.angular * half) / limits.wheel_radius };
+  return {(body.linear - body.angular * half) / limits.wheel_radius,
+          (body.linear + body.angular * half) / limits.wheel_radius};
 }
 
 BodyVelocity fromWheels(const DiffDriveLimits& limits, const WheelSpeeds& wheels)
 {
   const double r = limits.wheel_radius;
-  return { 0.5 * r * (wheels.left + wheels.right), r * (wheels.right - wheels.left) / limits.wheel_separation };
+  return {0.5 * r * (wheels.left + wheels.right), r * (wheels.right - wheels.left) / limits.wheel_separation};
 }
 }  // namespace sim
 }  // namespace lifelong_nav

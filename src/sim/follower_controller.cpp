@@ -21,12 +21,16 @@ double wrapAngle(double a)
 void FollowerParams::validate() const
 {
   const std::pair<const char*, double> positive[] = {
-    { "max_linear_speed", max_linear_speed },     { "max_angular_speed", max_angular_speed },
-    { "waypoint_tolerance", waypoint_tolerance }, { "goal_tolerance", goal_tolerance },
-    { "heading_gain", heading_gain },             { "linear_gain", linear_gain },
-    { "rotate_in_place_angle", rotate_in_place_angle }, { "blocked_timeout", blocked_timeout },
-    { "max_linear_acceleration", max_linear_acceleration },
-    { "max_angular_acceleration", max_angular_acceleration },
+      {"max_linear_speed", max_linear_speed},
+      {"max_angular_speed", max_angular_speed},
+      {"waypoint_tolerance", waypoint_tolerance},
+      {"goal_tolerance", goal_tolerance},
+      {"heading_gain", heading_gain},
+      {"linear_gain", linear_gain},
+      {"rotate_in_place_angle", rotate_in_place_angle},
+      {"blocked_timeout", blocked_timeout},
+      {"max_linear_acceleration", max_linear_acceleration},
+      {"max_angular_acceleration", max_angular_acceleration},
   };
   for (const auto& [name, v] : positive)
     if (!std::isfinite(v) || v <= 0.0)
@@ -122,10 +126,10 @@ BodyVelocity FollowerController::update(const Pose2D& robot, double now)
   remaining_ = remainingFrom(robot);
 
   if (target_ == last && dist < params_.goal_tolerance)
-    return stopAndHold(FollowerState::Arrived,
-                       "arrived within " + std::to_string(dist) + " m of the last pose");
+    return stopAndHold(FollowerState::Arrived, "arrived within " + std::to_string(dist) + " m of the last pose");
 
-  if (remaining_ < best_remaining_ - params_.progress_epsilon || best_remaining_ == std::numeric_limits<double>::infinity())
+  if (remaining_ < best_remaining_ - params_.progress_epsilon ||
+      best_remaining_ == std::numeric_limits<double>::infinity())
   {
     best_remaining_ = remaining_;
     last_progress_time_ = now;
@@ -140,9 +144,8 @@ BodyVelocity FollowerController::update(const Pose2D& robot, double now)
   BodyVelocity target;
   // Turn towards the error but never faster than can be stopped within it at the angular acceleration.
   const double w_stop = std::sqrt(2.0 * params_.max_angular_acceleration * std::fabs(error));
-  target.angular = std::copysign(std::min({ params_.heading_gain * std::fabs(error), w_stop,
-                                            params_.max_angular_speed }),
-                                 error);
+  target.angular =
+      std::copysign(std::min({params_.heading_gain * std::fabs(error), w_stop, params_.max_angular_speed}), error);
   if (std::fabs(error) < params_.rotate_in_place_angle)
   {
     double v = params_.max_linear_speed * std::cos(error);
@@ -157,8 +160,8 @@ BodyVelocity FollowerController::update(const Pose2D& robot, double now)
     if (slow)
     {
       const double left = target_ == last ? dist : std::max(0.0, dist - 0.5 * params_.waypoint_tolerance);
-      v = std::min({ v, params_.linear_gain * dist + 0.02,
-                     std::sqrt(2.0 * params_.max_linear_acceleration * 0.5 * left) + 0.01 });
+      v = std::min(
+          {v, params_.linear_gain * dist + 0.02, std::sqrt(2.0 * params_.max_linear_acceleration * 0.5 * left) + 0.01});
     }
     target.linear = std::max(0.0, v);
   }

@@ -163,7 +163,7 @@ struct World::Impl
     box->spec = b;
     const double h = config.wall_height;
     box->shape = std::make_unique<btBoxShape>(btVector3(0.5 * b.size_x, 0.5 * b.size_y, 0.5 * h));
-    box->shape->setMargin(std::min(kMaxMargin, 0.25 * std::min({ b.size_x, b.size_y, h })));
+    box->shape->setMargin(std::min(kMaxMargin, 0.25 * std::min({b.size_x, b.size_y, h})));
     btRigidBody::btRigidBodyConstructionInfo info(0.0, nullptr, box->shape.get());
     info.m_startWorldTransform = planarTransform(b.x, b.y, 0.5 * h, b.yaw);
     info.m_friction = 0.0;
@@ -191,7 +191,7 @@ struct World::Impl
   Pose2D pose() const
   {
     const btTransform& t = robot->getWorldTransform();
-    return { t.getOrigin().x(), t.getOrigin().y(), yawOf(t) };
+    return {t.getOrigin().x(), t.getOrigin().y(), yawOf(t)};
   }
 
   // Deepest penetration of the robot, at its current transform, into static geometry.
@@ -254,8 +254,8 @@ World::World(const WorldSpec& spec, const WorldConfig& config) : impl_(std::make
         std::isfinite(rc.mass) && rc.mass > 0 && std::isfinite(rc.wheel_noise) && rc.wheel_noise >= 0))
     throw ArgumentError("robot: radius, height and mass must be finite and > 0, wheel_noise >= 0");
   if (!(lc.beams > 0 && std::isfinite(lc.range_min) && std::isfinite(lc.range_max) && lc.range_min >= 0 &&
-        lc.range_max > lc.range_min && std::isfinite(lc.noise_stddev) && lc.noise_stddev >= 0 &&
-        std::isfinite(lc.x) && std::isfinite(lc.y) && std::isfinite(lc.z)))
+        lc.range_max > lc.range_min && std::isfinite(lc.noise_stddev) && lc.noise_stddev >= 0 && std::isfinite(lc.x) &&
+        std::isfinite(lc.y) && std::isfinite(lc.z)))
     throw ArgumentError("lidar: need beams > 0, 0 <= range_min < range_max, finite mount pose, noise_stddev >= 0");
   if (!(std::isfinite(config.wall_height) && config.wall_height > 0))
     throw ArgumentError("wall_height must be finite and > 0");
@@ -312,7 +312,7 @@ World::~World() = default;
 
 CommandResult World::setCommand(double linear, double angular)
 {
-  return clampCommand(impl_->config.robot.drive, { linear, angular }, impl_->command);
+  return clampCommand(impl_->config.robot.drive, {linear, angular}, impl_->command);
 }
 
 BodyVelocity World::command() const

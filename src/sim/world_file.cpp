@@ -72,8 +72,7 @@ double number(const YAML::Node& parent, const std::string& key, const std::strin
   return v;
 }
 
-std::string text(const YAML::Node& parent, const std::string& key, const std::string& source,
-                 const std::string& where)
+std::string text(const YAML::Node& parent, const std::string& key, const std::string& source, const std::string& where)
 {
   const YAML::Node n = parent[key];
   if (!n)
@@ -85,7 +84,7 @@ std::string text(const YAML::Node& parent, const std::string& key, const std::st
 
 BoxSpec parseWall(const YAML::Node& n, const std::string& source, const std::string& where)
 {
-  checkKeys(n, { "x", "y", "length", "thickness", "yaw" }, source, where);
+  checkKeys(n, {"x", "y", "length", "thickness", "yaw"}, source, where);
   BoxSpec b;
   b.x = number(n, "x", source, where, true, 0.0);
   b.y = number(n, "y", source, where, true, 0.0);
@@ -101,7 +100,7 @@ BoxSpec parseWall(const YAML::Node& n, const std::string& source, const std::str
 
 BoxSpec parseObstacle(const YAML::Node& n, const std::string& source, const std::string& where)
 {
-  checkKeys(n, { "name", "x", "y", "size_x", "size_y", "yaw" }, source, where);
+  checkKeys(n, {"name", "x", "y", "size_x", "size_y", "yaw"}, source, where);
   BoxSpec b;
   b.name = text(n, "name", source, where);
   b.x = number(n, "x", source, where, true, 0.0);
@@ -117,7 +116,7 @@ WorldSpec parse(const YAML::Node& root, const std::string& source)
 {
   if (!root || root.IsNull())
     fail(source, "", "empty world file");
-  checkKeys(root, { "frame_id", "robot", "walls", "obstacles" }, source, "");
+  checkKeys(root, {"frame_id", "robot", "walls", "obstacles"}, source, "");
   WorldSpec w;
   w.source = source;
   if (root["frame_id"])
@@ -129,12 +128,12 @@ WorldSpec parse(const YAML::Node& root, const std::string& source)
   if (root["robot"])
   {
     const YAML::Node r = root["robot"];
-    checkKeys(r, { "x", "y", "yaw" }, source, "robot");
+    checkKeys(r, {"x", "y", "yaw"}, source, "robot");
     w.robot.x = number(r, "x", source, "robot", true, 0.0);
     w.robot.y = number(r, "y", source, "robot", true, 0.0);
     w.robot.yaw = number(r, "yaw", source, "robot", false, 0.0);
   }
-  for (const char* list : { "walls", "obstacles" })
+  for (const char* list : {"walls", "obstacles"})
   {
     const YAML::Node items = root[list];
     if (!items || items.IsNull())

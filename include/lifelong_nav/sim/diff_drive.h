@@ -10,12 +10,12 @@ namespace sim
 /// Limits and geometry of a differential-drive base; defaults are the TurtleBot3 Burger's.
 struct DiffDriveLimits
 {
-  double wheel_radius = 0.033;             ///< m
-  double wheel_separation = 0.160;         ///< m, between the wheel contact points
-  double max_linear_speed = 0.22;          ///< m/s, |v| bound
-  double max_angular_speed = 2.84;         ///< rad/s, |ω| bound
-  double max_linear_acceleration = 2.5;    ///< m/s², 0 = unlimited
-  double max_angular_acceleration = 3.2;   ///< rad/s², 0 = unlimited
+  double wheel_radius = 0.033;            ///< m
+  double wheel_separation = 0.160;        ///< m, between the wheel contact points
+  double max_linear_speed = 0.22;         ///< m/s, |v| bound
+  double max_angular_speed = 2.84;        ///< rad/s, |ω| bound
+  double max_linear_acceleration = 2.5;   ///< m/s², 0 = unlimited
+  double max_angular_acceleration = 3.2;  ///< rad/s², 0 = unlimited
 
   /// Throws ArgumentError when a value is non-finite or non-positive (accelerations may be 0).
   void validate() const;

@@ -17,18 +17,18 @@ namespace sim
 /// Tuning of the follower; all defaults live (with units) in config/path_follower.yaml too.
 struct FollowerParams
 {
-  double max_linear_speed = 0.22;          ///< m/s
-  double max_angular_speed = 2.0;          ///< rad/s
-  double max_linear_acceleration = 1.0;    ///< m/s²
-  double max_angular_acceleration = 3.0;   ///< rad/s²
-  double waypoint_tolerance = 0.10;        ///< m, an intermediate point counts as passed within this
-  double goal_tolerance = 0.05;            ///< m, the last point counts as reached within this
-  double heading_gain = 2.5;               ///< 1/s, ω = gain · heading error
-  double linear_gain = 1.0;                ///< 1/s, v ≤ gain · distance when slowing for a point
-  double rotate_in_place_angle = 0.6;      ///< rad, turn on the spot when the heading error is larger
-  double corner_angle = 0.3;               ///< rad, slow down for a point whose turn is sharper
-  double blocked_timeout = 10.0;           ///< s without progress before giving up
-  double progress_epsilon = 0.05;          ///< m, distance remaining must shrink by this to count as progress
+  double max_linear_speed = 0.22;         ///< m/s
+  double max_angular_speed = 2.0;         ///< rad/s
+  double max_linear_acceleration = 1.0;   ///< m/s²
+  double max_angular_acceleration = 3.0;  ///< rad/s²
+  double waypoint_tolerance = 0.10;       ///< m, an intermediate point counts as passed within this
+  double goal_tolerance = 0.05;           ///< m, the last point counts as reached within this
+  double heading_gain = 2.5;              ///< 1/s, ω = gain · heading error
+  double linear_gain = 1.0;               ///< 1/s, v ≤ gain · distance when slowing for a point
+  double rotate_in_place_angle = 0.6;     ///< rad, turn on the spot when the heading error is larger
+  double corner_angle = 0.3;              ///< rad, slow down for a point whose turn is sharper
+  double blocked_timeout = 10.0;          ///< s without progress before giving up
+  double progress_epsilon = 0.05;         ///< m, distance remaining must shrink by this to count as progress
 
   /// Throws ArgumentError when a value is non-finite or out of range.
   void validate() const;
