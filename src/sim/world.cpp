@@ -273,6 +273,7 @@ World::World(const WorldSpec& spec, const WorldConfig& config) : impl_(std::make
   w.world = std::make_unique<btDiscreteDynamicsWorld>(w.dispatcher.get(), w.broadphase.get(), w.solver.get(),
                                                       w.collision_config.get());
   w.world->setGravity(btVector3(0, 0, 0));  // planar robot: the floor carries it, nothing falls
+  w.world->setForceUpdateAllAabbs(false);   // walls never move: only the robot's AABB needs updating
 
   for (const auto& b : spec.walls)
   {
