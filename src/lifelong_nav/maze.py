@@ -20,7 +20,7 @@ from collections import deque
 import numpy as np
 
 from lifelong_nav.topomap import Node, dump_map
-from lifelong_nav.world import Box, World, boxes_from_grid, dump_world
+from lifelong_nav.world import World, boxes_from_grid, dump_world
 
 FREE_CHARS = set(".GS")  # Moving AI: '.', 'G' (ground) and 'S' (swamp) are passable
 # Directions in grid terms: (d_row, d_col). Row grows downwards in the file.
@@ -99,10 +99,10 @@ def _inner_runs(arr, value):
     ss, ls = [], []
     n = arr.shape[1]
     for line in arr:
-        s, l = _runs(line == value)
-        keep = (s > 0) & (s + l < n)
-        ss.append(s[keep])
-        ls.append(l[keep])
+        starts, lengths = _runs(line == value)
+        keep = (starts > 0) & (starts + lengths < n)
+        ss.append(starts[keep])
+        ls.append(lengths[keep])
     return np.concatenate(ss) if ss else np.zeros(0, int), np.concatenate(ls) if ls else np.zeros(0, int)
 
 

@@ -13,9 +13,8 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.collections import LineCollection, PolyCollection  # noqa: E402
 from matplotlib.patches import Polygon  # noqa: E402
-
-from lifelong_nav.topomap import write_atomic  # noqa: E402,F401  (re-exported for scripts)
 
 KIND_COLOURS = {"home": "#f4b400", "waypoint": "#8ab4f8", "destination": "#f28b82"}
 KIND_EDGE = {"home": "#8a6500", "waypoint": "#1a5bb8", "destination": "#a50e0e"}
@@ -69,21 +68,30 @@ def render_tree(topo, path, dpi=110):
     sy = 0.9 if not big else 0.55
     w = max(6.0, leaves * sx + 1.0)
     h = max(4.0, (depth + 1) * sy + 1.2)
+    if max(w, h) > 150.0:  # thousands of nodes: cap the canvas (nodes then overlap) and the pixels
+        w, h = min(w, 150.0), min(h, 150.0)
+        dpi = min(dpi, int(12000 / max(w, h)))
     fig, ax = plt.subplots(figsize=(w, h))
     radius_pt = 15 if not big else 10
     font = 8 if not big else 5.5
+    huge = topo.num_nodes > 400  # drop the label boxes, which cost most of the drawing time
+    segs = []
     for n in topo.nodes:
         if n.parent is None:
             continue
         (x0, y0), (x1, y1) = pos[n.parent], pos[n.name]
-        ax.plot([x0, x1], [-y0, -y1], color="#777777", lw=1.0, zorder=1)
+        segs.append([(x0, -y0), (x1, -y1)])
         mx, my = x0 + 0.55 * (x1 - x0), -(y0 + 0.55 * (y1 - y0))
+        box = None if huge else dict(boxstyle="round,pad=0.12", fc="white", ec="none", alpha=0.85)
         ax.text(mx, my, BRANCH_LETTER[n.branch], fontsize=font, ha="center", va="center", color="#333333",
-                zorder=3, bbox=dict(boxstyle="round,pad=0.12", fc="white", ec="none", alpha=0.85))
+                zorder=3, bbox=box)
+    ax.add_collection(LineCollection(segs, colors="#777777", linewidths=1.0, zorder=1))
+    for kind in ("home", "waypoint", "destination"):
+        ns = [n for n in topo.nodes if n.kind == kind]
+        ax.scatter([pos[n.name][0] for n in ns], [-pos[n.name][1] for n in ns], s=(2 * radius_pt) ** 2,
+                   c=KIND_COLOURS[kind], edgecolors=KIND_EDGE[kind], linewidths=1.2, zorder=2)
     for n in topo.nodes:
         x, y = pos[n.name]
-        ax.scatter([x], [-y], s=(2 * radius_pt) ** 2, c=KIND_COLOURS[n.kind], edgecolors=KIND_EDGE[n.kind],
-                   linewidths=1.2, zorder=2)
         ax.text(x, -y, n.name, fontsize=font, ha="center", va="center", zorder=4, fontweight="bold")
     ax.set_xlim(-0.8, leaves - 0.2)
     ax.set_ylim(-depth - 0.6, 0.6)
@@ -109,11 +117,12 @@ def render_floor_plan(topo, world, path, dpi=110, labels=True, rooms=None):
     for label, rx0, ry0, rx1, ry1 in rooms or []:
         # Wrap to the room's width: about 11 characters per inch at 6.5 pt.
         chars = max(6, int((rx1 - rx0) * scale * 12))
-        ax.text(rx0 + 0.15, ry1 - 0.15, "\n".join(textwrap.wrap(label, chars, break_long_words=False)), fontsize=6.5, color="#5f6368",
-                ha="left", va="top", zorder=1, style="italic")
+        text = "\n".join(textwrap.wrap(label, chars, break_long_words=False))
+        ax.text(rx0 + 0.15, ry1 - 0.15, text, fontsize=6.5, color="#5f6368", ha="left", va="top", zorder=1,
+                style="italic")
     if world is not None:
-        for b in world.walls:
-            ax.add_patch(Polygon(b.corners(), closed=True, fc="#404040", ec="#404040", lw=0.3, zorder=1))
+        ax.add_collection(PolyCollection([b.corners() for b in world.walls], facecolors="#404040",
+                                         edgecolors="#404040", linewidths=0.3, zorder=1))
         for b in world.obstacles:
             ax.add_patch(Polygon(b.corners(), closed=True, fc="#d93025", ec="#7a1010", lw=1.0, zorder=5,
                                  hatch="xx"))
@@ -124,10 +133,8 @@ def render_floor_plan(topo, world, path, dpi=110, labels=True, rooms=None):
         ax.annotate("", xy=(rx + L * math.cos(ryaw), ry + L * math.sin(ryaw)), xytext=(rx, ry),
                     arrowprops=dict(arrowstyle="-|>", color="#0b8043", lw=1.5), zorder=7)
     big = topo.num_nodes > 40
-    for p, c in topo.edges():
-        pts = topo.edge_polyline(c)
-        ax.plot([q[0] for q in pts], [q[1] for q in pts], color="#1a73e8", lw=1.2 if not big else 0.9,
-                alpha=0.8, zorder=2)
+    ax.add_collection(LineCollection([topo.edge_polyline(c) for _, c in topo.edges()], colors="#1a73e8",
+                                     linewidths=1.2 if not big else 0.9, alpha=0.8, zorder=2))
     ms = 70 if not big else 28
     for kind in ("waypoint", "destination", "home"):
         ns = [n for n in topo.nodes if n.kind == kind]

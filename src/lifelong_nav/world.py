@@ -25,12 +25,14 @@ class Box(object):
     __slots__ = ("x", "y", "sx", "sy", "yaw", "name")
 
     def __init__(self, x, y, sx, sy, yaw=0.0, name=None):
-        self.x, self.y, self.sx, self.sy, self.yaw, self.name = float(x), float(y), float(sx), float(sy), float(yaw), name
+        self.x, self.y, self.sx, self.sy = float(x), float(y), float(sx), float(sy)
+        self.yaw, self.name = float(yaw), name
 
     def corners(self):
         c, s = math.cos(self.yaw), math.sin(self.yaw)
         hx, hy = self.sx / 2.0, self.sy / 2.0
-        return [(self.x + c * u - s * v, self.y + s * u + c * v) for u, v in ((-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy))]
+        local = ((-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy))
+        return [(self.x + c * u - s * v, self.y + s * u + c * v) for u, v in local]
 
     def to_local(self, p):
         c, s = math.cos(self.yaw), math.sin(self.yaw)
