@@ -349,15 +349,26 @@ def dump_map(name, nodes, world=None, frame_id="map", header=None, comments=None
 
 def write_atomic(path, text):
     """Write ``text`` to ``path`` through a temporary file and a rename: never a partial file."""
-    d = os.path.dirname(os.path.abspath(path))
-    tmp = os.path.join(d, ".%s.tmp%d" % (os.path.basename(path), os.getpid()))
+    write_atomic_many([(path, text)])
+
+
+def write_atomic_many(files):
+    """Write several (path, text) files: all temporaries first, then the renames, so that a
+    failure (disk full, permissions) leaves every target untouched."""
+    temps = []
     try:
-        with open(tmp, "w") as f:
-            f.write(text)
-        os.replace(tmp, path)
+        for path, text in files:
+            d = os.path.dirname(os.path.abspath(path))
+            tmp = os.path.join(d, ".%s.tmp%d" % (os.path.basename(path), os.getpid()))
+            temps.append((tmp, path))
+            with open(tmp, "w") as f:
+                f.write(text)
+        for tmp, path in temps:
+            os.replace(tmp, path)
     finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+        for tmp, _ in temps:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
 
 
 def branch_mismatches(topo, tolerance_deg=30.0):

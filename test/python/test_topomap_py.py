@@ -130,3 +130,15 @@ def test_dump_map_round_trips_nodes_via_and_comments():
         ("V1", "waypoint", 1.25, -0.5, "Home", "forward", []),
         ("D1", "destination", 3.0, 2.0, "V1", "left", [(1.25, 2.0)]),
     ]
+
+
+def test_atomic_writes_leave_every_target_untouched_on_failure(tmp_path):
+    from lifelong_nav.topomap import write_atomic_many
+    a = tmp_path / "a.yaml"
+    a.write_text("old a\n")
+    with pytest.raises(OSError):
+        write_atomic_many([(str(a), "new a\n"), (str(tmp_path / "missing" / "b.yaml"), "b\n")])
+    assert a.read_text() == "old a\n"
+    assert sorted(os.listdir(tmp_path)) == ["a.yaml"]  # no temporary left behind
+    write_atomic_many([(str(a), "new a\n"), (str(tmp_path / "b.yaml"), "b\n")])
+    assert a.read_text() == "new a\n" and (tmp_path / "b.yaml").read_text() == "b\n"
