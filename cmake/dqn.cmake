@@ -19,7 +19,7 @@ add_library(lifelong_nav_dqn
 target_link_libraries(lifelong_nav_dqn PUBLIC lifelong_nav_core)
 target_include_directories(lifelong_nav_dqn PUBLIC include)
 target_include_directories(lifelong_nav_dqn SYSTEM PRIVATE ${EIGEN3_INCLUDE_DIRS})
-set(LN_DQN_FLAGS -O3 -fno-math-errno -DEIGEN_NO_DEBUG -Wno-maybe-uninitialized)  # GCC 12 false positives in AVX-512 intrinsics
+set(LN_DQN_FLAGS -O3 -ffp-contract=off -fno-math-errno -DEIGEN_NO_DEBUG -Wno-maybe-uninitialized)  # GCC 12 false positives in AVX-512 intrinsics
 if(LN_DQN_NATIVE)
   list(APPEND LN_DQN_FLAGS -march=native)
 endif()

@@ -8,6 +8,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "lifelong_nav/aligned_buffer.h"
+
 namespace lifelong_nav
 {
 struct AdamConfig
@@ -44,11 +46,11 @@ public:
                   size_t dense_begin);
 
   /// Moments, for the model file and tests.
-  const std::vector<float>& firstMoment() const
+  const FloatBuffer& firstMoment() const
   {
     return m_;
   }
-  const std::vector<float>& secondMoment() const
+  const FloatBuffer& secondMoment() const
   {
     return v_;
   }
@@ -56,7 +58,7 @@ public:
 private:
   void update(float* params, const float* grads, size_t begin, size_t end, float step_size, float eps_hat);
   AdamConfig config_;
-  std::vector<float> m_, v_;
+  FloatBuffer m_, v_;
   int64_t t_ = 0;
   double beta1_pow_ = 1.0, beta2_pow_ = 1.0;
 };

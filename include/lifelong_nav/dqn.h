@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "lifelong_nav/adam.h"
+#include "lifelong_nav/aligned_buffer.h"
 #include "lifelong_nav/evaluation.h"
 #include "lifelong_nav/mdp.h"
 #include "lifelong_nav/mlp.h"
@@ -119,7 +120,7 @@ private:
   // Batch scratch.
   std::vector<uint32_t> idx_;
   std::vector<int> hot0_, hot1_, thot0_, thot1_;
-  std::vector<float> q_, tq_, dq_, y_;
+  FloatBuffer q_, tq_, dq_, y_;  // aligned: Eigen maps them, and its rounding may depend on alignment
   std::vector<int> boot_;
 };
 

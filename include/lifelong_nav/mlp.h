@@ -11,6 +11,7 @@
 #include <memory>
 #include <vector>
 
+#include "lifelong_nav/aligned_buffer.h"
 #include "lifelong_nav/rng.h"
 
 namespace lifelong_nav
@@ -57,16 +58,17 @@ public:
   /// Glorot-uniform weights, zero biases (the Keras default the paper's implementation would have used).
   void initialize(Rng& rng);
 
-  std::vector<float>& params()
+  /// 64-byte aligned storage (aligned_buffer.h): keeps Eigen's rounding, hence a seeded run, independent of malloc.
+  FloatBuffer& params()
   {
     return params_;
   }
-  const std::vector<float>& params() const
+  const FloatBuffer& params() const
   {
     return params_;
   }
   /// Gradient of the last backward(), same layout as params().
-  const std::vector<float>& grads() const
+  const FloatBuffer& grads() const
   {
     return grads_;
   }
@@ -91,8 +93,8 @@ private:
   struct Workspace;
   MlpShape shape_;
   MlpLayout layout_;
-  std::vector<float> params_;
-  std::vector<float> grads_;
+  FloatBuffer params_;
+  FloatBuffer grads_;
   std::vector<int> touched_;
   std::vector<int> last_hot0_, last_hot1_;
   bool last_two_hot_ = true;

@@ -13,7 +13,7 @@ namespace lifelong_nav
 /// ceil(1.5 · n) for any other map.
 int paperHiddenSize(const TopoMap& map);
 /// Training episodes of the paper (house 2200, hospital 12000, maze 56000); for other maps interpolated
-/// as 2200 · (|S| / 15)^1.64 (the power law through the paper's house and maze), rounded up to 100.
+/// as 2200 · (|S| / 15)^1.64 (the power law through the paper's house and maze), rounded up to 100, at least 2200.
 int paperEpisodes(const TopoMap& map);
 
 /// The paper's profile for a map.

@@ -17,6 +17,8 @@ void Adam::update(float* params, const float* grads, size_t begin, size_t end, f
 {
   using Arr = Eigen::Array<float, Eigen::Dynamic, 1>;
   const float b1 = static_cast<float>(config_.beta1), b2 = static_cast<float>(config_.beta2);
+  // 1 − β in double: 1.f − 0.999f would be off by 1.3e-5 relative (cancellation).
+  const float one_b1 = static_cast<float>(1.0 - config_.beta1), one_b2 = static_cast<float>(1.0 - config_.beta2);
   const float eps = static_cast<float>(config_.epsilon);
   // Element-wise and in the same order for every element, so a dense step and a lazy step on the same column
   // give the same numbers. Blocks of 2048 keep the three sweeps in L1.
@@ -26,8 +28,8 @@ void Adam::update(float* params, const float* grads, size_t begin, size_t end, f
     const Eigen::Index n = static_cast<Eigen::Index>(std::min(kBlock, end - b));
     Eigen::Map<const Arr> g(grads + b, n);
     Eigen::Map<Arr> m(m_.data() + b, n), v(v_.data() + b, n), p(params + b, n);
-    m = b1 * m + (1.f - b1) * g;
-    v = b2 * v + (1.f - b2) * g.square();
+    m = b1 * m + one_b1 * g;
+    v = b2 * v + one_b2 * g.square();
     p -= step_size * m / (v.sqrt() * inv_sqrt_c2 + eps);
   }
 }

@@ -39,7 +39,7 @@ struct Mlp::Workspace
 {
   MatF h1, h2;
   MatF d1, d2;
-  mutable VecF p1, p2;  // single-sample predict()
+  mutable VecF p1, p2, p3;  // single-sample predict()
 };
 
 Mlp::Mlp(const MlpShape& shape) : shape_(shape), layout_(shape), ws_(new Workspace)
@@ -100,11 +100,20 @@ void Mlp::predict(int hot0, int hot1, float* q) const
     a1 = (w1.col(hot0) + w1.col(hot1) + b1).cwiseMax(0.f);
   else
     a1 = (w1.col(hot0) + b1).cwiseMax(0.f);
-  a2.noalias() = w2 * a1;
-  a2 = (a2 + b2).cwiseMax(0.f);
-  MapV out(q, m);
-  out.noalias() = w3 * a2;
-  out += b3;
+  // Column sweeps instead of Eigen's GEMV: its result depends on the alignment of the (malloc'ed) weights, so
+  // the same seed could act differently from run to run. Element-wise sweeps round the same at any alignment.
+  a2 = b2;
+  for (int j = 0; j < h; ++j)
+    if (a1[j] != 0.f)
+      a2 += a1[j] * w2.col(j);
+  a2 = a2.cwiseMax(0.f);
+  VecF& out = ws_->p3;
+  out = b3;
+  for (int j = 0; j < h; ++j)
+    if (a2[j] != 0.f)
+      out += a2[j] * w3.col(j);
+  for (int i = 0; i < m; ++i)
+    q[i] = out[i];
 }
 
 void Mlp::forward(const int* hot0, const int* hot1, int batch, float* q)

@@ -37,7 +37,7 @@ int paperEpisodes(const TopoMap& map)
   if (const PaperMap* p = paperMap(map))
     return p->episodes;
   const double e = 2200.0 * std::pow(map.numStates() / 15.0, 1.64);
-  return std::max(100, static_cast<int>(std::ceil(e / 100.0)) * 100);
+  return std::max(2200, static_cast<int>(std::ceil(e / 100.0)) * 100);
 }
 
 DqnConfig paperProfile(const TopoMap& map)

@@ -1,0 +1,124 @@
+// train / evaluate as a user runs them: JSON as the last stdout line, exit 2 with one message on bad input.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <sys/wait.h>
+#include <unistd.h>
+
+using namespace std::string_literals;
+
+namespace
+{
+const std::string kDir = std::string(LN_SOURCE_DIR) + "/test/fixtures/dqn/";
+
+struct CommandResult
+{
+  int code = -1;
+  std::string out, err;
+  std::string lastLine() const
+  {
+    std::string s = out;
+    while (!s.empty() && s.back() == '\n')
+      s.pop_back();
+    const size_t nl = s.rfind('\n');
+    return nl == std::string::npos ? s : s.substr(nl + 1);
+  }
+};
+
+CommandResult run(const std::string& cmd)
+{
+  const std::string errfile = "/tmp/ln_cli_test_err_" + std::to_string(::getpid());
+  CommandResult r;
+  FILE* p = ::popen((cmd + " 2>" + errfile).c_str(), "r");
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0)
+    r.out.append(buf.data(), n);
+  const int status = ::pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream e(errfile);
+  r.err.assign(std::istreambuf_iterator<char>(e), std::istreambuf_iterator<char>());
+  std::remove(errfile.c_str());
+  return r;
+}
+
+bool hasKey(const std::string& json, const std::string& key)
+{
+  return json.find("\"" + key + "\":") != std::string::npos;
+}
+
+const std::string kTrain = LN_TRAIN_BIN;
+const std::string kEval = LN_EVALUATE_BIN;
+}  // namespace
+
+TEST(Cli, TrainThenEvaluatePrintJsonLastLine)
+{
+  const std::string model = "/tmp/ln_cli_test_" + std::to_string(::getpid()) + ".model";
+  const std::string log = model + ".csv";
+  const CommandResult t = run(kTrain + " --map " + kDir + "tiny.yaml --episodes 400 --seed 3 --out " + model + " --log " + log);
+  ASSERT_EQ(t.code, 0) << t.err;
+  const std::string j = t.lastLine();
+  ASSERT_EQ(j.front(), '{');
+  for (const char* k : { "test_success_rate", "optimal_path_rate", "pairs", "episodes", "env_steps", "updates", "wall_s",
+                         "profile", "seed", "map", "hidden", "failures" })
+    EXPECT_TRUE(hasKey(j, k)) << k << " missing in " << j;
+  EXPECT_NE(j.find("\"episodes\":400"), std::string::npos);
+  EXPECT_NE(t.err.find("episode"), std::string::npos) << "progress goes to stderr";
+  std::ifstream csv(log);
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header.rfind("episode,epsilon,reward,success,steps", 0), 0u);
+
+  const CommandResult e = run(kEval + " --map " + kDir + "tiny.yaml --model " + model);
+  ASSERT_EQ(e.code, 0) << e.err;
+  for (const char* k : { "test_success_rate", "optimal_path_rate", "pairs", "episodes", "env_steps", "updates", "wall_s" })
+    EXPECT_TRUE(hasKey(e.lastLine(), k)) << k;
+  EXPECT_NE(e.lastLine().find("\"pairs\":9"), std::string::npos) << e.lastLine();
+
+  // Same model, other map: refused with a message naming both maps.
+  const CommandResult f = run(kEval + " --map " + kDir + "other.yaml --model " + model);
+  EXPECT_EQ(f.code, 2);
+  EXPECT_NE(f.err.find("'tiny'"), std::string::npos) << f.err;
+  EXPECT_NE(f.err.find("'other'"), std::string::npos) << f.err;
+
+  // Corrupted model: refused.
+  {
+    std::fstream m(model, std::ios::in | std::ios::out | std::ios::binary);
+    m.seekp(-3, std::ios::end);
+    m.put('\x7f');
+  }
+  const CommandResult c = run(kEval + " --map " + kDir + "tiny.yaml --model " + model);
+  EXPECT_EQ(c.code, 2);
+  EXPECT_NE(c.err.find("corrupted"), std::string::npos) << c.err;
+  std::remove(model.c_str());
+  std::remove(log.c_str());
+}
+
+TEST(Cli, BadArgumentsExitTwoWithOneMessage)
+{
+  const std::string map = kDir + "tiny.yaml";
+  const std::string cases[] = {
+    kTrain,
+    kTrain + " --map " + map,
+    kTrain + " --map /nonexistent.yaml --out /tmp/x.model",
+    kTrain + " --map " + map + " --out /tmp/x.model --profile turbo",
+    kTrain + " --map " + map + " --out /tmp/x.model --episodes ten",
+    kTrain + " --map " + map + " --out /tmp/x.model --episodes 0",
+    kTrain + " --map " + map + " --out /tmp/x.model --frobnicate 1",
+    kTrain + " --map " + map + " --out /nonexistent_dir_ln/x.model --episodes 5",
+    kEval + " --map " + map,
+    kEval + " --map " + map + " --model /nonexistent.model",
+    kEval + " --map " + kDir + "../maps/bad_cycle.yaml --model /nonexistent.model",
+  };
+  for (const std::string& c : cases)
+  {
+    const CommandResult r = run(c);
+    EXPECT_EQ(r.code, 2) << c << "\n" << r.err;
+    EXPECT_FALSE(r.err.empty()) << c;
+    EXPECT_LE(std::count(r.err.begin(), r.err.end(), '\n'), 1) << c << "\n" << r.err;
+  }
+}
