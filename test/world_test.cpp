@@ -122,6 +122,20 @@ TEST(World, AWallStopsTheRobotAndCountsOneContact)
   EXPECT_EQ(world.contactCount(), 2u);
 }
 
+TEST(World, SlidingAlongAWallIsOneContact)
+{
+  World world(loadWorldFile(fixture("wall_ahead.yaml")));  // near face at x = 1.0, 3 m long
+  world.resetRobot({0.0, -1.0, M_PI / 6.0});              // 30° into the wall
+  world.setCommand(0.22, 0.0);
+  run(world, 12.0);
+  EXPECT_EQ(world.contactCount(), 1u);
+  EXPECT_TRUE(world.inContact());
+  const RobotState s = world.robot();
+  EXPECT_NEAR(s.pose.x, 1.0 - world.config().robot.radius, 0.01);  // pressed against the face...
+  EXPECT_GT(s.pose.y, 0.0);                                         // ...having slid along it
+  EXPECT_NEAR(s.pose.yaw, M_PI / 6.0, 0.01);                        // without being spun round
+}
+
 TEST(World, LidarMeasuresTheDistanceToAKnownWall)
 {
   World world(loadWorldFile(fixture("wall_ahead.yaml")));  // near face at x = 1.0

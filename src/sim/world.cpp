@@ -298,7 +298,9 @@ World::World(const WorldSpec& spec, const WorldConfig& config) : impl_(std::make
   info.m_restitution = 0.0;
   w.robot = std::make_unique<btRigidBody>(info);
   w.robot->setLinearFactor(btVector3(1, 1, 0));
-  w.robot->setAngularFactor(btVector3(0, 0, 1));
+  // Contacts may push the robot (it slides along a wall) but never spin it: the wheels' grip sets the yaw
+  // rate. With a zero angular factor the solver cannot change the angular velocity the drive sets.
+  w.robot->setAngularFactor(btVector3(0, 0, 0));
   w.robot->setActivationState(DISABLE_DEACTIVATION);
   w.world->addRigidBody(w.robot.get(), kRobotGroup, kStaticGroup);
 
