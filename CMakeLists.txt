@@ -46,7 +46,8 @@ endfunction()
 #   dqn:      ROS-free DQN trainer, train/evaluate tools, bench
 #   transfer: beta-decay transfer learning core + transfer tool
 #   sim:      ROS-free Bullet world + tb3_sim_node / path_follower_node
-set(LN_AREAS core dqn transfer sim CACHE STRING "Areas to build (cmake/<area>.cmake)")
+#   apps:     route planning from a trained model (plan_route) and the demo
+set(LN_AREAS core dqn transfer sim apps CACHE STRING "Areas to build (cmake/<area>.cmake)")
 foreach(area ${LN_AREAS})
   include(cmake/${area}.cmake)
 endforeach()

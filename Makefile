@@ -40,7 +40,7 @@ deps:
 $(BUILD_DIR)/Makefile: CMakeLists.txt package.xml $(wildcard cmake/*.cmake)
 	@mkdir -p $(BUILD_DIR)
 	cmake -S $(CURDIR) -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=Release -DPYTHON_EXECUTABLE=$(PY) \
-	  -DCATKIN_DEVEL_PREFIX=$(BUILD_DIR)/devel -DLN_AREAS="core;dqn;transfer;sim" > $(BUILD_DIR)/cmake.log \
+	  -DCATKIN_DEVEL_PREFIX=$(BUILD_DIR)/devel -DLN_AREAS="core;dqn;transfer;sim;apps" > $(BUILD_DIR)/cmake.log \
 	  || { cat $(BUILD_DIR)/cmake.log; exit 1; }
 
 build: deps $(BUILD_DIR)/Makefile

@@ -1,0 +1,1 @@
+# Route planning from a trained model and demo helpers (filled in by the demo work).
