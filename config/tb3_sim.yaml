@@ -5,7 +5,7 @@ physics_rate: 200.0              # Hz (sim time), Bullet step = 1/physics_rate
 scan_rate: 5.0                   # Hz (sim time), 360-beam lidar
 odom_rate: 50.0                  # Hz (sim time), odom topic and tf odom -> base_footprint
 cmd_vel_timeout: 0.5             # s (sim time) without cmd_vel before the robot is stopped
-clock_max_wall_rate: 1000.0      # Hz (wall time) cap on /clock messages when far faster than real time; 0 = every step
+clock_max_wall_rate: 1000.0      # Hz (wall time) cap on /clock messages, used only when real_time_factor * physics_rate exceeds it or real_time_factor is 0; 0 = no cap
 publish_map_to_odom: true        # static identity map -> odom (ground-truth odometry, REP 105)
 odom_frame: odom
 base_frame: base_footprint

@@ -316,7 +316,11 @@ void Tb3SimRos::run()
   const int64_t scan_ns = std::max(step_ns, static_cast<int64_t>(std::llround(1e9 / scan_rate_)));
   const int64_t odom_ns = std::max(step_ns, static_cast<int64_t>(std::llround(1e9 / odom_rate_)));
   const int64_t timeout_ns = std::llround(cmd_vel_timeout_ * 1e9);
-  const double clock_min_wall = clock_max_wall_rate_ > 0.0 ? 1.0 / clock_max_wall_rate_ : 0.0;
+  // The cap only matters when the configured pace would exceed it; below that /clock ticks every step,
+  // even when a loaded machine makes the loop catch up in bursts.
+  const bool cap_clock = clock_max_wall_rate_ > 0.0 &&
+                         (real_time_factor_ == 0.0 || real_time_factor_ * physics_rate_ > clock_max_wall_rate_);
+  const double clock_min_wall = cap_clock ? 1.0 / clock_max_wall_rate_ : 0.0;
   ros::CallbackQueue* queue = ros::getGlobalCallbackQueue();
 
   publishStatic();
