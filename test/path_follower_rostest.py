@@ -7,12 +7,19 @@ with zero contacts; then a new path replaces the old one, an empty path stops th
 through an obstacle ends BLOCKED.
 """
 import math
+import pkgutil
+import sys
 import threading
 import time
 import unittest
 from collections import deque
 
+import lifelong_nav
 import rospy
+
+# When src/ comes first on PYTHONPATH the source package hides the generated msg/srv modules of the
+# devel space; let the package span both (what catkin's generated __init__.py does).
+lifelong_nav.__path__ = pkgutil.extend_path(lifelong_nav.__path__, "lifelong_nav")
 import rostest
 import yaml
 from geometry_msgs.msg import PoseStamped
@@ -202,4 +209,5 @@ class PathFollowerTest(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    rostest.rosrun("lifelong_nav", "path_follower_rostest", PathFollowerTest)
+    # Always write the JUnit XML (rostest.rosrun skips it under --text, and tools/run_tests.py reads it).
+    rostest.rosrun("lifelong_nav", "path_follower_rostest", PathFollowerTest, [a for a in sys.argv if a != "--text"])

@@ -1,11 +1,18 @@
 #!/usr/bin/python3
 """rostest for tb3_sim_node (test/tb3_sim.test): what a user of the simulator notices over ROS."""
 import math
+import pkgutil
+import sys
 import threading
 import time
 import unittest
 
+import lifelong_nav
 import rospy
+
+# When src/ comes first on PYTHONPATH the source package hides the generated msg/srv modules of the
+# devel space; let the package span both (what catkin's generated __init__.py does).
+lifelong_nav.__path__ = pkgutil.extend_path(lifelong_nav.__path__, "lifelong_nav")
 import rostest
 import tf2_ros
 from geometry_msgs.msg import Twist
@@ -206,4 +213,5 @@ class Tb3SimTest(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    rostest.rosrun("lifelong_nav", "tb3_sim", Tb3SimTest)
+    # Always write the JUnit XML (rostest.rosrun skips it under --text, and tools/run_tests.py reads it).
+    rostest.rosrun("lifelong_nav", "tb3_sim", Tb3SimTest, [a for a in sys.argv if a != "--text"])
