@@ -36,6 +36,8 @@ struct DqnConfig
   double epsilon_min = 0.1;
   /// Episodes over which ε decays from initial to min by eq. 5 (0: `episodes`). ε then stays at min.
   int epsilon_decay_episodes = 0;
+  /// Per-episode ε factor given directly (Fig. 9's exponent sweep); 0: from eq. 5 as above.
+  double epsilon_decay = 0.0;
 
   // Beyond the paper (all off in `paper`).
   bool double_dqn = false;        ///< a* from the online net, its value from the target net

@@ -42,6 +42,8 @@ void checkConfig(const NavMdp& mdp, const DqnConfig& c)
   if (!(c.epsilon_initial > 0.0 && c.epsilon_min > 0.0 && c.epsilon_min <= c.epsilon_initial &&
         c.epsilon_initial <= 1.0))
     throw ArgumentError("DQN: need 0 < epsilon_min <= epsilon_initial <= 1");
+  if (!(c.epsilon_decay >= 0.0 && c.epsilon_decay <= 1.0))
+    throw ArgumentError("DQN: epsilon decay factor must be in (0, 1], got " + std::to_string(c.epsilon_decay));
   if (c.fixed_goal >= mdp.numStates())
     throw ArgumentError("DQN: fixed goal " + std::to_string(c.fixed_goal) + " is not a state");
 }
@@ -266,8 +268,9 @@ Trainer::Trainer(const NavMdp& mdp, DqnAgent& agent, uint64_t seed)
 {
   const DqnConfig& c = agent.config();
   epsilon_ = c.epsilon_initial;
-  decay_ = epsilonDecayFactor(c.epsilon_initial, c.epsilon_min,
-                              c.epsilon_decay_episodes > 0 ? c.epsilon_decay_episodes : c.episodes);
+  decay_ = c.epsilon_decay > 0.0 ? c.epsilon_decay
+                                : epsilonDecayFactor(c.epsilon_initial, c.epsilon_min,
+                                                     c.epsilon_decay_episodes > 0 ? c.epsilon_decay_episodes : c.episodes);
   if (c.fixed_goal >= 0)
     for (int s : mdp.startStates())
       if (s != c.fixed_goal)

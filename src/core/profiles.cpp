@@ -65,6 +65,7 @@ DqnConfig fastProfile(const TopoMap& map)
   c.target_update_period = 250;
   c.her_goals = -1;
   c.sparse_adam = true;
+  c.adam.learning_rate = 0.002;
   c.batch_size = 64;
   c.replay_capacity = 200000;
   c.learning_starts = 256;

@@ -20,7 +20,8 @@ void usage(std::ostream& os)
         "             [--log EPISODES.csv] [--eval-every N] [--curve EVALS.csv] [--quiet]\n"
         "  ablation / experiment knobs (override the profile):\n"
         "             [--hidden H] [--batch B] [--lr A] [--gamma G] [--replay N] [--epsilon-init E]\n"
-        "             [--epsilon-min E] [--epsilon-episodes N] [--double-dqn 0|1] [--target-period N]\n"
+        "             [--epsilon-min E] [--epsilon-episodes N] [--epsilon-decay FACTOR] [--double-dqn 0|1]\n"
+        "             [--target-period N]\n"
         "             [--her K (-1 = every goal)] [--sparse-adam 0|1] [--updates-per-step K]\n"
         "             [--stop-when-optimal 0|1] [--fixed-goal NODE (single-goal network, Table 1)]\n"
         "Progress goes to stderr; the last stdout line is one JSON object with test_success_rate,\n"
@@ -42,7 +43,7 @@ int main(int argc, char** argv)
   {
     const cli::Args args(argc, argv,
                          { "map", "profile", "episodes", "seed", "out", "log", "eval-every", "curve", "hidden", "batch",
-                           "lr", "gamma", "replay", "epsilon-init", "epsilon-min", "epsilon-episodes", "double-dqn",
+                           "lr", "gamma", "replay", "epsilon-init", "epsilon-min", "epsilon-episodes", "epsilon-decay", "double-dqn",
                            "target-period", "her", "sparse-adam", "updates-per-step", "stop-when-optimal",
                            "fixed-goal" },
                          { "quiet" });
@@ -72,6 +73,7 @@ int main(int argc, char** argv)
     if (c.epsilon_min > c.epsilon_initial)
       throw cli::UsageError("--epsilon-min must not exceed --epsilon-init");
     c.epsilon_decay_episodes = static_cast<int>(args.integer("epsilon-episodes", c.epsilon_decay_episodes, 0, 100000000));
+    c.epsilon_decay = args.real("epsilon-decay", c.epsilon_decay, 0.0, 1.0);
     c.double_dqn = args.integer("double-dqn", c.double_dqn, 0, 1) != 0;
     c.target_update_period = static_cast<int>(args.integer("target-period", c.target_update_period, 0, 100000000));
     c.her_goals = static_cast<int>(args.integer("her", c.her_goals, -1, 100000));
@@ -106,7 +108,7 @@ int main(int argc, char** argv)
       curve.open(args.str("curve"));
       if (!curve)
         throw cli::UsageError("cannot write --curve file " + args.str("curve"));
-      curve << "episode,test_success_rate,optimal_path_rate\n";
+      curve << "episode,test_success_rate,optimal_path_rate,wall_s\n";
     }
     // Fail on an unwritable model path before training, not after.
     {
@@ -144,7 +146,8 @@ int main(int argc, char** argv)
     });
     trainer.setEvalCallback([&](const EvalRecord& e, const EvaluationResult&) {
       if (curve)
-        curve << e.episode << ',' << csvNumber(e.test_success_rate) << ',' << csvNumber(e.optimal_path_rate) << '\n';
+        curve << e.episode << ',' << csvNumber(e.test_success_rate) << ',' << csvNumber(e.optimal_path_rate) << ','
+              << csvNumber(progress.elapsed()) << '\n';
       if (!quiet)
         std::fprintf(stderr, "train: episode %d  test success %.4f  optimal %.4f\n", e.episode, e.test_success_rate,
                      e.optimal_path_rate);

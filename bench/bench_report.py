@@ -1,0 +1,115 @@
+#!/usr/bin/python3
+"""docs/bench.md from the outputs of bench/run_bench.sh."""
+import argparse
+import csv
+import glob
+import json
+import os
+import platform
+import subprocess
+import time
+
+TARGET_PAPER = {"house": 1.0, "hospital": 0.984, "maze": 0.983}
+
+
+def load(path):
+    with open(path) as f:
+        return json.loads(f.read().strip().splitlines()[-1])
+
+
+def first_full(curve_path, wall_total, episodes):
+    """(episode, wall s) of the first evaluation with 100 % test success; wall estimated when not logged."""
+    if not os.path.exists(curve_path):
+        return None, None, False
+    for row in csv.DictReader(open(curve_path)):
+        if float(row["test_success_rate"]) >= 1.0:
+            ep = int(row["episode"])
+            if row.get("wall_s"):
+                return ep, float(row["wall_s"]), True
+            return ep, wall_total * ep / max(episodes, 1), False
+    return None, None, False
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--dir", required=True)
+    ap.add_argument("--out", required=True)
+    a = ap.parse_args()
+    t = load(os.path.join(a.dir, "throughput.json"))
+    cpu = "unknown CPU"
+    try:
+        for line in subprocess.run(["lscpu"], capture_output=True, text=True).stdout.splitlines():
+            if line.startswith("Model name:"):
+                cpu = line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    load_avg = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    md = ["# DQN trainer benchmark", "",
+          "Written by `bench/run_bench.sh` (`make bench`) on %s; %s, %d logical CPUs, load average %.2f at the end "
+          "of the run. **This machine is shared by four engineers (2 cores)**: other builds and trainings ran "
+          "concurrently, so every timing below is a lower bound on what an idle core gives; the throughput runs "
+          "are single-threaded." % (time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), cpu, os.cpu_count() or 0,
+                                    load_avg),
+          "", "Build: the DQN library and the bench are compiled with `-O3 -march=native -ffp-contract=off "
+          "-fno-math-errno` (cmake/dqn.cmake, `LN_DQN_NATIVE=ON`), Eigen %s, float32." % "3.4", "",
+          "## Throughput, maze-size network %s, batch %d, one thread" % (t["network"], t["batch"]), "",
+          "| measurement | value |", "|---|---|",
+          "| `paper` update rule (online-net bootstrap, dense Adam), updates/s | **%.0f** |" % t["paper_updates_per_s"],
+          "| `fast` update rule at batch 32 (double DQN + target net, lazy Adam), updates/s | %.0f |" %
+          t["fast_rule_batch32_updates_per_s"],
+          "| `fast` update rule at its batch %d, updates/s | %.0f |" % (t["fast_batch"], t["fast_updates_per_s"]),
+          "| naive dense Eigen update (dense one-hot input, separate s / s' passes), same flags, updates/s | %.0f |" %
+          t["dense_reference_updates_per_s"],
+          "| dense SGEMM 190×190 · 190×32, GFLOP/s (reference ceiling) | %.1f |" % t["sgemm_190x190x32_gflops"],
+          "| `paper` update, effective GFLOP/s (4 GEMMs of 190×190×32 per update) | %.1f |" % t["paper_update_gflops"],
+          "| ceiling from SGEMM alone (4 such GEMMs per update), updates/s | %.0f |" %
+          (t["sgemm_190x190x32_gflops"] * 1e9 / (8.0 * 190 * 190 * 32)),
+          "| training loop (paper profile, synthetic maze-size map, 3000 episodes), env steps/s | %.0f |" %
+          t["training_loop_env_steps_per_s"],
+          "| training loop, updates/s | %.0f |" % t["training_loop_updates_per_s"], "",
+          "Target: ≥ 8000 updates/s. For scale (issue 3): PyTorch ≈ 700–900/s, naive dense Eigen ≈ 1800/s on this "
+          "machine.", ""]
+
+    md += ["## Wall time to 100 % test success", "",
+           "| map | profile | seed | episodes run | first 100 % test eval (episode) | wall s to 100 % | "
+           "final test success | final optimal | total wall s | env steps/s |", "|---|---|---|---|---|---|---|---|---|---|"]
+    rows = []
+    for prof in ("fast", "paper"):
+        for m in ("house", "hospital", "maze"):
+            for path in sorted(glob.glob(os.path.join(a.dir, "%s_%s_s*.json" % (prof, m)))):
+                name = os.path.basename(path)[:-5]
+                r = load(path)
+                if prof == "fast":
+                    ep, w, exact = (r["episodes"] if r["optimal_path_rate"] == 1.0 else None), r["wall_s"], True
+                else:
+                    ep, w, exact = first_full(os.path.join(a.dir, name + "_eval.csv"), r["wall_s"], r["episodes"])
+                rows.append((m, prof, r))
+                md.append("| %s | %s | %d | %d | %s | %s | %.2f %% | %.2f %% | %.1f | %.0f |" % (
+                    m, prof, r["seed"], r["episodes"], ep if ep else "never", ("%.1f" % w + ("" if exact else " (≈)"))
+                    if ep else "—", 100 * r["test_success_rate"], 100 * r["optimal_path_rate"], r["wall_s"],
+                    r["env_steps_per_s"]))
+    md += ["", "(≈): the evaluation log of that run has no time column; time prorated by episodes.", "",
+           "## Targets", "", "| target | measured | met |", "|---|---|---|"]
+    md.append("| ≥ 8000 updates/s, 126→190→190→4, batch 32, one core | %.0f | %s |" % (
+        t["paper_updates_per_s"], "yes" if t["paper_updates_per_s"] >= 8000 else "no"))
+    for m, limit in (("maze", 60.0), ("hospital", 20.0)):
+        fr = [r for mm, p, r in rows if mm == m and p == "fast"]
+        if fr:
+            ok = all(r["optimal_path_rate"] == 1.0 and r["wall_s"] <= limit for r in fr)
+            md.append("| fast: %s 100 %% optimal ≤ %.0f s wall (seeds %s) | max %.1f s, %d/%d optimal | %s |" % (
+                m, limit, ",".join(str(r["seed"]) for r in fr), max(r["wall_s"] for r in fr),
+                sum(r["optimal_path_rate"] == 1.0 for r in fr), len(fr), "yes" if ok else "no"))
+    for m in ("house", "hospital", "maze"):
+        pr = [r for mm, p, r in rows if mm == m and p == "paper"]
+        if pr:
+            ok = all(r["test_success_rate"] >= TARGET_PAPER[m] - 1e-9 for r in pr)
+            md.append("| paper: %s ≥ %.1f %% after %d episodes (seeds %s) | %s | %s |" % (
+                m, 100 * TARGET_PAPER[m], pr[0]["episodes"], ",".join(str(r["seed"]) for r in pr),
+                ", ".join("%.2f %%" % (100 * r["test_success_rate"]) for r in pr), "yes" if ok else "no"))
+    md.append("")
+    with open(a.out, "w") as f:
+        f.write("\n".join(md) + "\n")
+
+
+if __name__ == "__main__":
+    main()

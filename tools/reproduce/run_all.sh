@@ -1,0 +1,93 @@
+#!/usr/bin/env bash
+# make reproduce: train every configuration of the paper's Tables 1, 3, 4 and Figures 6-9, 12 (paper profile,
+# several seeds) plus our fast profile and its ablation, then write tables and figures to docs/results/.
+#
+#   BUILD_DIR   build tree with devel/lib/lifelong_nav/{train,evaluate} (default /work/main/build)
+#   RUNS_DIR    where per-run JSON + CSV logs go (default $BUILD_DIR/reproduce); finished runs are reused
+#   FORCE=1     rerun everything;  QUICK=1  one seed per configuration (smoke test of the pipeline)
+#
+# Runs are sequential and niced: the timings in the results are single-thread wall times.
+set -euo pipefail
+HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+ROOT="$(cd "$HERE/../.." && pwd)"
+BUILD_DIR="${BUILD_DIR:-/work/main/build}"
+RUNS_DIR="${RUNS_DIR:-$BUILD_DIR/reproduce}"
+TRAIN="$BUILD_DIR/devel/lib/lifelong_nav/train"
+MAPS="$ROOT/maps"
+OUT="$ROOT/docs/results"
+[ -x "$TRAIN" ] || { echo "run_all.sh: $TRAIN not found; build first (make build)" >&2; exit 2; }
+mkdir -p "$RUNS_DIR" "$OUT"
+
+if [ "${QUICK:-0}" = 1 ]; then PAPER_SEEDS="0"; FAST_SEEDS="0"; SMALL_SEEDS="0"; else
+  PAPER_SEEDS="0 1 2"; FAST_SEEDS="0 1 2 3 4"; SMALL_SEEDS="0 1 2 3 4"; fi
+
+# run NAME ARGS...: train once, keep NAME.json (last stdout line), NAME.csv (episodes), NAME_eval.csv.
+run() {
+  local name="$1"; shift
+  local json="$RUNS_DIR/$name.json"
+  if [ "${FORCE:-0}" != 1 ] && [ -s "$json" ]; then return 0; fi
+  echo "reproduce: $name" >&2
+  local model="$RUNS_DIR/$name.model"
+  if nice -n 10 "$TRAIN" "$@" --out "$model" --log "$RUNS_DIR/$name.csv" --curve "$RUNS_DIR/${name}_eval.csv" \
+      --quiet > "$RUNS_DIR/$name.out" 2> "$RUNS_DIR/$name.err"; then
+    tail -n 1 "$RUNS_DIR/$name.out" > "$json"
+  else
+    echo "reproduce: $name FAILED (see $RUNS_DIR/$name.err)" >&2
+  fi
+}
+
+# Table 4 / Figs 7, 8, 12: the paper profile on the three maps, evaluated every 1/28 of training.
+for s in $PAPER_SEEDS; do
+  run "paper_house_s$s" --map "$MAPS/house.yaml" --profile paper --seed "$s" --eval-every 100
+  run "paper_hospital_s$s" --map "$MAPS/hospital.yaml" --profile paper --seed "$s" --eval-every 500
+  run "paper_maze_s$s" --map "$MAPS/maze.yaml" --profile paper --seed "$s" --eval-every 2000
+done
+
+# Our fast profile, seeds 0-4 (stops at the first evaluation with every pair optimal).
+for s in $FAST_SEEDS; do
+  for m in house hospital maze; do
+    run "fast_${m}_s$s" --map "$MAPS/$m.yaml" --profile fast --seed "$s"
+  done
+done
+
+# Table 1: single-goal networks (n = |S|), house D1 and D8, 500 episodes, batch 32/16 x eps 1-0.1 / 0.1-0.001.
+for s in $SMALL_SEEDS; do
+  for goal in D1 D8; do
+    for batch in 32 16; do
+      run "t1_${goal}_b${batch}_e1_s$s" --map "$MAPS/house.yaml" --fixed-goal "$goal" --episodes 500 --batch "$batch" \
+        --epsilon-init 1.0 --epsilon-min 0.1 --seed "$s"
+      run "t1_${goal}_b${batch}_e01_s$s" --map "$MAPS/house.yaml" --fixed-goal "$goal" --episodes 500 --batch "$batch" \
+        --epsilon-init 0.1 --epsilon-min 0.001 --seed "$s"
+    done
+  done
+done
+
+# Table 3 / Fig. 6: hidden sizes on the house, 2500 episodes.
+for s in $SMALL_SEEDS; do
+  for h in 24 48 96; do
+    run "t3_h${h}_s$s" --map "$MAPS/house.yaml" --hidden "$h" --episodes 2500 --seed "$s" --eval-every 100
+  done
+done
+
+# Fig. 9: hospital with three eps-decay exponents around eq. 5's 0.9998.
+for s in $PAPER_SEEDS; do
+  for e in 0.9995 0.9998 0.9999; do
+    run "f9_e${e}_s$s" --map "$MAPS/hospital.yaml" --epsilon-decay "$e" --seed "$s" --eval-every 500
+  done
+done
+
+# Ablation of the fast profile (docs/dqn.md): remove one ingredient at a time (the full profile is fast_*).
+ABL_SEEDS="$PAPER_SEEDS"
+for s in $ABL_SEEDS; do
+  for m in hospital maze; do
+    run "abl_${m}_noher_s$s" --map "$MAPS/$m.yaml" --profile fast --seed "$s" --her 0
+    run "abl_${m}_nodouble_s$s" --map "$MAPS/$m.yaml" --profile fast --seed "$s" --double-dqn 0
+    run "abl_${m}_notarget_s$s" --map "$MAPS/$m.yaml" --profile fast --seed "$s" --double-dqn 0 --target-period 0
+    run "abl_${m}_denseadam_s$s" --map "$MAPS/$m.yaml" --profile fast --seed "$s" --sparse-adam 0
+    run "abl_${m}_lr001_s$s" --map "$MAPS/$m.yaml" --profile fast --seed "$s" --lr 0.001
+    run "abl_${m}_b32_s$s" --map "$MAPS/$m.yaml" --profile fast --seed "$s" --batch 32
+  done
+done
+
+/usr/bin/python3 "$HERE/report.py" --runs "$RUNS_DIR" --maps "$MAPS" --out "$OUT"
+echo "reproduce: tables and figures in $OUT" >&2
