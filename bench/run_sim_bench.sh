@@ -2,12 +2,12 @@
 # Simulator benchmark: real-time factor of the Bullet world at ~real_time_factor 0 (as fast as possible),
 # lidar on (360 beams at 5 Hz), physics at 200 Hz, on the house and maze worlds. Writes docs/bench_sim.md.
 #
-#   bench/run_sim_bench.sh [BUILD_DIR] [OUT.md]     (defaults: build, docs/bench_sim.md)
+#   bench/run_sim_bench.sh [BUILD_DIR] [OUT.md]     (defaults: $BUILD_DIR or build, docs/bench_sim.md)
 #
 # A benchmark, not a test: it never fails on a slow machine, it reports what it measured.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-BUILD="${1:-$ROOT/build}"
+BUILD="${1:-${BUILD_DIR:-$ROOT/build}}"
 OUT="${2:-$ROOT/docs/bench_sim.md}"
 BIN="$BUILD/bench/sim_bench"
 SIM_SECONDS="${SIM_BENCH_SECONDS:-600}"
