@@ -33,7 +33,6 @@ def ros_environment(build_dir):
     env["ROS_HOME"] = os.path.join(build_dir, "ros_home")
     env["ROS_LOG_DIR"] = os.path.join(build_dir, "ros_home", "log")
     env["LN_BUILD_DIR"] = build_dir
-    env["PYTHONPATH"] = os.path.join(ROOT, "src") + os.pathsep + env.get("PYTHONPATH", "")
     return env
 
 
@@ -87,7 +86,7 @@ class Tally:
         self.failures += ["%s: %s" % (suite, n) for n in names]
 
 
-def report(label, rc, xml_files, log_path, tally, seconds):
+def report(label, rc, xml_files, log_path, tally, seconds, expect_cases=True):
     passed = failed = skipped = 0
     names = []
     for x in xml_files:
@@ -102,6 +101,9 @@ def report(label, rc, xml_files, log_path, tally, seconds):
     elif rc != 0 and failed == 0:
         failed += 1
         names.append("exited %d with no failing case recorded (log: %s)" % (rc, log_path))
+    elif expect_cases and passed + failed + skipped == 0:
+        failed += 1
+        names.append("ran no test case (log: %s)" % log_path)
     tally.add(label, passed, failed, skipped, names)
     status = "ok" if failed == 0 else "FAILED"
     print("  %-42s %4d passed %3d failed %6.1fs  %s" % (label, passed, failed, seconds, status), flush=True)
@@ -156,7 +158,7 @@ def main():
             tenv = dict(env, ROS_TEST_RESULTS_DIR=out_dir)
             log = os.path.join(results, "rostest_%s.log" % name)
             t0 = time.time()
-            rc = run(["/usr/bin/rostest", "--text", launch], tenv, 300, log)
+            rc = run(["/usr/bin/rostest", launch], tenv, 300, log)
             # rostest writes one summary file (rostest-*.xml) that repeats the test nodes' own cases.
             xmls = [x for x in glob.glob(os.path.join(out_dir, "**", "*.xml"), recursive=True)
                     if not os.path.basename(x).startswith("rostest-")]
