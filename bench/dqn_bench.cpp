@@ -2,6 +2,7 @@
 // Prints one JSON line: the DQN update rate of both profiles' update rules, env steps/s of the training loop,
 // and the machine's dense SGEMM rate for the same shapes with a naive dense-input update as the reference.
 #include <Eigen/Core>
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -76,15 +77,22 @@ double updateRate(const NavMdp& mdp, DqnConfig c, double seconds)
   }
   for (int i = 0; i < 200; ++i)
     agent.update(rng);
-  int64_t n = 0;
+  // Best 0.25-s window: on a shared machine the best window is the closest to an idle core.
+  double best = 0.0;
   const auto t0 = Clock::now();
   while (since(t0) < seconds)
   {
-    for (int i = 0; i < 100; ++i)
-      agent.update(rng);
-    n += 100;
+    int64_t n = 0;
+    const auto w0 = Clock::now();
+    while (since(w0) < 0.25)
+    {
+      for (int i = 0; i < 50; ++i)
+        agent.update(rng);
+      n += 50;
+    }
+    best = std::max(best, n / since(w0));
   }
-  return n / since(t0);
+  return best;
 }
 
 // A dense-input update done the obvious way (what the "naive dense Eigen" figure refers to), with the same
@@ -125,28 +133,38 @@ double denseReferenceRate(int n, int h, int B, double seconds, double& gflops)
   };
   for (int i = 0; i < 50; ++i)
     once();
-  int64_t k = 0;
+  double rate = 0.0;
   auto t0 = Clock::now();
   while (since(t0) < seconds)
   {
-    once();
-    ++k;
+    int64_t k = 0;
+    const auto w0 = Clock::now();
+    while (since(w0) < 0.25)
+    {
+      once();
+      ++k;
+    }
+    rate = std::max(rate, k / since(w0));
   }
-  const double rate = k / since(t0);
   // Pure SGEMM rate for the hidden layer shape (h×h times h×B), the reference ceiling.
   M A = M::Random(h, h), Bm = M::Random(h, B), C(h, B);
-  int64_t g = 0;
+  gflops = 0.0;
   t0 = Clock::now();
   while (since(t0) < seconds)
   {
-    for (int i = 0; i < 100; ++i)
+    int64_t g = 0;
+    const auto w0 = Clock::now();
+    while (since(w0) < 0.25)
     {
-      C.noalias() = A * Bm;
-      Bm(0, 0) = C(1, 1) * 1e-9f;
+      for (int i = 0; i < 100; ++i)
+      {
+        C.noalias() = A * Bm;
+        Bm(0, 0) = C(1, 1) * 1e-9f;
+      }
+      g += 100;
     }
-    g += 100;
+    gflops = std::max(gflops, 2.0 * h * h * B * g / since(w0) / 1e9);
   }
-  gflops = 2.0 * h * h * B * g / since(t0) / 1e9;
   return rate;
 }
 
@@ -196,7 +214,8 @@ int main(int argc, char** argv)
       .add("paper_update_gflops", paper_rate * flops_per_update / 1e9)
       .add("training_loop_env_steps_per_s", env)
       .add("training_loop_updates_per_s", loop_updates)
-      .add("seconds_per_measurement", seconds);
+      .add("seconds_per_measurement", seconds)
+      .add("rate_statistic", "best 0.25 s window");
   std::cout << j.str() << std::endl;
   return 0;
 }

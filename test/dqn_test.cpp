@@ -176,3 +176,30 @@ TEST(Dqn, SingleGoalNetworkUsesStateOnlyInput)
   for (const EpisodeRecord& e : r.episodes_log)
     EXPECT_EQ(e.goal, map.find("D3"));
 }
+
+TEST(Dqn, PeriodicEvaluationAgreesWithTheEvaluator)
+{
+  const TopoMap map = TopoMap::load(kMaps + "house.yaml");
+  const NavMdp mdp(map);
+  DqnConfig c = paperProfile(map);
+  c.episodes = 600;
+  c.eval_every = 100;
+  DqnAgent agent(mdp, c, 2);
+  Trainer trainer(mdp, agent, 2);
+  int checked = 0;
+  trainer.setEvalCallback([&](const EvalRecord& e, const EvaluationResult& quick) {
+    const EvaluationResult full = evaluate(mdp, TreeDistances(map), agent.policy());
+    EXPECT_EQ(quick.pairs, full.pairs);
+    EXPECT_EQ(quick.successes, full.successes) << "episode " << e.episode;
+    EXPECT_EQ(quick.optimal, full.optimal) << "episode " << e.episode;
+    for (size_t i = 0; i < full.results.size(); ++i)
+    {
+      EXPECT_EQ(quick.results[i].start, full.results[i].start);
+      EXPECT_EQ(quick.results[i].goal, full.results[i].goal);
+      EXPECT_EQ(quick.results[i].success, full.results[i].success);
+    }
+    ++checked;
+  });
+  trainer.run();
+  EXPECT_EQ(checked, 6);
+}

@@ -263,6 +263,52 @@ double DqnAgent::update(Rng& rng)
 
 // ---------------------------------------------------------------------------------------------------------
 
+namespace
+{
+// The evaluator of SPEC §6 for the periodic checks, with one shortcut: a greedy policy is deterministic in
+// (state, goal), so once a rollout revisits a state it loops forever and can never reach the goal; U is
+// absorbing. Stopping there gives the same success/optimal counts as evaluate() (which walks on to |S| steps)
+// at a fraction of the cost early in training, when most rollouts loop. Failed pairs keep the shortened path.
+EvaluationResult evaluateGreedy(const NavMdp& mdp, const TreeDistances& dist, const DqnAgent& agent)
+{
+  EvaluationResult ev;
+  const TopoMap& map = mdp.map();
+  const int unknown = map.unknownState();
+  std::vector<int> stamp(static_cast<size_t>(mdp.numStates()), 0);
+  int pair_id = 0;
+  for (int start : mdp.startStates())
+    for (int goal : map.goals())
+    {
+      if (start == goal)
+        continue;
+      ++pair_id;
+      PairResult r;
+      r.start = start;
+      r.goal = goal;
+      r.tree_distance = dist.distance(start, goal);
+      r.path.push_back(start);
+      int s = start;
+      stamp[static_cast<size_t>(s)] = pair_id;
+      while (r.steps < mdp.maxSteps())
+      {
+        s = mdp.transition(s, agent.greedy(s, goal));
+        ++r.steps;
+        r.path.push_back(s);
+        if (s == goal || s == unknown || stamp[static_cast<size_t>(s)] == pair_id)
+          break;
+        stamp[static_cast<size_t>(s)] = pair_id;
+      }
+      r.success = s == goal;
+      r.optimal = r.success && r.steps == r.tree_distance;
+      ++ev.pairs;
+      ev.successes += r.success;
+      ev.optimal += r.optimal;
+      ev.results.push_back(std::move(r));
+    }
+  return ev;
+}
+}  // namespace
+
 Trainer::Trainer(const NavMdp& mdp, DqnAgent& agent, uint64_t seed)
   : mdp_(&mdp), agent_(&agent), distances_(mdp.map()), rng_(seed)
 {
@@ -390,7 +436,7 @@ TrainResult Trainer::run()
       on_episode_(rec);
     if (c.eval_every > 0 && c.fixed_goal < 0 && (episode_ % c.eval_every == 0 || e + 1 == c.episodes))
     {
-      const EvaluationResult ev = evaluate(*mdp_, distances_, agent_->policy());
+      const EvaluationResult ev = evaluateGreedy(*mdp_, distances_, *agent_);
       EvalRecord er;
       er.episode = episode_;
       er.test_success_rate = ev.testSuccessRate();
