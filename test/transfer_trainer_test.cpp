@@ -154,16 +154,15 @@ TEST(TransferTrainer, LogsBetaAndChoicesPerEpisodeAndIsDeterministic)
     EXPECT_EQ(ra.log[k].episode.reward, rb.log[k].episode.reward) << k;
     EXPECT_EQ(ra.log[k].choices.experience, rb.log[k].choices.experience) << k;
   }
-  const std::vector<float>& pa = a.agent().network().params();
-  const std::vector<float>& pb = b.agent().network().params();
+  const auto& pa = a.agent().network().params();
+  const auto& pb = b.agent().network().params();
   ASSERT_EQ(pa.size(), pb.size());
-  // Same trajectory; the weights agree to float rounding (the network's GEMM may round differently with the heap
-  // alignment of its buffers, which differs between two agents in one process).
+  // Same trajectory, bit-identical weights.
   int diff = 0, nan = 0;
   for (size_t k = 0; k < pa.size(); ++k)
   {
     nan += std::isnan(pa[k]);
-    if (std::fabs(pa[k] - pb[k]) > 1e-4f && diff++ < 5)
+    if (pa[k] != pb[k] && diff++ < 5)
       ADD_FAILURE() << "param " << k << ": " << pa[k] << " vs " << pb[k];
   }
   EXPECT_EQ(diff, 0);
@@ -189,7 +188,7 @@ TEST(TransferTrainer, NoneIsPlainTrainingWithTheSameSeed)
   for (size_t k = 0; k < r.log.size(); ++k)
     EXPECT_EQ(p.episodes_log[k].reward, r.log[k].episode.reward) << k;
   for (size_t k = 0; k < agent.network().params().size(); ++k)
-    ASSERT_NEAR(agent.network().params()[k], t.agent().network().params()[k], 1e-4f) << k;
+    ASSERT_EQ(agent.network().params()[k], t.agent().network().params()[k]) << k;
 }
 
 TEST(TransferTrainer, NoBetaFollowsTheSourceWhereverItApplies)

@@ -83,8 +83,8 @@ Mlp warmStartNetwork(const TopoMap& source_map, const Mlp& source_network, const
   net.initialize(rng);
   const MlpLayout& sl = source_network.layout();
   const MlpLayout& tl = net.layout();
-  const std::vector<float>& sp = source_network.params();
-  std::vector<float>& tp = net.params();
+  const auto& sp = source_network.params();
+  auto& tp = net.params();
   const size_t h = static_cast<size_t>(shape.hidden);
   // W1 is h × n column-major: input column j lives at w1 + j·h.
   auto copy_column = [&](int from, int to) {

@@ -21,7 +21,8 @@ void usage(std::ostream& os)
         "                [--threshold T] [--eval-every N] --out MODEL\n"
         "                [--profile paper|fast] [--beta-episodes N] [--beta-min B] [--window N]\n"
         "                [--warm-start] [--epsilon-from-beta] [--match-position] [--position-tolerance M]\n"
-        "                [--epsilon-init E] [--epsilon-min E] [--epsilon-episodes N]\n"
+        "                [--epsilon-init E] [--epsilon-min E] [--epsilon-episodes N] [--target-period N]\n"
+        "                [--double-dqn 0|1]\n"
         "                [--log EPISODES.csv] [--curve EVALS.csv] [--quiet]\n"
         "  --variant        none: from scratch; no-beta: beta = 1; constant-beta: beta = beta0; beta-decay: eq. 5\n"
         "  --episodes       training episodes (default: the profile's for the target map)\n"
@@ -29,6 +30,7 @@ void usage(std::ostream& os)
         "  --eval-every     test evaluation period in episodes (default 100; also before training)\n"
         "  --beta-episodes  episodes over which beta decays to beta_min (default: epsilon's)\n"
         "  --epsilon-*      the target agent's epsilon schedule (eq. 5; default: the profile's, decaying over --episodes)\n"
+        "  --target-period  updates between target-network copies (0: bootstrap from the online net, the paper's)\n"
         "  --beta-min       final beta (default 0.1 * beta0)\n"
         "  --warm-start     beyond the paper: start from the source weights of shared states and goals\n"
         "  --epsilon-from-beta beyond the paper: epsilon from max(0.05, 1 - beta0) down to a tenth of that\n"
@@ -67,7 +69,8 @@ int main(int argc, char** argv)
     const cli::Args args(argc, argv,
                          { "source-map", "source-model", "map", "variant", "episodes", "seed", "threshold",
                            "eval-every", "out", "profile", "beta-episodes", "beta-min", "window",
-                           "position-tolerance", "log", "curve", "epsilon-init", "epsilon-min", "epsilon-episodes" },
+                           "position-tolerance", "log", "curve", "epsilon-init", "epsilon-min", "epsilon-episodes", "target-period",
+                           "double-dqn" },
                          { "warm-start", "epsilon-from-beta", "match-position", "quiet" });
     if (args.helpRequested())
     {
@@ -111,6 +114,10 @@ int main(int argc, char** argv)
       throw cli::UsageError("--epsilon-min must not exceed --epsilon-init");
     c.epsilon_decay_episodes =
         static_cast<int>(args.integer("epsilon-episodes", c.epsilon_decay_episodes, 0, 100000000));
+    c.target_update_period = static_cast<int>(args.integer("target-period", c.target_update_period, 0, 100000000));
+    c.double_dqn = args.integer("double-dqn", c.double_dqn, 0, 1) != 0;
+    if (c.double_dqn && c.target_update_period == 0)
+      throw cli::UsageError("--double-dqn 1 needs a target network (--target-period > 0)");
 
     probeWritable(out_path, "--out");
     if (args.has("log"))
@@ -215,6 +222,8 @@ int main(int argc, char** argv)
         .add("profile", tcfg.profile)
         .add("seed", static_cast<long long>(seed))
         .add("hidden", tcfg.hidden)
+        .add("target_period", tcfg.target_update_period)
+        .add("double_dqn", tcfg.double_dqn)
         .add("map", map.name())
         .add("map_file", map_path)
         .add("source_map", source_map.name())
