@@ -1,0 +1,221 @@
+#!/bin/bash
+# make demo (SPEC §10): validate and render the shipped maps, check the BFS oracle on every map, train the house,
+# drive Home->D5 and Home->D4 in the simulator, add the cuboid, retrain with beta-decay transfer onto
+# house_obstacle, drive both routes again around the obstacle, write $BUILD_DIR/demo/report.md with plots.
+#
+#   BUILD_DIR=build bash tools/demo.sh
+#
+# Environment: BUILD_DIR (default ./build), DEMO_RTF (simulator real-time factor, default 20; see below),
+# DEMO_SEED (training seed, default 0). Exit status 0 only when every step passed: each tool succeeded, each drive
+# arrived within 0.1 m of its goal with zero contacts, and the routes after the change go around the obstacle.
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+BUILD_DIR="$(cd "${BUILD_DIR:-$ROOT/build}" && pwd)"
+OUT="$BUILD_DIR/demo"
+SEED="${DEMO_SEED:-0}"
+# The simulator can run free (real_time_factor 0: ~300-700x on this machine), but path_follower_node's 20 Hz
+# control loop (sim time) then cannot keep up in wall time and the robot stalls (BLOCKED). 20x keeps the loop
+# closed with a wide margin on a loaded 2-core machine; each drive still takes only a few wall seconds.
+RTF="${DEMO_RTF:-20}"
+PY=/usr/bin/python3
+MAPS="$ROOT/maps"
+
+export PATH="/usr/bin:/bin:/usr/sbin:/sbin:$PATH"  # Debian's python3 (rospy), not a pyenv one
+if [ ! -f "$BUILD_DIR/devel/setup.bash" ]; then
+  echo "[demo] $BUILD_DIR/devel/setup.bash is missing: run make build" >&2
+  exit 1
+fi
+set +u
+# shellcheck disable=SC1091
+source "$BUILD_DIR/devel/setup.bash"
+set -u
+
+rm -rf "$OUT"
+mkdir -p "$OUT/logs" "$OUT/maps" "$OUT/runs"
+export ROS_HOME="$OUT/ros_home" ROS_LOG_DIR="$OUT/ros_home/log" ROS_HOSTNAME=localhost
+unset ROS_IP
+PYTHONPATH="$ROOT/src:${PYTHONPATH:-}"
+export PYTHONPATH
+
+T0=$(date +%s%N)
+STEP=0
+NSTEPS=16
+elapsed() {
+  local ds=$((($(date +%s%N) - T0) / 100000000))
+  printf '%d.%d' $((ds / 10)) $((ds % 10))
+}
+say() { echo "[demo $(elapsed)s] $*"; }
+fail() {
+  echo "[demo $(elapsed)s] FAILED: $*" >&2
+  exit 1
+}
+# run NAME CMD...: stdout -> $OUT/runs/NAME.json (last line), stderr -> $OUT/logs/NAME.log; a failure shows the log.
+run() {
+  local name="$1"
+  shift
+  if ! "$@" > "$OUT/runs/$name.out" 2> "$OUT/logs/$name.log"; then
+    echo "[demo $(elapsed)s] FAILED: $name: $*" >&2
+    tail -n 15 "$OUT/logs/$name.log" | sed 's/^/    | /' >&2
+    exit 1
+  fi
+  tail -n 1 "$OUT/runs/$name.out" > "$OUT/runs/$name.json"
+  rm -f "$OUT/runs/$name.out"
+}
+step() {
+  STEP=$((STEP + 1))
+  say "[$STEP/$NSTEPS] $*"
+}
+# jget FILE EXPR: evaluate a Python expression over the JSON object `j` of FILE.
+jget() { "$PY" -c 'import json,sys; j=json.load(open(sys.argv[1])); print(eval(sys.argv[2]))' "$1" "$2"; }
+
+# --- the simulator, in the background, on a master of our own --------------------------------------------------
+LAUNCH_PID=""
+stop_sim() {
+  if [ -n "$LAUNCH_PID" ] && kill -0 "$LAUNCH_PID" 2> /dev/null; then
+    # roslaunch was started with setsid: its process group holds the master and the nodes, and nothing else.
+    kill -INT -- "-$LAUNCH_PID" 2> /dev/null || true
+    for _ in $(seq 50); do kill -0 "$LAUNCH_PID" 2> /dev/null || break; sleep 0.2; done
+    kill -KILL -- "-$LAUNCH_PID" 2> /dev/null || true
+    wait "$LAUNCH_PID" 2> /dev/null || true
+  fi
+  LAUNCH_PID=""
+}
+cleanup() {
+  local rc=$?
+  stop_sim
+  if [ "$rc" -ne 0 ]; then
+    echo "[demo] FAILED (exit $rc); logs in $OUT/logs" >&2
+  fi
+  exit "$rc"
+}
+trap cleanup EXIT
+trap 'exit 130' INT TERM
+
+free_port() { "$PY" -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'; }
+
+start_sim() {
+  local world="$1" port
+  port=$(free_port)
+  export ROS_MASTER_URI="http://localhost:$port"
+  setsid roslaunch -p "$port" "$ROOT/launch/sim_follower.launch" world:="$world" real_time_factor:="$RTF" \
+    > "$OUT/logs/roslaunch.log" 2>&1 < /dev/null &
+  LAUNCH_PID=$!
+  # Up when the follower's status and the simulator's services exist (demo_drive waits for the rest).
+  for _ in $(seq 300); do
+    kill -0 "$LAUNCH_PID" 2> /dev/null || { tail -n 20 "$OUT/logs/roslaunch.log" >&2; fail "roslaunch exited"; }
+    if rosservice list 2> /dev/null | grep -q '^/tb3_sim/add_obstacle$' &&
+      rostopic list 2> /dev/null | grep -q '^/path_follower/status$'; then
+      say "  simulator up: master $ROS_MASTER_URI, world $(basename "$world"), real-time factor $RTF (pid $LAUNCH_PID)"
+      return 0
+    fi
+    sleep 0.2
+  done
+  tail -n 20 "$OUT/logs/roslaunch.log" >&2
+  fail "simulator did not come up within 60 s"
+}
+
+# drive NAME ROUTE_JSON: teleport to the route's start, drive it, record /odom; checks arrival and contacts.
+drive() {
+  local name="$1" route="$2"
+  if ! rosrun lifelong_nav demo_drive --poses "$route" --reset --label "$name" --out "$OUT/runs/$name.json" \
+    --odom-csv "$OUT/runs/$name.odom.csv" > /dev/null 2> "$OUT/logs/$name.log"; then
+    grep -v ' to go$' "$OUT/logs/$name.log" | tail -n 10 | sed 's/^/    | /' >&2
+    fail "drive $name did not arrive cleanly (see $OUT/runs/$name.json and $OUT/logs/roslaunch.log)"
+  fi
+  say "  $name: $(jget "$OUT/runs/$name.json" '"arrived %.3f m from the goal, %d contacts, %.0f s sim in %.1f s wall, %.1f m driven" % (j["final_distance_m"], j["contacts"], j["sim_time_s"], j["wall_time_s"], j["driven_length_m"])')"
+}
+
+# plan NAME MAP MODEL START GOAL: the model's greedy route; plan_route exits 1 when it misses the goal.
+plan() {
+  local name="$1" map="$2" model="$3" start="$4" goal="$5"
+  run "$name" rosrun lifelong_nav plan_route --map "$map" --model "$model" --start "$start" --goal "$goal"
+  say "  $name: $(jget "$OUT/runs/$name.json" '" ".join(j["node_path"]) + ("  (optimal, %d steps)" % j["steps"] if j["optimal"] else "  (NOT optimal: %d steps vs %d)" % (j["steps"], j["tree_distance"]))')"
+}
+
+# --- 1. the shipped maps ------------------------------------------------------------------------------------------
+step "validate the shipped maps"
+for m in house house_obstacle hospital maze; do
+  run "validate_$m" rosrun lifelong_nav validate_map "$MAPS/$m.yaml"
+  say "  $m: $(jget "$OUT/runs/validate_$m.json" '"%d nodes + U = %d states, %d destinations, %d waypoints, depth %d" % (j["nodes"], j["states"], j["goals"], j["waypoints"], j["depth"])')"
+done
+
+step "render the shipped maps (tree + floor plan)"
+for m in house house_obstacle hospital maze; do
+  run "render_$m" rosrun lifelong_nav render_map "$MAPS/$m.yaml" --out-dir "$OUT/maps"
+done
+say "  $(ls "$OUT/maps" | wc -l) PNGs in $OUT/maps"
+
+step "evaluate the BFS oracle on every map"
+for m in house house_obstacle hospital maze; do
+  run "oracle_$m" rosrun lifelong_nav plan_route --map "$MAPS/$m.yaml" --oracle --all-pairs
+  ok=$(jget "$OUT/runs/oracle_$m.json" 'j["test_success_rate"] == 1 and j["optimal_path_rate"] == 1')
+  say "  $m: $(jget "$OUT/runs/oracle_$m.json" '"%d pairs, test success %.0f %%, optimal %.0f %%" % (j["pairs"], 100 * j["test_success_rate"], 100 * j["optimal_path_rate"])')"
+  [ "$ok" = True ] || fail "the BFS oracle is not perfect on $m"
+done
+
+# --- 2. train the house and drive it ------------------------------------------------------------------------------
+step "train the house (profile fast, seed $SEED)"
+run train_house rosrun lifelong_nav train --map "$MAPS/house.yaml" --profile fast --seed "$SEED" \
+  --out "$OUT/house.model" --log "$OUT/runs/train_house.episodes.csv" --curve "$OUT/runs/train_house.curve.csv"
+say "  $(jget "$OUT/runs/train_house.json" '"%d episodes, %d env steps, %d updates in %.2f s: test success %.1f %%, optimal %.1f %%" % (j["episodes"], j["env_steps"], j["updates"], j["wall_s"], 100 * j["test_success_rate"], 100 * j["optimal_path_rate"])')"
+
+step "evaluate the house model"
+run eval_house rosrun lifelong_nav evaluate --map "$MAPS/house.yaml" --model "$OUT/house.model"
+say "  house: $(jget "$OUT/runs/eval_house.json" '"%d pairs, test success %.1f %%, optimal %.1f %%" % (j["pairs"], 100 * j["test_success_rate"], 100 * j["optimal_path_rate"])')"
+
+step "plan Home->D5 and Home->D4 with the house model"
+plan route_before_D5 "$MAPS/house.yaml" "$OUT/house.model" Home D5
+plan route_before_D4 "$MAPS/house.yaml" "$OUT/house.model" Home D4
+
+step "start the simulator (tb3_sim_node + path_follower_node, house world, sim time)"
+start_sim "$MAPS/house_world.yaml"
+
+step "drive Home->D5 and Home->D4 in the house"
+drive drive_before_D5 "$OUT/runs/route_before_D5.json"
+drive drive_before_D4 "$OUT/runs/route_before_D4.json"
+
+# --- 3. the house changes: a cuboid blocks the hall between V1 and V2 ---------------------------------------------
+step "add the cuboid of house_obstacle_world.yaml to the running simulator"
+run add_cuboid rosrun lifelong_nav demo_drive --add-obstacle cuboid --world "$MAPS/house_obstacle_world.yaml"
+say "  $(jget "$OUT/runs/add_cuboid.json" '"cuboid at (%.2f, %.2f), %.2f x %.2f m" % (j["x"], j["y"], j["size_x"], j["size_y"])') on the old route V1-V2"
+
+step "retrain onto house_obstacle with beta-decay transfer from the house model"
+run transfer rosrun lifelong_nav transfer --source-map "$MAPS/house.yaml" --source-model "$OUT/house.model" \
+  --map "$MAPS/house_obstacle.yaml" --variant beta-decay --profile fast --seed "$SEED" \
+  --out "$OUT/house_obstacle.model" --log "$OUT/runs/transfer.episodes.csv" --curve "$OUT/runs/transfer.curve.csv"
+say "  $(jget "$OUT/runs/transfer.json" '"beta0 %.3f, %d episodes in %.2f s: test success %.1f %%, optimal %.1f %%, jumpstart %s, time to threshold %s, to converge %s" % (j["beta0"], j["episodes"], j["wall_s"], 100 * j["test_success_rate"], 100 * j["optimal_path_rate"], j["jumpstart"], j["time_to_threshold"], j["time_to_converge"])')"
+
+step "for comparison: train house_obstacle from scratch (transfer --variant none, same seed and profile)"
+run scratch rosrun lifelong_nav transfer --source-map "$MAPS/house.yaml" --source-model "$OUT/house.model" \
+  --map "$MAPS/house_obstacle.yaml" --variant none --profile fast --seed "$SEED" \
+  --out "$OUT/house_obstacle_scratch.model" --log "$OUT/runs/scratch.episodes.csv" --curve "$OUT/runs/scratch.curve.csv"
+say "  $(jget "$OUT/runs/scratch.json" '"%d episodes in %.2f s: test success %.1f %%, jumpstart %s, time to threshold %s, to converge %s" % (j["episodes"], j["wall_s"], 100 * j["test_success_rate"], j["jumpstart"], j["time_to_threshold"], j["time_to_converge"])')"
+
+step "evaluate the transferred model on house_obstacle"
+run eval_house_obstacle rosrun lifelong_nav evaluate --map "$MAPS/house_obstacle.yaml" --model "$OUT/house_obstacle.model"
+say "  house_obstacle: $(jget "$OUT/runs/eval_house_obstacle.json" '"%d pairs, test success %.1f %%, optimal %.1f %%" % (j["pairs"], 100 * j["test_success_rate"], 100 * j["optimal_path_rate"])')"
+
+step "plan Home->D5 and Home->D4 with the transferred model"
+plan route_after_D5 "$MAPS/house_obstacle.yaml" "$OUT/house_obstacle.model" Home D5
+plan route_after_D4 "$MAPS/house_obstacle.yaml" "$OUT/house_obstacle.model" Home D4
+for g in D5 D4; do
+  around=$(jget "$OUT/runs/route_after_$g.json" 'all(n in j["node_path"] for n in ("X1", "X2", "X3", "X4"))')
+  [ "$around" = True ] || fail "the route Home->$g after the change does not detour through X1-X4"
+done
+
+step "drive Home->D5 and Home->D4 around the cuboid"
+drive drive_after_D5 "$OUT/runs/route_after_D5.json"
+drive drive_after_D4 "$OUT/runs/route_after_D4.json"
+
+step "stop the simulator"
+stop_sim
+
+# --- 4. the report ------------------------------------------------------------------------------------------------
+step "write the report"
+run report "$PY" "$ROOT/tools/demo_report.py" --demo-dir "$OUT" --maps "$MAPS" --rtf "$RTF" --seed "$SEED" \
+  --elapsed "$(elapsed)"
+say "  report: $OUT/report.md"
+for f in $(jget "$OUT/runs/report.json" '" ".join(j["figures"])'); do say "  figure: $f"; done
+say "demo passed in $(elapsed) s"
+echo "$OUT/report.md"

@@ -1,0 +1,330 @@
+#!/usr/bin/python3
+"""demo_report --demo-dir DIR --maps MAPS_DIR [--rtf R] [--seed S] [--elapsed SECONDS]
+
+Write DIR/report.md and its figures from what tools/demo.sh left in DIR/runs (tool JSON results, training
+CSVs, drive results and /odom trajectories): the floor plan before and after the change with the driven
+trajectories over the planned routes, and the training curves of the house and of the transfer. ROS-free.
+Last stdout line: one JSON object naming the files. Exit 2 when an input is missing or malformed.
+"""
+import argparse
+import csv
+import json
+import os
+import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.realpath(__file__)), "..", "src"))
+
+import matplotlib  # noqa: E402
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.collections import LineCollection, PolyCollection  # noqa: E402
+from matplotlib.patches import Polygon  # noqa: E402
+
+from lifelong_nav.render import KIND_COLOURS, KIND_EDGE  # noqa: E402
+from lifelong_nav.topomap import MapError, load_map  # noqa: E402
+from lifelong_nav.world import WorldError, load_world  # noqa: E402
+
+DRIVE_COLOURS = {"D5": "#d93025", "D4": "#188038"}
+WINDOW = 100  # episodes of the moving training success (SPEC §5)
+
+
+class ReportError(Exception):
+    pass
+
+
+def read_json(path):
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except (OSError, ValueError) as e:
+        raise ReportError("cannot read %s: %s" % (path, e))
+
+
+def read_csv(path):
+    try:
+        with open(path) as f:
+            return list(csv.DictReader(f))
+    except OSError as e:
+        raise ReportError("cannot read %s: %s" % (path, e))
+
+
+def moving_mean(values, window):
+    out, acc = [], 0.0
+    for i, v in enumerate(values):
+        acc += v
+        if i >= window:
+            acc -= values[i - window]
+        out.append(acc / min(i + 1, window))
+    return out
+
+
+def pct(v):
+    return "—" if v is None else "%.1f %%" % (100.0 * v)
+
+
+def fmt(v, spec="%s"):
+    return "—" if v is None else spec % v
+
+
+# -- figures ---------------------------------------------------------------------------------------------------
+def draw_floor(ax, topo, world, extra_obstacles=()):
+    ax.add_collection(PolyCollection([b.corners() for b in world.walls], facecolors="#404040", edgecolors="#404040",
+                                     linewidths=0.3, zorder=1))
+    for b in list(world.obstacles) + list(extra_obstacles):
+        ax.add_patch(Polygon(b.corners(), closed=True, fc="#f9ab00", ec="#7a4f00", lw=1.0, zorder=5, hatch="xx"))
+        ax.text(b.x, b.y + b.sy / 2.0 + 0.12, b.name, color="#7a4f00", fontsize=8, ha="center", va="bottom",
+                zorder=6, fontweight="bold")
+    ax.add_collection(LineCollection([topo.edge_polyline(c) for _, c in topo.edges()], colors="#8ab4f8",
+                                     linewidths=0.8, alpha=0.7, zorder=2))
+    for kind in ("waypoint", "destination", "home"):
+        ns = [n for n in topo.nodes if n.kind == kind]
+        ax.scatter([n.x for n in ns], [n.y for n in ns], s=36, c=KIND_COLOURS[kind], edgecolors=KIND_EDGE[kind],
+                   linewidths=0.8, zorder=3)
+    for n in topo.nodes:
+        ax.text(n.x + 0.15, n.y + 0.15, n.name, fontsize=7, zorder=4, color="#202124",
+                bbox=dict(boxstyle="round,pad=0.08", fc="white", ec="none", alpha=0.7))
+    x0, y0, x1, y1 = world.bounds()
+    ax.set_xlim(x0 - 0.4, x1 + 0.4)
+    ax.set_ylim(y0 - 0.4, y1 + 0.4)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m] (map frame)")
+    ax.set_ylabel("y [m]")
+    ax.grid(True, color="#e8eaed", lw=0.5, zorder=0)
+
+
+def plot_drives(ax, drives):
+    for d in drives:
+        colour = DRIVE_COLOURS.get(d["goal"], "#9334e6")
+        route = d["route"]["poses"]
+        ax.plot([p[0] for p in route], [p[1] for p in route], ls="--", lw=1.0, color=colour, alpha=0.7, zorder=6)
+        xs, ys = [p[0] for p in d["odom"]], [p[1] for p in d["odom"]]
+        r = d["result"]
+        ax.plot(xs, ys, lw=2.2, color=colour, alpha=0.9, zorder=7,
+                label="Home→%s driven (/odom): %.3f m from goal, %d contacts" % (
+                    d["goal"], r["final_distance_m"], r["contacts"]))
+        ax.scatter([xs[-1]], [ys[-1]], marker="*", s=140, color=colour, edgecolors="black", linewidths=0.6, zorder=8)
+
+
+def floor_figure(path, title, topo, world, drives, extra_obstacles=(), old_routes=()):
+    x0, y0, x1, y1 = world.bounds()
+    fig, ax = plt.subplots(figsize=(1.0 + (x1 - x0) * 0.62, 1.6 + (y1 - y0) * 0.62))
+    draw_floor(ax, topo, world, extra_obstacles)
+    for label, poses in old_routes:
+        ax.plot([p[0] for p in poses], [p[1] for p in poses], ls=":", lw=2.0, color="#5f6368", zorder=6, label=label)
+    plot_drives(ax, drives)
+    ax.plot([], [], ls="--", lw=1.0, color="#5f6368", label="planned route (model's node path + via corners)")
+    ax.legend(loc="lower left", fontsize=7.5, framealpha=0.92)
+    ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def training_figure(path, house_eps, house_curve, tr_eps, tr_curve, house_res, tr_res, scratch_curve):
+    fig, axes = plt.subplots(1, 2, figsize=(13, 4.6))
+    for ax, eps, curve, title in (
+            (axes[0], house_eps, house_curve,
+             "house: DQN from scratch (fast, seed %s) — %d episodes, %.2f s" % (
+                 house_res.get("seed"), house_res["episodes"], house_res["wall_s"])),
+            (axes[1], tr_eps, tr_curve,
+             "house_obstacle: β-decay transfer from the house — %d episodes, %.2f s" % (
+                 tr_res["episodes"], tr_res["wall_s"]))):
+        e = [int(r["episode"]) for r in eps]
+        ax.plot(e, moving_mean([float(r["success"]) for r in eps], WINDOW), color="#1a73e8", lw=1.4,
+                label="training success (%d-episode moving mean)" % WINDOW)
+        ax.plot([int(r["episode"]) for r in curve], [float(r["test_success_rate"]) for r in curve], "o-",
+                color="#d93025", ms=3, lw=1.4, label="test success (all pairs, greedy)")
+        ax.plot([int(r["episode"]) for r in curve], [float(r["optimal_path_rate"]) for r in curve], "s--",
+                color="#188038", ms=2.5, lw=1.0, label="optimal path rate")
+        ax.plot(e, [float(r["epsilon"]) for r in eps], color="#9aa0a6", lw=1.0, label="ε")
+        if eps and "beta" in eps[0]:
+            ax.plot(e, [float(r["beta"]) for r in eps], color="#f9ab00", lw=1.2, label="β")
+        ax.set_ylim(-0.03, 1.05)
+        ax.set_xlabel("episode")
+        ax.set_title(title, fontsize=9.5)
+        ax.grid(True, color="#e8eaed", lw=0.5)
+        ax.legend(fontsize=7.5, loc="lower right", framealpha=0.92)
+    axes[1].plot([int(r["episode"]) for r in scratch_curve], [float(r["test_success_rate"]) for r in scratch_curve],
+                 "^:", color="#9334e6", ms=3, lw=1.2, label="test success, from scratch (variant none)")
+    axes[1].legend(fontsize=7.5, loc="lower right", framealpha=0.92)
+    axes[0].set_ylabel("rate")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+# -- the report ------------------------------------------------------------------------------------------------
+def load_drive(runs, name):
+    result = read_json(os.path.join(runs, name + ".json"))
+    route = read_json(os.path.join(runs, name.replace("drive_", "route_") + ".json"))
+    odom = [(float(r["x"]), float(r["y"])) for r in read_csv(os.path.join(runs, name + ".odom.csv"))]
+    if not odom:
+        raise ReportError("%s.odom.csv holds no odometry" % name)
+    return {"name": name, "goal": route["goal"], "result": result, "route": route, "odom": odom}
+
+
+def drive_rows(drives):
+    rows = []
+    for d in drives:
+        r, route = d["result"], d["route"]
+        rows.append("| Home→%s | %s | %s | %s | %.3f m | %d | %.1f m / %.1f m | %.1f s | %.1f s |" % (
+            d["goal"], " ".join(route["node_path"]), "yes" if route["optimal"] else "no",
+            "**ARRIVED**" if r["arrived"] else "**%s**" % r["outcome"].upper(), r["final_distance_m"], r["contacts"],
+            r["path_length_m"], r["driven_length_m"], r["sim_time_s"], r["wall_time_s"]))
+    return rows
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="demo_report")
+    ap.add_argument("--demo-dir", required=True)
+    ap.add_argument("--maps", required=True)
+    ap.add_argument("--rtf", default="?")
+    ap.add_argument("--seed", default="0")
+    ap.add_argument("--elapsed", default=None, help="wall seconds of the demo so far")
+    args = ap.parse_args(argv)
+    out = args.demo_dir
+    runs = os.path.join(out, "runs")
+    try:
+        house = load_map(os.path.join(args.maps, "house.yaml"))
+        obst = load_map(os.path.join(args.maps, "house_obstacle.yaml"))
+        house_world = load_world(house.world)
+        obst_world = load_world(obst.world)
+        train = read_json(os.path.join(runs, "train_house.json"))
+        ev_before = read_json(os.path.join(runs, "eval_house.json"))
+        transfer = read_json(os.path.join(runs, "transfer.json"))
+        ev_after = read_json(os.path.join(runs, "eval_house_obstacle.json"))
+        cuboid = read_json(os.path.join(runs, "add_cuboid.json"))
+        before = [load_drive(runs, "drive_before_D5"), load_drive(runs, "drive_before_D4")]
+        after = [load_drive(runs, "drive_after_D5"), load_drive(runs, "drive_after_D4")]
+        house_eps = read_csv(os.path.join(runs, "train_house.episodes.csv"))
+        house_curve = read_csv(os.path.join(runs, "train_house.curve.csv"))
+        tr_eps = read_csv(os.path.join(runs, "transfer.episodes.csv"))
+        tr_curve = read_csv(os.path.join(runs, "transfer.curve.csv"))
+        scratch = read_json(os.path.join(runs, "scratch.json"))
+        scratch_curve = read_csv(os.path.join(runs, "scratch.curve.csv"))
+        maps = {}
+        for m in ("house", "house_obstacle", "hospital", "maze"):
+            maps[m] = (read_json(os.path.join(runs, "validate_%s.json" % m)),
+                       read_json(os.path.join(runs, "oracle_%s.json" % m)))
+    except (ReportError, MapError, WorldError) as e:
+        sys.stderr.write("demo_report: %s\n" % e)
+        return 2
+
+    fig_before = os.path.join(out, "floor_before.png")
+    fig_after = os.path.join(out, "floor_after.png")
+    fig_train = os.path.join(out, "training.png")
+    floor_figure(fig_before, "Before: house, routes of the house model, driven in tb3_sim_node (real-time factor %s)"
+                 % args.rtf, house, house_world, before)
+    old = [("old route Home→%s (house model): through the cuboid" % d["goal"], d["route"]["poses"]) for d in before[:1]]
+    floor_figure(fig_after, "After: cuboid added, routes of the β-decay transferred model on house_obstacle",
+                 obst, obst_world, after, old_routes=old)
+    training_figure(fig_train, house_eps, house_curve, tr_eps, tr_curve, train, transfer, scratch_curve)
+
+    all_drives = before + after
+    ok = all(d["result"]["success"] for d in all_drives)
+    L = []
+    L.append("# lifelong_nav demo report")
+    L.append("")
+    L.append("Generated by `make demo` (`tools/demo.sh`)%s. Everything below was measured in this run; the raw "
+             "tool outputs are in `runs/`, the logs in `logs/`." % (
+                 " in %s s" % args.elapsed if args.elapsed else ""))
+    L.append("")
+    L.append("**Result: %s** — %d/%d drives arrived within %.2f m of their goal with zero contacts; test success "
+             "%s on house before the change, %s on house_obstacle after the β-decay transfer." % (
+                 "PASS" if ok else "FAIL", sum(d["result"]["success"] for d in all_drives), len(all_drives),
+                 all_drives[0]["result"]["tolerance_m"], pct(ev_before["test_success_rate"]),
+                 pct(ev_after["test_success_rate"])))
+    L.append("")
+    L.append("## 1. Shipped maps")
+    L.append("")
+    L.append("| map | nodes + U = states | destinations | waypoints | depth | BFS oracle: pairs, success, optimal |")
+    L.append("|---|---|---|---|---|---|")
+    for m, (v, o) in maps.items():
+        L.append("| `%s` | %d + U = %d | %d | %d | %d | %d, %s, %s |" % (
+            m, v["nodes"], v["states"], v["goals"], v["waypoints"], v["depth"], o["pairs"],
+            pct(o["test_success_rate"]), pct(o["optimal_path_rate"])))
+    L.append("")
+    L.append("All four validated (`validate_map`) and rendered (`render_map`): " + ", ".join(
+        "`%s` ([tree](maps/%s_tree.png), [floor plan](maps/%s_plan.png))" % (m, m, m) for m in maps) + ".")
+    L.append("")
+    L.append("## 2. Training on the house")
+    L.append("")
+    L.append("`train --map maps/house.yaml --profile fast --seed %s`: %d episodes, %d environment steps, %d updates "
+             "in %.2f s; `evaluate`: **test success %s, optimal paths %s** over %d pairs." % (
+                 args.seed, train["episodes"], train["env_steps"], train["updates"], train["wall_s"],
+                 pct(ev_before["test_success_rate"]), pct(ev_before["optimal_path_rate"]), ev_before["pairs"]))
+    L.append("")
+    L.append("## 3. Driving the house (before the change)")
+    L.append("")
+    L.append("Routes from `plan_route` (greedy rollout of the model; poses through the corridors' `via` corners), "
+             "sent as a `nav_msgs/Path` in the `map` frame to `path_follower_node`; the robot is teleported to Home "
+             "(`~reset_pose`) before each drive; `tb3_sim_node` runs at real-time factor %s in sim time; "
+             "contacts are the change of `~collisions` during the drive." % args.rtf)
+    L.append("")
+    header = ("| route | node path | optimal | outcome | final distance | contacts | path / driven | sim time | "
+              "wall time |")
+    L.append(header)
+    L.append("|---|---|---|---|---|---|---|---|---|")
+    L.extend(drive_rows(before))
+    L.append("")
+    L.append("![floor plan before](floor_before.png)")
+    L.append("")
+    L.append("## 4. The house changes: the cuboid")
+    L.append("")
+    L.append("`~add_obstacle` on the running simulator: `%s` at (%.2f, %.2f), %.2f × %.2f m, yaw %.2f, the pose of "
+             "`maps/house_obstacle_world.yaml` — across the hall between V1 and V2, on the old routes." % (
+                 cuboid["obstacle"], cuboid["x"], cuboid["y"], cuboid["size_x"], cuboid["size_y"], cuboid["yaw"]))
+    L.append("")
+    L.append("## 5. β-decay transfer onto house_obstacle")
+    L.append("")
+    L.append("`transfer --variant beta-decay --profile fast --seed %s` from the house model onto "
+             "`maps/house_obstacle.yaml` (%d states, detour X1–X4 through the boot room):" % (
+                 args.seed, maps["house_obstacle"][0]["states"]))
+    L.append("")
+    L.append("| run | β₀ | episodes | wall | jumpstart | time to threshold | time to converge | test success | "
+             "optimal |")
+    L.append("|---|---|---|---|---|---|---|---|---|")
+    for label, r in (("**β-decay transfer**", transfer), ("from scratch (`--variant none`)", scratch)):
+        L.append("| %s | %.3f | %d | %.2f s | %s | %s | %s | %s | %s |" % (
+            label, r["beta0"], r["episodes"], r["wall_s"], fmt(r.get("jumpstart"), "%.3f"),
+            fmt(r.get("time_to_threshold")), fmt(r.get("time_to_converge")), pct(r["test_success_rate"]),
+            pct(r["optimal_path_rate"])))
+    L.append("")
+    L.append("Jumpstart: mean training success over the first 100 episodes; time to threshold: first episode whose "
+             "100-episode moving training success reaches 0.425; time to converge: first evaluation (every 100 "
+             "episodes) with 100 %% test success (SPEC §5). One seed (%s) here, not the ≥ 10-seed statistics of "
+             "`make reproduce`." % args.seed)
+    L.append("")
+    L.append("Test success (`evaluate`, every (start, goal) pair): **before %s** (house model on house), "
+             "**after %s** (transferred model on house_obstacle)." % (
+                 pct(ev_before["test_success_rate"]), pct(ev_after["test_success_rate"])))
+    L.append("")
+    L.append("![training curves](training.png)")
+    L.append("")
+    L.append("## 6. Driving around the cuboid (after the change)")
+    L.append("")
+    L.append(header)
+    L.append("|---|---|---|---|---|---|---|---|---|")
+    L.extend(drive_rows(after))
+    L.append("")
+    L.append("![floor plan after](floor_after.png)")
+    L.append("")
+    L.append("## Files")
+    L.append("")
+    L.append("- `house.model`, `house_obstacle.model` — the trained models (`evaluate`/`plan_route --model`)")
+    L.append("- `runs/route_*.json` — planned routes; `runs/drive_*.json` — drive results; "
+             "`runs/drive_*.odom.csv` — /odom trajectories (t, x, y, yaw)")
+    L.append("- `runs/train_house.*.csv`, `runs/transfer.*.csv` — per-episode logs and evaluation curves")
+    L.append("- `maps/` — the shipped maps rendered; `logs/` — every tool's stderr and roslaunch's output")
+    L.append("")
+    report = os.path.join(out, "report.md")
+    with open(report + ".tmp", "w") as f:
+        f.write("\n".join(L))
+    os.replace(report + ".tmp", report)
+    print(json.dumps({"report": report, "figures": [fig_before, fig_after, fig_train], "success": ok}))
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
