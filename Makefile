@@ -37,13 +37,30 @@ deps:
 	  $(SUDO) env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends $$missing >/dev/null; \
 	else echo "[deps] all apt packages present"; fi
 
-$(BUILD_DIR)/Makefile: CMakeLists.txt package.xml $(wildcard cmake/*.cmake)
+# catkin sees the package through $(BUILD_DIR)/src/lifelong_nav, a folder of symlinks to every top-level
+# entry of the repository except the build trees. rosrun ignores executables under <package>/build/, so
+# with the repository itself as the package it could not run the tools in build/devel; through the
+# link folder the package has no build/ and `rosrun lifelong_nav train` finds build/devel/lib/lifelong_nav.
+PKG_LINK := $(BUILD_DIR)/src/lifelong_nav
+
+.PHONY: link-package
+link-package:
+	@mkdir -p $(PKG_LINK)
+	@find $(PKG_LINK) -maxdepth 1 -type l ! -exec test -e {} \; -delete
+	@for entry in $(CURDIR)/* $(CURDIR)/.clang-format; do \
+	  name=$$(basename $$entry); \
+	  case "$$name" in build|build_*) continue;; esac; \
+	  [ "$$entry" -ef "$(BUILD_DIR)" ] && continue; \
+	  ln -sfn $$entry $(PKG_LINK)/$$name; \
+	done
+
+$(BUILD_DIR)/Makefile: CMakeLists.txt package.xml $(wildcard cmake/*.cmake) | link-package
 	@mkdir -p $(BUILD_DIR)
-	cmake -S $(CURDIR) -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=Release -DPYTHON_EXECUTABLE=$(PY) \
+	cmake -S $(PKG_LINK) -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=Release -DPYTHON_EXECUTABLE=$(PY) \
 	  -DCATKIN_DEVEL_PREFIX=$(BUILD_DIR)/devel -DLN_AREAS="core;dqn;transfer;sim;apps" > $(BUILD_DIR)/cmake.log \
 	  || { cat $(BUILD_DIR)/cmake.log; exit 1; }
 
-build: deps $(BUILD_DIR)/Makefile
+build: deps link-package $(BUILD_DIR)/Makefile
 	cmake --build $(BUILD_DIR) -j$(JOBS)
 	@test -f $(BUILD_DIR)/devel/setup.bash && echo "[build] source $(BUILD_DIR)/devel/setup.bash"
 
