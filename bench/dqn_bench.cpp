@@ -27,7 +27,7 @@ double since(Clock::time_point t0)
 std::string syntheticMap(int nodes, int dests, uint64_t seed)
 {
   Rng rng(seed);
-  std::vector<std::array<int, 3>> kids(1, { { -1, -1, -1 } });
+  std::vector<std::array<int, 3>> kids(1, {{-1, -1, -1}});
   std::vector<int> parent(1, -1), branch(1, 0);
   while (static_cast<int>(kids.size()) < nodes)
   {
@@ -36,7 +36,7 @@ std::string syntheticMap(int nodes, int dests, uint64_t seed)
     if (kids[p][b] >= 0)
       continue;
     kids[p][b] = static_cast<int>(kids.size());
-    kids.push_back({ { -1, -1, -1 } });
+    kids.push_back({{-1, -1, -1}});
     parent.push_back(p);
     branch.push_back(b);
   }
@@ -47,7 +47,7 @@ std::string syntheticMap(int nodes, int dests, uint64_t seed)
   std::vector<char> dest(nodes, 0);
   for (int k = 0; k < dests && k < static_cast<int>(leaves.size()); ++k)
     dest[leaves[k]] = 1;
-  static const char* br[] = { "left", "right", "forward" };
+  static const char* br[] = {"left", "right", "forward"};
   std::ostringstream y;
   y << "name: synthetic\nframe_id: map\nnodes:\n  - {name: Home, kind: home, x: 0.0, y: 0.0}\n";
   for (int i = 1; i < nodes; ++i)

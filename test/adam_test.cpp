@@ -10,9 +10,9 @@ using namespace lifelong_nav;
 TEST(Adam, TwoStepsMatchHandComputedValues)
 {
   Adam adam(3, AdamConfig());
-  std::vector<float> theta = { 1.0f, -2.0f, 0.5f };
+  std::vector<float> theta = {1.0f, -2.0f, 0.5f};
   // t = 1: m = 0.1 g, v = 0.001 g², m̂ = g, v̂ = g², θ -= 0.001 · g / (|g| + 1e-7).
-  const std::vector<float> g1 = { 0.1f, -0.2f, 0.0f };
+  const std::vector<float> g1 = {0.1f, -0.2f, 0.0f};
   adam.step(theta.data(), g1.data());
   EXPECT_NEAR(theta[0], 0.9990000010, 1e-6);
   EXPECT_NEAR(theta[1], -1.9990000005, 1e-6);
@@ -21,7 +21,7 @@ TEST(Adam, TwoStepsMatchHandComputedValues)
   EXPECT_NEAR(adam.secondMoment()[1], 4e-5, 4e-11);
   // t = 2: m = (0.039, -0.008, -0.05), v = (9.999e-5, 4.996e-5, 2.5e-4),
   // θ -= 0.001 · (m / 0.19) / (sqrt(v / 0.001999) + 1e-7).
-  const std::vector<float> g2 = { 0.3f, 0.1f, -0.5f };
+  const std::vector<float> g2 = {0.3f, 0.1f, -0.5f};
   adam.step(theta.data(), g2.data());
   EXPECT_EQ(adam.steps(), 2);
   EXPECT_NEAR(adam.firstMoment()[0], 0.039, 4e-8);
@@ -45,7 +45,7 @@ TEST(Adam, SparseStepEqualsDenseOnTouchedColumnsAndLeavesOthers)
   std::vector<float> dense(n, 1.f), sparse(n, 1.f);
   Adam a(n, AdamConfig()), b(n, AdamConfig());
   a.step(dense.data(), g.data());
-  b.stepSparse(sparse.data(), g.data(), 0, rows, { 1, 3 }, dense_begin);
+  b.stepSparse(sparse.data(), g.data(), 0, rows, {1, 3}, dense_begin);
   // Moments were zero, so the untouched columns are identical either way; the touched ones must match exactly.
   EXPECT_EQ(dense, sparse);
   // Second step: column 1 untouched now. Dense decays its moment and keeps moving it; lazy leaves it alone.
@@ -53,7 +53,7 @@ TEST(Adam, SparseStepEqualsDenseOnTouchedColumnsAndLeavesOthers)
   g2[1 * rows] = g2[1 * rows + 1] = 0.f;
   const float before = sparse[1 * rows];
   a.step(dense.data(), g2.data());
-  b.stepSparse(sparse.data(), g2.data(), 0, rows, { 3 }, dense_begin);
+  b.stepSparse(sparse.data(), g2.data(), 0, rows, {3}, dense_begin);
   EXPECT_EQ(sparse[1 * rows], before);
   EXPECT_NE(dense[1 * rows], before);
   EXPECT_EQ(dense[3 * rows], sparse[3 * rows]);

@@ -59,12 +59,13 @@ TEST(Cli, TrainThenEvaluatePrintJsonLastLine)
 {
   const std::string model = "/tmp/ln_cli_test_" + std::to_string(::getpid()) + ".model";
   const std::string log = model + ".csv";
-  const CommandResult t = run(kTrain + " --map " + kDir + "tiny.yaml --episodes 400 --seed 3 --out " + model + " --log " + log);
+  const CommandResult t =
+      run(kTrain + " --map " + kDir + "tiny.yaml --episodes 400 --seed 3 --out " + model + " --log " + log);
   ASSERT_EQ(t.code, 0) << t.err;
   const std::string j = t.lastLine();
   ASSERT_EQ(j.front(), '{');
-  for (const char* k : { "test_success_rate", "optimal_path_rate", "pairs", "episodes", "env_steps", "updates", "wall_s",
-                         "profile", "seed", "map", "hidden", "failures" })
+  for (const char* k : {"test_success_rate", "optimal_path_rate", "pairs", "episodes", "env_steps", "updates", "wall_s",
+                        "profile", "seed", "map", "hidden", "failures"})
     EXPECT_TRUE(hasKey(j, k)) << k << " missing in " << j;
   EXPECT_NE(j.find("\"episodes\":400"), std::string::npos);
   EXPECT_NE(t.err.find("episode"), std::string::npos) << "progress goes to stderr";
@@ -75,7 +76,8 @@ TEST(Cli, TrainThenEvaluatePrintJsonLastLine)
 
   const CommandResult e = run(kEval + " --map " + kDir + "tiny.yaml --model " + model);
   ASSERT_EQ(e.code, 0) << e.err;
-  for (const char* k : { "test_success_rate", "optimal_path_rate", "pairs", "episodes", "env_steps", "updates", "wall_s" })
+  for (const char* k :
+       {"test_success_rate", "optimal_path_rate", "pairs", "episodes", "env_steps", "updates", "wall_s"})
     EXPECT_TRUE(hasKey(e.lastLine(), k)) << k;
   EXPECT_NE(e.lastLine().find("\"pairs\":9"), std::string::npos) << e.lastLine();
 
@@ -102,17 +104,17 @@ TEST(Cli, BadArgumentsExitTwoWithOneMessage)
 {
   const std::string map = kDir + "tiny.yaml";
   const std::string cases[] = {
-    kTrain,
-    kTrain + " --map " + map,
-    kTrain + " --map /nonexistent.yaml --out /tmp/x.model",
-    kTrain + " --map " + map + " --out /tmp/x.model --profile turbo",
-    kTrain + " --map " + map + " --out /tmp/x.model --episodes ten",
-    kTrain + " --map " + map + " --out /tmp/x.model --episodes 0",
-    kTrain + " --map " + map + " --out /tmp/x.model --frobnicate 1",
-    kTrain + " --map " + map + " --out /nonexistent_dir_ln/x.model --episodes 5",
-    kEval + " --map " + map,
-    kEval + " --map " + map + " --model /nonexistent.model",
-    kEval + " --map " + kDir + "../maps/bad_cycle.yaml --model /nonexistent.model",
+      kTrain,
+      kTrain + " --map " + map,
+      kTrain + " --map /nonexistent.yaml --out /tmp/x.model",
+      kTrain + " --map " + map + " --out /tmp/x.model --profile turbo",
+      kTrain + " --map " + map + " --out /tmp/x.model --episodes ten",
+      kTrain + " --map " + map + " --out /tmp/x.model --episodes 0",
+      kTrain + " --map " + map + " --out /tmp/x.model --frobnicate 1",
+      kTrain + " --map " + map + " --out /nonexistent_dir_ln/x.model --episodes 5",
+      kEval + " --map " + map,
+      kEval + " --map " + map + " --model /nonexistent.model",
+      kEval + " --map " + kDir + "../maps/bad_cycle.yaml --model /nonexistent.model",
   };
   for (const std::string& c : cases)
   {

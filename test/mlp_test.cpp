@@ -60,7 +60,7 @@ double loss(Mlp& net, const Batch& b, bool two_hot)
 
 void gradientCheck(bool two_hot)
 {
-  Mlp net(MlpShape{ 9, 6, 4 });
+  Mlp net(MlpShape{9, 6, 4});
   Rng rng(3);
   net.initialize(rng);
   // Non-zero biases so every ReLU region is exercised.
@@ -69,16 +69,16 @@ void gradientCheck(bool two_hot)
   for (size_t i = net.layout().b2; i < net.layout().w3; ++i)
     net.params()[i] = static_cast<float>(0.3 * rng.normal());
   Batch b;
-  b.h0 = { 0, 2, 2, 4 };
-  b.h1 = { 6, 7, 8, 6 };
-  b.a = { 0, 3, 1, 2 };
-  b.y = { 1.0, -2.0, 0.5, 3.0 };
+  b.h0 = {0, 2, 2, 4};
+  b.h1 = {6, 7, 8, 6};
+  b.a = {0, 3, 1, 2};
+  b.y = {1.0, -2.0, 0.5, 3.0};
   const int B = 4;
   std::vector<float> q(4 * B), dq(4 * B, 0.f);
   net.forward(b.h0.data(), two_hot ? b.h1.data() : nullptr, B, q.data());
   for (int i = 0; i < B; ++i)
-    dq[static_cast<size_t>(4 * i + b.a[static_cast<size_t>(i)])] =
-        static_cast<float>(2.0 * (q[static_cast<size_t>(4 * i + b.a[static_cast<size_t>(i)])] - b.y[static_cast<size_t>(i)]) / B);
+    dq[static_cast<size_t>(4 * i + b.a[static_cast<size_t>(i)])] = static_cast<float>(
+        2.0 * (q[static_cast<size_t>(4 * i + b.a[static_cast<size_t>(i)])] - b.y[static_cast<size_t>(i)]) / B);
   net.backward(dq.data(), B);
   const FloatBuffer analytic = net.grads();
   const double eps = 1e-2;
@@ -101,20 +101,20 @@ void gradientCheck(bool two_hot)
 
 TEST(Mlp, LayoutCountsEveryParameter)
 {
-  const MlpShape s{ 126, 190, 4 };
+  const MlpShape s{126, 190, 4};
   const MlpLayout L(s);
   EXPECT_EQ(L.total, 126u * 190 + 190 + 190 * 190 + 190 + 4 * 190 + 4);
   Mlp net(s);
   EXPECT_EQ(net.numParams(), L.total);
-  EXPECT_THROW(Mlp(MlpShape{ 0, 5, 4 }), ArgumentError);
+  EXPECT_THROW(Mlp(MlpShape{0, 5, 4}), ArgumentError);
 }
 
 TEST(Mlp, PredictAndBatchForwardMatchDenseReference)
 {
-  Mlp net(MlpShape{ 23, 48, 4 });
+  Mlp net(MlpShape{23, 48, 4});
   Rng rng(1);
   net.initialize(rng);
-  const std::vector<int> h0 = { 0, 5, 14 }, h1 = { 15, 22, 18 };
+  const std::vector<int> h0 = {0, 5, 14}, h1 = {15, 22, 18};
   std::vector<float> q(12);
   net.forward(h0.data(), h1.data(), 3, q.data());
   for (int b = 0; b < 3; ++b)
@@ -147,29 +147,29 @@ TEST(Mlp, OneHotGradientsMatchFiniteDifferences)
 
 TEST(Mlp, FirstLayerGradientTouchesOnlyHotColumns)
 {
-  Mlp net(MlpShape{ 10, 8, 4 });
+  Mlp net(MlpShape{10, 8, 4});
   Rng rng(2);
   net.initialize(rng);
   const MlpLayout& L = net.layout();
   std::vector<float> q(8), dq(8, 0.5f);
-  std::vector<int> h0 = { 1, 3 }, h1 = { 7, 7 };
+  std::vector<int> h0 = {1, 3}, h1 = {7, 7};
   net.forward(h0.data(), h1.data(), 2, q.data());
   net.backward(dq.data(), 2);
-  EXPECT_EQ(net.touchedInputs(), (std::vector<int>{ 1, 3, 7 }));
+  EXPECT_EQ(net.touchedInputs(), (std::vector<int>{1, 3, 7}));
   // A second batch on other columns: the stale columns must read zero again.
-  h0 = { 0, 2 };
-  h1 = { 8, 9 };
+  h0 = {0, 2};
+  h1 = {8, 9};
   net.forward(h0.data(), h1.data(), 2, q.data());
   net.backward(dq.data(), 2);
-  EXPECT_EQ(net.touchedInputs(), (std::vector<int>{ 0, 2, 8, 9 }));
-  for (int c : { 1, 3, 4, 5, 6, 7 })
+  EXPECT_EQ(net.touchedInputs(), (std::vector<int>{0, 2, 8, 9}));
+  for (int c : {1, 3, 4, 5, 6, 7})
     for (int r = 0; r < 8; ++r)
       EXPECT_EQ(net.grads()[L.w1 + static_cast<size_t>(c) * 8 + static_cast<size_t>(r)], 0.f) << "column " << c;
 }
 
 TEST(Mlp, CopyKeepsWeightsButNotGradients)
 {
-  Mlp net(MlpShape{ 6, 5, 4 });
+  Mlp net(MlpShape{6, 5, 4});
   Rng rng(4);
   net.initialize(rng);
   std::vector<float> q(4), dq(4, 1.f);

@@ -44,7 +44,7 @@ struct Saved
 Saved saveTiny(const std::string& name)
 {
   TopoMap map = TopoMap::load(kDir + "tiny.yaml");
-  Mlp net(MlpShape{ map.numStates() + map.numGoals(), 16, 4 });
+  Mlp net(MlpShape{map.numStates() + map.numGoals(), 16, 4});
   Rng rng(9);
   net.initialize(rng);
   ModelInfo info = makeModelInfo(map, net);
@@ -56,7 +56,7 @@ Saved saveTiny(const std::string& name)
   info.test_success_rate = 0.75;
   const std::string path = tmpPath(name);
   saveModel(path, info, net);
-  return Saved{ map, net, info, path };
+  return Saved{map, net, info, path};
 }
 
 void expectModelError(const std::string& path, const std::string& fragment)

@@ -19,7 +19,7 @@ TEST(ReplayBuffer, OverwritesTheOldestWhenFull)
   for (size_t i = 0; i < rb.size(); ++i)
     states.push_back(rb[i].state);
   std::sort(states.begin(), states.end());
-  EXPECT_EQ(states, (std::vector<int>{ 2, 3, 4 }));
+  EXPECT_EQ(states, (std::vector<int>{2, 3, 4}));
 }
 
 TEST(ReplayBuffer, SamplesInRangeAndDeterministically)

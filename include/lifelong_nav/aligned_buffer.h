@@ -23,8 +23,7 @@ struct AlignedAllocator
   AlignedAllocator() noexcept = default;
   template <typename U>
   AlignedAllocator(const AlignedAllocator<U, Align>&) noexcept
-  {
-  }
+  {}
   T* allocate(size_t n)
   {
     const size_t bytes = ((n * sizeof(T) + Align - 1) / Align) * Align;

@@ -24,10 +24,10 @@ namespace lifelong_nav
 struct DqnConfig
 {
   std::string profile = "paper";
-  int hidden = 0;                 ///< h of both hidden layers
-  int episodes = 0;               ///< training episodes
-  double gamma = 0.95;            ///< discount
-  AdamConfig adam;                ///< α = 0.001
+  int hidden = 0;       ///< h of both hidden layers
+  int episodes = 0;     ///< training episodes
+  double gamma = 0.95;  ///< discount
+  AdamConfig adam;      ///< α = 0.001
   int batch_size = 32;
   size_t replay_capacity = 50000;  ///< transitions kept
   int learning_starts = 32;        ///< transitions in the buffer before the first update
@@ -40,12 +40,12 @@ struct DqnConfig
   double epsilon_decay = 0.0;
 
   // Beyond the paper (all off in `paper`).
-  bool double_dqn = false;        ///< a* from the online net, its value from the target net
-  int target_update_period = 0;   ///< updates between hard target-network copies; 0: bootstrap from the online net
-  int her_goals = 0;              ///< hindsight relabelling: extra goals per transition (-1: every goal)
-  bool sparse_adam = false;       ///< lazy Adam for the W1 columns (moments of untouched columns not decayed)
-  bool stop_when_optimal = false; ///< stop at the first evaluation with 100 % success and optimal paths
-  int eval_every = 0;             ///< evaluate the greedy policy every N episodes (0: never during training)
+  bool double_dqn = false;         ///< a* from the online net, its value from the target net
+  int target_update_period = 0;    ///< updates between hard target-network copies; 0: bootstrap from the online net
+  int her_goals = 0;               ///< hindsight relabelling: extra goals per transition (-1: every goal)
+  bool sparse_adam = false;        ///< lazy Adam for the W1 columns (moments of untouched columns not decayed)
+  bool stop_when_optimal = false;  ///< stop at the first evaluation with 100 % success and optimal paths
+  int eval_every = 0;              ///< evaluate the greedy policy every N episodes (0: never during training)
 
   /// Single-goal network of Table 1 (input one-hot(s) only, n = |S|, every episode heads for this state). -1: off.
   int fixed_goal = -1;
@@ -151,8 +151,8 @@ struct StepContext
 {
   int episode = 0;  ///< 1-based
   int state = -1;
-  int goal = -1;    ///< goal state index
-  int step = 0;     ///< steps taken so far in this episode
+  int goal = -1;  ///< goal state index
+  int step = 0;   ///< steps taken so far in this episode
   double epsilon = 0.0;
 };
 

@@ -24,7 +24,7 @@ struct ModelInfo
   int num_states = 0;
   int num_goals = 0;
   MlpShape shape;
-  int fixed_goal = -1;      ///< state index for a single-goal network, -1 for the goal-conditioned one
+  int fixed_goal = -1;  ///< state index for a single-goal network, -1 for the goal-conditioned one
   std::string profile;
   uint64_t seed = 0;
   int64_t episodes = 0;

@@ -8,8 +8,7 @@
 namespace lifelong_nav
 {
 Adam::Adam(size_t num_params, const AdamConfig& config) : config_(config), m_(num_params, 0.f), v_(num_params, 0.f)
-{
-}
+{}
 
 // θ ← θ − α/(1−β1^t) · m / (√v/√(1−β2^t) + ε): the textbook m̂/(√v̂+ε) with the bias corrections folded into
 // two scalars, so the loop is a plain vectorisable sweep.

@@ -99,7 +99,10 @@ DqnAgent::DqnAgent(const NavMdp& mdp, const DqnConfig& config, uint64_t seed)
 }
 
 DqnAgent::DqnAgent(const NavMdp& mdp, const DqnConfig& config, const Mlp& network)
-  : mdp_(&mdp), config_(config), online_(network), adam_(network.numParams(), config.adam),
+  : mdp_(&mdp),
+    config_(config),
+    online_(network),
+    adam_(network.numParams(), config.adam),
     replay_(config.replay_capacity)
 {
   checkConfig(mdp, config);
@@ -159,8 +162,7 @@ Policy DqnAgent::policy() const
 
 bool DqnAgent::ready() const
 {
-  return replay_.size() >= static_cast<size_t>(std::max(config_.learning_starts, 1)) &&
-         config_.updates_per_step > 0;
+  return replay_.size() >= static_cast<size_t>(std::max(config_.learning_starts, 1)) && config_.updates_per_step > 0;
 }
 
 double DqnAgent::update(Rng& rng)
@@ -314,9 +316,10 @@ Trainer::Trainer(const NavMdp& mdp, DqnAgent& agent, uint64_t seed)
 {
   const DqnConfig& c = agent.config();
   epsilon_ = c.epsilon_initial;
-  decay_ = c.epsilon_decay > 0.0 ? c.epsilon_decay
-                                : epsilonDecayFactor(c.epsilon_initial, c.epsilon_min,
-                                                     c.epsilon_decay_episodes > 0 ? c.epsilon_decay_episodes : c.episodes);
+  decay_ = c.epsilon_decay > 0.0
+               ? c.epsilon_decay
+               : epsilonDecayFactor(c.epsilon_initial, c.epsilon_min,
+                                    c.epsilon_decay_episodes > 0 ? c.epsilon_decay_episodes : c.episodes);
   if (c.fixed_goal >= 0)
     for (int s : mdp.startStates())
       if (s != c.fixed_goal)

@@ -23,8 +23,7 @@ using CMapV = Eigen::Map<const VecF>;
 
 MlpLayout::MlpLayout(const MlpShape& s)
 {
-  const size_t n = static_cast<size_t>(s.inputs), h = static_cast<size_t>(s.hidden),
-               m = static_cast<size_t>(s.outputs);
+  const size_t n = static_cast<size_t>(s.inputs), h = static_cast<size_t>(s.hidden), m = static_cast<size_t>(s.outputs);
   w1 = 0;
   b1 = w1 + h * n;
   w2 = b1 + h;
@@ -53,8 +52,7 @@ Mlp::Mlp(const MlpShape& shape) : shape_(shape), layout_(shape), ws_(new Workspa
 
 Mlp::Mlp(const Mlp& o)
   : shape_(o.shape_), layout_(o.layout_), params_(o.params_), grads_(o.layout_.total, 0.f), ws_(new Workspace)
-{
-}
+{}
 
 Mlp& Mlp::operator=(const Mlp& o)
 {

@@ -167,7 +167,7 @@ Model loadModel(const std::string& path)
   if (!ended || checksum_line == std::string::npos)
     throw ModelError("model file " + path + " is truncated (header incomplete)");
 
-  Model model{ ModelInfo(), Mlp(MlpShape{ 1, 1, 1 }) };
+  Model model{ModelInfo(), Mlp(MlpShape{1, 1, 1})};
   ModelInfo& info = model.info;
   info.map_name = kv["map"];
   info.fingerprint = kv["fingerprint"];
@@ -216,8 +216,8 @@ void checkModelMatchesMap(const ModelInfo& info, const TopoMap& map, const std::
   if (info.fingerprint != fp || info.num_states != map.numStates() || info.num_goals != map.numGoals())
     throw ModelError("model " + model_path + " was trained for map '" + info.map_name + "' (" +
                      std::to_string(info.num_states) + " states, " + std::to_string(info.num_goals) +
-                     " goals, fingerprint " + info.fingerprint.substr(0, 12) + "), not for map '" + map.name() +
-                     "' (" + map.source() + ", " + std::to_string(map.numStates()) + " states, " +
+                     " goals, fingerprint " + info.fingerprint.substr(0, 12) + "), not for map '" + map.name() + "' (" +
+                     map.source() + ", " + std::to_string(map.numStates()) + " states, " +
                      std::to_string(map.numGoals()) + " goals, fingerprint " + fp.substr(0, 12) + ")");
   const int want_inputs = info.fixed_goal >= 0 ? map.numStates() : map.numStates() + map.numGoals();
   if (info.shape.inputs != want_inputs || info.shape.outputs != 4)

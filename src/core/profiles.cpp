@@ -14,7 +14,7 @@ struct PaperMap
 {
   int states, goals, hidden, episodes;
 };
-constexpr PaperMap kPaperMaps[] = { { 15, 8, 48, 2200 }, { 53, 28, 128, 12000 }, { 108, 18, 190, 56000 } };
+constexpr PaperMap kPaperMaps[] = {{15, 8, 48, 2200}, {53, 28, 128, 12000}, {108, 18, 190, 56000}};
 
 const PaperMap* paperMap(const TopoMap& map)
 {

@@ -99,8 +99,7 @@ double Args::real(const std::string& key, double fallback, double min, double ma
   if (s.empty() || *end != '\0' || !std::isfinite(v))
     throw UsageError("option '--" + key + "' needs a number, got '" + s + "'");
   if (v < min || v > max)
-    throw UsageError("option '--" + key + "' must be in [" + jsonNumber(min) + ", " + jsonNumber(max) + "], got " +
-                     s);
+    throw UsageError("option '--" + key + "' must be in [" + jsonNumber(min) + ", " + jsonNumber(max) + "], got " + s);
   return v;
 }
 

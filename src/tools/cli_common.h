@@ -53,8 +53,7 @@ class Progress
 {
 public:
   explicit Progress(double period_s = 1.0) : period_s_(period_s), t0_(Clock::now()), last_(t0_)
-  {
-  }
+  {}
   /// Whether a line is due now (always true when `force`).
   bool due(bool force = false);
   double elapsed() const

@@ -26,7 +26,7 @@ int main(int argc, char** argv)
   using namespace lifelong_nav;
   try
   {
-    const cli::Args args(argc, argv, { "map", "model" });
+    const cli::Args args(argc, argv, {"map", "model"});
     if (args.helpRequested())
     {
       usage(std::cout);
@@ -39,7 +39,8 @@ int main(int argc, char** argv)
     Model model = loadModel(model_path);
     checkModelMatchesMap(model.info, map, model_path);
     if (model.info.fixed_goal >= 0)
-      throw ModelError("model " + model_path + " is a single-goal network (Table 1 experiment); evaluate needs a "
+      throw ModelError("model " + model_path +
+                       " is a single-goal network (Table 1 experiment); evaluate needs a "
                        "goal-conditioned model");
     const NavMdp mdp(map);
     DqnConfig c = paperProfile(map);

@@ -42,11 +42,31 @@ int main(int argc, char** argv)
   try
   {
     const cli::Args args(argc, argv,
-                         { "map", "profile", "episodes", "seed", "out", "log", "eval-every", "curve", "hidden", "batch",
-                           "lr", "gamma", "replay", "epsilon-init", "epsilon-min", "epsilon-episodes", "epsilon-decay", "double-dqn",
-                           "target-period", "her", "sparse-adam", "updates-per-step", "stop-when-optimal",
-                           "fixed-goal" },
-                         { "quiet" });
+                         {"map",
+                          "profile",
+                          "episodes",
+                          "seed",
+                          "out",
+                          "log",
+                          "eval-every",
+                          "curve",
+                          "hidden",
+                          "batch",
+                          "lr",
+                          "gamma",
+                          "replay",
+                          "epsilon-init",
+                          "epsilon-min",
+                          "epsilon-episodes",
+                          "epsilon-decay",
+                          "double-dqn",
+                          "target-period",
+                          "her",
+                          "sparse-adam",
+                          "updates-per-step",
+                          "stop-when-optimal",
+                          "fixed-goal"},
+                         {"quiet"});
     if (args.helpRequested())
     {
       usage(std::cout);
@@ -66,13 +86,14 @@ int main(int argc, char** argv)
     c.batch_size = static_cast<int>(args.integer("batch", c.batch_size, 1, 1000000));
     c.adam.learning_rate = args.real("lr", c.adam.learning_rate, 1e-9, 10.0);
     c.gamma = args.real("gamma", c.gamma, 0.0, 1.0);
-    c.replay_capacity = static_cast<size_t>(args.integer("replay", static_cast<long long>(c.replay_capacity), 1,
-                                                         1000000000));
+    c.replay_capacity =
+        static_cast<size_t>(args.integer("replay", static_cast<long long>(c.replay_capacity), 1, 1000000000));
     c.epsilon_initial = args.real("epsilon-init", c.epsilon_initial, 1e-9, 1.0);
     c.epsilon_min = args.real("epsilon-min", c.epsilon_min, 1e-9, 1.0);
     if (c.epsilon_min > c.epsilon_initial)
       throw cli::UsageError("--epsilon-min must not exceed --epsilon-init");
-    c.epsilon_decay_episodes = static_cast<int>(args.integer("epsilon-episodes", c.epsilon_decay_episodes, 0, 100000000));
+    c.epsilon_decay_episodes =
+        static_cast<int>(args.integer("epsilon-episodes", c.epsilon_decay_episodes, 0, 100000000));
     c.epsilon_decay = args.real("epsilon-decay", c.epsilon_decay, 0.0, 1.0);
     c.double_dqn = args.integer("double-dqn", c.double_dqn, 0, 1) != 0;
     c.target_update_period = static_cast<int>(args.integer("target-period", c.target_update_period, 0, 100000000));
