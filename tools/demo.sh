@@ -54,7 +54,8 @@ fail() {
 run() {
   local name="$1"
   shift
-  if ! "$@" > "$OUT/runs/$name.out" 2> "$OUT/logs/$name.log"; then
+  # stdin from /dev/null: rosrun asks on stdin when a name is ambiguous; the demo must fail, not hang.
+  if ! "$@" > "$OUT/runs/$name.out" 2> "$OUT/logs/$name.log" < /dev/null; then
     echo "[demo $(elapsed)s] FAILED: $name: $*" >&2
     tail -n 15 "$OUT/logs/$name.log" | sed 's/^/    | /' >&2
     exit 1
@@ -119,7 +120,7 @@ start_sim() {
 drive() {
   local name="$1" route="$2"
   if ! rosrun lifelong_nav demo_drive --poses "$route" --reset --label "$name" --out "$OUT/runs/$name.json" \
-    --odom-csv "$OUT/runs/$name.odom.csv" > /dev/null 2> "$OUT/logs/$name.log"; then
+    --odom-csv "$OUT/runs/$name.odom.csv" > /dev/null 2> "$OUT/logs/$name.log" < /dev/null; then
     grep -v ' to go$' "$OUT/logs/$name.log" | tail -n 10 | sed 's/^/    | /' >&2
     fail "drive $name did not arrive cleanly (see $OUT/runs/$name.json and $OUT/logs/roslaunch.log)"
   fi
