@@ -119,6 +119,7 @@ start_sim() {
 # drive NAME ROUTE_JSON: teleport to the route's start, drive it, record /odom; checks arrival and contacts.
 drive() {
   local name="$1" route="$2"
+  say "  $name: driving $(jget "$route" '" -> ".join(j["node_path"]) + " (%d poses, %.1f m)" % (len(j["poses"]), j["length_m"])') ..."
   if ! rosrun lifelong_nav demo_drive --poses "$route" --reset --label "$name" --out "$OUT/runs/$name.json" \
     --odom-csv "$OUT/runs/$name.odom.csv" > /dev/null 2> "$OUT/logs/$name.log" < /dev/null; then
     grep -v ' to go$' "$OUT/logs/$name.log" | tail -n 10 | sed 's/^/    | /' >&2

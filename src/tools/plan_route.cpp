@@ -58,7 +58,7 @@ std::vector<Point2> routePoses(const TopoMap& map, const std::vector<int>& path)
       else if (map.parent(prev) == s)  // up: child -> parent, the child's via reversed
         out.insert(out.end(), map.node(prev).via.rbegin(), map.node(prev).via.rend());
     }
-    out.push_back({ map.node(s).x, map.node(s).y });
+    out.push_back({map.node(s).x, map.node(s).y});
   }
   return out;
 }
@@ -92,7 +92,7 @@ int main(int argc, char** argv)
 {
   try
   {
-    const cli::Args args(argc, argv, { "map", "model", "start", "goal" }, { "oracle", "all-pairs" });
+    const cli::Args args(argc, argv, {"map", "model", "start", "goal"}, {"oracle", "all-pairs"});
     if (args.helpRequested())
     {
       usage(std::cout);
@@ -155,9 +155,8 @@ int main(int argc, char** argv)
           .add("optimal", ev.optimal)
           .raw("failures", cli::failuresJson(map, ev));
       status = ev.successes == ev.pairs ? 0 : 1;
-      std::cerr << "plan_route: " << map.name() << " (" << (oracle ? "BFS oracle" : model_path) << "): "
-                << ev.successes << "/" << ev.pairs << " pairs reach their goal, " << ev.optimal << " optimally"
-                << std::endl;
+      std::cerr << "plan_route: " << map.name() << " (" << (oracle ? "BFS oracle" : model_path) << "): " << ev.successes
+                << "/" << ev.pairs << " pairs reach their goal, " << ev.optimal << " optimally" << std::endl;
     }
     else
     {
