@@ -27,18 +27,23 @@ EPISODES = 12000   # the paper's hospital training length, for every run
 DECAY = 7000       # ε and β horizon: the house experiment's 1300 / 2200 of the source's training length
 SCHED = ["--epsilon-episodes", str(DECAY)]
 OURS = SCHED + ["--warm-start", "--epsilon-from-beta"]
+TARGET = ["--target-period", "250"]  # a target network (the fast profile's period): the paper's DQN has none
 CONFIGS = [
     ("none", "none", SCHED, EPISODES),
     ("no-beta", "no-beta", SCHED, EPISODES),
     ("constant-beta", "constant-beta", SCHED, EPISODES),
     ("beta-decay", "beta-decay", SCHED, EPISODES),
     ("beta-decay+warm+eps", "beta-decay", OURS, EPISODES),
+    ("none+target", "none", SCHED + TARGET, EPISODES),
+    ("beta-decay+target", "beta-decay", SCHED + TARGET, EPISODES),
+    ("beta-decay+warm+eps+target", "beta-decay", OURS + TARGET, EPISODES),
 ]
 CHANGES = [("hospital_blocked", "blocked main corridor, detour through the lifts and laboratories"),
            ("hospital_wing", "new rehabilitation wing, 4 new destinations")]
 # Lifelong chains: label -> (variant, extra args)
 CHAINS = [("retrain (none)", "none", SCHED), ("TL beta-decay", "beta-decay", SCHED),
-          ("TL beta-decay+warm+eps", "beta-decay", OURS)]
+          ("retrain (none+target)", "none", SCHED + TARGET),
+          ("TL beta-decay+warm+eps+target", "beta-decay", OURS + TARGET)]
 CHECKPOINTS = (1000, 2000, 3000, 5000, 7000, 12000)
 
 
@@ -77,14 +82,16 @@ def changes(runner, seeds, out):
         L.append(tc.md_table(["configuration", "jumpstart", "time-to-threshold", "time-to-converge", "testing @500",
                               "testing @3000", "testing at end"], rows))
         rows = []
-        for label in ("beta-decay", "beta-decay+warm+eps"):
-            pm1, pm0 = summ[label]["per_seed"], summ["none"]["per_seed"]
-            rows.append([label,
+        for label, base in (("beta-decay", "none"), ("beta-decay+warm+eps", "none"),
+                            ("beta-decay+target", "none+target"), ("beta-decay+warm+eps+target", "none+target")):
+            pm1, pm0 = summ[label]["per_seed"], summ[base]["per_seed"]
+            rows.append(["%s vs. %s" % (label, base),
                          tc.fmt_ci(tc.paired_ratio(pm1["jumpstart"], pm0["jumpstart"]), digits=1),
                          tc.fmt_ci(tc.paired_ratio(pm0["time_to_threshold"], pm1["time_to_threshold"]), digits=2),
                          tc.fmt_ci(tc.paired_ratio(tc.censored(pm0["time_to_converge"], EPISODES),
                                                    tc.censored(pm1["time_to_converge"], EPISODES)), digits=2)])
-        L.append("Improvement over `none` (per-seed ratios; never-converged runs count as %d):\n" % EPISODES)
+        L.append("Improvement over retraining from scratch with the same DQN (per-seed ratios; never-converged runs "
+                 "count as %d):\n" % EPISODES)
         L.append(tc.md_table(["TL configuration", "jumpstart ×", "time-to-threshold ×", "time-to-converge ×"], rows))
         rows = []
         for ep in CHECKPOINTS:
@@ -98,7 +105,7 @@ def changes(runner, seeds, out):
                                 title="hospital -> %s: testing success, %d seeds" % (target, len(seeds)))
         png2 = "%s_training.png" % target
         tm.plot_training_success({c[0]: [r["success"] for r in runs[c[0]]] for c in CONFIGS
-                                  if c[0] in ("none", "beta-decay", "beta-decay+warm+eps")},
+                                  if c[0] in ("none", "beta-decay", "none+target", "beta-decay+warm+eps+target")},
                                  os.path.join(out, png2),
                                  title="hospital -> %s: training success, %d seeds" % (target, len(seeds)))
         L.append("![testing](%s)\n\n![training](%s)\n" % (png, png2))
@@ -179,6 +186,7 @@ def main():
     ap.add_argument("--build-dir", default=os.environ.get("BUILD_DIR", os.path.join(tc.ROOT, "build")))
     ap.add_argument("--work", default=None)
     ap.add_argument("--seeds", type=int, default=10)
+    ap.add_argument("--lifelong-seeds", type=int, default=5)
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--only", choices=("changes", "lifelong"))
     ap.add_argument("--out", default=tc.RESULTS)
@@ -190,7 +198,7 @@ def main():
     if a.only in (None, "changes"):
         changes(runner, seeds, a.out)
     if a.only in (None, "lifelong"):
-        lifelong(runner, seeds, a.out)
+        lifelong(runner, list(range(a.lifelong_seeds)), a.out)
 
 
 if __name__ == "__main__":
