@@ -18,8 +18,8 @@ int paperEpisodes(const TopoMap& map);
 
 /// The paper's profile for a map.
 DqnConfig paperProfile(const TopoMap& map);
-/// Our profile: double DQN, target network, hindsight relabelling with every goal, lazy sparse Adam,
-/// periodic evaluation and stop at 100 % optimal paths.
+/// Our profile: hindsight relabelling with every goal, lazy sparse Adam for W1, α = 0.002, batch 64, a short ε
+/// schedule, periodic evaluation and stop at 100 % optimal paths (docs/dqn.md).
 DqnConfig fastProfile(const TopoMap& map);
 /// "paper" or "fast"; throws ArgumentError naming the profile otherwise.
 DqnConfig profileByName(const std::string& name, const TopoMap& map);

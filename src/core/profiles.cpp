@@ -61,8 +61,11 @@ DqnConfig fastProfile(const TopoMap& map)
 {
   DqnConfig c = paperProfile(map);
   c.profile = "fast";
-  c.double_dqn = true;
-  c.target_update_period = 250;
+  // Hindsight relabelling with every goal is what makes this profile work (docs/dqn.md, ablation). A target
+  // network (with or without double DQN) was part of the first design; the ablation showed it only slows
+  // convergence here, so the online network bootstraps as in the paper.
+  c.double_dqn = false;
+  c.target_update_period = 0;
   c.her_goals = -1;
   c.sparse_adam = true;
   c.adam.learning_rate = 0.002;

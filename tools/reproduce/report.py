@@ -323,11 +323,12 @@ def main():
 
     # ---- ablation ----------------------------------------------------------------------------------------
     md += ["## Ablation of the fast profile", "",
-           "One ingredient removed at a time; a run stops at its first evaluation with every test pair optimal, "
+           "One ingredient changed at a time (seeds 0–2); a run stops at its first evaluation with every test pair optimal, "
            "or at the episode cap.", "",
            "| map | variant | seeds at 100 % optimal | episodes | wall s | final optimal rate |", "|---|---|---|---|---|---|"]
-    variants = (("full", "fast profile"), ("noher", "− hindsight relabelling"), ("nodouble", "− double DQN"),
-                ("notarget", "− target network (and double DQN)"), ("denseadam", "− lazy Adam (dense)"),
+    variants = (("full", "fast profile (HER, online bootstrap, lazy Adam, α 0.002, batch 64)"),
+                ("noher", "− hindsight relabelling"), ("target", "+ target network (hard copy every 250 updates)"),
+                ("double", "+ target network + double DQN"), ("denseadam", "dense Adam instead of lazy"),
                 ("lr001", "α = 0.001 instead of 0.002"), ("b32", "batch 32 instead of 64"))
     for m in ("hospital", "maze"):
         for key, label in variants:

@@ -76,13 +76,13 @@ for s in $PAPER_SEEDS; do
   done
 done
 
-# Ablation of the fast profile (docs/dqn.md): remove one ingredient at a time (the full profile is fast_*).
+# Ablation of the fast profile (docs/dqn.md): change one ingredient at a time (the profile itself is fast_*).
 ABL_SEEDS="$PAPER_SEEDS"
 for s in $ABL_SEEDS; do
   for m in hospital maze; do
     run "abl_${m}_noher_s$s" --map "$MAPS/$m.yaml" --profile fast --seed "$s" --her 0
-    run "abl_${m}_nodouble_s$s" --map "$MAPS/$m.yaml" --profile fast --seed "$s" --double-dqn 0
-    run "abl_${m}_notarget_s$s" --map "$MAPS/$m.yaml" --profile fast --seed "$s" --double-dqn 0 --target-period 0
+    run "abl_${m}_target_s$s" --map "$MAPS/$m.yaml" --profile fast --seed "$s" --target-period 250
+    run "abl_${m}_double_s$s" --map "$MAPS/$m.yaml" --profile fast --seed "$s" --target-period 250 --double-dqn 1
     run "abl_${m}_denseadam_s$s" --map "$MAPS/$m.yaml" --profile fast --seed "$s" --sparse-adam 0
     run "abl_${m}_lr001_s$s" --map "$MAPS/$m.yaml" --profile fast --seed "$s" --lr 0.001
     run "abl_${m}_b32_s$s" --map "$MAPS/$m.yaml" --profile fast --seed "$s" --batch 32
