@@ -69,10 +69,10 @@ def main():
           "| training loop, updates/s | %.0f |" % t["training_loop_updates_per_s"], "",
           "Target: ≥ 8000 updates/s. For scale (issue 3): PyTorch ≈ 700–900/s, naive dense Eigen ≈ 1800/s on this "
           "machine. Each rate is the best 0.25-s window of the measurement, the closest a shared machine gets to an "
-          "idle core; the same update code measured ≈ 7300 updates/s (2-s average, before the alignment fix) at load ≈ 1 early in the session.", "",
+          "idle core; an earlier build (Eigen-expression Adam, before the alignment fix) measured ≈ 7300 updates/s (2-s average) at load ≈ 1 early in the session.", "",
           "Where an update's time goes (perf, maze network): the four GEMMs ≈ 70 % (Eigen's gebp kernel + packing of "
-          "W2 twice), dense Adam ≈ 19 % (61 k parameters, one IEEE sqrt and one division each: ≈ 30 µs, bounded by "
-          "the divider throughput), the rest (gather/scatter of W1 columns, ReLU masks, targets) ≈ 10 %. Before "
+          "W2 twice), dense Adam ≈ 15–20 % (61 k parameters, one IEEE sqrt and one division each, one fused sweep: bounded "
+          "by the divider throughput), the rest (gather/scatter of W1 columns, ReLU masks, targets) ≈ 10 %. Before "
           "flushing denormals (docs/dqn.md) Adam alone was half the update and the rate was ≈ 2000/s.", ""]
 
     md += ["## Wall time to 100 % test success", "",

@@ -1,7 +1,6 @@
 // Adam, written so that the dense and the lazy step share one element-wise rule.
 #include "lifelong_nav/adam.h"
 
-#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 
@@ -14,22 +13,24 @@ Adam::Adam(size_t num_params, const AdamConfig& config) : config_(config), m_(nu
 // two scalars, so the loop is a plain vectorisable sweep.
 void Adam::update(float* params, const float* grads, size_t begin, size_t end, float step_size, float inv_sqrt_c2)
 {
-  using Arr = Eigen::Array<float, Eigen::Dynamic, 1>;
   const float b1 = static_cast<float>(config_.beta1), b2 = static_cast<float>(config_.beta2);
   // 1 − β in double: 1.f − 0.999f would be off by 1.3e-5 relative (cancellation).
   const float one_b1 = static_cast<float>(1.0 - config_.beta1), one_b2 = static_cast<float>(1.0 - config_.beta2);
   const float eps = static_cast<float>(config_.epsilon);
-  // Element-wise and in the same order for every element, so a dense step and a lazy step on the same column
-  // give the same numbers. Blocks of 2048 keep the three sweeps in L1.
-  constexpr size_t kBlock = 2048;
-  for (size_t b = begin; b < end; b += kBlock)
+  float* __restrict p = params;
+  const float* __restrict g = grads;
+  float* __restrict m = m_.data();
+  float* __restrict v = v_.data();
+  // One fused, vectorised sweep (-fno-math-errno lets sqrt vectorise; no FP contraction), element-wise and in
+  // the same order for every element, so a dense step and a lazy step on the same column give the same numbers.
+  for (size_t i = begin; i < end; ++i)
   {
-    const Eigen::Index n = static_cast<Eigen::Index>(std::min(kBlock, end - b));
-    Eigen::Map<const Arr> g(grads + b, n);
-    Eigen::Map<Arr> m(m_.data() + b, n), v(v_.data() + b, n), p(params + b, n);
-    m = b1 * m + one_b1 * g;
-    v = b2 * v + one_b2 * g.square();
-    p -= step_size * m / (v.sqrt() * inv_sqrt_c2 + eps);
+    const float gi = g[i];
+    const float mi = b1 * m[i] + one_b1 * gi;
+    const float vi = b2 * v[i] + one_b2 * (gi * gi);
+    m[i] = mi;
+    v[i] = vi;
+    p[i] -= step_size * mi / (std::sqrt(vi) * inv_sqrt_c2 + eps);
   }
 }
 
