@@ -164,7 +164,7 @@ def lifelong(runner, seeds, out):
                      tc.fmt_ci(tm.mean_ci([r[-1]["test_success_rate"] for r in per_chain[label]]), True)])
     base = cum_summary[CHAINS[0][0]]["per_seed"]
     L.append("Cumulative episodes to 100 % over the five changes:\n")
-    L.append(tc.md_table(["chain", "cumulative episodes", "stages never at 100 % (of %d)" % (5 * len(seeds)),
+    L.append(tc.md_table(["chain", "cumulative episodes", "stages never at 100 %% (of %d)" % (5 * len(seeds)),
                           "testing success after change 5"], rows))
     rows = []
     for label, _, _ in CHAINS[1:]:
