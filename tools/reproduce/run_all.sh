@@ -43,6 +43,13 @@ for s in $PAPER_SEEDS; do
   run "paper_maze_s$s" --map "$MAPS/maze.yaml" --profile paper --seed "$s" --eval-every 2000
 done
 
+# The maze result depends on whether exploration ever finds one destination (docs/results/README.md): two more seeds.
+if [ "${QUICK:-0}" != 1 ]; then
+  for s in 3 4; do
+    run "paper_maze_s$s" --map "$MAPS/maze.yaml" --profile paper --seed "$s" --eval-every 2000
+  done
+fi
+
 # Our fast profile, seeds 0-4 (stops at the first evaluation with every pair optimal).
 for s in $FAST_SEEDS; do
   for m in house hospital maze; do
