@@ -26,7 +26,7 @@ generate_messages(DEPENDENCIES actionlib_msgs geometry_msgs nav_msgs std_msgs)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES lifelong_nav_core lifelong_nav_sim
+  LIBRARIES lifelong_nav_core lifelong_nav_dqn lifelong_nav_transfer lifelong_nav_sim
   CATKIN_DEPENDS roscpp rospy actionlib actionlib_msgs geometry_msgs nav_msgs sensor_msgs std_msgs
                  std_srvs visualization_msgs rosgraph_msgs tf2 tf2_ros message_runtime
   DEPENDS EIGEN3 BULLET)

@@ -111,9 +111,11 @@ def main():
             md.append("| paper: %s ≥ %.1f %% after %d episodes (seeds %s) | %s | %s |" % (
                 m, 100 * TARGET_PAPER[m], pr[0]["episodes"], ",".join(str(r["seed"]) for r in pr),
                 ", ".join("%.2f %%" % (100 * r["test_success_rate"]) for r in pr), "yes" if ok else "no"))
-    md.append("")
-    with open(a.out, "w") as f:
+    md += ["", "The simulator's real-time factor (issue 5) is in [bench_sim.md](bench_sim.md).", ""]
+    tmp = a.out + ".tmp"
+    with open(tmp, "w") as f:
         f.write("\n".join(md) + "\n")
+    os.replace(tmp, a.out)
 
 
 if __name__ == "__main__":

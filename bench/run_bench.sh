@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
 # make bench: trainer throughput (dqn_bench) and wall time to 100 % test success per map and profile.
 # Writes docs/bench.md (and the raw JSON under $BUILD_DIR/bench/dqn/).
-#   BUILD_DIR  build tree (default /work/main/build) with bench/dqn_bench and devel/lib/lifelong_nav/train
+#   BUILD_DIR  build tree (default <repo>/build) with bench/dqn_bench and devel/lib/lifelong_nav/train
 #   RUNS_DIR   reproduction runs to reuse for the long paper-profile runs (default $BUILD_DIR/reproduce)
 #   BENCH_SECONDS  seconds per throughput measurement (default 3)
 set -euo pipefail
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 ROOT="$(cd "$HERE/.." && pwd)"
-BUILD_DIR="${BUILD_DIR:-/work/main/build}"
+BUILD_DIR="${BUILD_DIR:-$ROOT/build}"
 RUNS_DIR="${RUNS_DIR:-$BUILD_DIR/reproduce}"
 TRAIN="$BUILD_DIR/devel/lib/lifelong_nav/train"
 BENCH="$BUILD_DIR/bench/dqn_bench"
@@ -35,3 +35,5 @@ for s in 0 1 2; do
 done
 /usr/bin/python3 "$HERE/bench_report.py" --dir "$OUT" --out "$ROOT/docs/bench.md"
 echo "bench: wrote docs/bench.md" >&2
+# Simulator real-time factor (issue 5) -> docs/bench_sim.md.
+bash "$HERE/run_sim_bench.sh" "$BUILD_DIR"

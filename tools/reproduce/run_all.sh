@@ -2,7 +2,7 @@
 # make reproduce: train every configuration of the paper's Tables 1, 3, 4 and Figures 6-9, 12 (paper profile,
 # several seeds) plus our fast profile and its ablation, then write tables and figures to docs/results/.
 #
-#   BUILD_DIR   build tree with devel/lib/lifelong_nav/{train,evaluate} (default /work/main/build)
+#   BUILD_DIR   build tree with devel/lib/lifelong_nav/{train,evaluate} (default <repo>/build)
 #   RUNS_DIR    where per-run JSON + CSV logs go (default $BUILD_DIR/reproduce); finished runs are reused
 #   FORCE=1     rerun everything;  QUICK=1  one seed per configuration (smoke test of the pipeline)
 #
@@ -10,7 +10,7 @@
 set -euo pipefail
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 ROOT="$(cd "$HERE/../.." && pwd)"
-BUILD_DIR="${BUILD_DIR:-/work/main/build}"
+BUILD_DIR="${BUILD_DIR:-$ROOT/build}"
 RUNS_DIR="${RUNS_DIR:-$BUILD_DIR/reproduce}"
 TRAIN="$BUILD_DIR/devel/lib/lifelong_nav/train"
 MAPS="$ROOT/maps"
