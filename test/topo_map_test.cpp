@@ -166,6 +166,10 @@ const BadCase kBadCases[] = {
   { "comment_only", "", "empty map file" },
   { "no_nodes", "", "'nodes' is empty" },
   { "not_mapping", "", "must be a YAML mapping" },
+  { "duplicate_key", "D1", "duplicate key 'x'" },
+  { "world_not_string", "", "key 'world' must be a string" },
+  { "overflow", "D1", "coordinate 'x' is not finite: '1e999'" },
+  { "unknown_top_key", "", "unknown key 'floors'" },
 };
 
 INSTANTIATE_TEST_SUITE_P(Fixtures, MalformedMaps, ::testing::ValuesIn(kBadCases),

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <regex>
@@ -89,18 +90,56 @@ double readCoordinate(const Reporter& rep, const std::string& node, const YAML::
   }
   catch (const YAML::Exception&)
   {
-    rep.failNode(node, "coordinate '" + key + "' is not a number: '" + value.Scalar() + "'");
+    // yaml-cpp refuses a literal that overflows a double (1e999); that is a non-finite number, not a word.
+    const std::string& text = value.Scalar();
+    char* end = nullptr;
+    const double parsed = std::strtod(text.c_str(), &end);
+    if (!text.empty() && end == text.c_str() + text.size() && !std::isfinite(parsed))
+      rep.failNode(node, "coordinate '" + key + "' is not finite: '" + text + "'");
+    rep.failNode(node, "coordinate '" + key + "' is not a number: '" + text + "'");
   }
   if (!std::isfinite(v))
     rep.failNode(node, "coordinate '" + key + "' is not finite: '" + value.Scalar() + "'");
   return v;
 }
 
+/// A string value; `node` empty means a top-level key of the map.
 std::string readString(const Reporter& rep, const std::string& node, const YAML::Node& value, const std::string& key)
 {
   if (!value.IsScalar())
+  {
+    if (node.empty())
+      rep.fail("key '" + key + "' must be a string");
     rep.failNode(node, "'" + key + "' must be a string");
+  }
   return value.Scalar();
+}
+
+/// Refuses non-scalar, duplicate and unknown keys of a mapping; `node` empty means the top level.
+void checkKeys(const Reporter& rep, const std::string& node, const YAML::Node& mapping,
+               const std::set<std::string>& allowed)
+{
+  const auto fail = [&](const std::string& what) {
+    if (node.empty())
+      rep.fail(what);
+    rep.failNode(node, what);
+  };
+  std::set<std::string> seen;
+  for (const auto& kv : mapping)
+  {
+    if (!kv.first.IsScalar())
+      fail("a key must be a plain name (line " + std::to_string(kv.first.Mark().line + 1) + ")");
+    const std::string& key = kv.first.Scalar();
+    if (!seen.insert(key).second)
+      fail("duplicate key '" + key + "'");
+    if (!allowed.count(key))
+    {
+      std::string list;
+      for (const std::string& a : allowed)
+        list += (list.empty() ? "" : ", ") + a;
+      fail("unknown key '" + key + "' (allowed: " + list + ")");
+    }
+  }
 }
 
 std::string directoryOf(const std::string& path)
@@ -153,22 +192,16 @@ try
   if (!root.IsMap())
     rep.fail("a map must be a YAML mapping with a 'nodes' list");
 
-  static const std::set<std::string> kTopKeys = { "name", "frame_id", "world", "description", "nodes" };
-  for (const auto& kv : root)
-  {
-    const std::string key = kv.first.as<std::string>();
-    if (!kTopKeys.count(key))
-      rep.fail("unknown key '" + key + "' (allowed: name, frame_id, world, description, nodes)");
-  }
+  checkKeys(rep, "", root, { "name", "frame_id", "world", "description", "nodes" });
 
   TopoMap map;
   map.source_ = source;
   if (root["name"])
-    map.name_ = readString(rep, "(map)", root["name"], "name");
+    map.name_ = readString(rep, "", root["name"], "name");
   if (root["frame_id"])
-    map.frame_id_ = readString(rep, "(map)", root["frame_id"], "frame_id");
+    map.frame_id_ = readString(rep, "", root["frame_id"], "frame_id");
   if (root["world"])
-    map.world_path_ = readString(rep, "(map)", root["world"], "world");
+    map.world_path_ = readString(rep, "", root["world"], "world");
 
   const YAML::Node ynodes = root["nodes"];
   if (!ynodes || ynodes.IsNull())
@@ -189,12 +222,7 @@ try
     const std::string label = nodeLabel(yn, i);
     if (!yn.IsMap())
       rep.failNode(label, "a node must be a mapping with name, kind, x, y");
-    for (const auto& kv : yn)
-    {
-      const std::string key = kv.first.as<std::string>();
-      if (!kNodeKeys.count(key))
-        rep.failNode(label, "unknown key '" + key + "'");
-    }
+    checkKeys(rep, label, yn, kNodeKeys);
     TopoNode node;
     if (!yn["name"])
       rep.failNode(label, "missing 'name'");
