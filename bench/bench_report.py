@@ -46,10 +46,11 @@ def main():
     load_avg = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     md = ["# DQN trainer benchmark", "",
           "Written by `bench/run_bench.sh` (`make bench`) on %s; %s, %d logical CPUs, load average %.2f at the end "
-          "of the run. **This machine is shared by four engineers (2 cores)**: other builds and trainings ran "
-          "concurrently, so every timing below is a lower bound on what an idle core gives; the throughput runs "
-          "are single-threaded." % (time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), cpu, os.cpu_count() or 0,
-                                    load_avg),
+          "of the run (the bench itself keeps one core busy: a load well above 1 means other work shared the "
+          "machine, and the timings below are then lower bounds on an idle core). Every run is single-threaded; "
+          "wall times to 100 %% come from the runs in `$BUILD_DIR/reproduce` when `make reproduce` made them "
+          "first, else from this bench's own runs." % (time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), cpu,
+                                                      os.cpu_count() or 0, load_avg),
           "", "Build: the DQN library and the bench are compiled with `-O3 -march=native -ffp-contract=off "
           "-fno-math-errno` (cmake/dqn.cmake, `LN_DQN_NATIVE=ON`), Eigen %s, float32." % "3.4", "",
           "## Throughput, maze-size network %s, batch %d, one thread" % (t["network"], t["batch"]), "",
