@@ -4,6 +4,9 @@
 #include <cmath>
 #include <cstdlib>
 
+#include <iostream>
+
+#include "lifelong_nav/exceptions.h"
 #include "lifelong_nav/json.h"
 
 namespace lifelong_nav
@@ -141,6 +144,28 @@ bool Progress::due(bool force)
     return true;
   }
   return false;
+}
+int runTool(const char* tool, const std::function<int()>& body)
+{
+  try
+  {
+    return body();
+  }
+  catch (const UsageError& e)
+  {
+    std::cerr << tool << ": " << e.what() << " (see " << tool << " --help)" << std::endl;
+    return 2;
+  }
+  catch (const LifelongNavError& e)
+  {
+    std::cerr << tool << ": " << e.what() << std::endl;
+    return 2;
+  }
+  catch (const std::exception& e)
+  {
+    std::cerr << tool << ": internal error: " << e.what() << std::endl;
+    return 1;
+  }
 }
 }  // namespace cli
 }  // namespace lifelong_nav

@@ -1,9 +1,10 @@
 /// @file cli_common.h
-/// Shared helpers of the train and evaluate tools: strict `--key value` parsing, the JSON pieces both print,
+/// Shared helpers of the command-line tools: strict `--key value` parsing, the JSON pieces both print,
 /// and a rate-limited progress line on stderr.
 #pragma once
 
 #include <chrono>
+#include <functional>
 #include <map>
 #include <set>
 #include <stdexcept>
@@ -44,6 +45,10 @@ private:
   std::map<std::string, std::string> values_;
   bool help_ = false;
 };
+
+/// Runs a tool's body and maps what escapes it to the exit codes of SPEC §10: a UsageError or a core error
+/// (bad file, bad model, bad argument) → one message on stderr and 2; anything else → "internal error" and 1.
+int runTool(const char* tool, const std::function<int()>& body);
 
 /// JSON array of the pairs that were not optimal: start, goal, success, steps, tree distance, path.
 std::string failuresJson(const TopoMap& map, const EvaluationResult& ev);

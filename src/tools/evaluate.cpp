@@ -24,8 +24,7 @@ void usage(std::ostream& os)
 int main(int argc, char** argv)
 {
   using namespace lifelong_nav;
-  try
-  {
+  return cli::runTool("evaluate", [&]() -> int {
     const cli::Args args(argc, argv, {"map", "model"});
     if (args.helpRequested())
     {
@@ -72,20 +71,5 @@ int main(int argc, char** argv)
         .raw("failures", cli::failuresJson(map, ev));
     std::cout << json.str() << std::endl;
     return 0;
-  }
-  catch (const cli::UsageError& e)
-  {
-    std::cerr << "evaluate: " << e.what() << " (see evaluate --help)" << std::endl;
-    return 2;
-  }
-  catch (const LifelongNavError& e)
-  {
-    std::cerr << "evaluate: " << e.what() << std::endl;
-    return 2;
-  }
-  catch (const std::exception& e)
-  {
-    std::cerr << "evaluate: internal error: " << e.what() << std::endl;
-    return 1;
-  }
+  });
 }

@@ -90,8 +90,7 @@ std::vector<std::string> names(const TopoMap& map, const std::vector<int>& path)
 
 int main(int argc, char** argv)
 {
-  try
-  {
+  return cli::runTool("plan_route", [&]() -> int {
     const cli::Args args(argc, argv, {"map", "model", "start", "goal"}, {"oracle", "all-pairs"});
     if (args.helpRequested())
     {
@@ -193,20 +192,5 @@ int main(int argc, char** argv)
         .add("wall_s", wall);
     std::cout << json.str() << std::endl;
     return status;
-  }
-  catch (const cli::UsageError& e)
-  {
-    std::cerr << "plan_route: " << e.what() << " (see plan_route --help)" << std::endl;
-    return 2;
-  }
-  catch (const LifelongNavError& e)
-  {
-    std::cerr << "plan_route: " << e.what() << std::endl;
-    return 2;
-  }
-  catch (const std::exception& e)
-  {
-    std::cerr << "plan_route: internal error: " << e.what() << std::endl;
-    return 1;
-  }
+  });
 }

@@ -39,8 +39,7 @@ std::string csvNumber(double v)
 int main(int argc, char** argv)
 {
   using namespace lifelong_nav;
-  try
-  {
+  return cli::runTool("train", [&]() -> int {
     const cli::Args args(argc, argv,
                          {"map",
                           "profile",
@@ -236,20 +235,5 @@ int main(int argc, char** argv)
       json.add("curve", args.str("curve"));
     std::cout << json.str() << std::endl;
     return 0;
-  }
-  catch (const cli::UsageError& e)
-  {
-    std::cerr << "train: " << e.what() << " (see train --help)" << std::endl;
-    return 2;
-  }
-  catch (const LifelongNavError& e)
-  {
-    std::cerr << "train: " << e.what() << std::endl;
-    return 2;
-  }
-  catch (const std::exception& e)
-  {
-    std::cerr << "train: internal error: " << e.what() << std::endl;
-    return 1;
-  }
+  });
 }

@@ -29,7 +29,8 @@ void usage(std::ostream& os)
         "  --threshold      training success threshold of time_to_threshold (default 0.425, the paper's)\n"
         "  --eval-every     test evaluation period in episodes (default 100; also before training)\n"
         "  --beta-episodes  episodes over which beta decays to beta_min (default: epsilon's)\n"
-        "  --epsilon-*      the target agent's epsilon schedule (eq. 5; default: the profile's, decaying over --episodes)\n"
+        "  --epsilon-*      the target agent's epsilon schedule (eq. 5; default: the profile's, decaying over "
+        "--episodes)\n"
         "  --target-period  updates between target-network copies (0: bootstrap from the online net, the paper's)\n"
         "  --beta-min       final beta (default 0.1 * beta0)\n"
         "  --warm-start     beyond the paper: start from the source weights of shared states and goals\n"
@@ -64,14 +65,13 @@ void probeWritable(const std::string& path, const std::string& option)
 int main(int argc, char** argv)
 {
   using namespace lifelong_nav;
-  try
-  {
-    const cli::Args args(argc, argv,
-                         { "source-map", "source-model", "map", "variant", "episodes", "seed", "threshold",
-                           "eval-every", "out", "profile", "beta-episodes", "beta-min", "window",
-                           "position-tolerance", "log", "curve", "epsilon-init", "epsilon-min", "epsilon-episodes", "target-period",
-                           "double-dqn" },
-                         { "warm-start", "epsilon-from-beta", "match-position", "quiet" });
+  return cli::runTool("transfer", [&]() -> int {
+    const cli::Args args(
+        argc, argv, {"source-map",       "source-model",       "map",       "variant", "episodes",      "seed",
+                     "threshold",        "eval-every",         "out",       "profile", "beta-episodes", "beta-min",
+                     "window",           "position-tolerance", "log",       "curve",   "epsilon-init",  "epsilon-min",
+                     "epsilon-episodes", "target-period",      "double-dqn"},
+        {"warm-start", "epsilon-from-beta", "match-position", "quiet"});
     if (args.helpRequested())
     {
       usage(std::cout);
@@ -91,7 +91,8 @@ int main(int argc, char** argv)
     tc.warm_start = args.flag("warm-start");
     tc.epsilon_from_beta = args.flag("epsilon-from-beta");
     if (tc.epsilon_from_beta && (args.has("epsilon-init") || args.has("epsilon-min")))
-      throw cli::UsageError("--epsilon-from-beta sets epsilon itself; do not combine it with --epsilon-init/--epsilon-min");
+      throw cli::UsageError(
+          "--epsilon-from-beta sets epsilon itself; do not combine it with --epsilon-init/--epsilon-min");
     tc.matching.by_position = args.flag("match-position");
     tc.matching.position_tolerance = args.real("position-tolerance", tc.matching.position_tolerance, 0.0, 1e6);
     const bool quiet = args.flag("quiet");
@@ -155,8 +156,8 @@ int main(int argc, char** argv)
     });
     trainer.setEvalCallback([&](const EvalRecord& e) {
       if (!quiet)
-        std::fprintf(stderr, "transfer: episode %d  test success %.4f  optimal %.4f\n", e.episode,
-                     e.test_success_rate, e.optimal_path_rate);
+        std::fprintf(stderr, "transfer: episode %d  test success %.4f  optimal %.4f\n", e.episode, e.test_success_rate,
+                     e.optimal_path_rate);
     });
 
     const TransferResult res = trainer.run();
@@ -238,20 +239,5 @@ int main(int argc, char** argv)
       json.add("curve_file", args.str("curve"));
     std::cout << json.str() << std::endl;
     return 0;
-  }
-  catch (const cli::UsageError& e)
-  {
-    std::cerr << "transfer: " << e.what() << " (see transfer --help)" << std::endl;
-    return 2;
-  }
-  catch (const LifelongNavError& e)
-  {
-    std::cerr << "transfer: " << e.what() << std::endl;
-    return 2;
-  }
-  catch (const std::exception& e)
-  {
-    std::cerr << "transfer: internal error: " << e.what() << std::endl;
-    return 1;
-  }
+  });
 }
