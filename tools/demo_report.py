@@ -23,6 +23,7 @@ from matplotlib.patches import Polygon  # noqa: E402
 
 from lifelong_nav.render import KIND_COLOURS, KIND_EDGE  # noqa: E402
 from lifelong_nav.topomap import MapError, load_map  # noqa: E402
+from lifelong_nav.transfer_metrics import moving_success  # noqa: E402
 from lifelong_nav.world import WorldError, load_world  # noqa: E402
 
 DRIVE_COLOURS = {"D5": "#d93025", "D4": "#188038"}
@@ -47,16 +48,6 @@ def read_csv(path):
             return list(csv.DictReader(f))
     except OSError as e:
         raise ReportError("cannot read %s: %s" % (path, e))
-
-
-def moving_mean(values, window):
-    out, acc = [], 0.0
-    for i, v in enumerate(values):
-        acc += v
-        if i >= window:
-            acc -= values[i - window]
-        out.append(acc / min(i + 1, window))
-    return out
 
 
 def pct(v):
@@ -131,7 +122,7 @@ def training_figure(path, house_eps, house_curve, tr_eps, tr_curve, house_res, t
              "house_obstacle: β-decay transfer from the house — %d episodes, %.2f s" % (
                  tr_res["episodes"], tr_res["wall_s"]))):
         e = [int(r["episode"]) for r in eps]
-        ax.plot(e, moving_mean([float(r["success"]) for r in eps], WINDOW), color="#1a73e8", lw=1.4,
+        ax.plot(e, moving_success([float(r["success"]) for r in eps], WINDOW), color="#1a73e8", lw=1.4,
                 label="training success (%d-episode moving mean)" % WINDOW)
         ax.plot([int(r["episode"]) for r in curve], [float(r["test_success_rate"]) for r in curve], "o-",
                 color="#d93025", ms=3, lw=1.4, label="test success (all pairs, greedy)")

@@ -145,6 +145,19 @@ bool Progress::due(bool force)
   }
   return false;
 }
+void applyExplorationOptions(const Args& args, DqnConfig& c)
+{
+  c.epsilon_initial = args.real("epsilon-init", c.epsilon_initial, 1e-9, 1.0);
+  c.epsilon_min = args.real("epsilon-min", c.epsilon_min, 1e-9, 1.0);
+  if (c.epsilon_min > c.epsilon_initial)
+    throw UsageError("--epsilon-min must not exceed --epsilon-init");
+  c.epsilon_decay_episodes = static_cast<int>(args.integer("epsilon-episodes", c.epsilon_decay_episodes, 0, 100000000));
+  c.target_update_period = static_cast<int>(args.integer("target-period", c.target_update_period, 0, 100000000));
+  c.double_dqn = args.integer("double-dqn", c.double_dqn, 0, 1) != 0;
+  if (c.double_dqn && c.target_update_period == 0)
+    throw UsageError("--double-dqn 1 needs a target network (--target-period > 0)");
+}
+
 int runTool(const char* tool, const std::function<int()>& body)
 {
   try

@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "lifelong_nav/dqn.h"
 #include "lifelong_nav/evaluation.h"
 #include "lifelong_nav/topo_map.h"
 
@@ -49,6 +50,10 @@ private:
 /// Runs a tool's body and maps what escapes it to the exit codes of SPEC §10: a UsageError or a core error
 /// (bad file, bad model, bad argument) → one message on stderr and 2; anything else → "internal error" and 1.
 int runTool(const char* tool, const std::function<int()>& body);
+
+/// The options train and transfer share: --epsilon-init, --epsilon-min, --epsilon-episodes (eq. 5 schedule),
+/// --target-period and --double-dqn; checks that they are consistent. Throws UsageError.
+void applyExplorationOptions(const Args& args, DqnConfig& c);
 
 /// JSON array of the pairs that were not optimal: start, goal, success, steps, tree distance, path.
 std::string failuresJson(const TopoMap& map, const EvaluationResult& ev);

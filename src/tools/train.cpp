@@ -87,21 +87,12 @@ int main(int argc, char** argv)
     c.gamma = args.real("gamma", c.gamma, 0.0, 1.0);
     c.replay_capacity =
         static_cast<size_t>(args.integer("replay", static_cast<long long>(c.replay_capacity), 1, 1000000000));
-    c.epsilon_initial = args.real("epsilon-init", c.epsilon_initial, 1e-9, 1.0);
-    c.epsilon_min = args.real("epsilon-min", c.epsilon_min, 1e-9, 1.0);
-    if (c.epsilon_min > c.epsilon_initial)
-      throw cli::UsageError("--epsilon-min must not exceed --epsilon-init");
-    c.epsilon_decay_episodes =
-        static_cast<int>(args.integer("epsilon-episodes", c.epsilon_decay_episodes, 0, 100000000));
+    cli::applyExplorationOptions(args, c);
     c.epsilon_decay = args.real("epsilon-decay", c.epsilon_decay, 0.0, 1.0);
-    c.double_dqn = args.integer("double-dqn", c.double_dqn, 0, 1) != 0;
-    c.target_update_period = static_cast<int>(args.integer("target-period", c.target_update_period, 0, 100000000));
     c.her_goals = static_cast<int>(args.integer("her", c.her_goals, -1, 100000));
     c.sparse_adam = args.integer("sparse-adam", c.sparse_adam, 0, 1) != 0;
     c.updates_per_step = static_cast<int>(args.integer("updates-per-step", c.updates_per_step, 0, 1000));
     c.stop_when_optimal = args.integer("stop-when-optimal", c.stop_when_optimal, 0, 1) != 0;
-    if (c.double_dqn && c.target_update_period == 0)
-      throw cli::UsageError("--double-dqn 1 needs a target network (--target-period > 0)");
     if (args.has("fixed-goal"))
     {
       const std::string name = args.str("fixed-goal");

@@ -109,16 +109,7 @@ int main(int argc, char** argv)
     c.episodes = static_cast<int>(args.integer("episodes", c.episodes, 1, 100000000));
     if (args.has("episodes") && c.epsilon_decay_episodes > c.episodes)
       c.epsilon_decay_episodes = c.episodes;
-    c.epsilon_initial = args.real("epsilon-init", c.epsilon_initial, 1e-9, 1.0);
-    c.epsilon_min = args.real("epsilon-min", c.epsilon_min, 1e-9, 1.0);
-    if (c.epsilon_min > c.epsilon_initial)
-      throw cli::UsageError("--epsilon-min must not exceed --epsilon-init");
-    c.epsilon_decay_episodes =
-        static_cast<int>(args.integer("epsilon-episodes", c.epsilon_decay_episodes, 0, 100000000));
-    c.target_update_period = static_cast<int>(args.integer("target-period", c.target_update_period, 0, 100000000));
-    c.double_dqn = args.integer("double-dqn", c.double_dqn, 0, 1) != 0;
-    if (c.double_dqn && c.target_update_period == 0)
-      throw cli::UsageError("--double-dqn 1 needs a target network (--target-period > 0)");
+    cli::applyExplorationOptions(args, c);
 
     probeWritable(out_path, "--out");
     if (args.has("log"))
