@@ -161,8 +161,9 @@ def main():
                      tc.fmt_ci(s["final_test_success"], True)])
     L.append(tc.md_table(["configuration", "options", "jumpstart", "time-to-threshold", "time-to-converge",
                           "testing @500", "testing at end"], rows))
-    L.append("`fast:` rows use the DQN `fast` profile (double DQN, target network, hindsight goals, lazy Adam) and "
-             "stop at the first evaluation with every test pair optimal; their ε schedule is the profile's.\n")
+    L.append("`fast:` rows use the DQN `fast` profile (hindsight goals with every goal, lazy Adam for W1, no target "
+             "network) and stop at the first evaluation with every test pair optimal; their ε schedule is the "
+             "profile's.\n")
 
     L.append("## Figures\n")
     L.append("![Fig. 16 analogue](fig16_house_obstacle_training.png)\n")
