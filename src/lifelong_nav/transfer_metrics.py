@@ -352,17 +352,31 @@ def _pyplot():
     return plt
 
 
-def _save_atomic(fig, path):
+def save_figure(fig, path):
+    """Write a matplotlib figure to `path` as PNG atomically (temp file + rename); the figure stays open."""
     d = os.path.dirname(os.path.abspath(path)) or "."
     os.makedirs(d, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=".tmp_", suffix=".png", dir=d)
     os.close(fd)
     try:
         fig.savefig(tmp, dpi=110, format="png")
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the PNG the mode a plain open() would
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
+
+
+def _finish(plt, fig, ax, title, path):
+    """Title, grid and legend shared by the curve plots; save atomically and close."""
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best", fontsize="small")
+    fig.tight_layout()
+    save_figure(fig, path)
+    plt.close(fig)
 
 
 def plot_training_success(groups, path, window=DEFAULT_WINDOW, threshold=DEFAULT_THRESHOLD,
@@ -385,12 +399,7 @@ def plot_training_success(groups, path, window=DEFAULT_WINDOW, threshold=DEFAULT
     ax.set_xlabel("training episode")
     ax.set_ylabel("training success (%d-episode moving mean)" % window)
     ax.set_ylim(-0.02, 1.02)
-    ax.set_title(title)
-    ax.grid(alpha=0.3)
-    ax.legend(loc="best", fontsize="small")
-    fig.tight_layout()
-    _save_atomic(fig, path)
-    plt.close(fig)
+    _finish(plt, fig, ax, title, path)
 
 
 def plot_testing_success(groups, path, title="Testing success rate vs. training episodes"):
@@ -409,12 +418,7 @@ def plot_testing_success(groups, path, title="Testing success rate vs. training 
     ax.set_xlabel("training episodes")
     ax.set_ylabel("testing success rate")
     ax.set_ylim(-0.02, 1.05)
-    ax.set_title(title)
-    ax.grid(alpha=0.3)
-    ax.legend(loc="best", fontsize="small")
-    fig.tight_layout()
-    _save_atomic(fig, path)
-    plt.close(fig)
+    _finish(plt, fig, ax, title, path)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -8,9 +8,9 @@ import argparse
 import csv
 import glob
 import json
-import math
 import os
 import re
+import sys
 from collections import defaultdict, deque
 
 import matplotlib
@@ -19,6 +19,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import yaml  # noqa: E402
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.realpath(__file__)), "..", "..", "src"))
+from lifelong_nav.transfer_metrics import save_figure  # noqa: E402
 
 PAPER_TEST = {"house": 1.0, "hospital": 0.984, "maze": 0.983}
 PAPER_EPISODES = {"house": 2200, "hospital": 12000, "maze": 56000}
@@ -140,6 +143,18 @@ def band(ax, curves, label, color=None, w=100):
         ax.fill_between(x, ys.min(axis=0), ys.max(axis=0), color=line.get_color(), alpha=0.2, lw=0)
 
 
+def finish_success_figure(fig, ax, title, path):
+    """Labels of the training-success curve figures (Figs. 6, 9); saved atomically, then closed."""
+    ax.set_xlabel("episode")
+    ax.set_ylabel("training success rate (100-episode window)")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    save_figure(fig, path)
+    plt.close(fig)
+
+
 def reward_figure(runs_dir, runs, mapname, map_file, last, fig_name, title, out):
     names = seeds_of(runs, "paper_" + mapname)
     logs = [load_log(runs_dir, n) for n in names]
@@ -165,7 +180,7 @@ def reward_figure(runs_dir, runs, mapname, map_file, last, fig_name, title, out)
     axes[1].set_title("%s: last %d episodes" % (title, last))
     axes[1].legend(loc="lower left", fontsize=7)
     fig.tight_layout()
-    fig.savefig(os.path.join(out, fig_name), dpi=110)
+    save_figure(fig, os.path.join(out, fig_name))
     plt.close(fig)
     return threshold
 
@@ -257,14 +272,7 @@ def main():
             stats([runs[n]["test_success_rate"] for n in names])))
         logs = [load_log(a.runs, n) for n in names]
         band(ax, [(l["episode"], l["success"]) for l in logs if l is not None], "case-%d, 2×%d" % (case, h))
-    ax.set_xlabel("episode")
-    ax.set_ylabel("training success rate (100-episode window)")
-    ax.set_title("Fig. 6 analogue: DQN hidden sizes, house")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(os.path.join(a.out, "fig6_hidden_sizes.png"), dpi=110)
-    plt.close(fig)
+    finish_success_figure(fig, ax, "Fig. 6 analogue: DQN hidden sizes, house", os.path.join(a.out, "fig6_hidden_sizes.png"))
     md += ["", "The paper's case-3 hidden size is unreadable in our copy of Table 3; we use 96 (4 n).", ""]
 
     # ---- Figs 7, 8, 12 -----------------------------------------------------------------------------------
@@ -287,14 +295,7 @@ def main():
         if names:
             f9.append("| %s | %s | %s |" % (e, stats([runs[n]["training_success_rate"] for n in names]),
                                             stats([runs[n]["test_success_rate"] for n in names])))
-    ax.set_xlabel("episode")
-    ax.set_ylabel("training success rate (100-episode window)")
-    ax.set_title("Fig. 9 analogue: hospital, ε-decay exponents")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(os.path.join(a.out, "fig9_hospital_exponents.png"), dpi=110)
-    plt.close(fig)
+    finish_success_figure(fig, ax, "Fig. 9 analogue: hospital, ε-decay exponents", os.path.join(a.out, "fig9_hospital_exponents.png"))
     md.append("- `fig9_hospital_exponents.png`: hospital training success for ε-decay exponents 0.9995, 0.9998 "
               "(eq. 5), 0.9999.")
     md += ["", "| ε decay | training success over 12000 episodes | testing success at 12000 |", "|---|---|---|"] + f9
@@ -315,7 +316,7 @@ def main():
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(os.path.join(a.out, "test_curves_paper_vs_fast.png"), dpi=110)
+    save_figure(fig, os.path.join(a.out, "test_curves_paper_vs_fast.png"))
     plt.close(fig)
     md.append("")
     md.append("- `test_curves_paper_vs_fast.png`: optimal-path rate on all test pairs during training, every seed.")
