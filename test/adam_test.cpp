@@ -1,9 +1,13 @@
 // Adam against numbers worked out by hand (Kingma & Ba, Algorithm 1, α = 0.001, β = (0.9, 0.999), ε = 1e-7).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <vector>
 
+
 #include "lifelong_nav/adam.h"
+#include "lifelong_nav/rng.h"
 
 using namespace lifelong_nav;
 
@@ -58,4 +62,38 @@ TEST(Adam, SparseStepEqualsDenseOnTouchedColumnsAndLeavesOthers)
   EXPECT_NE(dense[1 * rows], before);
   EXPECT_EQ(dense[3 * rows], sparse[3 * rows]);
   EXPECT_EQ(dense[n - 1], sparse[n - 1]);
+}
+
+TEST(Adam, ManyStepsTrackADoublePrecisionReference)
+{
+  // Random gradients (a quarter exactly zero, as for untouched first-layer columns) over 200 steps; with AVX-512
+  // the square root and division are refined hardware estimates, so this bounds what that costs.
+  const size_t n = 1003;  // not a multiple of the vector width
+  Rng rng(11);
+  std::vector<float> theta(n);
+  std::vector<double> ref_theta(n), ref_m(n, 0.0), ref_v(n, 0.0);
+  for (size_t i = 0; i < n; ++i)
+    ref_theta[i] = theta[i] = static_cast<float>(rng.normal());
+  const AdamConfig c;
+  Adam adam(n, c);
+  std::vector<float> g(n);
+  for (int t = 1; t <= 200; ++t)
+  {
+    for (size_t i = 0; i < n; ++i)
+      g[i] = rng.uniform() < 0.25 ? 0.f : static_cast<float>(rng.normal() * std::pow(10.0, -4.0 * rng.uniform()));
+    adam.step(theta.data(), g.data());
+    for (size_t i = 0; i < n; ++i)
+    {
+      ref_m[i] = c.beta1 * ref_m[i] + (1 - c.beta1) * g[i];
+      ref_v[i] = c.beta2 * ref_v[i] + (1 - c.beta2) * g[i] * static_cast<double>(g[i]);
+      const double mh = ref_m[i] / (1 - std::pow(c.beta1, t)), vh = ref_v[i] / (1 - std::pow(c.beta2, t));
+      ref_theta[i] -= c.learning_rate * mh / (std::sqrt(vh) + c.epsilon);
+    }
+  }
+  double worst = 0.0;
+  for (size_t i = 0; i < n; ++i)
+    worst = std::max(worst, std::fabs(theta[i] - ref_theta[i]));
+  // Float rounding of θ ≈ 1 over 200 updates gives ≈ 2e-6 here; unrefined 14-bit estimates would add up to
+  // 200 · α · 2⁻¹⁴ ≈ 1.2e-5.
+  EXPECT_LT(worst, 5e-6) << "worst " << worst;
 }
