@@ -2,11 +2,12 @@
 # the train/evaluate tools, their tests and the trainer benchmark.
 #
 # Build flags: the trainer's speed is the point of this library, so its own sources are compiled with -O3 and,
-# unless LN_DQN_NATIVE=OFF, -march=native (AVX2/AVX-512 where the CPU has them). Results are deterministic for
-# a given seed and build; a build for another instruction set may round differently (FMA contraction, vector
-# width), so numbers are reproducible per build, not bit-identical across CPUs. -fno-math-errno lets sqrt
-# vectorise without changing any result; no -ffast-math. No Eigen type crosses the library's headers, and
-# -Bsymbolic keeps the library's own (native-flag) Eigen instantiations from being interposed.
+# unless LN_DQN_NATIVE=OFF, -march=native (AVX-512 kernels where the CPU has it, src/core/mlp.cpp and adam.cpp).
+# Results are deterministic for a given seed and build. The network's products are fixed FMA sequences, the same
+# on any CPU with FMA; Adam's AVX-512 path refines hardware estimates of sqrt and 1/x, so an AVX-512 build and
+# an AVX2 build round Adam differently. -ffp-contract=off keeps the compiler from fusing anything the source did
+# not; -fno-math-errno lets sqrt vectorise; no -ffast-math. The library itself uses no Eigen (the benchmark's
+# dense reference does); -Bsymbolic keeps the library's native-flag inline code from being interposed.
 option(LN_DQN_NATIVE "Compile the DQN trainer with -march=native" ON)
 
 add_library(lifelong_nav_dqn
@@ -18,7 +19,6 @@ add_library(lifelong_nav_dqn
   src/core/model_file.cpp)
 target_link_libraries(lifelong_nav_dqn PUBLIC lifelong_nav_core)
 target_include_directories(lifelong_nav_dqn PUBLIC include)
-target_include_directories(lifelong_nav_dqn SYSTEM PRIVATE ${EIGEN3_INCLUDE_DIRS})
 set(LN_DQN_FLAGS -O3 -ffp-contract=off -fno-math-errno -DEIGEN_NO_DEBUG -Wno-maybe-uninitialized)  # GCC 12 false positives in AVX-512 intrinsics
 if(LN_DQN_NATIVE)
   list(APPEND LN_DQN_FLAGS -march=native)

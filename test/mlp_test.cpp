@@ -2,6 +2,7 @@
 // first-layer gradient touches exactly the hot columns.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -58,9 +59,11 @@ double loss(Mlp& net, const Batch& b, bool two_hot)
   return l / B;
 }
 
-void gradientCheck(bool two_hot)
+// Every analytic gradient against central differences. `inputs`, `hidden`, `batch` chosen to cover the kernels'
+// edges: partial register tiles in rows and columns.
+void gradientCheck(bool two_hot, int inputs = 9, int hidden = 6, int batch = 4)
 {
-  Mlp net(MlpShape{9, 6, 4});
+  Mlp net(MlpShape{inputs, hidden, 4});
   Rng rng(3);
   net.initialize(rng);
   // Non-zero biases so every ReLU region is exercised.
@@ -69,12 +72,16 @@ void gradientCheck(bool two_hot)
   for (size_t i = net.layout().b2; i < net.layout().w3; ++i)
     net.params()[i] = static_cast<float>(0.3 * rng.normal());
   Batch b;
-  b.h0 = {0, 2, 2, 4};
-  b.h1 = {6, 7, 8, 6};
-  b.a = {0, 3, 1, 2};
-  b.y = {1.0, -2.0, 0.5, 3.0};
-  const int B = 4;
-  std::vector<float> q(4 * B), dq(4 * B, 0.f);
+  const int split = inputs * 2 / 3;  // "states" below, "goals" above
+  for (int i = 0; i < batch; ++i)
+  {
+    b.h0.push_back(static_cast<int>(rng.below(static_cast<uint32_t>(split))));
+    b.h1.push_back(split + static_cast<int>(rng.below(static_cast<uint32_t>(inputs - split))));
+    b.a.push_back(static_cast<int>(rng.below(4)));
+    b.y.push_back(2.0 * rng.normal());
+  }
+  const int B = batch;
+  std::vector<float> q(static_cast<size_t>(4 * B)), dq(static_cast<size_t>(4 * B), 0.f);
   net.forward(b.h0.data(), two_hot ? b.h1.data() : nullptr, B, q.data());
   for (int i = 0; i < B; ++i)
     dq[static_cast<size_t>(4 * i + b.a[static_cast<size_t>(i)])] = static_cast<float>(
@@ -96,6 +103,33 @@ void gradientCheck(bool two_hot)
     ++checked;
   }
   EXPECT_EQ(checked, static_cast<int>(net.numParams()));
+}
+
+// Forward + backward of a paper-maze-sized network on a random batch; returns Q then every gradient.
+std::vector<float> runOnce(const Mlp& init, int batch, int backward_batch, std::vector<float>* single = nullptr)
+{
+  Mlp net(init);
+  Rng rng(9);
+  std::vector<int> h0, h1;
+  for (int i = 0; i < batch; ++i)
+  {
+    h0.push_back(static_cast<int>(rng.below(108)));
+    h1.push_back(108 + static_cast<int>(rng.below(18)));
+  }
+  std::vector<float> out(static_cast<size_t>(4 * batch)), dq(static_cast<size_t>(4 * backward_batch), 0.f);
+  net.forward(h0.data(), h1.data(), batch, out.data());
+  for (int i = 0; i < backward_batch; ++i)
+    dq[static_cast<size_t>(4 * i + i % 4)] = 0.01f * static_cast<float>(i + 1) * (i % 3 == 0 ? -1.f : 1.f);
+  net.backward(dq.data(), backward_batch);
+  out.insert(out.end(), net.grads().begin(), net.grads().end());
+  if (single)
+    for (int i = 0; i < batch; ++i)
+    {
+      float q[4];
+      net.predict(h0[static_cast<size_t>(i)], h1[static_cast<size_t>(i)], q);
+      single->insert(single->end(), q, q + 4);
+    }
+  return out;
 }
 }  // namespace
 
@@ -143,6 +177,132 @@ TEST(Mlp, TwoHotGradientsMatchFiniteDifferences)
 TEST(Mlp, OneHotGradientsMatchFiniteDifferences)
 {
   gradientCheck(false);
+}
+
+// Backpropagation in double precision, written out plainly, for sizes where finite differences with a float
+// network keep crossing ReLU kinks.
+std::vector<double> referenceGradients(const Mlp& net, const std::vector<int>& h0, const std::vector<int>& h1,
+                                       const std::vector<float>& dq)
+{
+  const int h = net.shape().hidden, m = net.shape().outputs;
+  const MlpLayout& L = net.layout();
+  const FloatBuffer& p = net.params();
+  auto W = [&](size_t base, int rows, int r, int c) { return static_cast<double>(p[base + static_cast<size_t>(c) * rows + static_cast<size_t>(r)]); };
+  std::vector<double> g(net.numParams(), 0.0);
+  for (size_t b = 0; b < h0.size(); ++b)
+  {
+    std::vector<double> a1(static_cast<size_t>(h)), a2(static_cast<size_t>(h)), d2(static_cast<size_t>(h)), d1(static_cast<size_t>(h));
+    for (int i = 0; i < h; ++i)
+      a1[static_cast<size_t>(i)] = std::max(0.0, W(L.w1, h, i, h0[b]) + (h1[b] >= 0 ? W(L.w1, h, i, h1[b]) : 0.0) + p[L.b1 + static_cast<size_t>(i)]);
+    for (int i = 0; i < h; ++i)
+    {
+      double acc = p[L.b2 + static_cast<size_t>(i)];
+      for (int j = 0; j < h; ++j)
+        acc += W(L.w2, h, i, j) * a1[static_cast<size_t>(j)];
+      a2[static_cast<size_t>(i)] = std::max(0.0, acc);
+    }
+    for (int a = 0; a < m; ++a)
+    {
+      const double d = dq[b * static_cast<size_t>(m) + static_cast<size_t>(a)];
+      g[L.b3 + static_cast<size_t>(a)] += d;
+      for (int j = 0; j < h; ++j)
+        g[L.w3 + static_cast<size_t>(j) * m + static_cast<size_t>(a)] += d * a2[static_cast<size_t>(j)];
+    }
+    for (int j = 0; j < h; ++j)
+    {
+      double acc = 0.0;
+      for (int a = 0; a < m; ++a)
+        acc += W(L.w3, m, a, j) * dq[b * static_cast<size_t>(m) + static_cast<size_t>(a)];
+      d2[static_cast<size_t>(j)] = a2[static_cast<size_t>(j)] > 0.0 ? acc : 0.0;
+      g[L.b2 + static_cast<size_t>(j)] += d2[static_cast<size_t>(j)];
+    }
+    for (int i = 0; i < h; ++i)
+      for (int j = 0; j < h; ++j)
+        g[L.w2 + static_cast<size_t>(j) * h + static_cast<size_t>(i)] += d2[static_cast<size_t>(i)] * a1[static_cast<size_t>(j)];
+    for (int j = 0; j < h; ++j)
+    {
+      double acc = 0.0;
+      for (int i = 0; i < h; ++i)
+        acc += W(L.w2, h, i, j) * d2[static_cast<size_t>(i)];
+      d1[static_cast<size_t>(j)] = a1[static_cast<size_t>(j)] > 0.0 ? acc : 0.0;
+      g[L.b1 + static_cast<size_t>(j)] += d1[static_cast<size_t>(j)];
+      g[L.w1 + static_cast<size_t>(h0[b]) * h + static_cast<size_t>(j)] += d1[static_cast<size_t>(j)];
+      if (h1[b] >= 0)
+        g[L.w1 + static_cast<size_t>(h1[b]) * h + static_cast<size_t>(j)] += d1[static_cast<size_t>(j)];
+    }
+  }
+  return g;
+}
+
+TEST(Mlp, GradientsMatchADoublePrecisionReferenceAtOddSizes)
+{
+  // Sizes that leave partial register tiles in rows and columns of every product.
+  struct Case
+  {
+    MlpShape shape;
+    bool two_hot;
+  };
+  for (const Case& c : {Case{{23, 37, 4}, true}, Case{{126, 190, 4}, true}, Case{{11, 17, 4}, false}})
+    for (int batch : {19, 32, 3})
+    {
+      const MlpShape& shape = c.shape;
+      Mlp net(shape);
+      Rng rng(static_cast<uint64_t>(shape.hidden * 100 + batch));
+      net.initialize(rng);
+      for (size_t i = net.layout().b1; i < net.layout().w2; ++i)
+        net.params()[i] = static_cast<float>(0.3 * rng.normal());
+      for (size_t i = net.layout().b2; i < net.layout().w3; ++i)
+        net.params()[i] = static_cast<float>(0.3 * rng.normal());
+      std::vector<int> h0, h1;
+      const int split = shape.inputs * 2 / 3;
+      for (int i = 0; i < batch; ++i)
+      {
+        h0.push_back(static_cast<int>(rng.below(static_cast<uint32_t>(split))));
+        h1.push_back(c.two_hot ? split + static_cast<int>(rng.below(static_cast<uint32_t>(shape.inputs - split))) : -1);
+      }
+      const bool two_hot = c.two_hot;
+      std::vector<float> q(static_cast<size_t>(4 * batch)), dq(static_cast<size_t>(4 * batch));
+      net.forward(h0.data(), two_hot ? h1.data() : nullptr, batch, q.data());
+      for (float& d : dq)
+        d = static_cast<float>(0.1 * rng.normal());
+      net.backward(dq.data(), batch);
+      const std::vector<double> ref = referenceGradients(net, h0, h1, dq);
+      int bad = 0;
+      for (size_t k = 0; k < ref.size(); ++k)
+        if (std::fabs(net.grads()[k] - ref[k]) > 1e-5 + 1e-4 * std::fabs(ref[k]) && ++bad <= 5)
+          ADD_FAILURE() << "hidden " << shape.hidden << " batch " << batch << " parameter " << k << ": "
+                        << net.grads()[k] << " vs " << ref[k];
+      EXPECT_EQ(bad, 0) << "hidden " << shape.hidden << " batch " << batch;
+    }
+}
+
+TEST(Mlp, VectorAndPortableKernelsAgreeBitForBit)
+{
+  // The products are fixed FMA sequences, so the AVX-512 tiles (where the CPU has them), the portable loop and
+  // single-sample predict() must give identical numbers, not merely close ones.
+  Mlp net(MlpShape{126, 190, 4});
+  Rng rng(5);
+  net.initialize(rng);
+  for (size_t i = net.layout().b1; i < net.layout().w2; ++i)
+    net.params()[i] = static_cast<float>(0.1 * rng.normal());
+  for (size_t i = net.layout().b2; i < net.layout().w3; ++i)
+    net.params()[i] = static_cast<float>(0.1 * rng.normal());
+  for (int batch : {64, 45, 7})
+  {
+    const int bb = std::min(batch, 32);
+    std::vector<float> single;
+    const std::vector<float> fast = runOnce(net, batch, bb, &single);
+    setPortableKernelsForTesting(true);
+    const std::vector<float> portable = runOnce(net, batch, bb);
+    setPortableKernelsForTesting(false);
+    ASSERT_EQ(fast.size(), portable.size());
+    size_t differ = 0;
+    for (size_t i = 0; i < fast.size(); ++i)
+      differ += fast[i] != portable[i];
+    EXPECT_EQ(differ, 0u) << "batch " << batch;
+    for (size_t i = 0; i < single.size(); ++i)
+      EXPECT_EQ(single[i], fast[i]) << "batch " << batch << ", Q entry " << i;
+  }
 }
 
 TEST(Mlp, FirstLayerGradientTouchesOnlyHotColumns)

@@ -1,7 +1,8 @@
 /// @file aligned_buffer.h
-/// A float vector whose storage is 64-byte aligned. The network keeps its parameters in one, because Eigen's
-/// vectorised kernels peel a different number of leading elements depending on a pointer's alignment, which
-/// changes the rounding: with malloc's varying alignment two runs with the same seed could differ.
+/// A float vector whose storage is 64-byte aligned. The network keeps its parameters and scratch in these: with
+/// malloc's varying alignment, kernels that peel a different number of leading elements per alignment (Eigen's,
+/// used by an earlier version) round differently, so two runs with the same seed could differ. The current
+/// kernels round the same at any alignment; the alignment is kept for speed.
 #pragma once
 
 #include <cstddef>

@@ -122,7 +122,7 @@ private:
   // Batch scratch.
   std::vector<uint32_t> idx_;
   std::vector<int> hot0_, hot1_, thot0_, thot1_;
-  FloatBuffer q_, tq_, dq_, y_;  // aligned: Eigen maps them, and its rounding may depend on alignment
+  FloatBuffer q_, tq_, dq_, y_;  // batch scratch, 64-byte aligned
   std::vector<int> boot_;
 };
 

@@ -3,8 +3,9 @@
 /// The input is given as the indices of its ones ("hot indices"), so the first layer is the sum of one or
 /// two weight columns plus the bias and its gradient touches those columns only.
 /// Parameters live in one flat float buffer (W1, b1, W2, b2, W3, b3; matrices column-major) so an optimiser
-/// can treat them as one vector. No Eigen type appears in this header: the implementation is compiled with
-/// its own flags (cmake/dqn.cmake) and nothing Eigen-allocated crosses that boundary.
+/// can treat them as one vector. The implementation is compiled with its own flags (cmake/dqn.cmake); every
+/// product is a fixed sequence of fused multiply-adds (src/core/mlp.cpp), so a seeded run does not depend on
+/// blocking, alignment or vector width.
 #pragma once
 
 #include <cstddef>
@@ -30,6 +31,11 @@ struct MlpLayout
   size_t w1 = 0, b1 = 0, w2 = 0, b2 = 0, w3 = 0, b3 = 0, total = 0;
   explicit MlpLayout(const MlpShape& s);
 };
+
+/// Test hook: run the portable kernels even where AVX-512 ones exist. Both compute every entry as the same
+/// sequence of fused multiply-adds (the portable loop skips exact zeros), so they agree bit for bit, which the
+/// tests check. Not thread-safe; nothing outside the tests needs it.
+void setPortableKernelsForTesting(bool on);
 
 class Mlp
 {
@@ -58,7 +64,7 @@ public:
   /// Glorot-uniform weights, zero biases (the Keras default the paper's implementation would have used).
   void initialize(Rng& rng);
 
-  /// 64-byte aligned storage (aligned_buffer.h): keeps Eigen's rounding, hence a seeded run, independent of malloc.
+  /// 64-byte aligned storage (aligned_buffer.h).
   FloatBuffer& params()
   {
     return params_;

@@ -1,25 +1,211 @@
-// Q-network forward/backward with Eigen. The first layer never sees a dense input: it gathers one or two
-// columns of W1 per sample, and its gradient scatters into the same columns.
+// Q-network forward/backward. The first layer never sees a dense input: it gathers one or two columns of W1 per
+// sample, and its gradient scatters into the same columns. Every other product goes through one kernel, gemm(),
+// in which each output entry is its initial value followed by fused multiply-adds in ascending k. That fixed
+// sequence makes the result independent of blocking and vector width: the AVX-512 kernel, the portable loop
+// (which skips exact zeros, a no-op for an FMA chain), a batch forward and a single-sample predict() all produce
+// the same numbers.
 #include "lifelong_nav/mlp.h"
 
-#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <string>
 
 #include "lifelong_nav/exceptions.h"
 
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#define LN_MLP_AVX512 1
+#endif
+
 namespace lifelong_nav
 {
 namespace
 {
-using MatF = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic>;
-using VecF = Eigen::Matrix<float, Eigen::Dynamic, 1>;
-using MapM = Eigen::Map<MatF>;
-using CMapM = Eigen::Map<const MatF>;
-using MapV = Eigen::Map<VecF>;
-using CMapV = Eigen::Map<const VecF>;
+bool g_portable_kernels = false;  // setPortableKernelsForTesting()
+
+// a·b + c, fused where the CPU has FMA (every AVX-512 CPU does), else multiply then add.
+inline float madd(float a, float b, float c)
+{
+#if defined(FP_FAST_FMAF) || defined(__FMA__)
+  return std::fma(a, b, c);
+#else
+  return a * b + c;
+#endif
+}
+
+// Portable gemm (see gemm() below): one column at a time, the M rows of each k step vectorised by the compiler.
+void gemmPortable(const float* A, size_t lda, int M, const float* init, const float* B, size_t bk, size_t bn, int K,
+                  int N, float* C, size_t ldc)
+{
+  for (int n = 0; n < N; ++n)
+  {
+    float* __restrict y = C + static_cast<size_t>(n) * ldc;
+    for (int r = 0; r < M; ++r)
+      y[r] = init ? init[r] : 0.f;
+    const float* b = B + static_cast<size_t>(n) * bn;
+    for (int k = 0; k < K; ++k)
+    {
+      const float x = b[static_cast<size_t>(k) * bk];
+      if (x == 0.f)
+        continue;  // fma(a, 0, y) == y: skipping changes nothing (ReLU leaves about half of the inputs zero)
+      const float* __restrict a = A + static_cast<size_t>(k) * lda;
+      for (int r = 0; r < M; ++r)
+        y[r] = madd(a[r], x, y[r]);
+    }
+  }
+}
+
+#if LN_MLP_AVX512
+inline __mmask16 laneMask(int n)
+{
+  return n >= 16 ? static_cast<__mmask16>(0xFFFF)
+                 : n <= 0 ? static_cast<__mmask16>(0) : static_cast<__mmask16>((1u << n) - 1u);
+}
+
+// One register tile: rows [0, 16·NV) (lanes beyond `mk` masked off) × NC columns, NV·NC accumulators. Each loaded
+// vector of A serves NC columns; the operands stay in L1/L2 (A ≤ 190 × 190 floats), so no packing is needed.
+template <int NV, int NC>
+inline void gemmTile(const float* A, size_t lda, const __mmask16* mk, const float* init, const float* B, size_t bk,
+                     size_t bn, int K, float* C, size_t ldc)
+{
+  __m512 acc[NC][NV];
+#pragma GCC unroll 4
+  for (int v = 0; v < NV; ++v)
+  {
+    const __m512 s = init ? _mm512_maskz_loadu_ps(mk[v], init + 16 * v) : _mm512_setzero_ps();
+#pragma GCC unroll 8
+    for (int c = 0; c < NC; ++c)
+      acc[c][v] = s;
+  }
+  const float* a = A;
+  const float* b = B;
+  for (int k = 0; k < K; ++k, a += lda, b += bk)
+  {
+    __m512 av[NV];
+#pragma GCC unroll 4
+    for (int v = 0; v < NV; ++v)
+      av[v] = _mm512_maskz_loadu_ps(mk[v], a + 16 * v);
+#pragma GCC unroll 8
+    for (int c = 0; c < NC; ++c)
+    {
+      const __m512 x = _mm512_set1_ps(b[static_cast<size_t>(c) * bn]);
+#pragma GCC unroll 4
+      for (int v = 0; v < NV; ++v)
+        acc[c][v] = _mm512_fmadd_ps(av[v], x, acc[c][v]);
+    }
+  }
+#pragma GCC unroll 8
+  for (int c = 0; c < NC; ++c)
+#pragma GCC unroll 4
+    for (int v = 0; v < NV; ++v)
+      _mm512_mask_storeu_ps(C + static_cast<size_t>(c) * ldc + 16 * v, mk[v], acc[c][v]);
+}
+
+constexpr int kTileCols = 8;
+
+template <int NV>
+void gemmRowBlock(const float* A, size_t lda, const __mmask16* mk, const float* init, const float* B, size_t bk,
+                  size_t bn, int K, int N, float* C, size_t ldc)
+{
+  int n = 0;
+  for (; n + kTileCols <= N; n += kTileCols)
+    gemmTile<NV, kTileCols>(A, lda, mk, init, B + static_cast<size_t>(n) * bn, bk, bn, K,
+                            C + static_cast<size_t>(n) * ldc, ldc);
+  const float* Bn = B + static_cast<size_t>(n) * bn;
+  float* Cn = C + static_cast<size_t>(n) * ldc;
+  switch (N - n)
+  {
+    case 7:
+      return gemmTile<NV, 7>(A, lda, mk, init, Bn, bk, bn, K, Cn, ldc);
+    case 6:
+      return gemmTile<NV, 6>(A, lda, mk, init, Bn, bk, bn, K, Cn, ldc);
+    case 5:
+      return gemmTile<NV, 5>(A, lda, mk, init, Bn, bk, bn, K, Cn, ldc);
+    case 4:
+      return gemmTile<NV, 4>(A, lda, mk, init, Bn, bk, bn, K, Cn, ldc);
+    case 3:
+      return gemmTile<NV, 3>(A, lda, mk, init, Bn, bk, bn, K, Cn, ldc);
+    case 2:
+      return gemmTile<NV, 2>(A, lda, mk, init, Bn, bk, bn, K, Cn, ldc);
+    case 1:
+      return gemmTile<NV, 1>(A, lda, mk, init, Bn, bk, bn, K, Cn, ldc);
+    default:
+      return;
+  }
+}
+
+void gemmAvx512(const float* A, size_t lda, int M, const float* init, const float* B, size_t bk, size_t bn, int K,
+                int N, float* C, size_t ldc)
+{
+  for (int r0 = 0; r0 < M; r0 += 32)
+  {
+    const int nr = std::min(32, M - r0);
+    const __mmask16 mk[2] = {laneMask(nr), laneMask(nr - 16)};
+    const float* ib = init ? init + r0 : nullptr;
+    if (nr > 16)
+      gemmRowBlock<2>(A + r0, lda, mk, ib, B, bk, bn, K, N, C + r0, ldc);
+    else
+      gemmRowBlock<1>(A + r0, lda, mk, ib, B, bk, bn, K, N, C + r0, ldc);
+  }
+}
+#endif
+
+// C[:, n] = init + Σ_k A[:, k] · B(k, n) for n < N: A is M × K column-major (leading dimension lda), B(k, n) is
+// B[k·bk + n·bn] (so either orientation of a column-major matrix), C is M × N column-major (ldc), init an optional
+// column of M values. Entry (r, n) is init[r] followed by fma(A[r, k], B(k, n), ·) for k = 0, 1, …, K − 1.
+void gemm(const float* A, size_t lda, int M, const float* init, const float* B, size_t bk, size_t bn, int K, int N,
+          float* C, size_t ldc)
+{
+#if LN_MLP_AVX512
+  if (!g_portable_kernels)
+    return gemmAvx512(A, lda, M, init, B, bk, bn, K, N, C, ldc);
+#endif
+  gemmPortable(A, lda, M, init, B, bk, bn, K, N, C, ldc);
+}
+
+inline void relu(float* x, size_t n)
+{
+  for (size_t i = 0; i < n; ++i)
+    x[i] = x[i] < 0.f ? 0.f : x[i];  // NaN stays NaN
+}
+
+// Y (cols × rows, column-major) = Xᵀ for the rows × cols column-major X, in 8 × 8 blocks.
+void transpose(const float* __restrict X, int rows, int cols, float* __restrict Y)
+{
+  const size_t R = static_cast<size_t>(rows), Cn = static_cast<size_t>(cols);
+  constexpr size_t kB = 8;
+  for (size_t c0 = 0; c0 < Cn; c0 += kB)
+    for (size_t r0 = 0; r0 < R; r0 += kB)
+    {
+      const size_t c1 = std::min(Cn, c0 + kB), r1 = std::min(R, r0 + kB);
+      for (size_t r = r0; r < r1; ++r)
+        for (size_t c = c0; c < c1; ++c)
+          Y[r * Cn + c] = X[c * R + r];
+    }
+}
+
+// First layer: out = ReLU(W1[:, hot0] + W1[:, hot1] + b1), hot1 < 0 for a single one-hot block.
+inline void firstLayer(const float* p, const MlpLayout& L, int h, int hot0, int hot1, float* out)
+{
+  const float* c0 = p + L.w1 + static_cast<size_t>(hot0) * static_cast<size_t>(h);
+  const float* b1 = p + L.b1;
+  if (hot1 >= 0)
+  {
+    const float* c1 = p + L.w1 + static_cast<size_t>(hot1) * static_cast<size_t>(h);
+    for (int i = 0; i < h; ++i)
+      out[i] = (c0[i] + c1[i]) + b1[i];
+  }
+  else
+    for (int i = 0; i < h; ++i)
+      out[i] = c0[i] + b1[i];
+  relu(out, static_cast<size_t>(h));
+}
 }  // namespace
+
+void setPortableKernelsForTesting(bool on)
+{
+  g_portable_kernels = on;
+}
 
 MlpLayout::MlpLayout(const MlpShape& s)
 {
@@ -33,12 +219,15 @@ MlpLayout::MlpLayout(const MlpShape& s)
   total = b3 + m;
 }
 
-// Activations of the last batch forward (post-ReLU; ReLU masks are recovered from them).
+// Activations of the last batch forward (post-ReLU; ReLU masks are recovered from them) and backward's scratch.
 struct Mlp::Workspace
 {
-  MatF h1, h2;
-  MatF d1, d2;
-  mutable VecF p1, p2, p3;  // single-sample predict()
+  FloatBuffer h1, h2;     // hidden × batch, column-major
+  FloatBuffer d2, d2t;    // dL/d(h2 pre-activation), hidden × batch, and its transpose (batch × hidden)
+  FloatBuffer d1t, d1;    // dL/d(h1 pre-activation), batch × hidden, then hidden × batch
+  FloatBuffer w3t;        // W3ᵀ, hidden × outputs
+  int batch = 0;
+  mutable FloatBuffer p1, p2;  // single-sample predict()
 };
 
 Mlp::Mlp(const MlpShape& shape) : shape_(shape), layout_(shape), ws_(new Workspace)
@@ -88,96 +277,118 @@ void Mlp::initialize(Rng& rng)
 
 void Mlp::predict(int hot0, int hot1, float* q) const
 {
-  const int n = shape_.inputs, h = shape_.hidden, m = shape_.outputs;
+  // One column: the portable loop, which skips the zero activations, is the fast one here and, by the fixed
+  // FMA sequence, gives exactly what forward() gives for the same input.
+  const int h = shape_.hidden, m = shape_.outputs;
+  const size_t H = static_cast<size_t>(h);
   const float* p = params_.data();
-  CMapM w1(p + layout_.w1, h, n), w2(p + layout_.w2, h, h), w3(p + layout_.w3, m, h);
-  CMapV b1(p + layout_.b1, h), b2(p + layout_.b2, h), b3(p + layout_.b3, m);
-  VecF& a1 = ws_->p1;
-  VecF& a2 = ws_->p2;
-  if (hot1 >= 0)
-    a1 = (w1.col(hot0) + w1.col(hot1) + b1).cwiseMax(0.f);
-  else
-    a1 = (w1.col(hot0) + b1).cwiseMax(0.f);
-  // Column sweeps instead of Eigen's GEMV: its result depends on the alignment of the (malloc'ed) weights, so
-  // the same seed could act differently from run to run. Element-wise sweeps round the same at any alignment.
-  a2 = b2;
-  for (int j = 0; j < h; ++j)
-    if (a1[j] != 0.f)
-      a2 += a1[j] * w2.col(j);
-  a2 = a2.cwiseMax(0.f);
-  VecF& out = ws_->p3;
-  out = b3;
-  for (int j = 0; j < h; ++j)
-    if (a2[j] != 0.f)
-      out += a2[j] * w3.col(j);
-  for (int i = 0; i < m; ++i)
-    q[i] = out[i];
+  Workspace& ws = *ws_;
+  ws.p1.resize(H);
+  ws.p2.resize(H);
+  firstLayer(p, layout_, h, hot0, hot1, ws.p1.data());
+  gemmPortable(p + layout_.w2, H, h, p + layout_.b2, ws.p1.data(), 1, H, h, 1, ws.p2.data(), H);
+  relu(ws.p2.data(), H);
+  gemmPortable(p + layout_.w3, static_cast<size_t>(m), m, p + layout_.b3, ws.p2.data(), 1, H, h, 1, q,
+               static_cast<size_t>(m));
 }
 
 void Mlp::forward(const int* hot0, const int* hot1, int batch, float* q)
 {
-  const int n = shape_.inputs, h = shape_.hidden, m = shape_.outputs;
+  const int h = shape_.hidden, m = shape_.outputs;
+  const size_t H = static_cast<size_t>(h);
+  const size_t hb = H * static_cast<size_t>(batch);
   const float* p = params_.data();
-  CMapM w1(p + layout_.w1, h, n), w2(p + layout_.w2, h, h), w3(p + layout_.w3, m, h);
-  CMapV b1(p + layout_.b1, h), b2(p + layout_.b2, h), b3(p + layout_.b3, m);
   Workspace& ws = *ws_;
-  ws.h1.resize(h, batch);
-  ws.h2.resize(h, batch);
+  ws.batch = batch;
+  ws.h1.resize(hb);
+  ws.h2.resize(hb);
   last_hot0_.assign(hot0, hot0 + batch);
   last_two_hot_ = hot1 != nullptr;
   if (hot1)
     last_hot1_.assign(hot1, hot1 + batch);
   for (int b = 0; b < batch; ++b)
-  {
-    if (hot1)
-      ws.h1.col(b) = (w1.col(hot0[b]) + w1.col(hot1[b]) + b1).cwiseMax(0.f);
-    else
-      ws.h1.col(b) = (w1.col(hot0[b]) + b1).cwiseMax(0.f);
-  }
-  ws.h2.noalias() = w2 * ws.h1;
-  ws.h2 = (ws.h2.colwise() + b2).cwiseMax(0.f);
-  MapM out(q, m, batch);
-  out.noalias() = w3 * ws.h2;
-  out.colwise() += b3;
+    firstLayer(p, layout_, h, hot0[b], hot1 ? hot1[b] : -1, ws.h1.data() + static_cast<size_t>(b) * H);
+  gemm(p + layout_.w2, H, h, p + layout_.b2, ws.h1.data(), 1, H, h, batch, ws.h2.data(), H);
+  relu(ws.h2.data(), hb);
+  gemm(p + layout_.w3, static_cast<size_t>(m), m, p + layout_.b3, ws.h2.data(), 1, H, h, batch, q,
+       static_cast<size_t>(m));
 }
 
-void Mlp::backward(const float* dq_ptr, int batch)
+void Mlp::backward(const float* dq, int batch)
 {
-  const int n = shape_.inputs, h = shape_.hidden, m = shape_.outputs;
+  const int h = shape_.hidden, m = shape_.outputs;
+  const size_t H = static_cast<size_t>(h), M = static_cast<size_t>(m), Bs = static_cast<size_t>(batch);
   const float* p = params_.data();
   float* g = grads_.data();
-  CMapM w2(p + layout_.w2, h, h), w3(p + layout_.w3, m, h);
-  MapM gw1(g + layout_.w1, h, n), gw2(g + layout_.w2, h, h), gw3(g + layout_.w3, m, h);
-  MapV gb1(g + layout_.b1, h), gb2(g + layout_.b2, h), gb3(g + layout_.b3, m);
   Workspace& ws = *ws_;
-  CMapM dq(dq_ptr, m, batch);
-  const auto h1 = ws.h1.leftCols(batch);
-  const auto h2 = ws.h2.leftCols(batch);
+  if (batch > ws.batch)
+    throw ArgumentError("Mlp::backward: batch " + std::to_string(batch) + " exceeds the last forward's " +
+                        std::to_string(ws.batch));
+  const float* h1 = ws.h1.data();
+  const float* h2 = ws.h2.data();
 
-  gw3.noalias() = dq * h2.transpose();
-  gb3 = dq.rowwise().sum();
-  ws.d2.noalias() = w3.transpose() * dq;
-  ws.d2 = (h2.array() > 0.f).select(ws.d2, 0.f);
-  gw2.noalias() = ws.d2 * h1.transpose();
-  gb2 = ws.d2.rowwise().sum();
-  ws.d1.noalias() = w2.transpose() * ws.d2;
-  ws.d1 = (h1.array() > 0.f).select(ws.d1, 0.f);
-  gb1 = ws.d1.rowwise().sum();
+  // Output layer: dW3 = dq · h2ᵀ, db3 = Σ_b dq.
+  gemm(dq, M, m, nullptr, h2, H, 1, batch, h, g + layout_.w3, M);
+  float* gb3 = g + layout_.b3;
+  std::fill(gb3, gb3 + M, 0.f);
+  for (size_t b = 0; b < Bs; ++b)
+    for (size_t a = 0; a < M; ++a)
+      gb3[a] += dq[b * M + a];
+
+  // d2 = W3ᵀ dq, masked by h2 > 0; W3ᵀ is copied out so that its columns are contiguous.
+  ws.w3t.resize(H * M);
+  const float* w3 = p + layout_.w3;
+  for (size_t j = 0; j < H; ++j)
+    for (size_t a = 0; a < M; ++a)
+      ws.w3t[a * H + j] = w3[j * M + a];
+  ws.d2.resize(H * Bs);
+  ws.d2t.resize(H * Bs);
+  float* d2 = ws.d2.data();
+  float* d2t = ws.d2t.data();
+  gemm(ws.w3t.data(), H, h, nullptr, dq, 1, M, m, batch, d2, H);
+  for (size_t i = 0; i < H * Bs; ++i)
+    d2[i] = h2[i] > 0.f ? d2[i] : 0.f;
+  transpose(d2, h, batch, d2t);
+  float* gb2 = g + layout_.b2;
+  std::fill(gb2, gb2 + H, 0.f);
+  for (size_t b = 0; b < Bs; ++b)
+    for (size_t j = 0; j < H; ++j)
+      gb2[j] += d2[b * H + j];
+
+  // dW2 = d2 · h1ᵀ.
+  gemm(d2, H, h, nullptr, h1, H, 1, batch, h, g + layout_.w2, H);
+
+  // d1 = W2ᵀ d2 masked by h1 > 0, computed as d1ᵀ = d2ᵀ · W2 so that the kernel reads W2 by columns.
+  ws.d1t.resize(Bs * H);
+  ws.d1.resize(H * Bs);
+  gemm(d2t, Bs, batch, nullptr, p + layout_.w2, 1, H, h, h, ws.d1t.data(), Bs);
+  float* d1 = ws.d1.data();
+  transpose(ws.d1t.data(), batch, h, d1);
+  for (size_t i = 0; i < H * Bs; ++i)
+    d1[i] = h1[i] > 0.f ? d1[i] : 0.f;
+  float* gb1 = g + layout_.b1;
+  std::fill(gb1, gb1 + H, 0.f);
+  for (size_t b = 0; b < Bs; ++b)
+    for (size_t j = 0; j < H; ++j)
+      gb1[j] += d1[b * H + j];
 
   // W1: only the hot columns of this batch carry gradient. Clear the columns the previous call wrote, then
   // scatter; the touched list lets a lazy optimiser visit just these columns.
+  float* gw1 = g + layout_.w1;
   for (int c : touched_)
-    gw1.col(c).setZero();
+    std::fill(gw1 + static_cast<size_t>(c) * H, gw1 + static_cast<size_t>(c + 1) * H, 0.f);
   touched_.clear();
-  for (int b = 0; b < batch; ++b)
+  auto scatter = [&](int col, const float* d) {
+    float* gc = gw1 + static_cast<size_t>(col) * H;
+    for (size_t j = 0; j < H; ++j)
+      gc[j] += d[j];
+    touched_.push_back(col);
+  };
+  for (size_t b = 0; b < Bs; ++b)
   {
-    gw1.col(last_hot0_[b]) += ws.d1.col(b);
-    touched_.push_back(last_hot0_[b]);
+    scatter(last_hot0_[b], d1 + b * H);
     if (last_two_hot_)
-    {
-      gw1.col(last_hot1_[b]) += ws.d1.col(b);
-      touched_.push_back(last_hot1_[b]);
-    }
+      scatter(last_hot1_[b], d1 + b * H);
   }
   std::sort(touched_.begin(), touched_.end());
   touched_.erase(std::unique(touched_.begin(), touched_.end()), touched_.end());

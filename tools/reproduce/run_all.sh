@@ -5,6 +5,7 @@
 #   BUILD_DIR   build tree with devel/lib/lifelong_nav/{train,evaluate} (default <repo>/build)
 #   RUNS_DIR    where per-run JSON + CSV logs go (default $BUILD_DIR/reproduce); finished runs are reused
 #   FORCE=1     rerun everything;  QUICK=1  one seed per configuration (smoke test of the pipeline)
+#   SKIP_TRANSFER=1  stop after the DQN results (run tools/reproduce/transfer_all.sh on its own, e.g. alongside)
 #
 # Runs are sequential and niced: the timings in the results are single-thread wall times.
 set -euo pipefail
@@ -98,5 +99,7 @@ done
 
 /usr/bin/python3 "$HERE/report.py" --runs "$RUNS_DIR" --maps "$MAPS" --out "$OUT"
 # Transfer learning (issue 4): Tables 5-7, Fig. 16, hospital changes, lifelong sequence -> docs/results/transfer/.
-BUILD_DIR="$BUILD_DIR" WORK_DIR="$RUNS_DIR/transfer" bash "$HERE/transfer_all.sh"
+if [ "${SKIP_TRANSFER:-0}" != 1 ]; then
+  BUILD_DIR="$BUILD_DIR" WORK_DIR="$RUNS_DIR/transfer" bash "$HERE/transfer_all.sh"
+fi
 echo "reproduce: tables and figures in $OUT" >&2
