@@ -169,9 +169,66 @@ inline void relu(float* x, size_t n)
     x[i] = x[i] < 0.f ? 0.f : x[i];  // NaN stays NaN
 }
 
-// Y (cols × rows, column-major) = Xᵀ for the rows × cols column-major X, in 8 × 8 blocks.
+#if LN_MLP_AVX512
+// 16 × 16 in-register transpose: r[i] holds column i of a block, afterwards r[j] holds its row j.
+inline void transpose16(__m512 r[16])
+{
+  __m512 t[16], u[16];
+  for (int i = 0; i < 16; i += 2)
+  {
+    t[i] = _mm512_unpacklo_ps(r[i], r[i + 1]);
+    t[i + 1] = _mm512_unpackhi_ps(r[i], r[i + 1]);
+  }
+  for (int i = 0; i < 16; i += 4)
+  {
+    u[i] = _mm512_castpd_ps(_mm512_unpacklo_pd(_mm512_castps_pd(t[i]), _mm512_castps_pd(t[i + 2])));
+    u[i + 1] = _mm512_castpd_ps(_mm512_unpackhi_pd(_mm512_castps_pd(t[i]), _mm512_castps_pd(t[i + 2])));
+    u[i + 2] = _mm512_castpd_ps(_mm512_unpacklo_pd(_mm512_castps_pd(t[i + 1]), _mm512_castps_pd(t[i + 3])));
+    u[i + 3] = _mm512_castpd_ps(_mm512_unpackhi_pd(_mm512_castps_pd(t[i + 1]), _mm512_castps_pd(t[i + 3])));
+  }
+  // u[4g + q] holds, in 128-bit block b, rows 4g..4g+3 of column 4b + q; gather the four blocks of each row.
+  for (int q = 0; q < 4; ++q)
+  {
+    const __m512 v0 = _mm512_shuffle_f32x4(u[q], u[4 + q], 0x44), v1 = _mm512_shuffle_f32x4(u[q], u[4 + q], 0xEE);
+    const __m512 w0 = _mm512_shuffle_f32x4(u[8 + q], u[12 + q], 0x44),
+                 w1 = _mm512_shuffle_f32x4(u[8 + q], u[12 + q], 0xEE);
+    r[q] = _mm512_shuffle_f32x4(v0, w0, 0x88);
+    r[4 + q] = _mm512_shuffle_f32x4(v0, w0, 0xDD);
+    r[8 + q] = _mm512_shuffle_f32x4(v1, w1, 0x88);
+    r[12 + q] = _mm512_shuffle_f32x4(v1, w1, 0xDD);
+  }
+}
+
+void transposeAvx512(const float* X, int rows, int cols, float* Y)
+{
+  const size_t R = static_cast<size_t>(rows), Cn = static_cast<size_t>(cols);
+  __m512 r[16];
+  for (int r0 = 0; r0 < rows; r0 += 16)
+  {
+    const __mmask16 mr = laneMask(rows - r0);
+    const int nr = std::min(16, rows - r0);
+    for (int c0 = 0; c0 < cols; c0 += 16)
+    {
+      const int nc = std::min(16, cols - c0);
+      for (int i = 0; i < 16; ++i)
+        r[i] = i < nc ? _mm512_maskz_loadu_ps(mr, X + static_cast<size_t>(c0 + i) * R + static_cast<size_t>(r0))
+                      : _mm512_setzero_ps();
+      transpose16(r);
+      const __mmask16 mc = laneMask(nc);
+      for (int j = 0; j < nr; ++j)
+        _mm512_mask_storeu_ps(Y + static_cast<size_t>(r0 + j) * Cn + static_cast<size_t>(c0), mc, r[j]);
+    }
+  }
+}
+#endif
+
+// Y (cols × rows, column-major) = Xᵀ for the rows × cols column-major X.
 void transpose(const float* __restrict X, int rows, int cols, float* __restrict Y)
 {
+#if LN_MLP_AVX512
+  if (!g_portable_kernels)
+    return transposeAvx512(X, rows, cols, Y);
+#endif
   const size_t R = static_cast<size_t>(rows), Cn = static_cast<size_t>(cols);
   constexpr size_t kB = 8;
   for (size_t c0 = 0; c0 < Cn; c0 += kB)
