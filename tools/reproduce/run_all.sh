@@ -44,9 +44,13 @@ for s in $PAPER_SEEDS; do
   run "paper_maze_s$s" --map "$MAPS/maze.yaml" --profile paper --seed "$s" --eval-every 2000
 done
 
-# The maze result depends on whether exploration ever finds one destination (docs/results/README.md): two more seeds.
+# Whether a seed reaches the paper's testing success is partly luck (docs/results/README.md): more seeds for the
+# spread, 21 on the hospital (6 s each), 10 on the maze (about a minute each).
 if [ "${QUICK:-0}" != 1 ]; then
-  for s in 3 4; do
+  for s in $(seq 3 20); do
+    run "paper_hospital_s$s" --map "$MAPS/hospital.yaml" --profile paper --seed "$s" --eval-every 500
+  done
+  for s in $(seq 3 9); do
     run "paper_maze_s$s" --map "$MAPS/maze.yaml" --profile paper --seed "$s" --eval-every 2000
   done
 fi
