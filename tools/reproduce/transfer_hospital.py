@@ -28,6 +28,7 @@ DECAY = 7000       # ε and β horizon: the house experiment's 1300 / 2200 of th
 SCHED = ["--epsilon-episodes", str(DECAY)]
 OURS = SCHED + ["--warm-start", "--epsilon-from-beta"]
 TARGET = ["--target-period", "250"]  # a target network (the fast profile's period): the paper's DQN has none
+FAST = ["--profile", "fast"]  # the target agent on our fast DQN profile (its own ε schedule; stops when optimal)
 CONFIGS = [
     ("none", "none", SCHED, EPISODES),
     ("no-beta", "no-beta", SCHED, EPISODES),
@@ -37,13 +38,19 @@ CONFIGS = [
     ("none+target", "none", SCHED + TARGET, EPISODES),
     ("beta-decay+target", "beta-decay", SCHED + TARGET, EPISODES),
     ("beta-decay+warm+eps+target", "beta-decay", OURS + TARGET, EPISODES),
+    ("fast:none", "none", FAST, EPISODES),
+    ("fast:beta-decay", "beta-decay", FAST, EPISODES),
 ]
 CHANGES = [("hospital_blocked", "blocked main corridor, detour through the lifts and laboratories"),
            ("hospital_wing", "new rehabilitation wing, 4 new destinations")]
 # Lifelong chains: label -> (variant, extra args)
 CHAINS = [("retrain (none)", "none", SCHED), ("TL beta-decay", "beta-decay", SCHED),
           ("retrain (none+target)", "none", SCHED + TARGET),
-          ("TL beta-decay+warm+eps+target", "beta-decay", OURS + TARGET)]
+          ("TL beta-decay+warm+eps+target", "beta-decay", OURS + TARGET),
+          ("retrain (fast)", "none", FAST), ("TL fast beta-decay", "beta-decay", FAST)]
+# Each chain against retraining with the same DQN.
+SAME_DQN = {"TL beta-decay": "retrain (none)", "TL beta-decay+warm+eps+target": "retrain (none+target)",
+            "TL fast beta-decay": "retrain (fast)"}
 CHECKPOINTS = (1000, 2000, 3000, 5000, 7000, 12000)
 
 
@@ -83,7 +90,8 @@ def changes(runner, seeds, out):
                               "testing @3000", "testing at end"], rows))
         rows = []
         for label, base in (("beta-decay", "none"), ("beta-decay+warm+eps", "none"),
-                            ("beta-decay+target", "none+target"), ("beta-decay+warm+eps+target", "none+target")):
+                            ("beta-decay+target", "none+target"), ("beta-decay+warm+eps+target", "none+target"),
+                            ("fast:beta-decay", "fast:none")):
             pm1, pm0 = summ[label]["per_seed"], summ[base]["per_seed"]
             rows.append(["%s vs. %s" % (label, base),
                          tc.fmt_ci(tc.paired_ratio(pm1["jumpstart"], pm0["jumpstart"]), digits=1),
@@ -171,6 +179,22 @@ def lifelong(runner, seeds, out):
         rows.append([label, tc.fmt_ci(tc.paired_ratio(base, cum_summary[label]["per_seed"]), digits=2)])
     L.append("Speed-up of the cumulative episodes over retraining (per-seed ratio):\n")
     L.append(tc.md_table(["chain", "retrain / chain"], rows))
+    rows = []
+    for label, base_label in SAME_DQN.items():
+        fewer = ties = 0
+        for rt, rb in zip(per_chain[label], per_chain[base_label]):
+            for xt, xb in zip(rt, rb):
+                t, b = tm.time_to_converge(*_eval(xt)), tm.time_to_converge(*_eval(xb))
+                t, b = EPISODES if t is None else t, EPISODES if b is None else b
+                fewer += t < b
+                ties += t == b
+        cum_summary[label]["changes_fewer_than_retrain"] = fewer
+        ratio = tc.paired_ratio(cum_summary[base_label]["per_seed"], cum_summary[label]["per_seed"])
+        rows.append([label, base_label, tc.fmt_ci(ratio, digits=2),
+                     "%d of %d (ties %d)" % (fewer, 5 * len(seeds), ties)])
+    L.append("Against retraining with the same DQN: cumulative speed-up, and the (seed, change) pairs at which the "
+             "TL chain reached 100 %% in fewer episodes (a change never at 100 %% counts %d):\n" % EPISODES)
+    L.append(tc.md_table(["TL chain", "retraining chain", "retrain / TL", "changes with fewer episodes"], rows))
     tc.write_atomic(os.path.join(out, "lifelong.md"), "\n".join(L))
     tc.write_atomic(os.path.join(out, "lifelong.json"),
                     json.dumps({"stages": names, "beta0": betas, "chains": cum_summary}, indent=1, sort_keys=True))
