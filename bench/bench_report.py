@@ -5,7 +5,6 @@ import csv
 import glob
 import json
 import os
-import platform
 import subprocess
 import time
 
@@ -49,36 +48,59 @@ def main():
           "of the run (the bench itself keeps one core busy: a load well above 1 means other work shared the "
           "machine, and the timings below are then lower bounds on an idle core). Every run is single-threaded; "
           "wall times to 100 %% come from the runs in `$BUILD_DIR/reproduce` when `make reproduce` made them "
-          "first, else from this bench's own runs." % (time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), cpu,
-                                                      os.cpu_count() or 0, load_avg),
+          "first, else from this bench's own runs."
+          % (time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), cpu, os.cpu_count() or 0, load_avg),
           "", "Build: the DQN library and the bench are compiled with `-O3 -march=native -ffp-contract=off "
-          "-fno-math-errno` (cmake/dqn.cmake, `LN_DQN_NATIVE=ON`), Eigen %s, float32." % "3.4", "",
-          "## Throughput, maze-size network %s, batch %d, one thread" % (t["network"], t["batch"]), "",
-          "| measurement | value |", "|---|---|",
-          "| `paper` update rule (online-net bootstrap, dense Adam), updates/s | **%.0f** |" % t["paper_updates_per_s"],
-          "| `fast` update rule at batch 32 (online bootstrap, lazy Adam for W1), updates/s | %.0f |" %
-          t["fast_rule_batch32_updates_per_s"],
-          "| `fast` update rule at its batch %d, updates/s | %.0f |" % (t["fast_batch"], t["fast_updates_per_s"]),
-          "| naive dense Eigen update (dense one-hot input, separate s / s' passes), same flags, updates/s | %.0f |" %
-          t["dense_reference_updates_per_s"],
-          "| dense SGEMM 190×190 · 190×32, GFLOP/s (reference ceiling) | %.1f |" % t["sgemm_190x190x32_gflops"],
-          "| `paper` update, effective GFLOP/s (4 GEMMs of 190×190×32 per update) | %.1f |" % t["paper_update_gflops"],
-          "| ceiling from SGEMM alone (4 such GEMMs per update), updates/s | %.0f |" %
-          (t["sgemm_190x190x32_gflops"] * 1e9 / (8.0 * 190 * 190 * 32)),
-          "| training loop (paper profile, synthetic maze-size map, 3000 episodes), env steps/s | %.0f |" %
-          t["training_loop_env_steps_per_s"],
-          "| training loop, updates/s | %.0f |" % t["training_loop_updates_per_s"], "",
-          "Target: ≥ 8000 updates/s. For scale (issue 3): PyTorch ≈ 700–900/s, naive dense Eigen ≈ 1800/s on this "
-          "machine. Each rate is the best 0.25-s window of the measurement, the closest a shared machine gets to an "
-          "idle core; an earlier build (Eigen-expression Adam, before the alignment fix) measured ≈ 7300 updates/s (2-s average) at load ≈ 1 early in the session.", "",
-          "Where an update's time goes (perf, maze network): the four GEMMs ≈ 70 % (Eigen's gebp kernel + packing of "
-          "W2 twice), dense Adam ≈ 15–20 % (61 k parameters, one IEEE sqrt and one division each, one fused sweep: bounded "
-          "by the divider throughput), the rest (gather/scatter of W1 columns, ReLU masks, targets) ≈ 10 %. Before "
-          "flushing denormals (docs/dqn.md) Adam alone was half the update and the rate was ≈ 2000/s.", ""]
+          "-fno-math-errno` (cmake/dqn.cmake, `LN_DQN_NATIVE=ON`), float32; the network's products and Adam use "
+          "AVX-512 kernels where the CPU has them (docs/dqn.md); Eigen %s only for the dense reference below."
+          % "3.4", "",
+          "This machine's AVX-512 FMA rate during the run: **%s** (12 independent FMA chains, best window). It is "
+          "a virtual machine on a shared host and this figure has been seen anywhere from ≈ 125 to ≈ 220 GFLOP/s "
+          "within one day; every rate below scales with it." % (
+              "%.0f GFLOP/s" % t["fma_peak_gflops"] if t.get("fma_peak_gflops", -1) > 0 else "n/a (no AVX-512)"), "",
+          "## Throughput of the train CLI, paper profile, shipped maze (the issue's check)", "",
+          "`train --map maps/maze.yaml --profile paper --episodes 14000 --seed S`, one at a time; env steps/s is "
+          "`env_steps / wall_s` from its JSON (one DQN update per env step once the replay holds a batch).", "",
+          "| seed | env steps | wall s | env steps/s | updates/s |", "|---|---|---|---|---|"]
+    cli = [load(p) for p in sorted(glob.glob(os.path.join(a.dir, "cli_paper_maze_s*.json")))]
+    for r in cli:
+        md.append("| %d | %d | %.2f | **%.0f** | %.0f |"
+                  % (r["seed"], r["env_steps"], r["wall_s"], r["env_steps"] / r["wall_s"], r["updates"] / r["wall_s"]))
+    cli_rates = sorted(r["env_steps"] / r["wall_s"] for r in cli)
+    cli_median = cli_rates[len(cli_rates) // 2] if cli_rates else float("nan")
+    md += ["", "## Update throughput, maze-size network %s, batch %d, one thread" % (t["network"], t["batch"]), "",
+           "| measurement | value |", "|---|---|",
+           "| `paper` update rule (online-net bootstrap, dense Adam), updates/s | **%.0f** |" %
+           t["paper_updates_per_s"],
+           "| `fast` update rule at batch 32 (online bootstrap, lazy Adam for W1), updates/s | %.0f |" %
+           t["fast_rule_batch32_updates_per_s"],
+           "| `fast` update rule at its batch %d, updates/s | %.0f |" % (t["fast_batch"], t["fast_updates_per_s"]),
+           "| naive dense Eigen update (dense one-hot input, separate s / s' passes), same flags, updates/s "
+           "| %.0f |" % t["dense_reference_updates_per_s"],
+           "| Eigen SGEMM 190×190 · 190×32, GFLOP/s (reference) | %.1f |" % t["sgemm_190x190x32_gflops"],
+           "| `paper` update, effective GFLOP/s (4 products of 190×190×32 per update) | %.1f |" %
+           t["paper_update_gflops"],
+           "| Eigen-SGEMM bound (4 such products per update at the SGEMM rate), updates/s | %.0f |" %
+           (t["sgemm_190x190x32_gflops"] * 1e9 / (8.0 * 190 * 190 * 32)),
+           "| training loop (paper profile, synthetic maze-size map, 3000 episodes), env steps/s | %.0f |" %
+           t["training_loop_env_steps_per_s"],
+           "| training loop, updates/s | %.0f |" % t["training_loop_updates_per_s"], "",
+           "Target: ≥ 8000 updates/s. For scale (issue 3): PyTorch ≈ 700–900/s, naive dense Eigen ≈ 1800/s on this "
+           "machine. Each rate is the best 0.25-s window of its measurement, the closest a shared machine gets to an "
+           "idle core. %s" % (
+               "The update beats the Eigen-SGEMM bound: its products run faster than Eigen's SGEMM at these sizes "
+               "(no packing, docs/dqn.md)." if t["paper_update_gflops"] > t["sgemm_190x190x32_gflops"] else
+               "The update stays below the Eigen-SGEMM bound: Adam and the rest take the difference."), "",
+           "Where an update's time goes (perf on a paper-profile maze run): the products ≈ 60 % (the 32 × 8 "
+           "AVX-512 tiles), dense Adam ≈ 18 % (61 k parameters, seven 244 KB streams: bounded by L2 bandwidth), "
+           "transposes, ReLU masks, bias sums and the W1 scatter ≈ 12 %, action selection (`predict`) ≈ 3 %. The "
+           "history: Eigen GEMM + IEEE-sqrt/div Adam ≈ 7300–7600 updates/s at the best moments of an earlier day; "
+           "before flushing denormals Adam alone was half the update and the rate was ≈ 2000/s.", ""]
 
     md += ["## Wall time to 100 % test success", "",
            "| map | profile | seed | episodes run | first 100 % test eval (episode) | wall s to 100 % | "
-           "final test success | final optimal | total wall s | env steps/s |", "|---|---|---|---|---|---|---|---|---|---|"]
+           "final test success | final optimal | total wall s | env steps/s |",
+           "|---|---|---|---|---|---|---|---|---|---|"]
     rows = []
     for prof in ("fast", "paper"):
         for m in ("house", "hospital", "maze"):
@@ -96,8 +118,12 @@ def main():
                     r["env_steps_per_s"]))
     md += ["", "(≈): the evaluation log of that run has no time column; time prorated by episodes.", "",
            "## Targets", "", "| target | measured | met |", "|---|---|---|"]
-    md.append("| ≥ 8000 updates/s, 126→190→190→4, batch 32, one core | %.0f | %s |" % (
+    md.append("| ≥ 8000 updates/s, 126→190→190→4, batch 32, one core (update rule, best window) | %.0f | %s |" % (
         t["paper_updates_per_s"], "yes" if t["paper_updates_per_s"] >= 8000 else "no"))
+    if cli_rates:
+        verdict = "yes" if cli_median >= 8000 else "no"
+        md.append("| ≥ 8000 env steps/s of a paper-profile `train` run on the maze (median of %d; min, max) "
+                  "| %.0f (%.0f, %.0f) | %s |" % (len(cli_rates), cli_median, cli_rates[0], cli_rates[-1], verdict))
     for m, limit in (("maze", 60.0), ("hospital", 20.0)):
         fr = [r for mm, p, r in rows if mm == m and p == "fast"]
         if fr:

@@ -4,6 +4,9 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <chrono>
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 #include <cstdio>
 #include <iostream>
 #include <sstream>
@@ -168,6 +171,50 @@ double denseReferenceRate(int n, int h, int B, double seconds, double& gflops)
   return rate;
 }
 
+// The core's AVX-512 fused multiply-add rate at this moment, float32 GFLOP/s (12 independent chains); -1 without
+// AVX-512. On a shared virtual machine it varies with the host's load and clock (3.9-6.8 G FMA/s seen on one
+// day), so the report prints it beside the rates it explains.
+__attribute__((noinline)) double fmaPeakGflops(double seconds)
+{
+#if defined(__AVX512F__)
+  // Named accumulators: an array would be kept in memory and the loop would measure store forwarding instead.
+  __m512 a0 = _mm512_set1_ps(1.000f), a1 = _mm512_set1_ps(1.001f), a2 = _mm512_set1_ps(1.002f),
+         a3 = _mm512_set1_ps(1.003f), a4 = _mm512_set1_ps(1.004f), a5 = _mm512_set1_ps(1.005f),
+         a6 = _mm512_set1_ps(1.006f), a7 = _mm512_set1_ps(1.007f), a8 = _mm512_set1_ps(1.008f),
+         a9 = _mm512_set1_ps(1.009f), a10 = _mm512_set1_ps(1.010f), a11 = _mm512_set1_ps(1.011f);
+  const __m512 x = _mm512_set1_ps(0.9999999f), y = _mm512_set1_ps(1e-9f);
+  double best = 0.0;
+  const auto t0 = Clock::now();
+  while (since(t0) < seconds)
+  {
+    const auto w0 = Clock::now();
+    const int64_t n = 2000000;
+    for (int64_t k = 0; k < n; ++k)
+    {
+      a0 = _mm512_fmadd_ps(a0, x, y);
+      a1 = _mm512_fmadd_ps(a1, x, y);
+      a2 = _mm512_fmadd_ps(a2, x, y);
+      a3 = _mm512_fmadd_ps(a3, x, y);
+      a4 = _mm512_fmadd_ps(a4, x, y);
+      a5 = _mm512_fmadd_ps(a5, x, y);
+      a6 = _mm512_fmadd_ps(a6, x, y);
+      a7 = _mm512_fmadd_ps(a7, x, y);
+      a8 = _mm512_fmadd_ps(a8, x, y);
+      a9 = _mm512_fmadd_ps(a9, x, y);
+      a10 = _mm512_fmadd_ps(a10, x, y);
+      a11 = _mm512_fmadd_ps(a11, x, y);
+      asm volatile("" : "+v"(a0), "+v"(a1), "+v"(a2), "+v"(a3), "+v"(a4), "+v"(a5), "+v"(a6), "+v"(a7), "+v"(a8),
+                   "+v"(a9), "+v"(a10), "+v"(a11));
+    }
+    best = std::max(best, 2.0 * 16 * 12 * n / since(w0) / 1e9);
+  }
+  return best;
+#else
+  (void)seconds;
+  return -1.0;
+#endif
+}
+
 double envStepRate(const NavMdp& mdp, const DqnConfig& base, double& updates_per_s, int episodes)
 {
   DqnConfig c = base;
@@ -196,6 +243,7 @@ int main(int argc, char** argv)
   const double fast_rate = updateRate(mdp, fast, seconds);
   double gflops = 0.0;
   const double dense = denseReferenceRate(mdp.inputSize(), 190, 32, seconds, gflops);
+  const double fma_gflops = fmaPeakGflops(seconds / 2);
   double loop_updates = 0.0;
   const double env = envStepRate(mdp, paper, loop_updates, 3000);
   // Flops of one paper update: 4 GEMMs of h×h×B (forward s and s', backward dW2 and dH1) dominate.
@@ -211,6 +259,7 @@ int main(int argc, char** argv)
       .add("fast_batch", fast.batch_size)
       .add("dense_reference_updates_per_s", dense)
       .add("sgemm_190x190x32_gflops", gflops)
+      .add("fma_peak_gflops", fma_gflops)
       .add("paper_update_gflops", paper_rate * flops_per_update / 1e9)
       .add("training_loop_env_steps_per_s", env)
       .add("training_loop_updates_per_s", loop_updates)

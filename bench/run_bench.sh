@@ -18,6 +18,14 @@ mkdir -p "$OUT" "$RUNS_DIR"
 echo "bench: dqn_bench (throughput)" >&2
 "$BENCH" "${BENCH_SECONDS:-3}" | tail -n 1 > "$OUT/throughput.json"
 
+# The issue's own check: env_steps / wall_s from the JSON of paper-profile training runs on the shipped maze,
+# always run here (never reused), one at a time.
+for s in 0 1 2; do
+  echo "bench: cli_paper_maze_s$s (throughput of the train CLI)" >&2
+  "$TRAIN" --map "$ROOT/maps/maze.yaml" --profile paper --episodes 14000 --seed "$s" --out "$OUT/cli_paper_maze_s$s.model" \
+    --quiet | tail -n 1 > "$OUT/cli_paper_maze_s$s.json"
+done
+
 run() {  # run NAME ARGS...: reuse RUNS_DIR/NAME.json when present
   local name="$1"; shift
   if [ -s "$RUNS_DIR/$name.json" ]; then cp "$RUNS_DIR/$name.json" "$OUT/$name.json";
