@@ -40,6 +40,7 @@ CONFIGS = [
     ("beta-decay+warm+eps+target", "beta-decay", OURS + TARGET, EPISODES),
     ("fast:none", "none", FAST, EPISODES),
     ("fast:beta-decay", "beta-decay", FAST, EPISODES),
+    ("fast:beta-decay+warm", "beta-decay", FAST + ["--warm-start"], EPISODES),
 ]
 CHANGES = [("hospital_blocked", "blocked main corridor, detour through the lifts and laboratories"),
            ("hospital_wing", "new rehabilitation wing, 4 new destinations")]
@@ -47,10 +48,11 @@ CHANGES = [("hospital_blocked", "blocked main corridor, detour through the lifts
 CHAINS = [("retrain (none)", "none", SCHED), ("TL beta-decay", "beta-decay", SCHED),
           ("retrain (none+target)", "none", SCHED + TARGET),
           ("TL beta-decay+warm+eps+target", "beta-decay", OURS + TARGET),
-          ("retrain (fast)", "none", FAST), ("TL fast beta-decay", "beta-decay", FAST)]
+          ("retrain (fast)", "none", FAST), ("TL fast beta-decay", "beta-decay", FAST),
+          ("TL fast beta-decay+warm", "beta-decay", FAST + ["--warm-start"])]
 # Each chain against retraining with the same DQN.
 SAME_DQN = {"TL beta-decay": "retrain (none)", "TL beta-decay+warm+eps+target": "retrain (none+target)",
-            "TL fast beta-decay": "retrain (fast)"}
+            "TL fast beta-decay": "retrain (fast)", "TL fast beta-decay+warm": "retrain (fast)"}
 CHECKPOINTS = (1000, 2000, 3000, 5000, 7000, 12000)
 
 
@@ -91,7 +93,7 @@ def changes(runner, seeds, out):
         rows = []
         for label, base in (("beta-decay", "none"), ("beta-decay+warm+eps", "none"),
                             ("beta-decay+target", "none+target"), ("beta-decay+warm+eps+target", "none+target"),
-                            ("fast:beta-decay", "fast:none")):
+                            ("fast:beta-decay", "fast:none"), ("fast:beta-decay+warm", "fast:none")):
             pm1, pm0 = summ[label]["per_seed"], summ[base]["per_seed"]
             rows.append(["%s vs. %s" % (label, base),
                          tc.fmt_ci(tc.paired_ratio(pm1["jumpstart"], pm0["jumpstart"]), digits=1),

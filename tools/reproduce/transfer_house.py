@@ -37,6 +37,7 @@ def configs():
         ("beta-decay+warm+eps", "beta-decay", sched + ["--warm-start", "--epsilon-from-beta"], EPISODES),
         ("fast:none", "none", ["--profile", "fast"], EPISODES),
         ("fast:beta-decay", "beta-decay", ["--profile", "fast"], EPISODES),
+        ("fast:beta-decay+warm", "beta-decay", ["--profile", "fast", "--warm-start"], EPISODES),
         ("fast:beta-decay+warm+eps", "beta-decay", ["--profile", "fast", "--warm-start", "--epsilon-from-beta"],
          EPISODES),
     ]
@@ -147,6 +148,8 @@ def main():
              "%d (a lower bound) in the ratio.\n" % EPISODES)
     L.append(table7(tl, non, "Paper algorithm (beta-decay vs. none, paper DQN profile)"))
     L.append(table7("beta-decay+warm+eps", non, "Ours: beta-decay + warm start + ε from β vs. none (same profile)"))
+    L.append(table7("fast:beta-decay+warm", "fast:none",
+                    "Ours on the fast DQN profile: beta-decay + warm start vs. none (fast profile)"))
     L.append(table7("fast:beta-decay+warm+eps", "fast:none",
                     "Ours on the fast DQN profile: beta-decay + warm start + ε from β vs. none (fast profile)"))
 
