@@ -79,6 +79,27 @@ TEST(StateMatching, ByPositionMatchesARenamedPlace)
   EXPECT_EQ(StateMatching(s, t, opt).matched(), 4);
 }
 
+TEST(SourceSuccessOnTarget, CountsTheSourceRoutesThatStillWork)
+{
+  const TopoMap s = TopoMap::fromYaml(kSmall, "small");
+  const TopoMap t = TopoMap::fromYaml(kSmallRenamed, "small_renamed");
+  const TreeDistances source_dist(s);
+  const Policy oracle = oraclePolicy(source_dist);
+  // By name, every route leaves Home or a destination through W1, which the source does not know: 0 of 9 pairs.
+  EXPECT_DOUBLE_EQ(sourceSuccessOnTarget(t, StateMatching(s, t), oracle), 0.0);
+  // With W1 matched to V1 by position, Home -> D1 (forward, then left) still works; D2 now hangs off X1 and D3 is
+  // new, so nothing else does: 1 of 9, against eq. 7's 5 of 7 states.
+  MatchOptions opt;
+  opt.by_position = true;
+  const StateMatching by_pos(s, t, opt);
+  EXPECT_DOUBLE_EQ(sourceSuccessOnTarget(t, by_pos, oracle), 1.0 / 9.0);
+  EXPECT_DOUBLE_EQ(by_pos.beta0(), 5.0 / 7.0);
+  // An unchanged map: every route works.
+  EXPECT_DOUBLE_EQ(sourceSuccessOnTarget(s, StateMatching(s, s), oracle), 1.0);
+  // A policy that walks into U fails everywhere.
+  EXPECT_DOUBLE_EQ(sourceSuccessOnTarget(s, StateMatching(s, s), [](int, int) { return Action::Backward; }), 0.0);
+}
+
 TEST(StateMatching, IdenticalMapsGiveBetaOne)
 {
   HousePair p;

@@ -3,6 +3,7 @@
 
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -320,4 +321,40 @@ TEST(TransferTrainer, EpsilonFromBetaAndWarmStartOptions)
   // A warm network acts like the source at a shared (state, goal) before any training.
   const Policy source = sourceGreedyPolicy(house, src);
   EXPECT_EQ(t.agent().greedy(obstacle.find("V3"), obstacle.find("D4")), source(house.find("V3"), house.find("D4")));
+}
+
+TEST(TransferTrainer, Beta0FromTheSourceSuccessSetsBetaAndEpsilon)
+{
+  const TopoMap house = TopoMap::load(kMaps + "house.yaml");
+  const TopoMap obstacle = TopoMap::load(kMaps + "house_obstacle.yaml");
+  const Mlp src = randomNetwork(house, 48, 5);
+  TransferConfig tc;
+  tc.beta0_from_source_success = true;
+  tc.epsilon_from_beta = true;
+  tc.eval_every = 0;
+  TransferTrainer t(house, src, obstacle, smallConfig(obstacle, 10), tc, 1);
+  const double expected =
+      sourceSuccessOnTarget(obstacle, StateMatching(house, obstacle), sourceGreedyPolicy(house, src));
+  EXPECT_DOUBLE_EQ(t.beta0(), expected);
+  EXPECT_DOUBLE_EQ(t.beta0Names(), 15.0 / 19.0);
+  EXPECT_DOUBLE_EQ(t.schedule().value(0), expected);
+  EXPECT_NEAR(t.targetConfig().epsilon_initial, std::max(0.05, 1.0 - expected), 1e-12);
+  // The BFS oracle of the house, played on house_obstacle: only routes that avoid the blocked V1-V2 edge survive.
+  const TreeDistances d(house);
+  const double oracle = sourceSuccessOnTarget(obstacle, StateMatching(house, obstacle), oraclePolicy(d));
+  EXPECT_GT(oracle, 0.0);
+  EXPECT_LT(oracle, 15.0 / 19.0);
+}
+
+TEST_F(TransferCli, Beta0FromOption)
+{
+  const CmdResult r = run(base() + " --variant beta-decay --episodes 20 --eval-every 0 --beta0-from source-success "
+                                   "--seed 3 --out " + dir_ + "/s.model");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string j = lastLine(r.out);
+  EXPECT_NE(j.find("\"beta0_from\":\"source-success\""), std::string::npos) << j;
+  EXPECT_NE(j.find("\"beta0_names\":0.7894736842"), std::string::npos) << j;
+  const CmdResult bad = run(base() + " --variant beta-decay --beta0-from guess --out " + dir_ + "/s.model");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("--beta0-from"), std::string::npos) << bad.err;
 }

@@ -112,6 +112,14 @@ private:
   std::array<Action, kNumActions> map_;
 };
 
+/// Testing success (the SPEC §6 pairs of the target map) of the source agent's greedy policy played on the target
+/// map: at every step the source action for the matched (state, goal), mapped by `actions`. A pair fails at a state
+/// or goal the source does not have, at U, on a revisit (a deterministic policy then loops) or after |S| steps.
+/// Beyond the paper: a β₀ that sees decisions rather than names — a turned branch keeps every name (eq. 7 gives 1)
+/// but breaks the source's routes through it.
+double sourceSuccessOnTarget(const TopoMap& target, const StateMatching& matching, const Policy& source_policy,
+                             const ActionMapping& actions = ActionMapping());
+
 /// Where the action of one training step came from.
 enum class StepChoice
 {

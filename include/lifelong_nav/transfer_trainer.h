@@ -32,6 +32,9 @@ struct TransferConfig
   /// (the paper's 1.0 → 0.1 ratio), instead of the profile's ε schedule. Meant for use with warm_start: a warm
   /// network already knows the shared part, and ε = 1 would spend hundreds of episodes unlearning it.
   bool epsilon_from_beta = false;
+  /// Beyond the paper: β₀ = the source agent's testing success on the target map (sourceSuccessOnTarget) instead
+  /// of eq. 7's share of surviving names; it sets the β schedule and, with epsilon_from_beta, ε.
+  bool beta0_from_source_success = false;
   double threshold = 0.425;  ///< training success threshold of time-to-threshold
   int window = 100;          ///< episodes of the jumpstart and of the moving training success
   int eval_every = 100;      ///< evaluate the target greedy policy every N episodes (and before training)
@@ -92,7 +95,13 @@ public:
   {
     return matching_;
   }
+  /// The β₀ the run uses: eq. 7 (names), or the source's success on the target with beta0_from_source_success.
   double beta0() const
+  {
+    return beta0_;
+  }
+  /// Eq. 7's β₀ from the names, whichever the run uses.
+  double beta0Names() const
   {
     return matching_.beta0();
   }
@@ -133,6 +142,7 @@ private:
   TransferConfig config_;
   uint64_t seed_;
   StateMatching matching_;
+  double beta0_ = 0.0;
   NavMdp mdp_;
   Policy source_policy_;
   std::unique_ptr<DqnAgent> agent_;

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 #include <utility>
+#include <vector>
 
 #include "lifelong_nav/exceptions.h"
 
@@ -213,5 +214,41 @@ StepDecision EeeStepChooser::choose(int target_state, int target_goal_state, dou
     d.choice = StepChoice::Exploitation;
   }
   return d;
+}
+double sourceSuccessOnTarget(const TopoMap& target, const StateMatching& matching, const Policy& source_policy,
+                             const ActionMapping& actions)
+{
+  const NavMdp mdp(target);
+  const int unknown = target.unknownState();
+  std::vector<int> stamp(static_cast<size_t>(mdp.numStates()), 0);
+  int pairs = 0, successes = 0;
+  for (int start : mdp.startStates())
+    for (int goal : target.goals())
+    {
+      if (start == goal)
+        continue;
+      ++pairs;
+      const int source_goal = matching.sourceGoalState(goal);
+      if (source_goal < 0)
+        continue;
+      int s = start;
+      stamp[static_cast<size_t>(s)] = pairs;
+      for (int step = 0; step < mdp.maxSteps(); ++step)
+      {
+        const int source_state = matching.sourceState(s);
+        if (source_state < 0)
+          break;
+        s = mdp.transition(s, actions(source_policy(source_state, source_goal)));
+        if (s == goal)
+        {
+          ++successes;
+          break;
+        }
+        if (s == unknown || stamp[static_cast<size_t>(s)] == pairs)
+          break;
+        stamp[static_cast<size_t>(s)] = pairs;
+      }
+    }
+  return pairs ? static_cast<double>(successes) / pairs : 0.0;
 }
 }  // namespace lifelong_nav

@@ -121,6 +121,8 @@ TransferTrainer::TransferTrainer(const TopoMap& source_map, const Mlp& source_ne
 {
   requireSharedStates(matching_, source_map, target_map);
   source_policy_ = sourceGreedyPolicy(source_map, source_network);
+  beta0_ = config_.beta0_from_source_success ? sourceSuccessOnTarget(target_map, matching_, source_policy_)
+                                             : matching_.beta0();
   if (target_config.episodes <= 0)
     throw ArgumentError("transfer: episodes must be > 0, got " + std::to_string(target_config.episodes));
   if (config_.eval_every < 0)
@@ -128,7 +130,7 @@ TransferTrainer::TransferTrainer(const TopoMap& source_map, const Mlp& source_ne
   target_config.eval_every = config_.eval_every;
   if (config_.epsilon_from_beta)
   {
-    target_config.epsilon_initial = std::max(0.05, 1.0 - matching_.beta0());
+    target_config.epsilon_initial = std::max(0.05, 1.0 - beta0_);
     target_config.epsilon_min = 0.1 * target_config.epsilon_initial;
   }
   if (config_.warm_start)
@@ -146,7 +148,7 @@ TransferTrainer::TransferTrainer(const TopoMap& source_map, const Mlp& source_ne
                     : target_config.epsilon_decay_episodes > 0 ? target_config.epsilon_decay_episodes
                                                                : target_config.episodes;
   chooser_.reset(new EeeStepChooser(matching_, source_policy_,
-                                    makeBetaSchedule(config_.variant, matching_.beta0(), decay, config_.beta_min)));
+                                    makeBetaSchedule(config_.variant, beta0_, decay, config_.beta_min)));
 }
 
 TransferTrainer::~TransferTrainer() = default;

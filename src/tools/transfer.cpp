@@ -22,7 +22,7 @@ void usage(std::ostream& os)
         "                [--profile paper|fast] [--beta-episodes N] [--beta-min B] [--window N]\n"
         "                [--warm-start] [--epsilon-from-beta] [--match-position] [--position-tolerance M]\n"
         "                [--epsilon-init E] [--epsilon-min E] [--epsilon-episodes N] [--target-period N]\n"
-        "                [--double-dqn 0|1]\n"
+        "                [--double-dqn 0|1] [--beta0-from names|source-success]\n"
         "                [--log EPISODES.csv] [--curve EVALS.csv] [--quiet]\n"
         "  --variant        none: from scratch; no-beta: beta = 1; constant-beta: beta = beta0; beta-decay: eq. 5\n"
         "  --episodes       training episodes (default: the profile's for the target map)\n"
@@ -36,6 +36,8 @@ void usage(std::ostream& os)
         "  --warm-start     beyond the paper: start from the source weights of shared states and goals\n"
         "  --epsilon-from-beta beyond the paper: epsilon from max(0.05, 1 - beta0) down to a tenth of that\n"
         "  --match-position beyond the paper: also match renamed nodes by position (within --position-tolerance m)\n"
+        "  --beta0-from     names: eq. 7 (default); source-success, beyond the paper: the source agent's testing\n"
+        "                   success on the target map\n"
         "  --log / --curve  per-episode CSV (episode,epsilon,beta,reward,success,steps,choice_*) and evaluation CSV\n"
         "Progress goes to stderr; the last stdout line is one JSON object with test_success_rate, optimal_path_rate,\n"
         "pairs, episodes, env_steps, updates, wall_s, beta0, jumpstart, time_to_threshold, time_to_converge (null\n"
@@ -70,7 +72,7 @@ int main(int argc, char** argv)
         argc, argv, {"source-map",       "source-model",       "map",       "variant", "episodes",      "seed",
                      "threshold",        "eval-every",         "out",       "profile", "beta-episodes", "beta-min",
                      "window",           "position-tolerance", "log",       "curve",   "epsilon-init",  "epsilon-min",
-                     "epsilon-episodes", "target-period",      "double-dqn"},
+                     "epsilon-episodes", "target-period",      "double-dqn", "beta0-from"},
         {"warm-start", "epsilon-from-beta", "match-position", "quiet"});
     if (args.helpRequested())
     {
@@ -93,6 +95,10 @@ int main(int argc, char** argv)
     if (tc.epsilon_from_beta && (args.has("epsilon-init") || args.has("epsilon-min")))
       throw cli::UsageError(
           "--epsilon-from-beta sets epsilon itself; do not combine it with --epsilon-init/--epsilon-min");
+    const std::string beta0_from = args.str("beta0-from", "names");
+    if (beta0_from != "names" && beta0_from != "source-success")
+      throw cli::UsageError("--beta0-from must be names or source-success, got '" + beta0_from + "'");
+    tc.beta0_from_source_success = beta0_from == "source-success";
     tc.matching.by_position = args.flag("match-position");
     tc.matching.position_tolerance = args.real("position-tolerance", tc.matching.position_tolerance, 0.0, 1e6);
     const bool quiet = args.flag("quiet");
@@ -121,9 +127,10 @@ int main(int argc, char** argv)
     const DqnConfig& tcfg = trainer.targetConfig();
     if (!quiet)
       std::fprintf(stderr,
-                   "transfer: %s -> %s  variant %s  beta0 %.4f (%d of %d target states shared)  profile %s  "
+                   "transfer: %s -> %s  variant %s  beta0 %.4f (%s; %d of %d target states shared)  profile %s  "
                    "%d episodes  hidden %d\n",
                    source_map.name().c_str(), map.name().c_str(), toString(tc.variant), trainer.beta0(),
+                   tc.beta0_from_source_success ? "source's testing success on the target" : "eq. 7",
                    trainer.matching().matched(), map.numStates(), tcfg.profile.c_str(), tcfg.episodes, tcfg.hidden);
     cli::Progress progress(1.0);
     std::deque<int> window;
@@ -191,6 +198,8 @@ int main(int argc, char** argv)
         .add("updates", static_cast<long long>(res.train.updates))
         .add("wall_s", res.train.wall_s)
         .add("beta0", trainer.beta0())
+        .add("beta0_names", trainer.beta0Names())
+        .add("beta0_from", beta0_from)
         .raw("jumpstart", orNull(res.metrics.jumpstart))
         .raw("time_to_threshold", orNull(res.metrics.time_to_threshold))
         .raw("time_to_converge", orNull(res.metrics.time_to_converge))
