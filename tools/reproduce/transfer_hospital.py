@@ -28,6 +28,7 @@ DECAY = 7000       # ε and β horizon: the house experiment's 1300 / 2200 of th
 SCHED = ["--epsilon-episodes", str(DECAY)]
 OURS = SCHED + ["--warm-start", "--epsilon-from-beta"]
 TARGET = ["--target-period", "250"]  # a target network (the fast profile's period): the paper's DQN has none
+SUCC = ["--beta0-from", "source-success"]  # β₀ from the source's testing success on the target (beyond the paper)
 FAST = ["--profile", "fast"]  # the target agent on our fast DQN profile (its own ε schedule; stops when optimal)
 CONFIGS = [
     ("none", "none", SCHED, EPISODES),
@@ -38,6 +39,7 @@ CONFIGS = [
     ("none+target", "none", SCHED + TARGET, EPISODES),
     ("beta-decay+target", "beta-decay", SCHED + TARGET, EPISODES),
     ("beta-decay+warm+eps+target", "beta-decay", OURS + TARGET, EPISODES),
+    ("beta-decay+warm+eps+succ+target", "beta-decay", OURS + SUCC + TARGET, EPISODES),
     ("fast:none", "none", FAST, EPISODES),
     ("fast:beta-decay", "beta-decay", FAST, EPISODES),
     ("fast:beta-decay+warm", "beta-decay", FAST + ["--warm-start"], EPISODES),
@@ -48,10 +50,12 @@ CHANGES = [("hospital_blocked", "blocked main corridor, detour through the lifts
 CHAINS = [("retrain (none)", "none", SCHED), ("TL beta-decay", "beta-decay", SCHED),
           ("retrain (none+target)", "none", SCHED + TARGET),
           ("TL beta-decay+warm+eps+target", "beta-decay", OURS + TARGET),
+          ("TL beta-decay+warm+eps+succ+target", "beta-decay", OURS + SUCC + TARGET),
           ("retrain (fast)", "none", FAST), ("TL fast beta-decay", "beta-decay", FAST),
           ("TL fast beta-decay+warm", "beta-decay", FAST + ["--warm-start"])]
 # Each chain against retraining with the same DQN.
 SAME_DQN = {"TL beta-decay": "retrain (none)", "TL beta-decay+warm+eps+target": "retrain (none+target)",
+            "TL beta-decay+warm+eps+succ+target": "retrain (none+target)",
             "TL fast beta-decay": "retrain (fast)", "TL fast beta-decay+warm": "retrain (fast)"}
 CHECKPOINTS = (1000, 2000, 3000, 5000, 7000, 12000)
 
@@ -93,6 +97,7 @@ def changes(runner, seeds, out):
         rows = []
         for label, base in (("beta-decay", "none"), ("beta-decay+warm+eps", "none"),
                             ("beta-decay+target", "none+target"), ("beta-decay+warm+eps+target", "none+target"),
+                            ("beta-decay+warm+eps+succ+target", "none+target"),
                             ("fast:beta-decay", "fast:none"), ("fast:beta-decay+warm", "fast:none")):
             pm1, pm0 = summ[label]["per_seed"], summ[base]["per_seed"]
             rows.append(["%s vs. %s" % (label, base),

@@ -35,6 +35,11 @@ def configs():
         ("beta-decay+warm", "beta-decay", sched + ["--warm-start"], EPISODES),
         ("beta-decay+eps", "beta-decay", sched + ["--epsilon-from-beta"], EPISODES),
         ("beta-decay+warm+eps", "beta-decay", sched + ["--warm-start", "--epsilon-from-beta"], EPISODES),
+        ("beta-decay+warm+eps+succ", "beta-decay",
+         sched + ["--warm-start", "--epsilon-from-beta", "--beta0-from", "source-success"], EPISODES),
+        ("beta-decay+warm+eps+succ+target", "beta-decay",
+         sched + ["--warm-start", "--epsilon-from-beta", "--beta0-from", "source-success", "--target-period", "250"],
+         EPISODES),
         ("fast:none", "none", ["--profile", "fast"], EPISODES),
         ("fast:beta-decay", "beta-decay", ["--profile", "fast"], EPISODES),
         ("fast:beta-decay+warm", "beta-decay", ["--profile", "fast", "--warm-start"], EPISODES),
@@ -148,6 +153,10 @@ def main():
              "%d (a lower bound) in the ratio.\n" % EPISODES)
     L.append(table7(tl, non, "Paper algorithm (beta-decay vs. none, paper DQN profile)"))
     L.append(table7("beta-decay+warm+eps", non, "Ours: beta-decay + warm start + ε from β vs. none (same profile)"))
+    L.append(table7("beta-decay+warm+eps+succ", non, "Ours with β₀ from the source's testing success on the target "
+                    "(`--beta0-from source-success`) vs. none (same profile)"))
+    L.append(table7("beta-decay+warm+eps+succ+target", non, "The same with a target network (`--target-period 250`), "
+                    "the configuration of the hospital and lifelong tables, vs. none (paper profile)"))
     L.append(table7("fast:beta-decay+warm", "fast:none",
                     "Ours on the fast DQN profile: beta-decay + warm start vs. none (fast profile)"))
     L.append(table7("fast:beta-decay+warm+eps", "fast:none",
