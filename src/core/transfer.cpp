@@ -215,6 +215,7 @@ StepDecision EeeStepChooser::choose(int target_state, int target_goal_state, dou
   }
   return d;
 }
+
 double sourceSuccessOnTarget(const TopoMap& target, const StateMatching& matching, const Policy& source_policy,
                              const ActionMapping& actions)
 {
