@@ -241,6 +241,22 @@ void transpose(const float* __restrict X, int rows, int cols, float* __restrict 
     }
 }
 
+// out[r] = Σ_c X[r, c] over the columns of the rows × cols column-major X, in ascending c (a bias gradient).
+void sumColumns(const float* __restrict X, size_t rows, size_t cols, float* __restrict out)
+{
+  std::fill(out, out + rows, 0.f);
+  for (size_t c = 0; c < cols; ++c)
+    for (size_t r = 0; r < rows; ++r)
+      out[r] += X[c * rows + r];
+}
+
+// x[i] = 0 wherever the activation a[i] is not positive (the ReLU's derivative).
+void maskInactive(float* __restrict x, const float* __restrict a, size_t n)
+{
+  for (size_t i = 0; i < n; ++i)
+    x[i] = a[i] > 0.f ? x[i] : 0.f;
+}
+
 // First layer: out = ReLU(W1[:, hot0] + W1[:, hot1] + b1), hot1 < 0 for a single one-hot block.
 inline void firstLayer(const float* p, const MlpLayout& L, int h, int hot0, int hot1, float* out)
 {
@@ -386,31 +402,19 @@ void Mlp::backward(const float* dq, int batch)
 
   // Output layer: dW3 = dq · h2ᵀ, db3 = Σ_b dq.
   gemm(dq, M, m, nullptr, h2, H, 1, batch, h, g + layout_.w3, M);
-  float* gb3 = g + layout_.b3;
-  std::fill(gb3, gb3 + M, 0.f);
-  for (size_t b = 0; b < Bs; ++b)
-    for (size_t a = 0; a < M; ++a)
-      gb3[a] += dq[b * M + a];
+  sumColumns(dq, M, Bs, g + layout_.b3);
 
   // d2 = W3ᵀ dq, masked by h2 > 0; W3ᵀ is copied out so that its columns are contiguous.
   ws.w3t.resize(H * M);
-  const float* w3 = p + layout_.w3;
-  for (size_t j = 0; j < H; ++j)
-    for (size_t a = 0; a < M; ++a)
-      ws.w3t[a * H + j] = w3[j * M + a];
+  transpose(p + layout_.w3, m, h, ws.w3t.data());
   ws.d2.resize(H * Bs);
   ws.d2t.resize(H * Bs);
   float* d2 = ws.d2.data();
   float* d2t = ws.d2t.data();
   gemm(ws.w3t.data(), H, h, nullptr, dq, 1, M, m, batch, d2, H);
-  for (size_t i = 0; i < H * Bs; ++i)
-    d2[i] = h2[i] > 0.f ? d2[i] : 0.f;
+  maskInactive(d2, h2, H * Bs);
   transpose(d2, h, batch, d2t);
-  float* gb2 = g + layout_.b2;
-  std::fill(gb2, gb2 + H, 0.f);
-  for (size_t b = 0; b < Bs; ++b)
-    for (size_t j = 0; j < H; ++j)
-      gb2[j] += d2[b * H + j];
+  sumColumns(d2, H, Bs, g + layout_.b2);
 
   // dW2 = d2 · h1ᵀ.
   gemm(d2, H, h, nullptr, h1, H, 1, batch, h, g + layout_.w2, H);
@@ -421,13 +425,8 @@ void Mlp::backward(const float* dq, int batch)
   gemm(d2t, Bs, batch, nullptr, p + layout_.w2, 1, H, h, h, ws.d1t.data(), Bs);
   float* d1 = ws.d1.data();
   transpose(ws.d1t.data(), batch, h, d1);
-  for (size_t i = 0; i < H * Bs; ++i)
-    d1[i] = h1[i] > 0.f ? d1[i] : 0.f;
-  float* gb1 = g + layout_.b1;
-  std::fill(gb1, gb1 + H, 0.f);
-  for (size_t b = 0; b < Bs; ++b)
-    for (size_t j = 0; j < H; ++j)
-      gb1[j] += d1[b * H + j];
+  maskInactive(d1, h1, H * Bs);
+  sumColumns(d1, H, Bs, g + layout_.b1);
 
   // W1: only the hot columns of this batch carry gradient. Clear the columns the previous call wrote, then
   // scatter; the touched list lets a lazy optimiser visit just these columns.
