@@ -125,6 +125,68 @@ TEST(Dqn, HindsightRelabelsWithEveryGoal)
   }
 }
 
+TEST(Dqn, ExplorationSkipsActionsSeenToReachUnknown)
+{
+  // ε = 1 throughout, no learning: every action is exploration. With the option on, each (state, action) that
+  // leads to U can end an episode only once (the first time it is tried); without it, the same dead ends are
+  // walked into again and again.
+  const TopoMap map = TopoMap::load(kMaps + "house.yaml");
+  const NavMdp mdp(map);
+  int dead_ends = 0;
+  for (int s = 0; s < mdp.numStates(); ++s)
+    if (s != map.unknownState())
+      for (int a = 0; a < kNumActions; ++a)
+        dead_ends += mdp.transition(s, static_cast<Action>(a)) == map.unknownState();
+  auto count_unknown_ends = [&](bool avoid, int64_t& steps) {
+    DqnConfig c = tinyConfig(400);
+    c.epsilon_min = 1.0;
+    c.updates_per_step = 0;
+    c.explore_avoid_known_unknown = avoid;
+    DqnAgent agent(mdp, c, 3);
+    Trainer trainer(mdp, agent, 3);
+    int ends = 0;
+    trainer.setEpisodeCallback([&](const EpisodeRecord& r) {
+      ends += !r.success && r.steps < mdp.maxSteps();
+    });
+    steps = trainer.run().env_steps;
+    return ends;
+  };
+  int64_t steps_avoid = 0, steps_plain = 0;
+  const int with = count_unknown_ends(true, steps_avoid);
+  const int without = count_unknown_ends(false, steps_plain);
+  EXPECT_GT(with, 0);
+  EXPECT_LE(with, dead_ends);
+  EXPECT_GT(without, 4 * dead_ends) << "plain ε-greedy should keep walking into U";
+  EXPECT_GT(steps_avoid, 2 * steps_plain) << "episodes that avoid known dead ends last longer";
+}
+
+TEST(Dqn, FastProfileExploresAroundKnownDeadEndsAndThePaperDoesNot)
+{
+  const TopoMap map = TopoMap::load(kMaps + "house.yaml");
+  EXPECT_TRUE(fastProfile(map).explore_avoid_known_unknown);
+  EXPECT_FALSE(paperProfile(map).explore_avoid_known_unknown);
+}
+
+TEST(Dqn, FastReplayHoldsSixtyFourLongEpisodesOnLargeMaps)
+{
+  for (const char* name : {"house", "hospital", "maze"})
+    EXPECT_EQ(fastProfile(TopoMap::load(kMaps + name + ".yaml")).replay_capacity, 200000u) << name;
+  // A comb of 150 waypoints, each with a destination on its left: 301 nodes + U, 150 goals.
+  std::string yaml = "name: comb\nframe_id: map\nnodes:\n  - {name: Home, kind: home, x: 0, y: 0}\n";
+  std::string parent = "Home";
+  for (int i = 1; i <= 150; ++i)
+  {
+    const std::string v = "V" + std::to_string(i), x = std::to_string(i);
+    yaml += "  - {name: " + v + ", kind: waypoint, x: " + x + ", y: 0, parent: " + parent + ", branch: forward}\n";
+    yaml += "  - {name: D" + x + ", kind: destination, x: " + x + ", y: 1, parent: " + v + ", branch: left}\n";
+    parent = v;
+  }
+  const TopoMap comb = TopoMap::fromYaml(yaml, "comb");
+  ASSERT_EQ(comb.numStates(), 302);
+  EXPECT_EQ(fastProfile(comb).replay_capacity, 64u * 302u * 151u);
+  EXPECT_EQ(paperProfile(comb).replay_capacity, 50000u);
+}
+
 TEST(Dqn, PaperProfileSizesFollowTable4)
 {
   EXPECT_EQ(paperHiddenSize(TopoMap::load(kMaps + "house.yaml")), 48);

@@ -46,6 +46,9 @@ struct DqnConfig
   bool sparse_adam = false;        ///< lazy Adam for the W1 columns (moments of untouched columns not decayed)
   bool stop_when_optimal = false;  ///< stop at the first evaluation with 100 % success and optimal paths
   int eval_every = 0;              ///< evaluate the greedy policy every N episodes (0: never during training)
+  /// ε-random actions skip the (state, action) pairs this run has already seen lead to U (transitions are
+  /// deterministic, so one sighting is proof); greedy actions are unchanged. Uniform when every action is known bad.
+  bool explore_avoid_known_unknown = false;
 
   /// Single-goal network of Table 1 (input one-hot(s) only, n = |S|, every episode heads for this state). -1: off.
   int fixed_goal = -1;
@@ -220,6 +223,7 @@ public:
 
 private:
   void storeWithHindsight(const Transition& t, bool revisit);
+  Action exploreAvoidingUnknown(int state, int goal);
   const NavMdp* mdp_;
   DqnAgent* agent_;
   TreeDistances distances_;
@@ -232,6 +236,7 @@ private:
   int episode_ = 0;
   int64_t env_steps_ = 0;
   std::vector<int> single_starts_;
+  std::vector<uint8_t> leads_to_unknown_;  ///< |S| x 4, set once (s, a) was seen to reach U
 };
 
 /// Per-episode ε factor of eq. 5.

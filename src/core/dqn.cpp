@@ -320,6 +320,7 @@ Trainer::Trainer(const NavMdp& mdp, DqnAgent& agent, uint64_t seed)
                ? c.epsilon_decay
                : epsilonDecayFactor(c.epsilon_initial, c.epsilon_min,
                                     c.epsilon_decay_episodes > 0 ? c.epsilon_decay_episodes : c.episodes);
+  leads_to_unknown_.assign(static_cast<size_t>(kNumActions * mdp.numStates()), 0);
   if (c.fixed_goal >= 0)
     for (int s : mdp.startStates())
       if (s != c.fixed_goal)
@@ -369,6 +370,20 @@ void Trainer::storeWithHindsight(const Transition& t, bool revisit)
   }
 }
 
+Action Trainer::exploreAvoidingUnknown(int state, int goal)
+{
+  if (!(rng_.uniform() < epsilon_))
+    return agent_->greedy(state, goal);
+  Action open[kNumActions];
+  int n = 0;
+  for (int a = 0; a < kNumActions; ++a)
+    if (!leads_to_unknown_[static_cast<size_t>(kNumActions * state + a)])
+      open[n++] = static_cast<Action>(a);
+  if (n == 0)
+    return static_cast<Action>(rng_.below(kNumActions));
+  return open[rng_.below(static_cast<uint32_t>(n))];
+}
+
 EpisodeRecord Trainer::runEpisode()
 {
   const DqnConfig& c = agent_->config();
@@ -387,6 +402,7 @@ EpisodeRecord Trainer::runEpisode()
   }
   Episode ep(*mdp_, start, goal);
   const float revisit_reward = static_cast<float>(mdp_->rewards().revisit);
+  const int unknown = mdp_->map().unknownState();
   StepContext ctx;
   ctx.episode = episode_;
   ctx.goal = goal;
@@ -398,9 +414,11 @@ EpisodeRecord Trainer::runEpisode()
     ctx.step = ep.steps();
     Action a;
     if (!(hook_ && hook_(ctx, rng_, a)))
-      a = agent_->epsilonGreedy(s, goal, epsilon_, rng_);
+      a = c.explore_avoid_known_unknown ? exploreAvoidingUnknown(s, goal) : agent_->epsilonGreedy(s, goal, epsilon_, rng_);
     const StepResult r = ep.step(a);
     ++env_steps_;
+    if (r.next == unknown)
+      leads_to_unknown_[static_cast<size_t>(kNumActions * s + static_cast<int>(a))] = 1;
     Transition t;
     t.state = s;
     t.goal = goal;

@@ -67,10 +67,17 @@ DqnConfig fastProfile(const TopoMap& map)
   c.double_dqn = false;
   c.target_update_period = 0;
   c.her_goals = -1;
+  // Random actions skip moves already seen to end in U, so exploring walks last instead of dying in a few steps
+  // and reach the far destinations (docs/dqn.md, ablation). Greedy actions and the MDP are unchanged.
+  c.explore_avoid_known_unknown = true;
   c.sparse_adam = true;
   c.adam.learning_rate = 0.002;
   c.batch_size = 64;
-  c.replay_capacity = 200000;
+  // Every env step stores |G| + 1 transitions, and an exploring episode can now last |S| steps: keep at least
+  // 64 such episodes. On the paper's maps 200 000 is the larger; on a 333-state maze a 200 000 buffer forgot
+  // the far destinations again (docs/dqn.md).
+  const size_t per_step = static_cast<size_t>(map.numGoals()) + 1;
+  c.replay_capacity = std::max<size_t>(200000, 64 * static_cast<size_t>(map.numStates()) * per_step);
   c.learning_starts = 256;
   // An upper bound; the run stops at the first evaluation with every test pair optimal.
   c.episodes = std::max(1000, c.episodes / 4);

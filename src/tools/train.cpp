@@ -23,7 +23,7 @@ void usage(std::ostream& os)
         "             [--epsilon-min E] [--epsilon-episodes N] [--epsilon-decay FACTOR] [--double-dqn 0|1]\n"
         "             [--target-period N]\n"
         "             [--her K (-1 = every goal)] [--sparse-adam 0|1] [--updates-per-step K]\n"
-        "             [--stop-when-optimal 0|1] [--fixed-goal NODE (single-goal network, Table 1)]\n"
+        "             [--stop-when-optimal 0|1] [--explore-safe 0|1] [--fixed-goal NODE (single-goal network, Table 1)]\n"
         "Progress goes to stderr; the last stdout line is one JSON object with test_success_rate,\n"
         "optimal_path_rate, pairs, episodes, env_steps, updates, wall_s and more. Exit 2 on bad arguments or files.\n";
 }
@@ -64,6 +64,7 @@ int main(int argc, char** argv)
                           "sparse-adam",
                           "updates-per-step",
                           "stop-when-optimal",
+                          "explore-safe",
                           "fixed-goal"},
                          {"quiet"});
     if (args.helpRequested())
@@ -93,6 +94,7 @@ int main(int argc, char** argv)
     c.sparse_adam = args.integer("sparse-adam", c.sparse_adam, 0, 1) != 0;
     c.updates_per_step = static_cast<int>(args.integer("updates-per-step", c.updates_per_step, 0, 1000));
     c.stop_when_optimal = args.integer("stop-when-optimal", c.stop_when_optimal, 0, 1) != 0;
+    c.explore_avoid_known_unknown = args.integer("explore-safe", c.explore_avoid_known_unknown, 0, 1) != 0;
     if (args.has("fixed-goal"))
     {
       const std::string name = args.str("fixed-goal");

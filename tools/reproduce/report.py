@@ -326,9 +326,13 @@ def main():
     md += ["## Ablation of the fast profile", "",
            "One ingredient changed at a time (seeds 0–2); a run stops at its first evaluation with every test pair optimal, "
            "or at the episode cap.", "",
-           "| map | variant | seeds at 100 % optimal | episodes | wall s | final optimal rate |", "|---|---|---|---|---|---|"]
-    variants = (("full", "fast profile (HER, online bootstrap, lazy Adam, α 0.002, batch 64)"),
-                ("noher", "− hindsight relabelling"), ("target", "+ target network (hard copy every 250 updates)"),
+           "| map | variant | seeds at 100 % optimal | episodes | env steps | wall s | final optimal rate |",
+           "|---|---|---|---|---|---|---|"]
+    variants = (("full", "fast profile (HER, exploration around known dead ends, online bootstrap, lazy Adam, "
+                         "α 0.002, batch 64)"),
+                ("noher", "− hindsight relabelling"),
+                ("noexplore", "− exploration around known dead ends (plain ε-greedy)"),
+                ("target", "+ target network (hard copy every 250 updates)"),
                 ("double", "+ target network + double DQN"), ("denseadam", "dense Adam instead of lazy"),
                 ("lr001", "α = 0.001 instead of 0.002"), ("b32", "batch 32 instead of 64"))
     for m in ("hospital", "maze"):
@@ -339,8 +343,9 @@ def main():
             if not names:
                 continue
             ok = sum(1 for n in names if runs[n]["optimal_path_rate"] == 1.0)
-            md.append("| %s | %s | %d / %d | %s | %s | %s |" % (
+            md.append("| %s | %s | %d / %d | %s | %s | %s | %s |" % (
                 m, label, ok, len(names), mean_sd([runs[n]["episodes"] for n in names], "%.0f"),
+                mean_sd([runs[n]["env_steps"] for n in names], "%.0f"),
                 mean_sd([runs[n]["wall_s"] for n in names]), stats([runs[n]["optimal_path_rate"] for n in names])))
     md.append("")
 

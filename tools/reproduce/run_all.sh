@@ -93,6 +93,7 @@ ABL_SEEDS="$PAPER_SEEDS"
 for s in $ABL_SEEDS; do
   for m in hospital maze; do
     run "abl_${m}_noher_s$s" --map "$MAPS/$m.yaml" --profile fast --seed "$s" --her 0
+    run "abl_${m}_noexplore_s$s" --map "$MAPS/$m.yaml" --profile fast --seed "$s" --explore-safe 0
     run "abl_${m}_target_s$s" --map "$MAPS/$m.yaml" --profile fast --seed "$s" --target-period 250
     run "abl_${m}_double_s$s" --map "$MAPS/$m.yaml" --profile fast --seed "$s" --target-period 250 --double-dqn 1
     run "abl_${m}_denseadam_s$s" --map "$MAPS/$m.yaml" --profile fast --seed "$s" --sparse-adam 0
