@@ -227,6 +227,28 @@ def main():
                                                                    r["wall_s"]))
     md.append("")
 
+    # ---- the paper profile plus one exploration change (ours) --------------------------------------------
+    safe_maps = [m for m in ("house", "hospital", "maze") if seeds_of(runs, "safe_paper_" + m)]
+    if safe_maps:
+        md += ["## The paper profile with exploration around known dead ends (ours, `--explore-safe 1`)", "",
+               "Everything as in Table 4 except that an ε-random action skips the moves this run has already seen "
+               "end in U. Same seeds as the paper-profile runs above.", "",
+               "| map | seeds | at 100 % | ≥ paper's figure | testing success (mean ± sd, min) | paper profile, same seeds: "
+               "at 100 % / ≥ paper | wall s / run |", "|---|---|---|---|---|---|---|"]
+        for m in safe_maps:
+            names = seeds_of(runs, "safe_paper_" + m)
+            seeds = [n.rsplit("_s", 1)[1] for n in names]
+            base = [runs["paper_%s_s%s" % (m, k)] for k in seeds if "paper_%s_s%s" % (m, k) in runs]
+            ts = [runs[n]["test_success_rate"] for n in names]
+            full = sum(1 for x in ts if x >= 1.0)
+            ge = sum(1 for x in ts if x >= PAPER_TEST[m] - 1e-9)
+            bfull = sum(1 for r in base if r["test_success_rate"] >= 1.0)
+            bge = sum(1 for r in base if r["test_success_rate"] >= PAPER_TEST[m] - 1e-9)
+            md.append("| %s | %s–%s | %d / %d | %d / %d | %s | %d / %d of %d | %s |" % (
+                m, seeds[0], seeds[-1], full, len(ts), ge, len(ts), stats(ts), bfull, bge, len(base),
+                mean_sd([runs[n]["wall_s"] for n in names])))
+        md.append("")
+
     # ---- fast profile ------------------------------------------------------------------------------------
     md += ["## Profile `fast` (ours) — to 100 % testing success and 100 % optimal paths", "",
            "| map | seeds at 100 % optimal | episodes (mean ± sd) | paper episodes | updates | wall s (mean ± sd, max) |",

@@ -82,6 +82,20 @@ for s in $SMALL_SEEDS; do
 done
 
 # Fig. 9: hospital with three eps-decay exponents around eq. 5's 0.9998.
+# The paper profile's only failure is a destination that exploration never reaches (docs/results/README.md); the
+# same runs with random actions that skip moves already seen to end in U (ours, --explore-safe 1).
+SAFE_HOSPITAL_SEEDS="$PAPER_SEEDS"; SAFE_MAZE_SEEDS="$PAPER_SEEDS"
+if [ "${QUICK:-0}" != 1 ]; then SAFE_HOSPITAL_SEEDS="$(seq 0 20)"; SAFE_MAZE_SEEDS="$(seq 0 9)"; fi
+for s in $PAPER_SEEDS; do
+  run "safe_paper_house_s$s" --map "$MAPS/house.yaml" --profile paper --seed "$s" --explore-safe 1
+done
+for s in $SAFE_HOSPITAL_SEEDS; do
+  run "safe_paper_hospital_s$s" --map "$MAPS/hospital.yaml" --profile paper --seed "$s" --explore-safe 1
+done
+for s in $SAFE_MAZE_SEEDS; do
+  run "safe_paper_maze_s$s" --map "$MAPS/maze.yaml" --profile paper --seed "$s" --explore-safe 1
+done
+
 for s in $PAPER_SEEDS; do
   for e in 0.9995 0.9998 0.9999; do
     run "f9_e${e}_s$s" --map "$MAPS/hospital.yaml" --epsilon-decay "$e" --seed "$s" --eval-every 500
