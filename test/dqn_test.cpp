@@ -145,9 +145,7 @@ TEST(Dqn, ExplorationSkipsActionsSeenToReachUnknown)
     DqnAgent agent(mdp, c, 3);
     Trainer trainer(mdp, agent, 3);
     int ends = 0;
-    trainer.setEpisodeCallback([&](const EpisodeRecord& r) {
-      ends += !r.success && r.steps < mdp.maxSteps();
-    });
+    trainer.setEpisodeCallback([&](const EpisodeRecord& r) { ends += !r.success && r.steps < mdp.maxSteps(); });
     steps = trainer.run().env_steps;
     return ends;
   };

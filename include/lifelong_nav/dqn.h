@@ -98,7 +98,8 @@ public:
   /// argmax_a Q(s, g, a), ties to the lowest action index.
   Action greedy(int state, int goal_state) const;
   /// Random action with probability ε, else greedy.
-  Action epsilonGreedy(int state, int goal_state, double epsilon, Rng& rng) const;
+  /// `excluded` (optional, kNumActions flags): actions a random draw skips; uniform over all when every one is.
+  Action epsilonGreedy(int state, int goal_state, double epsilon, Rng& rng, const uint8_t* excluded = nullptr) const;
   /// The greedy policy, for evaluate(). It refers to this agent.
   Policy policy() const;
 
@@ -223,7 +224,6 @@ public:
 
 private:
   void storeWithHindsight(const Transition& t, bool revisit);
-  Action exploreAvoidingUnknown(int state, int goal);
   const NavMdp* mdp_;
   DqnAgent* agent_;
   TreeDistances distances_;

@@ -148,11 +148,21 @@ Action DqnAgent::greedy(int state, int goal_state) const
   return static_cast<Action>(argmax4(q));
 }
 
-Action DqnAgent::epsilonGreedy(int state, int goal_state, double epsilon, Rng& rng) const
+Action DqnAgent::epsilonGreedy(int state, int goal_state, double epsilon, Rng& rng, const uint8_t* excluded) const
 {
-  if (rng.uniform() < epsilon)
-    return static_cast<Action>(rng.below(kNumActions));
-  return greedy(state, goal_state);
+  if (!(rng.uniform() < epsilon))
+    return greedy(state, goal_state);
+  if (excluded)
+  {
+    Action open[kNumActions];
+    uint32_t n = 0;
+    for (int a = 0; a < kNumActions; ++a)
+      if (!excluded[a])
+        open[n++] = static_cast<Action>(a);
+    if (n > 0)
+      return open[rng.below(n)];
+  }
+  return static_cast<Action>(rng.below(kNumActions));
 }
 
 Policy DqnAgent::policy() const
@@ -370,20 +380,6 @@ void Trainer::storeWithHindsight(const Transition& t, bool revisit)
   }
 }
 
-Action Trainer::exploreAvoidingUnknown(int state, int goal)
-{
-  if (!(rng_.uniform() < epsilon_))
-    return agent_->greedy(state, goal);
-  Action open[kNumActions];
-  int n = 0;
-  for (int a = 0; a < kNumActions; ++a)
-    if (!leads_to_unknown_[static_cast<size_t>(kNumActions * state + a)])
-      open[n++] = static_cast<Action>(a);
-  if (n == 0)
-    return static_cast<Action>(rng_.below(kNumActions));
-  return open[rng_.below(static_cast<uint32_t>(n))];
-}
-
 EpisodeRecord Trainer::runEpisode()
 {
   const DqnConfig& c = agent_->config();
@@ -414,7 +410,11 @@ EpisodeRecord Trainer::runEpisode()
     ctx.step = ep.steps();
     Action a;
     if (!(hook_ && hook_(ctx, rng_, a)))
-      a = c.explore_avoid_known_unknown ? exploreAvoidingUnknown(s, goal) : agent_->epsilonGreedy(s, goal, epsilon_, rng_);
+    {
+      const uint8_t* known_bad =
+          c.explore_avoid_known_unknown ? &leads_to_unknown_[static_cast<size_t>(kNumActions * s)] : nullptr;
+      a = agent_->epsilonGreedy(s, goal, epsilon_, rng_, known_bad);
+    }
     const StepResult r = ep.step(a);
     ++env_steps_;
     if (r.next == unknown)

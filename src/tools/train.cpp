@@ -23,7 +23,8 @@ void usage(std::ostream& os)
         "             [--epsilon-min E] [--epsilon-episodes N] [--epsilon-decay FACTOR] [--double-dqn 0|1]\n"
         "             [--target-period N]\n"
         "             [--her K (-1 = every goal)] [--sparse-adam 0|1] [--updates-per-step K]\n"
-        "             [--stop-when-optimal 0|1] [--explore-safe 0|1] [--fixed-goal NODE (single-goal network, Table 1)]\n"
+        "             [--stop-when-optimal 0|1] [--explore-safe 0|1 (random actions skip moves seen to reach U)]\n"
+        "             [--fixed-goal NODE (single-goal network, Table 1)]\n"
         "Progress goes to stderr; the last stdout line is one JSON object with test_success_rate,\n"
         "optimal_path_rate, pairs, episodes, env_steps, updates, wall_s and more. Exit 2 on bad arguments or files.\n";
 }
