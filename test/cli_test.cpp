@@ -55,6 +55,19 @@ const std::string kTrain = LN_TRAIN_BIN;
 const std::string kEval = LN_EVALUATE_BIN;
 }  // namespace
 
+TEST(Cli, ExploreSafeIsReportedAndChecked)
+{
+  const std::string model = "/tmp/ln_cli_test_safe_" + std::to_string(::getpid()) + ".model";
+  const CommandResult on =
+      run(kTrain + " --map " + kDir + "tiny.yaml --episodes 50 --seed 1 --explore-safe 1 --out " + model + " --quiet");
+  ASSERT_EQ(on.code, 0) << on.err;
+  EXPECT_NE(on.lastLine().find("\"explore_safe\":true"), std::string::npos) << on.lastLine();
+  const CommandResult bad = run(kTrain + " --map " + kDir + "tiny.yaml --explore-safe 2 --out " + model);
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("explore-safe"), std::string::npos) << bad.err;
+  std::remove(model.c_str());
+}
+
 TEST(Cli, TrainThenEvaluatePrintJsonLastLine)
 {
   const std::string model = "/tmp/ln_cli_test_" + std::to_string(::getpid()) + ".model";
@@ -68,6 +81,7 @@ TEST(Cli, TrainThenEvaluatePrintJsonLastLine)
                         "profile", "seed", "map", "hidden", "failures"})
     EXPECT_TRUE(hasKey(j, k)) << k << " missing in " << j;
   EXPECT_NE(j.find("\"episodes\":400"), std::string::npos);
+  EXPECT_NE(j.find("\"explore_safe\":false"), std::string::npos) << "the paper profile explores plainly: " << j;
   EXPECT_NE(t.err.find("episode"), std::string::npos) << "progress goes to stderr";
   std::ifstream csv(log);
   std::string header;
