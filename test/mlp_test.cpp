@@ -39,6 +39,16 @@ std::vector<double> referenceQ(const Mlp& net, int h0, int h1)
   return layer(a2, L.w3, L.b3, s.outputs, s.hidden, false);
 }
 
+// Glorot weights, then non-zero biases (scale · N(0, 1)) so every ReLU region is exercised.
+void initializeWithBiases(Mlp& net, Rng& rng, double scale)
+{
+  net.initialize(rng);
+  for (size_t i = net.layout().b1; i < net.layout().w2; ++i)
+    net.params()[i] = static_cast<float>(scale * rng.normal());
+  for (size_t i = net.layout().b2; i < net.layout().w3; ++i)
+    net.params()[i] = static_cast<float>(scale * rng.normal());
+}
+
 struct Batch
 {
   std::vector<int> h0, h1, a;
@@ -65,12 +75,7 @@ void gradientCheck(bool two_hot, int inputs = 9, int hidden = 6, int batch = 4)
 {
   Mlp net(MlpShape{inputs, hidden, 4});
   Rng rng(3);
-  net.initialize(rng);
-  // Non-zero biases so every ReLU region is exercised.
-  for (size_t i = net.layout().b1; i < net.layout().w2; ++i)
-    net.params()[i] = static_cast<float>(0.3 * rng.normal());
-  for (size_t i = net.layout().b2; i < net.layout().w3; ++i)
-    net.params()[i] = static_cast<float>(0.3 * rng.normal());
+  initializeWithBiases(net, rng, 0.3);
   Batch b;
   const int split = inputs * 2 / 3;  // "states" below, "goals" above
   for (int i = 0; i < batch; ++i)
@@ -248,11 +253,7 @@ TEST(Mlp, GradientsMatchADoublePrecisionReferenceAtOddSizes)
       const MlpShape& shape = c.shape;
       Mlp net(shape);
       Rng rng(static_cast<uint64_t>(shape.hidden * 100 + batch));
-      net.initialize(rng);
-      for (size_t i = net.layout().b1; i < net.layout().w2; ++i)
-        net.params()[i] = static_cast<float>(0.3 * rng.normal());
-      for (size_t i = net.layout().b2; i < net.layout().w3; ++i)
-        net.params()[i] = static_cast<float>(0.3 * rng.normal());
+      initializeWithBiases(net, rng, 0.3);
       std::vector<int> h0, h1;
       const int split = shape.inputs * 2 / 3;
       for (int i = 0; i < batch; ++i)
@@ -282,11 +283,7 @@ TEST(Mlp, VectorAndPortableKernelsAgreeBitForBit)
   // single-sample predict() must give identical numbers, not merely close ones.
   Mlp net(MlpShape{126, 190, 4});
   Rng rng(5);
-  net.initialize(rng);
-  for (size_t i = net.layout().b1; i < net.layout().w2; ++i)
-    net.params()[i] = static_cast<float>(0.1 * rng.normal());
-  for (size_t i = net.layout().b2; i < net.layout().w3; ++i)
-    net.params()[i] = static_cast<float>(0.1 * rng.normal());
+  initializeWithBiases(net, rng, 0.1);
   for (int batch : {64, 45, 7})
   {
     const int bb = std::min(batch, 32);
