@@ -238,7 +238,7 @@ def main():
         for m in safe_maps:
             names = seeds_of(runs, "safe_paper_" + m)
             seeds = [n.rsplit("_s", 1)[1] for n in names]
-            base = [runs["paper_%s_s%s" % (m, k)] for k in seeds if "paper_%s_s%s" % (m, k) in runs]
+            base = [runs[b] for b in ("paper_%s_s%s" % (m, k) for k in seeds) if b in runs]
             ts = [runs[n]["test_success_rate"] for n in names]
             full = sum(1 for x in ts if x >= 1.0)
             ge = sum(1 for x in ts if x >= PAPER_TEST[m] - 1e-9)
