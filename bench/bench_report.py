@@ -85,7 +85,7 @@ def main():
            "| training loop (paper profile, synthetic maze-size map, 3000 episodes), env steps/s | %.0f |" %
            t["training_loop_env_steps_per_s"],
            "| training loop, updates/s | %.0f |" % t["training_loop_updates_per_s"], "",
-           "Target: ≥ 8000 updates/s. For scale (issue 3): PyTorch ≈ 700–900/s, naive dense Eigen ≈ 1800/s on this "
+           "Target: ≥ 8000 updates/s. For scale: PyTorch ≈ 700–900/s, naive dense Eigen ≈ 1800/s on this "
            "machine. Each rate is the best 0.25-s window of its measurement, the closest a shared machine gets to an "
            "idle core. %s" % (
                "The update beats the Eigen-SGEMM bound: its products run faster than Eigen's SGEMM at these sizes "
@@ -138,7 +138,7 @@ def main():
             md.append("| paper: %s ≥ %.1f %% after %d episodes (seeds %s) | %s | %s |" % (
                 m, 100 * TARGET_PAPER[m], pr[0]["episodes"], ",".join(str(r["seed"]) for r in pr),
                 ", ".join("%.2f %%" % (100 * r["test_success_rate"]) for r in pr), "yes" if ok else "no"))
-    md += ["", "The simulator's real-time factor (issue 5) is in [bench_sim.md](bench_sim.md).", ""]
+    md += ["", "The simulator's real-time factor is in [bench_sim.md](bench_sim.md).", ""]
     tmp = a.out + ".tmp"
     with open(tmp, "w") as f:
         f.write("\n".join(md) + "\n")

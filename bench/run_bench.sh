@@ -43,5 +43,5 @@ for s in 0 1 2; do
 done
 /usr/bin/python3 "$HERE/bench_report.py" --dir "$OUT" --out "$ROOT/docs/bench.md"
 echo "bench: wrote docs/bench.md" >&2
-# Simulator real-time factor (issue 5) -> docs/bench_sim.md.
+# Simulator real-time factor -> docs/bench_sim.md.
 bash "$HERE/run_sim_bench.sh" "$BUILD_DIR"

@@ -45,7 +45,7 @@ lines = [
     "Real-time factor (simulated seconds per wall-clock second) of the ROS-free `lifelong_nav::sim::World`",
     "stepping as fast as it can — what `tb3_sim_node` does at `~real_time_factor: 0` — with physics at",
     "200 Hz and the 360-beam lidar at 5 Hz. The robot wanders (full speed ahead, turning away from walls",
-    "closer than 0.5 m), so stepping, contacts and ray casts are all exercised. Issue 5 target: ≥ 100× on",
+    "closer than 0.5 m), so stepping, contacts and ray casts are all exercised. Target: ≥ 100× on",
     "the house world.",
     "",
     "- command: `bench/run_sim_bench.sh` → `%s`" % command,

@@ -1,5 +1,5 @@
-# tb3_sim_node defaults (private parameters, read once at start). SPEC §8.
-# world: ""                      # required: path of the world file (YAML, SPEC §8); set by the launch file
+# tb3_sim_node defaults (private parameters, read once at start). docs/world_format.md.
+# world: ""                      # required: path of the world file (YAML, docs/world_format.md); set by the launch file
 real_time_factor: 1.0            # sim s per wall s; 0 = as fast as possible
 physics_rate: 200.0              # Hz (sim time), Bullet step = 1/physics_rate
 scan_rate: 5.0                   # Hz (sim time), 360-beam lidar

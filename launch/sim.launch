@@ -1,6 +1,6 @@
 <!-- The Bullet TurtleBot3 Burger simulator alone: /clock, odom, scan, tf (map -> odom -> base_footprint -> base_scan). -->
 <launch>
-  <arg name="world" default="$(find lifelong_nav)/maps/house_world.yaml" doc="world file (SPEC §8)"/>
+  <arg name="world" default="$(find lifelong_nav)/maps/house_world.yaml" doc="world file (docs/world_format.md)"/>
   <arg name="real_time_factor" default="1.0" doc="sim s per wall s; 0 = as fast as possible"/>
   <arg name="use_sim_time" default="true"/>
   <param name="/use_sim_time" value="$(arg use_sim_time)"/>

@@ -1,4 +1,4 @@
-# World of house_obstacle.yaml (SPEC section 8): walls are 0.1 m boxes around the rooms and corridors.
+# World of house_obstacle.yaml (docs/world_format.md): walls are 0.1 m boxes around the rooms and corridors.
 frame_id: map
 robot: {x: 0.0, y: 0.0, yaw: 0.0}
 walls:

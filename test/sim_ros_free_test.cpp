@@ -1,4 +1,4 @@
-// The simulator world must build and run without ROS (STYLE.md): nothing under src/sim or
+// The simulator world must build and run without ROS (docs/layout.md): nothing under src/sim or
 // include/lifelong_nav/sim may include a ROS header or use ROS logging.
 #include <gtest/gtest.h>
 

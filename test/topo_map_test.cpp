@@ -1,4 +1,4 @@
-// TopoMap: the shipped maps load with the SPEC §7 counts; every malformed case is refused with its own message.
+// TopoMap: the shipped maps load with the docs/maps.md counts; every malformed case is refused with its own message.
 #include <gtest/gtest.h>
 
 #include <set>
@@ -84,7 +84,7 @@ struct ShippedMap
   const char* file;
   int nodes;
   int goals;
-  int waypoints;  // -1: not fixed by the SPEC
+  int waypoints;  // -1: not fixed by the map format
 };
 
 class ShippedMaps : public ::testing::TestWithParam<ShippedMap>

@@ -1,4 +1,4 @@
-// World-file loading (SPEC §8): the valid fixtures load, every malformed one is refused with a message
+// World-file loading (docs/world_format.md): the valid fixtures load, every malformed one is refused with a message
 // that names the file and the key at fault.
 #include <gtest/gtest.h>
 

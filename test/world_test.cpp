@@ -1,4 +1,4 @@
-// The Bullet world without ROS (issue 5): odometry of a straight run and of a turn in place, a wall that
+// The Bullet world without ROS: odometry of a straight run and of a turn in place, a wall that
 // stops the robot and counts one contact, lidar range to a known wall, and repeatability.
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 #!/bin/bash
-# make demo (SPEC §10): validate and render the shipped maps, check the BFS oracle on every map, train the house,
+# make demo (docs/cli.md): validate and render the shipped maps, check the BFS oracle on every map, train the house,
 # drive Home->D5 and Home->D4 in the simulator, add the cuboid, retrain with beta-decay transfer onto
 # house_obstacle, drive both routes again around the obstacle, write $BUILD_DIR/demo/report.md with plots.
 #

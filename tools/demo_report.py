@@ -27,7 +27,7 @@ from lifelong_nav.transfer_metrics import moving_success  # noqa: E402
 from lifelong_nav.world import WorldError, load_world  # noqa: E402
 
 DRIVE_COLOURS = {"D5": "#d93025", "D4": "#188038"}
-WINDOW = 100  # episodes of the moving training success (SPEC §5)
+WINDOW = 100  # episodes of the moving training success (docs/transfer.md)
 
 
 class ReportError(Exception):
@@ -284,7 +284,7 @@ def main(argv=None):
     L.append("")
     L.append("Jumpstart: mean training success over the first 100 episodes; time to threshold: first episode whose "
              "100-episode moving training success reaches 0.425; time to converge: first evaluation (every 100 "
-             "episodes) with 100 %% test success (SPEC §5). One seed (%s) here, not the ≥ 10-seed statistics of "
+             "episodes) with 100 %% test success (docs/transfer.md). One seed (%s) here, not the ≥ 10-seed statistics of "
              "`make reproduce`." % args.seed)
     L.append("")
     L.append("Test success (`evaluate`, every (start, goal) pair): **before %s** (house model on house), "

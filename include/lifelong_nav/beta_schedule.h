@@ -1,5 +1,5 @@
 /// @file beta_schedule.h
-/// The β schedule of β-decay transfer learning (paper eq. 5 with ε replaced by β, SPEC §5).
+/// The β schedule of β-decay transfer learning (paper eq. 5 with ε replaced by β, docs/transfer.md).
 #pragma once
 
 namespace lifelong_nav

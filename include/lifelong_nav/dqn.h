@@ -1,5 +1,5 @@
 /// @file dqn.h
-/// Deep Q-learning over the navigation MDP (SPEC §3, §4): the configuration of a training run, the agent
+/// Deep Q-learning over the navigation MDP (docs/mdp.md, docs/profiles.md): the configuration of a training run, the agent
 /// (online network, optional target network, Adam, replay) and a reusable training loop with hooks, so the
 /// transfer learner can inject its "experience" action and follow every episode.
 #pragma once
@@ -174,7 +174,7 @@ struct TrainResult
   int converged_episode = -1;  ///< first evaluation with 100 % success and optimal paths, -1 if none
 };
 
-/// The ε-greedy training loop of SPEC §3–4 over a DqnAgent.
+/// The ε-greedy training loop of docs/mdp.md–4 over a DqnAgent.
 class Trainer
 {
 public:

@@ -1,5 +1,5 @@
 /// @file evaluation.h
-/// Tree distances (BFS) and the evaluator of SPEC §6 over any greedy policy.
+/// Tree distances (BFS) and the evaluator of docs/mdp.md over any greedy policy.
 #pragma once
 
 #include <functional>

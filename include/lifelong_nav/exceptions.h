@@ -16,14 +16,14 @@ public:
   }
 };
 
-/// A topological map file that is missing, not YAML or violates the map contract (SPEC §2).
+/// A topological map file that is missing, not YAML or violates the map contract (docs/map_format.md).
 class MapError : public LifelongNavError
 {
 public:
   using LifelongNavError::LifelongNavError;
 };
 
-/// A simulator world file that is missing or malformed (SPEC §8).
+/// A simulator world file that is missing or malformed (docs/world_format.md).
 class WorldError : public LifelongNavError
 {
 public:

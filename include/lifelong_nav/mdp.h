@@ -1,5 +1,5 @@
 /// @file mdp.h
-/// The navigation MDP of SPEC §3 (paper eq. 1, 6, 8) over a TopoMap.
+/// The navigation MDP of docs/mdp.md (paper eq. 1, 6, 8) over a TopoMap.
 #pragma once
 
 #include <array>

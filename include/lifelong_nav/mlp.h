@@ -1,5 +1,5 @@
 /// @file mlp.h
-/// The Q-network of SPEC §4: an MLP n → h → h → 4 with ReLU, whose input is one or two one-hot blocks.
+/// The Q-network of docs/profiles.md: an MLP n → h → h → 4 with ReLU, whose input is one or two one-hot blocks.
 /// The input is given as the indices of its ones ("hot indices"), so the first layer is the sum of one or
 /// two weight columns plus the bias and its gradient touches those columns only.
 /// Parameters live in one flat float buffer (W1, b1, W2, b2, W3, b3; matrices column-major) so an optimiser

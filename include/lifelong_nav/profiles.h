@@ -1,5 +1,5 @@
 /// @file profiles.h
-/// The training profiles: `paper` (SPEC §4, the paper's Tables 2 and 4) and `fast` (ours).
+/// The training profiles: `paper` (docs/profiles.md, the paper's Tables 2 and 4) and `fast` (ours).
 #pragma once
 
 #include <string>

@@ -1,5 +1,5 @@
 /// @file topo_map.h
-/// The topological map of SPEC §2: a ternary tree of named places rooted at Home, plus the virtual
+/// The topological map of docs/map_format.md: a ternary tree of named places rooted at Home, plus the virtual
 /// unknown state U appended as the last state. Loading validates the whole contract and throws MapError.
 #pragma once
 

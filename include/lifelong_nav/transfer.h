@@ -1,5 +1,5 @@
 /// @file transfer.h
-/// β-decay transfer learning (paper §IV-B, SPEC §5): state matching between a source and a target map, β₀
+/// β-decay transfer learning (paper §IV-B, docs/transfer.md): state matching between a source and a target map, β₀
 /// (eq. 7), the four variants, and the experience / exploration / exploitation (EEE) step choice.
 /// ROS-free; the training loop that calls it lives in the DQN trainer.
 #pragma once
@@ -81,7 +81,7 @@ private:
 /// there is nothing to transfer.
 void requireSharedStates(const StateMatching& matching, const TopoMap& source, const TopoMap& target);
 
-/// The transfer variants of SPEC §5.
+/// The transfer variants of docs/transfer.md.
 enum class TransferVariant
 {
   None,          ///< train from scratch (the non-TL baseline): β ≡ 0
@@ -112,7 +112,7 @@ private:
   std::array<Action, kNumActions> map_;
 };
 
-/// Testing success (the SPEC §6 pairs of the target map) of the source agent's greedy policy played on the target
+/// Testing success (the docs/mdp.md pairs of the target map) of the source agent's greedy policy played on the target
 /// map: at every step the source action for the matched (state, goal), mapped by `actions`. A pair fails at a state
 /// or goal the source does not have, at U, on a revisit (a deterministic policy then loops) or after |S| steps.
 /// Beyond the paper: a β₀ that sees decisions rather than names — a turned branch keeps every name (eq. 7 gives 1)
@@ -148,7 +148,7 @@ struct StepChoiceCounts
   }
 };
 
-/// The EEE step choice of SPEC §5 / paper Algorithm 1.
+/// The EEE step choice of docs/transfer.md / paper Algorithm 1.
 ///
 /// Each step: when the current state and the goal both exist in the source map (the goal as a destination) and a
 /// draw u ~ U[0, 1) is below β, the source agent's greedy action, mapped by name ("experience"); otherwise ε-greedy

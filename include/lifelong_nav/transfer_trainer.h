@@ -1,5 +1,5 @@
 /// @file transfer_trainer.h
-/// A β-decay transfer run (SPEC §5): a new DQN agent sized for the target map, trained by the DQN trainer with the
+/// A β-decay transfer run (docs/transfer.md): a new DQN agent sized for the target map, trained by the DQN trainer with the
 /// EEE step choice plugged into its action hook, logged per episode (ε, β, step choices) and evaluated periodically,
 /// plus the Taylor & Stone metrics (jumpstart, time-to-threshold, time-to-converge).
 #pragma once

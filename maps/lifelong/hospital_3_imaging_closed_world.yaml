@@ -1,4 +1,4 @@
-# World of hospital_3_imaging_closed.yaml (SPEC section 8), derived from hospital_world.yaml.
+# World of hospital_3_imaging_closed.yaml (docs/world_format.md), derived from hospital_world.yaml.
 frame_id: map
 robot: {x: 0.0, y: 0.0, yaw: 0.0}
 walls:

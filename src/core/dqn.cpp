@@ -277,7 +277,7 @@ double DqnAgent::update(Rng& rng)
 
 namespace
 {
-// The evaluator of SPEC §6 for the periodic checks, with one shortcut: a greedy policy is deterministic in
+// The evaluator of docs/mdp.md for the periodic checks, with one shortcut: a greedy policy is deterministic in
 // (state, goal), so once a rollout revisits a state it loops forever and can never reach the goal; U is
 // absorbing. Stopping there gives the same success/optimal counts as evaluate() (which walks on to |S| steps)
 // at a fraction of the cost early in training, when most rollouts loop. Failed pairs keep the shortened path.

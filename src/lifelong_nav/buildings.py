@@ -200,7 +200,7 @@ def building_files(name):
     else:
         raise ValueError("unknown building '%s'" % name)
     wname = "%s_world.yaml" % name
-    whead = "World of %s.yaml (SPEC section 8): walls are 0.1 m boxes around the rooms and corridors." % name
+    whead = "World of %s.yaml (docs/world_format.md): walls are 0.1 m boxes around the rooms and corridors." % name
     return (dump_map(name, nodes, wname, header=header, comments=room_names(name)),
             dump_world(world, header=whead))
 

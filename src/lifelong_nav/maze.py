@@ -1,4 +1,4 @@
-"""Moving AI grid maze -> topological tree (SPEC §7), ROS-free.
+"""Moving AI grid maze -> topological tree (docs/maps.md), ROS-free.
 
 Pipeline: parse the ``.map`` grid; find the cell pitch (corridor width + wall thickness) and the
 lattice offsets; check every pixel fits the cell pattern; build the cell graph (cells joined by

@@ -1,4 +1,4 @@
-"""Topological map of SPEC §2, loaded and validated in Python (ROS-free).
+"""Topological map of docs/map_format.md, loaded and validated in Python (ROS-free).
 
 The C++ ``TopoMap`` loader is the strict reference; this module mirrors its rules so that the
 renderer, the maze tool and the rospy transfer manager refuse the same files with messages that
@@ -66,7 +66,7 @@ class TopoMap(object):
         self.home = next(n for n in self.nodes if n.kind == "home")
         self.goals = [n for n in self.nodes if n.kind == "destination"]
 
-    # -- counts (SPEC §2: |S| counts U) --------------------------------------------------------
+    # -- counts (docs/map_format.md: |S| counts U) --------------------------------------------------------
     @property
     def num_nodes(self):
         return len(self.nodes)

@@ -1,4 +1,4 @@
-"""Changed hospitals for the transfer experiments (issue 4), derived from the shipped hospital
+"""Changed hospitals for the transfer experiments, derived from the shipped hospital
 (src/lifelong_nav/buildings.py): the same floor plan with an obstacle, a detour, a new wing, a
 closed wing or a new room, so that every map keeps drivable corridors in its world file.
 
@@ -170,5 +170,5 @@ def map_files(stem):
     comments = buildings.room_names("hospital")
     comments.update(ROOMS)
     text = dump_map(name, nodes, wname, header="\n".join(header), comments=comments)
-    whead = "World of %s.yaml (SPEC section 8), derived from hospital_world.yaml." % name
+    whead = "World of %s.yaml (docs/world_format.md), derived from hospital_world.yaml." % name
     return text, wname, dump_world(world, header=whead)

@@ -1,4 +1,4 @@
-"""β-decay transfer learning metrics (SPEC §5), ROS-free.
+"""β-decay transfer learning metrics (docs/transfer.md), ROS-free.
 
 What is here:
 

@@ -1,4 +1,4 @@
-"""Simulator world files of SPEC §8 (ROS-free): load, write, and the geometry checks on them.
+"""Simulator world files of docs/world_format.md (ROS-free): load, write, and the geometry checks on them.
 
 A world is a spawn pose, walls (oriented boxes given by centre, length along ``yaw``, thickness
 across it) and named obstacles (centre, ``size_x``/``size_y`` in the box frame, ``yaw``). Metres,
@@ -134,7 +134,7 @@ def _f(v):
 
 
 def dump_world(world, header=None):
-    """YAML text of a world in the SPEC §8 format (keys exactly frame_id/robot/walls/obstacles)."""
+    """YAML text of a world in the docs/world_format.md format (keys exactly frame_id/robot/walls/obstacles)."""
     lines = [("# " + h).rstrip() for h in (header or "").strip("\n").splitlines()]
     lines.append("frame_id: %s" % world.frame_id)
     x, y, yaw = world.robot

@@ -64,7 +64,7 @@ bool Tb3SimRos::init()
 {
   if (!pnh_.getParam("world", world_path_) || world_path_.empty())
   {
-    ROS_FATAL("tb3_sim_node: the parameter ~world (path of a world file, SPEC §8) is required");
+    ROS_FATAL("tb3_sim_node: the parameter ~world (path of a world file, docs/world_format.md) is required");
     return false;
   }
   if (!readRate(pnh_, "real_time_factor", real_time_factor_, true) ||

@@ -1,5 +1,5 @@
 /// @file tb3_sim_ros.h
-/// ROS wrapper of the Bullet world (SPEC §8): steps lifelong_nav::sim::World at ~physics_rate, paces
+/// ROS wrapper of the Bullet world (docs/world_format.md): steps lifelong_nav::sim::World at ~physics_rate, paces
 /// it at ~real_time_factor against the wall clock (0 = as fast as possible), and publishes /clock,
 /// odom, tf (odom → base_footprint, static map → odom and base_footprint → base_scan), scan and
 /// ~collisions. Subscribes cmd_vel (with a watchdog); services ~reset_pose, ~add_obstacle, ~remove_obstacle.

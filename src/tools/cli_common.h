@@ -47,7 +47,7 @@ private:
   bool help_ = false;
 };
 
-/// Runs a tool's body and maps what escapes it to the exit codes of SPEC §10: a UsageError or a core error
+/// Runs a tool's body and maps what escapes it to the exit codes of docs/cli.md: a UsageError or a core error
 /// (bad file, bad model, bad argument) → one message on stderr and 2; anything else → "internal error" and 1.
 int runTool(const char* tool, const std::function<int()>& body);
 

@@ -1,4 +1,4 @@
-// evaluate — greedy test of a trained model on every (start, goal) pair of its map (SPEC §6, §10).
+// evaluate — greedy test of a trained model on every (start, goal) pair of its map (docs/mdp.md, docs/cli.md).
 #include <chrono>
 #include <iostream>
 #include <string>

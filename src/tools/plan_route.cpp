@@ -1,5 +1,5 @@
 // plan_route — the route a trained model (or the BFS oracle) takes from one node to another, as node names and
-// as metric poses through the corridors' `via` corners, ready for the path follower (SPEC §6, §10).
+// as metric poses through the corridors' `via` corners, ready for the path follower (docs/mdp.md, docs/cli.md).
 #include <chrono>
 #include <cmath>
 #include <iostream>
@@ -159,7 +159,7 @@ int main(int argc, char** argv)
     }
     else
     {
-      // The same rollout as the evaluator's (SPEC §6): greedy, at most |S| steps, U ends it.
+      // The same rollout as the evaluator's (docs/mdp.md): greedy, at most |S| steps, U ends it.
       Episode ep(mdp, start, goal);
       while (!ep.done())
         ep.step(policy(ep.state(), goal));

@@ -1,4 +1,4 @@
-// train — train a DQN planner on a topological map (SPEC §4, §10) and write the model file.
+// train — train a DQN planner on a topological map (docs/profiles.md, docs/cli.md) and write the model file.
 #include <cmath>
 #include <cstdio>
 #include <deque>

@@ -1,4 +1,4 @@
-// transfer — β-decay transfer learning (SPEC §5, §10): train a new planner for a changed map, guided by the model
+// transfer — β-decay transfer learning (docs/transfer.md, docs/cli.md): train a new planner for a changed map, guided by the model
 // trained on the old map, and write the new model.
 #include <cstdio>
 #include <deque>

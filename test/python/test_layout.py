@@ -1,4 +1,4 @@
-"""The ROS-free parts stay ROS-free (STYLE.md): no ROS header in the core, the simulator world or the tools."""
+"""The ROS-free parts stay ROS-free (docs/layout.md): no ROS header in the core, the simulator world or the tools."""
 import os
 import re
 

@@ -1,4 +1,4 @@
-"""Shipped maps (maps/*.yaml) and their worlds: SPEC §7 counts, drivable corridors, the obstacle
+"""Shipped maps (maps/*.yaml) and their worlds: docs/maps.md counts, drivable corridors, the obstacle
 variant, and the renderer."""
 
 import json
@@ -17,7 +17,7 @@ from lifelong_nav.topomap import branch_mismatches, load_map  # noqa: E402
 from lifelong_nav.world import Box, load_world, polyline_clearance, segment_box_distance  # noqa: E402
 
 MAPS = os.path.join(REPO, "maps")
-# SPEC §7: nodes (Home included), |S| with U, destinations, waypoints.
+# docs/maps.md: nodes (Home included), |S| with U, destinations, waypoints.
 COUNTS = {
     "house": (14, 15, 8, 5),
     "house_obstacle": (18, 19, 8, 9),

@@ -1,4 +1,4 @@
-"""maze_to_topomap (SPEC §7, §10): Moving AI grid -> topological tree + world.
+"""maze_to_topomap (docs/maps.md, docs/cli.md): Moving AI grid -> topological tree + world.
 
 The expected junctions and dead ends are counted here straight from the grid text, sampling
 pixels at the cell pitch the data README states, independently of the tool's lattice detection.

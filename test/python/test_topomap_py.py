@@ -1,4 +1,4 @@
-"""Python map loader (src/lifelong_nav/topomap.py): SPEC §2 validation, BFS distances, YAML round trip."""
+"""Python map loader (src/lifelong_nav/topomap.py): docs/map_format.md validation, BFS distances, YAML round trip."""
 
 import os
 import sys
@@ -35,7 +35,7 @@ def test_good_map_counts_and_state_order():
     assert m.edge_polyline("D2") == [(2.0, 0.0), (2.5, -0.5), (2.0, -1.5)]
 
 
-# One malformed case per SPEC §2 rule: (text, words the message must contain besides the file name).
+# One malformed case per docs/map_format.md rule: (text, words the message must contain besides the file name).
 MALFORMED = {
     "duplicate name": (_replace("name: D2,", "name: D1,"), ["D1", "duplicate"]),
     "unknown parent": (_replace("parent: V1, branch: left", "parent: V9, branch: left"), ["D1", "V9"]),

@@ -117,7 +117,7 @@ for s in $ABL_SEEDS; do
 done
 
 /usr/bin/python3 "$HERE/report.py" --runs "$RUNS_DIR" --maps "$MAPS" --out "$OUT"
-# Transfer learning (issue 4): Tables 5-7, Fig. 16, hospital changes, lifelong sequence -> docs/results/transfer/.
+# Transfer learning: Tables 5-7, Fig. 16, hospital changes, lifelong sequence -> docs/results/transfer/.
 if [ "${SKIP_TRANSFER:-0}" != 1 ]; then
   BUILD_DIR="$BUILD_DIR" WORK_DIR="$RUNS_DIR/transfer" bash "$HERE/transfer_all.sh"
 fi

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Transfer-learning reproduction (issue 4): paper Tables 5-7 + Fig. 16 on house -> house_obstacle, two hospital
+# Transfer-learning reproduction: paper Tables 5-7 + Fig. 16 on house -> house_obstacle, two hospital
 # changes of our design and the five-step lifelong sequence. Outputs in docs/results/transfer/.
 #
 #   BUILD_DIR   build tree with the train and transfer tools (default <repo>/build)

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Transfer on changes of our own design (issue 4): two hospital changes and a five-step lifelong sequence.
+"""Transfer on changes of our own design: two hospital changes and a five-step lifelong sequence.
 
 1. hospital -> hospital_blocked (main corridor blocked, detour) and hospital -> hospital_wing (new wing with
    new destinations): every variant and our options, --seeds seeds, source agents trained on the hospital.

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Paper Tables 5-7 and Fig. 16 on house -> house_obstacle, over many seeds (SPEC §5, issue 4).
+"""Paper Tables 5-7 and Fig. 16 on house -> house_obstacle, over many seeds (docs/transfer.md).
 
 For every seed s: a source agent trained on maps/house.yaml (paper profile, seed s), then a transfer run on
 maps/house_obstacle.yaml for each variant (seed s). Writes docs/results/transfer/house_obstacle.{md,json} and

@@ -1,5 +1,5 @@
 /// @file world_file.h
-/// The simulator world file of SPEC §8: the spawn pose, static walls and named obstacles, all boxes
+/// The simulator world file of docs/world_format.md: the spawn pose, static walls and named obstacles, all boxes
 /// standing on the floor. Loading is strict: unknown keys, missing or non-finite numbers and
 /// non-positive sizes are refused with a WorldError naming the file and the key.
 #pragma once
