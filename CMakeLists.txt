@@ -35,10 +35,10 @@ catkin_package(
 set(LN_GTEST_DIR ${CMAKE_BINARY_DIR}/gtest)
 function(ln_add_gtest name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBRARIES" ${ARGN})
-  add_executable(${name} ${T_SOURCES})
-  target_link_libraries(${name} ${T_LIBRARIES} GTest::gtest GTest::gtest_main pthread)
-  target_compile_definitions(${name} PRIVATE LN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${LN_GTEST_DIR})
+  add_executable(lifelong_nav_${name} ${T_SOURCES})
+  target_link_libraries(lifelong_nav_${name} ${T_LIBRARIES} GTest::gtest GTest::gtest_main pthread)
+  target_compile_definitions(lifelong_nav_${name} PRIVATE LN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  set_target_properties(lifelong_nav_${name} PROPERTIES OUTPUT_NAME ${name} RUNTIME_OUTPUT_DIRECTORY ${LN_GTEST_DIR})
 endfunction()
 
 # One file per area, so the parts can grow independently. LN_AREAS lets a developer configure a subset.

@@ -6,8 +6,9 @@ add_library(lifelong_nav_core
 target_include_directories(lifelong_nav_core PUBLIC include ${EIGEN3_INCLUDE_DIRS})
 target_link_libraries(lifelong_nav_core PUBLIC yaml-cpp)
 
-add_executable(validate_map src/tools/validate_map.cpp)
-target_link_libraries(validate_map lifelong_nav_core)
+add_executable(lifelong_nav_validate_map src/tools/validate_map.cpp)
+set_target_properties(lifelong_nav_validate_map PROPERTIES OUTPUT_NAME validate_map)
+target_link_libraries(lifelong_nav_validate_map lifelong_nav_core)
 
 ln_add_gtest(topo_map_test SOURCES test/topo_map_test.cpp LIBRARIES lifelong_nav_core)
 ln_add_gtest(mdp_test SOURCES test/mdp_test.cpp LIBRARIES lifelong_nav_core)

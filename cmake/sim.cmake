@@ -13,15 +13,17 @@ target_link_libraries(lifelong_nav_sim PUBLIC ${BULLET_LIBRARIES} yaml-cpp)
 set_target_properties(lifelong_nav_sim PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # ROS nodes: classes in src/ros, thin mains.
-add_executable(tb3_sim_node src/ros/tb3_sim_ros.cpp src/ros/tb3_sim_node.cpp)
-target_include_directories(tb3_sim_node SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
-target_link_libraries(tb3_sim_node lifelong_nav_sim ${catkin_LIBRARIES})
-add_dependencies(tb3_sim_node ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
+add_executable(lifelong_nav_tb3_sim_node src/ros/tb3_sim_ros.cpp src/ros/tb3_sim_node.cpp)
+set_target_properties(lifelong_nav_tb3_sim_node PROPERTIES OUTPUT_NAME tb3_sim_node)
+target_include_directories(lifelong_nav_tb3_sim_node SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(lifelong_nav_tb3_sim_node lifelong_nav_sim ${catkin_LIBRARIES})
+add_dependencies(lifelong_nav_tb3_sim_node ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
 
-add_executable(path_follower_node src/ros/path_follower_ros.cpp src/ros/path_follower_node.cpp)
-target_include_directories(path_follower_node SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
-target_link_libraries(path_follower_node lifelong_nav_sim ${catkin_LIBRARIES})
-add_dependencies(path_follower_node ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
+add_executable(lifelong_nav_path_follower_node src/ros/path_follower_ros.cpp src/ros/path_follower_node.cpp)
+set_target_properties(lifelong_nav_path_follower_node PROPERTIES OUTPUT_NAME path_follower_node)
+target_include_directories(lifelong_nav_path_follower_node SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(lifelong_nav_path_follower_node lifelong_nav_sim ${catkin_LIBRARIES})
+add_dependencies(lifelong_nav_path_follower_node ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
 
 # Unit tests without roscore.
 ln_add_gtest(world_test SOURCES test/world_test.cpp LIBRARIES lifelong_nav_sim)
@@ -30,6 +32,7 @@ ln_add_gtest(follower_controller_test SOURCES test/follower_controller_test.cpp 
 ln_add_gtest(sim_ros_free_test SOURCES test/sim_ros_free_test.cpp)
 
 # Real-time factor benchmark (ROS-free); bench/run_sim_bench.sh runs it and writes docs/bench_sim.md.
-add_executable(sim_bench bench/sim_bench.cpp)
-target_link_libraries(sim_bench lifelong_nav_sim)
-set_target_properties(sim_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+add_executable(lifelong_nav_sim_bench bench/sim_bench.cpp)
+set_target_properties(lifelong_nav_sim_bench PROPERTIES OUTPUT_NAME sim_bench)
+target_link_libraries(lifelong_nav_sim_bench lifelong_nav_sim)
+set_target_properties(lifelong_nav_sim_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)

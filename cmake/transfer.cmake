@@ -8,11 +8,12 @@ target_link_libraries(lifelong_nav_transfer PUBLIC lifelong_nav_dqn)
 set_target_properties(lifelong_nav_transfer PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # After catkin_package: lands in devel/lib/lifelong_nav, so `rosrun lifelong_nav transfer`.
-add_executable(transfer src/tools/transfer.cpp)
-target_link_libraries(transfer lifelong_nav_transfer lifelong_nav_cli)
+add_executable(lifelong_nav_transfer_tool src/tools/transfer.cpp)
+set_target_properties(lifelong_nav_transfer_tool PROPERTIES OUTPUT_NAME transfer)
+target_link_libraries(lifelong_nav_transfer_tool lifelong_nav_transfer lifelong_nav_cli)
 
 ln_add_gtest(transfer_test SOURCES test/transfer_test.cpp LIBRARIES lifelong_nav_transfer)
 ln_add_gtest(transfer_trainer_test SOURCES test/transfer_trainer_test.cpp LIBRARIES lifelong_nav_transfer)
-add_dependencies(transfer_trainer_test transfer train)
-target_compile_definitions(transfer_trainer_test PRIVATE LN_TRANSFER_BIN="$<TARGET_FILE:transfer>"
-                                                         LN_TRAIN_BIN="$<TARGET_FILE:train>")
+add_dependencies(lifelong_nav_transfer_trainer_test lifelong_nav_transfer_tool lifelong_nav_train)
+target_compile_definitions(lifelong_nav_transfer_trainer_test PRIVATE LN_TRANSFER_BIN="$<TARGET_FILE:lifelong_nav_transfer_tool>"
+                                                         LN_TRAIN_BIN="$<TARGET_FILE:lifelong_nav_train>")

@@ -141,7 +141,7 @@ TEST(Dqn, ExplorationSkipsActionsSeenToReachUnknown)
     DqnConfig c = tinyConfig(400);
     c.epsilon_min = 1.0;
     c.updates_per_step = 0;
-    c.explore_avoid_known_unknown = avoid;
+    c.explore_safe = avoid;
     DqnAgent agent(mdp, c, 3);
     Trainer trainer(mdp, agent, 3);
     int ends = 0;
@@ -161,8 +161,8 @@ TEST(Dqn, ExplorationSkipsActionsSeenToReachUnknown)
 TEST(Dqn, FastProfileExploresAroundKnownDeadEndsAndThePaperDoesNot)
 {
   const TopoMap map = TopoMap::load(kMaps + "house.yaml");
-  EXPECT_TRUE(fastProfile(map).explore_avoid_known_unknown);
-  EXPECT_FALSE(paperProfile(map).explore_avoid_known_unknown);
+  EXPECT_TRUE(fastProfile(map).explore_safe);
+  EXPECT_FALSE(paperProfile(map).explore_safe);
 }
 
 TEST(Dqn, FastReplayHoldsSixtyFourLongEpisodesOnLargeMaps)

@@ -46,9 +46,9 @@ struct DqnConfig
   bool sparse_adam = false;        ///< lazy Adam for the W1 columns (moments of untouched columns not decayed)
   bool stop_when_optimal = false;  ///< stop at the first evaluation with 100 % success and optimal paths
   int eval_every = 0;              ///< evaluate the greedy policy every N episodes (0: never during training)
-  /// ε-random actions skip the (state, action) pairs this run has already seen lead to U (transitions are
+  /// Safe exploration (`--explore-safe`): ε-random actions skip the (state, action) pairs this run has already seen lead to U (transitions are
   /// deterministic, so one sighting is proof); greedy actions are unchanged. Uniform when every action is known bad.
-  bool explore_avoid_known_unknown = false;
+  bool explore_safe = false;
 
   /// Single-goal network of Table 1 (input one-hot(s) only, n = |S|, every episode heads for this state). -1: off.
   int fixed_goal = -1;

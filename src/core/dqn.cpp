@@ -412,7 +412,7 @@ EpisodeRecord Trainer::runEpisode()
     if (!(hook_ && hook_(ctx, rng_, a)))
     {
       const uint8_t* known_bad =
-          c.explore_avoid_known_unknown ? &leads_to_unknown_[static_cast<size_t>(kNumActions * s)] : nullptr;
+          c.explore_safe ? &leads_to_unknown_[static_cast<size_t>(kNumActions * s)] : nullptr;
       a = agent_->epsilonGreedy(s, goal, epsilon_, rng_, known_bad);
     }
     const StepResult r = ep.step(a);

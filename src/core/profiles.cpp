@@ -69,7 +69,7 @@ DqnConfig fastProfile(const TopoMap& map)
   c.her_goals = -1;
   // Random actions skip moves already seen to end in U, so exploring walks last instead of dying in a few steps
   // and reach the far destinations (docs/dqn.md, ablation). Greedy actions and the MDP are unchanged.
-  c.explore_avoid_known_unknown = true;
+  c.explore_safe = true;
   c.sparse_adam = true;
   c.adam.learning_rate = 0.002;
   c.batch_size = 64;

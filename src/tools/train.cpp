@@ -95,7 +95,7 @@ int main(int argc, char** argv)
     c.sparse_adam = args.integer("sparse-adam", c.sparse_adam, 0, 1) != 0;
     c.updates_per_step = static_cast<int>(args.integer("updates-per-step", c.updates_per_step, 0, 1000));
     c.stop_when_optimal = args.integer("stop-when-optimal", c.stop_when_optimal, 0, 1) != 0;
-    c.explore_avoid_known_unknown = args.integer("explore-safe", c.explore_avoid_known_unknown, 0, 1) != 0;
+    c.explore_safe = args.integer("explore-safe", c.explore_safe, 0, 1) != 0;
     if (args.has("fixed-goal"))
     {
       const std::string name = args.str("fixed-goal");
@@ -215,7 +215,7 @@ int main(int argc, char** argv)
         .add("goals", map.numGoals())
         .add("hidden", c.hidden)
         .add("batch_size", c.batch_size)
-        .add("explore_safe", c.explore_avoid_known_unknown)
+        .add("explore_safe", c.explore_safe)
         .add("epsilon_decay", trainer.epsilonDecay())
         .add("final_epsilon", trainer.epsilon())
         .add("training_success_rate", train_success)

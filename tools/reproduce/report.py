@@ -230,7 +230,7 @@ def main():
     # ---- the paper profile plus one exploration change (ours) --------------------------------------------
     safe_maps = [m for m in ("house", "hospital", "maze") if seeds_of(runs, "safe_paper_" + m)]
     if safe_maps:
-        md += ["## The paper profile with exploration around known dead ends (ours, `--explore-safe 1`)", "",
+        md += ["## The paper profile with safe exploration (ours, `--explore-safe 1`)", "",
                "Everything as in Table 4 except that an ε-random action skips the moves this run has already seen "
                "end in U. Same seeds as the paper-profile runs above.", "",
                "| map | seeds | at 100 % | ≥ paper's figure | testing success (mean ± sd, min) | paper profile, same seeds: "
@@ -350,10 +350,10 @@ def main():
            "or at the episode cap.", "",
            "| map | variant | seeds at 100 % optimal | episodes | env steps | wall s | final optimal rate |",
            "|---|---|---|---|---|---|---|"]
-    variants = (("full", "fast profile (HER, exploration around known dead ends, online bootstrap, lazy Adam, "
+    variants = (("full", "fast profile (HER, safe exploration, online bootstrap, lazy Adam, "
                          "α 0.002, batch 64)"),
                 ("noher", "− hindsight relabelling"),
-                ("noexplore", "− exploration around known dead ends (plain ε-greedy)"),
+                ("noexplore", "− safe exploration (plain ε-greedy)"),
                 ("target", "+ target network (hard copy every 250 updates)"),
                 ("double", "+ target network + double DQN"), ("denseadam", "dense Adam instead of lazy"),
                 ("lr001", "α = 0.001 instead of 0.002"), ("b32", "batch 32 instead of 64"))
