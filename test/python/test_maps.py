@@ -182,7 +182,7 @@ def test_shipped_building_files_are_reproducible(tmp_path):
 
 def test_moving_ai_grids_are_shipped_with_their_licence():
     d = os.path.join(REPO, "data", "movingai")
-    for f in ("maze512-32-6.map", "maze512-32-0.map", "maze512-16-0.map"):
+    for f in ("maze512-32-6.map", "maze512-32-0.map", "maze512-16-0.map", "maze512-8-0.map"):
         with open(os.path.join(d, f)) as fh:
             assert fh.readline().startswith("type ")
     readme = open(os.path.join(d, "README.md")).read()
