@@ -53,3 +53,11 @@ target_include_directories(lifelong_nav_dqn_bench SYSTEM PRIVATE ${EIGEN3_INCLUD
 target_compile_options(lifelong_nav_dqn_bench PRIVATE ${LN_DQN_FLAGS})
 target_link_libraries(lifelong_nav_dqn_bench lifelong_nav_dqn)
 set_target_properties(lifelong_nav_dqn_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+
+# Scale diagnostics (docs/dqn.md, "Scale"): per-distance decision accuracy, Q gaps and flips at every evaluation.
+add_executable(lifelong_nav_scale_diag bench/scale_diag.cpp)
+set_target_properties(lifelong_nav_scale_diag PROPERTIES OUTPUT_NAME scale_diag)
+target_compile_options(lifelong_nav_scale_diag PRIVATE ${LN_DQN_FLAGS})
+target_include_directories(lifelong_nav_scale_diag PRIVATE src/tools)
+target_link_libraries(lifelong_nav_scale_diag lifelong_nav_cli)
+set_target_properties(lifelong_nav_scale_diag PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)

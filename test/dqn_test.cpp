@@ -125,6 +125,43 @@ TEST(Dqn, HindsightRelabelsWithEveryGoal)
   }
 }
 
+TEST(Dqn, MarkovRewardsStoreTheStepRewardWhereTheEpisodePaidTheRevisitPenalty)
+{
+  // ε = 1 with safe exploration: long random walks that go back up the tree, so episodes pay revisit penalties.
+  const TopoMap map = TopoMap::load(kMaps + "house.yaml");
+  const NavMdp mdp(map);
+  auto run = [&](bool markov, int& revisit_rewards, double& episode_reward) {
+    DqnConfig c = tinyConfig(200);
+    c.epsilon_min = 1.0;
+    c.updates_per_step = 0;
+    c.explore_safe = true;
+    c.her_goals = -1;
+    c.markov_rewards = markov;
+    DqnAgent agent(mdp, c, 4);
+    Trainer trainer(mdp, agent, 4);
+    episode_reward = 0.0;
+    trainer.setEpisodeCallback([&](const EpisodeRecord& r) { episode_reward += r.reward; });
+    trainer.run();
+    revisit_rewards = 0;
+    for (size_t i = 0; i < agent.replay().size(); ++i)
+    {
+      const Transition& t = agent.replay()[i];
+      revisit_rewards += t.reward == static_cast<float>(mdp.rewards().revisit);
+      if (!t.done)
+      {
+        EXPECT_TRUE(t.reward == -1.f || t.reward == -10.f);
+      }
+    }
+  };
+  int with_penalty = 0, markov = 0;
+  double reward_with = 0.0, reward_markov = 0.0;
+  run(false, with_penalty, reward_with);
+  run(true, markov, reward_markov);
+  EXPECT_GT(with_penalty, 100) << "the walks should revisit nodes";
+  EXPECT_EQ(markov, 0);
+  EXPECT_EQ(reward_markov, reward_with) << "the episodes themselves (and their eq. 8 rewards) are unchanged";
+}
+
 TEST(Dqn, ExplorationSkipsActionsSeenToReachUnknown)
 {
   // ε = 1 throughout, no learning: every action is exploration. With the option on, each (state, action) that

@@ -49,6 +49,11 @@ struct DqnConfig
   /// Safe exploration (`--explore-safe`): ε-random actions skip the (state, action) pairs this run has already seen lead to U (transitions are
   /// deterministic, so one sighting is proof); greedy actions are unchanged. Uniform when every action is known bad.
   bool explore_safe = false;
+  /// Markov rewards (`--markov-rewards`): stored transitions carry eq. 8's step reward where the episode paid the
+  /// revisit penalty. The network's input (s, g) cannot tell a revisit from a first visit, so with the penalty in its
+  /// targets it learns the values of a history it cannot see (docs/dqn.md, "Scale"). The episode's own reward is
+  /// unchanged.
+  bool markov_rewards = false;
 
   /// Single-goal network of Table 1 (input one-hot(s) only, n = |S|, every episode heads for this state). -1: off.
   int fixed_goal = -1;

@@ -426,7 +426,13 @@ EpisodeRecord Trainer::runEpisode()
     t.reward = static_cast<float>(r.reward);
     t.action = static_cast<uint8_t>(a);
     t.done = r.terminal ? 1 : 0;  // truncation bootstraps
-    storeWithHindsight(t, !r.terminal && t.reward == revisit_reward);
+    bool revisit = !r.terminal && t.reward == revisit_reward;
+    if (revisit && c.markov_rewards)
+    {
+      t.reward = static_cast<float>(mdp_->rewards().step);
+      revisit = false;
+    }
+    storeWithHindsight(t, revisit);
     if (agent_->ready())
       for (int k = 0; k < c.updates_per_step; ++k)
         agent_->update(rng_);
