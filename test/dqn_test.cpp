@@ -162,6 +162,46 @@ TEST(Dqn, MarkovRewardsStoreTheStepRewardWhereTheEpisodePaidTheRevisitPenalty)
   EXPECT_EQ(reward_markov, reward_with) << "the episodes themselves (and their eq. 8 rewards) are unchanged";
 }
 
+TEST(Dqn, DistinctReplayKeepsEachExperiencedTransitionOnce)
+{
+  const TopoMap map = TopoMap::load(kMaps + "house.yaml");
+  const NavMdp mdp(map);
+  DqnConfig c = tinyConfig(300);
+  c.epsilon_min = 1.0;
+  c.updates_per_step = 0;
+  c.replay_distinct = true;
+  DqnAgent agent(mdp, c, 5);
+  Trainer trainer(mdp, agent, 5);
+  std::vector<char> taken(static_cast<size_t>(kNumActions * mdp.numStates()), 0);
+  trainer.setActionHook([&](const StepContext& ctx, Rng& rng, Action& a) {
+    a = static_cast<Action>(rng.below(kNumActions));
+    taken[static_cast<size_t>(kNumActions * ctx.state + static_cast<int>(a))] = 1;
+    return true;
+  });
+  const TrainResult r = trainer.run();
+  size_t distinct = 0;
+  for (char t : taken)
+    distinct += t;
+  EXPECT_GT(r.env_steps, static_cast<int64_t>(4 * distinct)) << "the walks should repeat transitions";
+  EXPECT_EQ(agent.distinctTransitions(), distinct);
+  EXPECT_EQ(agent.replay().size(), 0u) << "no time-ordered buffer";
+}
+
+TEST(Dqn, DistinctReplayLearnsTheHouse)
+{
+  const TopoMap map = TopoMap::load(kMaps + "house.yaml");
+  const NavMdp mdp(map);
+  DqnConfig c = fastProfile(map);
+  c.replay_distinct = true;
+  DqnAgent agent(mdp, c, 0);
+  Trainer trainer(mdp, agent, 0);
+  const TrainResult r = trainer.run();
+  const EvaluationResult ev = evaluate(mdp, TreeDistances(map), agent.policy());
+  EXPECT_EQ(ev.optimal, ev.pairs);
+  EXPECT_GT(r.converged_episode, 0);
+  EXPECT_LE(agent.distinctTransitions(), static_cast<size_t>(kNumActions * (mdp.numStates() - 1)));
+}
+
 TEST(Dqn, ExplorationSkipsActionsSeenToReachUnknown)
 {
   // ε = 1 throughout, no learning: every action is exploration. With the option on, each (state, action) that

@@ -54,6 +54,11 @@ struct DqnConfig
   /// targets it learns the values of a history it cannot see (docs/dqn.md, "Scale"). The episode's own reward is
   /// unchanged.
   bool markov_rewards = false;
+  /// Distinct-transition replay (`--replay-distinct`): the memory is the set of distinct (s, a, s') this run has
+  /// experienced (transitions are deterministic, so each is kept once and never forgotten), and a batch draws a
+  /// transition uniformly from it and a goal uniformly from G, with eq. 8's reward for that goal, the revisit
+  /// penalty left out (as markov_rewards). Replaces the time-ordered buffer and hindsight relabelling.
+  bool replay_distinct = false;
 
   /// Single-goal network of Table 1 (input one-hot(s) only, n = |S|, every episode heads for this state). -1: off.
   int fixed_goal = -1;
@@ -108,9 +113,12 @@ public:
   /// The greedy policy, for evaluate(). It refers to this agent.
   Policy policy() const;
 
-  void remember(const Transition& t)
+  /// Store an experienced transition (in the distinct-transition memory when replay_distinct is on).
+  void remember(const Transition& t);
+  /// Distinct (state, action) pairs remembered (replay_distinct only).
+  size_t distinctTransitions() const
   {
-    replay_.add(t);
+    return edges_.size();
   }
   /// Whether the buffer holds enough transitions to learn.
   bool ready() const;
@@ -127,7 +135,11 @@ private:
   std::unique_ptr<Mlp> target_;
   Adam adam_;
   ReplayBuffer replay_;
+  std::vector<int32_t> edge_next_;  ///< |S| x 4: s' of a remembered (s, a), -1 if never seen (replay_distinct)
+  std::vector<uint32_t> edges_;     ///< remembered (s, a) as 4 s + a, in the order first seen
+  int64_t remembered_ = 0;
   int64_t updates_ = 0;
+  std::vector<Transition> batch_;
   // Batch scratch.
   std::vector<uint32_t> idx_;
   std::vector<int> hot0_, hot1_, thot0_, thot1_;

@@ -72,6 +72,30 @@ private:
   unsigned saved_ = 0;
 };
 
+// A transition relabelled for another goal: reward and done follow from s' (eq. 8), the revisit penalty only
+// when the episode paid it and the caller keeps it.
+Transition relabelled(const Transition& t, int goal, const Rewards& R, int unknown, bool revisit)
+{
+  Transition h = t;
+  h.goal = goal;
+  if (t.next == goal)
+  {
+    h.reward = static_cast<float>(R.goal);
+    h.done = 1;
+  }
+  else if (t.next == unknown)
+  {
+    h.reward = static_cast<float>(R.unknown);
+    h.done = 1;
+  }
+  else
+  {
+    h.reward = static_cast<float>(revisit ? R.revisit : R.step);
+    h.done = 0;
+  }
+  return h;
+}
+
 int argmax4(const float* q)
 {
   int best = 0;
@@ -103,7 +127,7 @@ DqnAgent::DqnAgent(const NavMdp& mdp, const DqnConfig& config, const Mlp& networ
     config_(config),
     online_(network),
     adam_(network.numParams(), config.adam),
-    replay_(config.replay_capacity)
+    replay_(config.replay_distinct ? 1 : config.replay_capacity)
 {
   checkConfig(mdp, config);
   const MlpShape want = shapeFor(mdp, config);
@@ -113,6 +137,24 @@ DqnAgent::DqnAgent(const NavMdp& mdp, const DqnConfig& config, const Mlp& networ
   config_.hidden = network.shape().hidden;
   if (config_.target_update_period > 0)
     target_.reset(new Mlp(online_));
+  if (config_.replay_distinct)
+    edge_next_.assign(static_cast<size_t>(kNumActions * mdp.numStates()), -1);
+}
+
+void DqnAgent::remember(const Transition& t)
+{
+  ++remembered_;
+  if (!config_.replay_distinct)
+  {
+    replay_.add(t);
+    return;
+  }
+  const size_t key = static_cast<size_t>(kNumActions * t.state + t.action);
+  if (edge_next_[key] < 0)
+  {
+    edge_next_[key] = t.next;
+    edges_.push_back(static_cast<uint32_t>(key));
+  }
 }
 
 void DqnAgent::syncTarget()
@@ -172,7 +214,8 @@ Policy DqnAgent::policy() const
 
 bool DqnAgent::ready() const
 {
-  return replay_.size() >= static_cast<size_t>(std::max(config_.learning_starts, 1)) && config_.updates_per_step > 0;
+  const int64_t stored = config_.replay_distinct ? remembered_ : static_cast<int64_t>(replay_.size());
+  return stored >= std::max(config_.learning_starts, 1) && config_.updates_per_step > 0;
 }
 
 double DqnAgent::update(Rng& rng)
@@ -180,7 +223,40 @@ double DqnAgent::update(Rng& rng)
   const FlushDenormals ftz;
   const int B = config_.batch_size;
   const bool single = config_.fixed_goal >= 0;
-  replay_.sample(rng, B, idx_);
+  batch_.resize(static_cast<size_t>(B));
+  if (config_.replay_distinct)
+  {
+    // A remembered transition, uniformly, with a goal drawn uniformly from G other than its own state.
+    const TopoMap& map = mdp_->map();
+    const std::vector<int>& goals = map.goals();
+    const uint32_t G = static_cast<uint32_t>(goals.size());
+    for (Transition& t : batch_)
+    {
+      const uint32_t key = edges_[rng.below(static_cast<uint32_t>(edges_.size()))];
+      t.state = static_cast<int32_t>(key / kNumActions);
+      t.action = static_cast<uint8_t>(key % kNumActions);
+      t.next = edge_next_[key];
+      int goal = config_.fixed_goal;
+      if (!single)
+      {
+        const int own = map.goalIndex(t.state);
+        if (own >= 0 && G > 1)
+        {
+          const uint32_t k = rng.below(G - 1);
+          goal = goals[k >= static_cast<uint32_t>(own) ? k + 1 : k];
+        }
+        else
+          goal = goals[rng.below(G)];
+      }
+      t = relabelled(t, goal, mdp_->rewards(), map.unknownState(), false);
+    }
+  }
+  else
+  {
+    replay_.sample(rng, B, idx_);
+    for (int b = 0; b < B; ++b)
+      batch_[static_cast<size_t>(b)] = replay_[idx_[static_cast<size_t>(b)]];
+  }
 
   // Columns 0..B-1: s. When the online net bootstraps (no target net) or selects (double DQN), the
   // non-terminal s' follow in columns B.. of the same forward.
@@ -192,7 +268,7 @@ double DqnAgent::update(Rng& rng)
   boot_.clear();
   for (int b = 0; b < B; ++b)
   {
-    const Transition& t = replay_[idx_[static_cast<size_t>(b)]];
+    const Transition& t = batch_[static_cast<size_t>(b)];
     hotIndices(t.state, t.goal, hot0_[static_cast<size_t>(b)], hot1_[static_cast<size_t>(b)]);
     if (!t.done)
     {
@@ -217,7 +293,7 @@ double DqnAgent::update(Rng& rng)
   // Bootstrap values max_a' Q'(s', a') for the non-terminal samples.
   y_.resize(static_cast<size_t>(B));
   for (int b = 0; b < B; ++b)
-    y_[static_cast<size_t>(b)] = replay_[idx_[static_cast<size_t>(b)]].reward;
+    y_[static_cast<size_t>(b)] = batch_[static_cast<size_t>(b)].reward;
   if (K > 0)
   {
     const float gamma = static_cast<float>(config_.gamma);
@@ -253,7 +329,7 @@ double DqnAgent::update(Rng& rng)
   double loss = 0.0;
   for (int b = 0; b < B; ++b)
   {
-    const int a = replay_[idx_[static_cast<size_t>(b)]].action;
+    const int a = batch_[static_cast<size_t>(b)].action;
     const float err = q_[static_cast<size_t>(kNumActions * b + a)] - y_[static_cast<size_t>(b)];
     loss += static_cast<double>(err) * err;
     dq_[static_cast<size_t>(kNumActions * b + a)] = 2.f * err / static_cast<float>(B);
@@ -341,7 +417,7 @@ void Trainer::storeWithHindsight(const Transition& t, bool revisit)
 {
   agent_->remember(t);
   const DqnConfig& c = agent_->config();
-  if (c.her_goals == 0 || c.fixed_goal >= 0)
+  if (c.her_goals == 0 || c.fixed_goal >= 0 || c.replay_distinct)
     return;
   const Rewards& R = mdp_->rewards();
   const int unknown = mdp_->map().unknownState();
@@ -349,24 +425,7 @@ void Trainer::storeWithHindsight(const Transition& t, bool revisit)
   auto relabel = [&](int g) {
     if (g == t.goal || g == t.state)
       return;
-    Transition h = t;
-    h.goal = g;
-    if (t.next == g)
-    {
-      h.reward = static_cast<float>(R.goal);
-      h.done = 1;
-    }
-    else if (t.next == unknown)
-    {
-      h.reward = static_cast<float>(R.unknown);
-      h.done = 1;
-    }
-    else
-    {
-      h.reward = static_cast<float>(revisit ? R.revisit : R.step);
-      h.done = 0;
-    }
-    agent_->remember(h);
+    agent_->remember(relabelled(t, g, R, unknown, revisit));
   };
   if (c.her_goals < 0)
   {

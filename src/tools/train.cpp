@@ -25,6 +25,7 @@ void usage(std::ostream& os)
         "             [--her K (-1 = every goal)] [--sparse-adam 0|1] [--updates-per-step K]\n"
         "             [--stop-when-optimal 0|1] [--explore-safe 0|1 (random actions skip moves seen to reach U)]\n"
         "             [--markov-rewards 0|1 (learn from the step reward where eq. 8 gave the revisit penalty)]\n"
+        "             [--replay-distinct 0|1 (replay each experienced transition once, with a random goal)]\n"
         "             [--fixed-goal NODE (single-goal network, Table 1)]\n"
         "Progress goes to stderr; the last stdout line is one JSON object with test_success_rate,\n"
         "optimal_path_rate, pairs, episodes, env_steps, updates, wall_s and more. Exit 2 on bad arguments or files.\n";
@@ -68,6 +69,7 @@ int main(int argc, char** argv)
                           "stop-when-optimal",
                           "explore-safe",
                           "markov-rewards",
+                          "replay-distinct",
                           "fixed-goal"},
                          {"quiet"});
     if (args.helpRequested())
@@ -99,6 +101,7 @@ int main(int argc, char** argv)
     c.stop_when_optimal = args.integer("stop-when-optimal", c.stop_when_optimal, 0, 1) != 0;
     c.explore_safe = args.integer("explore-safe", c.explore_safe, 0, 1) != 0;
     c.markov_rewards = args.integer("markov-rewards", c.markov_rewards, 0, 1) != 0;
+    c.replay_distinct = args.integer("replay-distinct", c.replay_distinct, 0, 1) != 0;
     if (args.has("fixed-goal"))
     {
       const std::string name = args.str("fixed-goal");
@@ -220,6 +223,7 @@ int main(int argc, char** argv)
         .add("batch_size", c.batch_size)
         .add("explore_safe", c.explore_safe)
         .add("markov_rewards", c.markov_rewards)
+        .add("replay_distinct", c.replay_distinct)
         .add("epsilon_decay", trainer.epsilonDecay())
         .add("final_epsilon", trainer.epsilon())
         .add("training_success_rate", train_success)
