@@ -49,7 +49,7 @@ int main(int argc, char** argv)
     const cli::Args args(argc, argv,
                          {"map", "profile", "seed", "episodes", "eval-every", "out", "hidden", "lr", "gamma", "batch",
                           "replay", "target-period", "double-dqn", "epsilon-init", "epsilon-min", "epsilon-episodes",
-                          "explore-safe", "her", "updates-per-step", "markov-rewards", "replay-distinct"});
+                          "explore-safe", "her", "updates-per-step", "markov-rewards", "replay-distinct", "dead-end-samples", "lr-decay-episodes"});
     if (args.helpRequested())
     {
       std::cout << "usage: scale_diag --map FILE [--profile fast] [--seed S] [--episodes N] [--eval-every N] --out "
@@ -74,6 +74,8 @@ int main(int argc, char** argv)
     c.explore_safe = args.integer("explore-safe", c.explore_safe, 0, 1) != 0;
     c.markov_rewards = args.integer("markov-rewards", c.markov_rewards, 0, 1) != 0;
     c.replay_distinct = args.integer("replay-distinct", c.replay_distinct, 0, 1) != 0;
+    c.dead_end_samples = static_cast<int>(args.integer("dead-end-samples", c.dead_end_samples, 0, 100000));
+    c.lr_decay_episodes = static_cast<int>(args.integer("lr-decay-episodes", c.lr_decay_episodes, 0, 100000000));
     c.her_goals = static_cast<int>(args.integer("her", c.her_goals, -1, 100000));
     c.updates_per_step = static_cast<int>(args.integer("updates-per-step", c.updates_per_step, 0, 1000));
     std::ofstream out(args.required("out"));

@@ -202,6 +202,61 @@ TEST(Dqn, DistinctReplayLearnsTheHouse)
   EXPECT_LE(agent.distinctTransitions(), static_cast<size_t>(kNumActions * (mdp.numStates() - 1)));
 }
 
+TEST(Dqn, DeadEndReplayDrawsFromEveryMoveSeenToReachUnknown)
+{
+  const TopoMap map = TopoMap::load(kMaps + "house.yaml");
+  const NavMdp mdp(map);
+  auto run = [&](int dead_end_samples, size_t& dead_ends, size_t& seen) {
+    DqnConfig c = tinyConfig(150);
+    c.epsilon_min = 1.0;
+    c.her_goals = -1;
+    c.replay_capacity = 64;  // far fewer than the run stores: old dead ends leave the buffer
+    c.dead_end_samples = dead_end_samples;
+    DqnAgent agent(mdp, c, 6);
+    Trainer trainer(mdp, agent, 6);
+    std::vector<char> into_u(static_cast<size_t>(kNumActions * mdp.numStates()), 0);
+    trainer.setActionHook([&](const StepContext& ctx, Rng& rng, Action& a) {
+      a = static_cast<Action>(rng.below(kNumActions));
+      if (mdp.transition(ctx.state, a) == map.unknownState())
+        into_u[static_cast<size_t>(kNumActions * ctx.state + static_cast<int>(a))] = 1;
+      return true;
+    });
+    trainer.run();
+    seen = 0;
+    for (char f : into_u)
+      seen += f;
+    dead_ends = agent.deadEnds();
+    for (int s = 0; s < mdp.numStates(); ++s)
+      for (int a = 0; a < kNumActions; ++a)
+        EXPECT_EQ(agent.knownDeadEnds(s)[a] != 0, into_u[static_cast<size_t>(kNumActions * s + a)] != 0);
+    return agent.network().params();
+  };
+  size_t dead_ends = 0, seen = 0;
+  const auto with = run(8, dead_ends, seen);
+  EXPECT_GT(seen, 10u);
+  EXPECT_EQ(dead_ends, seen);
+  EXPECT_NE(with, run(0, dead_ends, seen)) << "the dead-end samples change the updates";
+  EXPECT_EQ(with, run(8, dead_ends, seen)) << "and are drawn from the seeded stream";
+}
+
+TEST(Dqn, LearningRateDecaysOnceEpsilonHasReachedItsMinimum)
+{
+  const TopoMap map = TopoMap::load(kDir + "tiny.yaml");
+  const NavMdp mdp(map);
+  DqnConfig c = tinyConfig(31);
+  c.epsilon_decay_episodes = 10;
+  c.lr_decay_episodes = 10;
+  DqnAgent agent(mdp, c, 0);
+  Trainer trainer(mdp, agent, 0);
+  std::vector<double> lr;
+  trainer.setEpisodeCallback([&](const EpisodeRecord&) { lr.push_back(agent.learningRate()); });
+  trainer.run();
+  ASSERT_EQ(lr.size(), 31u);
+  EXPECT_DOUBLE_EQ(lr[9], c.adam.learning_rate);        // episode 10: ε reaches its minimum
+  EXPECT_DOUBLE_EQ(lr[19], c.adam.learning_rate / 2);   // episode 20
+  EXPECT_DOUBLE_EQ(lr[30], c.adam.learning_rate / 3.1); // episode 31
+}
+
 TEST(Dqn, ExplorationSkipsActionsSeenToReachUnknown)
 {
   // ε = 1 throughout, no learning: every action is exploration. With the option on, each (state, action) that

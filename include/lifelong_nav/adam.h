@@ -30,6 +30,11 @@ public:
   {
     return config_;
   }
+  /// α for the following steps (a learning-rate schedule).
+  void setLearningRate(double alpha)
+  {
+    config_.learning_rate = alpha;
+  }
   /// Steps taken so far (t).
   int64_t steps() const
   {

@@ -59,6 +59,13 @@ struct DqnConfig
   /// transition uniformly from it and a goal uniformly from G, with eq. 8's reward for that goal, the revisit
   /// penalty left out (as markov_rewards). Replaces the time-ordered buffer and hindsight relabelling.
   bool replay_distinct = false;
+  /// Dead-end replay (`--dead-end-samples K`): K samples of every batch are a (state, action) this run has seen lead
+  /// to U, with a goal drawn uniformly from G (reward −100, done). Safe exploration stops walking into known dead
+  /// ends, so without this their transitions leave the buffer and their Q-values drift (docs/dqn.md, "Scale").
+  int dead_end_samples = 0;
+  /// Learning-rate decay (`--lr-decay-episodes T`): once ε has reached its minimum (episode E),
+  /// α = α0 / (1 + (episode − E) / T). 0: α stays α0.
+  int lr_decay_episodes = 0;
 
   /// Single-goal network of Table 1 (input one-hot(s) only, n = |S|, every episode heads for this state). -1: off.
   int fixed_goal = -1;
@@ -115,6 +122,25 @@ public:
 
   /// Store an experienced transition (in the distinct-transition memory when replay_distinct is on).
   void remember(const Transition& t);
+  /// (state, action) pairs remembered to lead to U.
+  size_t deadEnds() const
+  {
+    return dead_ends_.size();
+  }
+  /// kNumActions flags: whether each action from `state` was remembered to lead to U (safe exploration skips them).
+  const uint8_t* knownDeadEnds(int state) const
+  {
+    return &dead_end_seen_[static_cast<size_t>(kNumActions * state)];
+  }
+  /// α of the following updates.
+  void setLearningRate(double alpha)
+  {
+    adam_.setLearningRate(alpha);
+  }
+  double learningRate() const
+  {
+    return adam_.config().learning_rate;
+  }
   /// Distinct (state, action) pairs remembered (replay_distinct only).
   size_t distinctTransitions() const
   {
@@ -138,6 +164,8 @@ private:
   std::vector<int32_t> edge_next_;  ///< |S| x 4: s' of a remembered (s, a), -1 if never seen (replay_distinct)
   std::vector<uint32_t> edges_;     ///< remembered (s, a) as 4 s + a, in the order first seen
   int64_t remembered_ = 0;
+  std::vector<uint8_t> dead_end_seen_;  ///< |S| x 4
+  std::vector<uint32_t> dead_ends_;     ///< (s, a) seen to reach U, as 4 s + a, in the order first seen
   int64_t updates_ = 0;
   std::vector<Transition> batch_;
   // Batch scratch.
@@ -253,7 +281,6 @@ private:
   int episode_ = 0;
   int64_t env_steps_ = 0;
   std::vector<int> single_starts_;
-  std::vector<uint8_t> leads_to_unknown_;  ///< |S| x 4, set once (s, a) was seen to reach U
 };
 
 /// Per-episode ε factor of eq. 5.

@@ -44,6 +44,8 @@ void checkConfig(const NavMdp& mdp, const DqnConfig& c)
     throw ArgumentError("DQN: need 0 < epsilon_min <= epsilon_initial <= 1");
   if (!(c.epsilon_decay >= 0.0 && c.epsilon_decay <= 1.0))
     throw ArgumentError("DQN: epsilon decay factor must be in (0, 1], got " + std::to_string(c.epsilon_decay));
+  if (c.dead_end_samples < 0 || c.lr_decay_episodes < 0)
+    throw ArgumentError("DQN: dead-end samples and learning-rate decay episodes must be >= 0");
   if (c.fixed_goal >= mdp.numStates())
     throw ArgumentError("DQN: fixed goal " + std::to_string(c.fixed_goal) + " is not a state");
 }
@@ -139,11 +141,21 @@ DqnAgent::DqnAgent(const NavMdp& mdp, const DqnConfig& config, const Mlp& networ
     target_.reset(new Mlp(online_));
   if (config_.replay_distinct)
     edge_next_.assign(static_cast<size_t>(kNumActions * mdp.numStates()), -1);
+  dead_end_seen_.assign(static_cast<size_t>(kNumActions * mdp.numStates()), 0);
 }
 
 void DqnAgent::remember(const Transition& t)
 {
   ++remembered_;
+  if (t.next == mdp_->map().unknownState())
+  {
+    const size_t key = static_cast<size_t>(kNumActions * t.state + t.action);
+    if (!dead_end_seen_[key])
+    {
+      dead_end_seen_[key] = 1;
+      dead_ends_.push_back(static_cast<uint32_t>(key));
+    }
+  }
   if (!config_.replay_distinct)
   {
     replay_.add(t);
@@ -224,38 +236,45 @@ double DqnAgent::update(Rng& rng)
   const int B = config_.batch_size;
   const bool single = config_.fixed_goal >= 0;
   batch_.resize(static_cast<size_t>(B));
+  // A remembered (s, a) with a goal drawn uniformly from G other than s, rewarded for that goal (eq. 8, no revisit).
+  const TopoMap& map = mdp_->map();
+  auto fromMemory = [&](uint32_t key, int next, Transition& t) {
+    t.state = static_cast<int32_t>(key / kNumActions);
+    t.action = static_cast<uint8_t>(key % kNumActions);
+    t.next = next;
+    int goal = config_.fixed_goal;
+    if (!single)
+    {
+      const std::vector<int>& goals = map.goals();
+      const uint32_t G = static_cast<uint32_t>(goals.size());
+      const int own = map.goalIndex(t.state);
+      if (own >= 0 && G > 1)
+      {
+        const uint32_t k = rng.below(G - 1);
+        goal = goals[k >= static_cast<uint32_t>(own) ? k + 1 : k];
+      }
+      else
+        goal = goals[rng.below(G)];
+    }
+    t = relabelled(t, goal, mdp_->rewards(), map.unknownState(), false);
+  };
   if (config_.replay_distinct)
   {
-    // A remembered transition, uniformly, with a goal drawn uniformly from G other than its own state.
-    const TopoMap& map = mdp_->map();
-    const std::vector<int>& goals = map.goals();
-    const uint32_t G = static_cast<uint32_t>(goals.size());
     for (Transition& t : batch_)
     {
       const uint32_t key = edges_[rng.below(static_cast<uint32_t>(edges_.size()))];
-      t.state = static_cast<int32_t>(key / kNumActions);
-      t.action = static_cast<uint8_t>(key % kNumActions);
-      t.next = edge_next_[key];
-      int goal = config_.fixed_goal;
-      if (!single)
-      {
-        const int own = map.goalIndex(t.state);
-        if (own >= 0 && G > 1)
-        {
-          const uint32_t k = rng.below(G - 1);
-          goal = goals[k >= static_cast<uint32_t>(own) ? k + 1 : k];
-        }
-        else
-          goal = goals[rng.below(G)];
-      }
-      t = relabelled(t, goal, mdp_->rewards(), map.unknownState(), false);
+      fromMemory(key, edge_next_[key], t);
     }
   }
   else
   {
-    replay_.sample(rng, B, idx_);
-    for (int b = 0; b < B; ++b)
+    const int from_dead_ends = dead_ends_.empty() ? 0 : std::min(config_.dead_end_samples, B);
+    replay_.sample(rng, B - from_dead_ends, idx_);
+    for (int b = 0; b < B - from_dead_ends; ++b)
       batch_[static_cast<size_t>(b)] = replay_[idx_[static_cast<size_t>(b)]];
+    for (int b = B - from_dead_ends; b < B; ++b)
+      fromMemory(dead_ends_[rng.below(static_cast<uint32_t>(dead_ends_.size()))], map.unknownState(),
+                 batch_[static_cast<size_t>(b)]);
   }
 
   // Columns 0..B-1: s. When the online net bootstraps (no target net) or selects (double DQN), the
@@ -406,7 +425,6 @@ Trainer::Trainer(const NavMdp& mdp, DqnAgent& agent, uint64_t seed)
                ? c.epsilon_decay
                : epsilonDecayFactor(c.epsilon_initial, c.epsilon_min,
                                     c.epsilon_decay_episodes > 0 ? c.epsilon_decay_episodes : c.episodes);
-  leads_to_unknown_.assign(static_cast<size_t>(kNumActions * mdp.numStates()), 0);
   if (c.fixed_goal >= 0)
     for (int s : mdp.startStates())
       if (s != c.fixed_goal)
@@ -455,9 +473,14 @@ EpisodeRecord Trainer::runEpisode()
     start = sg.first;
     goal = sg.second;
   }
+  if (c.lr_decay_episodes > 0)
+  {
+    const int eps_end = c.epsilon_decay_episodes > 0 ? c.epsilon_decay_episodes : c.episodes;
+    const double past = std::max(0, episode_ - eps_end);
+    agent_->setLearningRate(c.adam.learning_rate / (1.0 + past / c.lr_decay_episodes));
+  }
   Episode ep(*mdp_, start, goal);
   const float revisit_reward = static_cast<float>(mdp_->rewards().revisit);
-  const int unknown = mdp_->map().unknownState();
   StepContext ctx;
   ctx.episode = episode_;
   ctx.goal = goal;
@@ -470,14 +493,11 @@ EpisodeRecord Trainer::runEpisode()
     Action a;
     if (!(hook_ && hook_(ctx, rng_, a)))
     {
-      const uint8_t* known_bad =
-          c.explore_safe ? &leads_to_unknown_[static_cast<size_t>(kNumActions * s)] : nullptr;
+      const uint8_t* known_bad = c.explore_safe ? agent_->knownDeadEnds(s) : nullptr;
       a = agent_->epsilonGreedy(s, goal, epsilon_, rng_, known_bad);
     }
     const StepResult r = ep.step(a);
     ++env_steps_;
-    if (r.next == unknown)
-      leads_to_unknown_[static_cast<size_t>(kNumActions * s + static_cast<int>(a))] = 1;
     Transition t;
     t.state = s;
     t.goal = goal;

@@ -26,6 +26,8 @@ void usage(std::ostream& os)
         "             [--stop-when-optimal 0|1] [--explore-safe 0|1 (random actions skip moves seen to reach U)]\n"
         "             [--markov-rewards 0|1 (learn from the step reward where eq. 8 gave the revisit penalty)]\n"
         "             [--replay-distinct 0|1 (replay each experienced transition once, with a random goal)]\n"
+        "             [--dead-end-samples K (batch samples from the moves seen to reach U)]\n"
+        "             [--lr-decay-episodes T (after the epsilon schedule, lr / (1 + episodes / T))]\n"
         "             [--fixed-goal NODE (single-goal network, Table 1)]\n"
         "Progress goes to stderr; the last stdout line is one JSON object with test_success_rate,\n"
         "optimal_path_rate, pairs, episodes, env_steps, updates, wall_s and more. Exit 2 on bad arguments or files.\n";
@@ -70,6 +72,8 @@ int main(int argc, char** argv)
                           "explore-safe",
                           "markov-rewards",
                           "replay-distinct",
+                          "dead-end-samples",
+                          "lr-decay-episodes",
                           "fixed-goal"},
                          {"quiet"});
     if (args.helpRequested())
@@ -102,6 +106,8 @@ int main(int argc, char** argv)
     c.explore_safe = args.integer("explore-safe", c.explore_safe, 0, 1) != 0;
     c.markov_rewards = args.integer("markov-rewards", c.markov_rewards, 0, 1) != 0;
     c.replay_distinct = args.integer("replay-distinct", c.replay_distinct, 0, 1) != 0;
+    c.dead_end_samples = static_cast<int>(args.integer("dead-end-samples", c.dead_end_samples, 0, 100000));
+    c.lr_decay_episodes = static_cast<int>(args.integer("lr-decay-episodes", c.lr_decay_episodes, 0, 100000000));
     if (args.has("fixed-goal"))
     {
       const std::string name = args.str("fixed-goal");
@@ -224,6 +230,8 @@ int main(int argc, char** argv)
         .add("explore_safe", c.explore_safe)
         .add("markov_rewards", c.markov_rewards)
         .add("replay_distinct", c.replay_distinct)
+        .add("dead_end_samples", c.dead_end_samples)
+        .add("lr_decay_episodes", c.lr_decay_episodes)
         .add("epsilon_decay", trainer.epsilonDecay())
         .add("final_epsilon", trainer.epsilon())
         .add("training_success_rate", train_success)
