@@ -18,7 +18,8 @@ APT_PACKAGES := build-essential cmake catkin ros-base-dev libroscpp-dev python3-
   python3-nav-msgs python3-geometry-msgs python3-sensor-msgs python3-std-msgs python3-std-srvs \
   python3-visualization-msgs python3-rosgraph-msgs \
   libeigen3-dev libbullet-dev libyaml-cpp-dev libgtest-dev \
-  python3-yaml python3-numpy python3-matplotlib python3-pytest
+  python3-yaml python3-numpy python3-matplotlib python3-pytest \
+  python3-distributed
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
