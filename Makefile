@@ -74,8 +74,27 @@ demo: build
 bench: build
 	BUILD_DIR=$(BUILD_DIR) bash bench/run_bench.sh
 
-reproduce: build
-	BUILD_DIR=$(BUILD_DIR) bash tools/reproduce/run_all.sh
+# make reproduce: the sweeps tools/reproduce/*.yaml on the local default (one single-threaded Dask worker per core;
+# docs/sweeps.md), then the reports that write docs/results/. The runs and their cache stay in REPRO_DIR, so an
+# interrupted reproduction resumes and an unchanged build reruns nothing. SWEEP_ARGS goes to every sweep, e.g.
+# SWEEP_ARGS="--only seed=0" (a smoke test; then also RESULTS_DIR=/tmp/results) or "--scheduler tcp://HOST:8786".
+REPRO_DIR ?= $(BUILD_DIR)/reproduce
+RESULTS_DIR ?= $(CURDIR)/docs/results
+SWEEP_ARGS ?=
+SWEEP = $(PY) scripts/sweep --build-dir $(BUILD_DIR) --cache $(REPRO_DIR)/cache --nice 10 $(SWEEP_ARGS)
+
+.PHONY: reproduce-dqn reproduce-transfer
+reproduce: reproduce-dqn reproduce-transfer
+
+reproduce-dqn: build
+	$(SWEEP) tools/reproduce/dqn.yaml --out $(REPRO_DIR)/dqn
+	$(PY) tools/reproduce/report.py --runs $(REPRO_DIR)/dqn/runs --maps maps --out $(RESULTS_DIR)
+
+reproduce-transfer: build
+	$(SWEEP) tools/reproduce/transfer_house.yaml --out $(REPRO_DIR)/transfer_house
+	$(PY) tools/reproduce/transfer_house.py --results $(REPRO_DIR)/transfer_house --out $(RESULTS_DIR)/transfer
+	$(SWEEP) tools/reproduce/transfer_hospital.yaml --out $(REPRO_DIR)/transfer_hospital
+	$(PY) tools/reproduce/transfer_hospital.py --results $(REPRO_DIR)/transfer_hospital --out $(RESULTS_DIR)/transfer
 
 format:
 	find include src test bench -name '*.cpp' -o -name '*.h' | xargs clang-format -i

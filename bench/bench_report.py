@@ -47,8 +47,8 @@ def main():
           "Written by `bench/run_bench.sh` (`make bench`) on %s; %s, %d logical CPUs, load average %.2f at the end "
           "of the run (the bench itself keeps one core busy: a load well above 1 means other work shared the "
           "machine, and the timings below are then lower bounds on an idle core). Every run is single-threaded; "
-          "wall times to 100 %% come from the runs in `$BUILD_DIR/reproduce` when `make reproduce` made them "
-          "first, else from this bench's own runs."
+          "wall times to 100 %% come from this bench's own runs (`bench/dqn.yaml`, one at a time; taken from its "
+          "run cache when the build has not changed since they ran)."
           % (time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), cpu, os.cpu_count() or 0, load_avg),
           "", "Build: the DQN library and the bench are compiled with `-O3 -march=native -ffp-contract=off "
           "-fno-math-errno` (cmake/dqn.cmake, `LN_DQN_NATIVE=ON`), float32; the network's products and Adam use "

@@ -1,47 +1,43 @@
 #!/usr/bin/env bash
-# make bench: trainer throughput (dqn_bench) and wall time to 100 % test success per map and profile.
-# Writes docs/bench.md (and the raw JSON under $BUILD_DIR/bench/dqn/).
-#   BUILD_DIR  build tree (default <repo>/build) with bench/dqn_bench and devel/lib/lifelong_nav/train
-#   RUNS_DIR   reproduction runs to reuse for the long paper-profile runs (default $BUILD_DIR/reproduce)
+# make bench: trainer throughput (dqn_bench), wall time to 100 % test success per map and profile, the simulator's
+# real-time factor and the experiment runner's own figures. Writes docs/bench.md, docs/bench_sim.md and
+# docs/bench_sweep.md (raw JSON under $BUILD_DIR/bench/).
+#   BUILD_DIR      build tree (default <repo>/build) with bench/dqn_bench and devel/lib/lifelong_nav/train
 #   BENCH_SECONDS  seconds per throughput measurement (default 3)
+#   SWEEP_SPEEDUP  runs of tools/reproduce/dqn.yaml for the runner's 2-worker speed-up, as --only arguments
+#                  (default: every stage but the maze ones, about a quarter of the DQN reproduction's time);
+#                  SWEEP_SPEEDUP=all measures the whole DQN part of make reproduce (about 2 hours on 2 cores)
 set -euo pipefail
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 ROOT="$(cd "$HERE/.." && pwd)"
 BUILD_DIR="${BUILD_DIR:-$ROOT/build}"
-RUNS_DIR="${RUNS_DIR:-$BUILD_DIR/reproduce}"
-TRAIN="$BUILD_DIR/devel/lib/lifelong_nav/train"
 BENCH="$BUILD_DIR/bench/dqn_bench"
 OUT="$BUILD_DIR/bench/dqn"
-for b in "$TRAIN" "$BENCH"; do [ -x "$b" ] || { echo "run_bench.sh: $b not found; build first" >&2; exit 2; }; done
-mkdir -p "$OUT" "$RUNS_DIR"
+[ -x "$BENCH" ] || { echo "run_bench.sh: $BENCH not found; build first" >&2; exit 2; }
+mkdir -p "$OUT"
+rm -f "$OUT"/*.json "$OUT"/*_eval.csv
 
 echo "bench: dqn_bench (throughput)" >&2
 "$BENCH" "${BENCH_SECONDS:-3}" | tail -n 1 > "$OUT/throughput.json"
 
-# The issue's own check: env_steps / wall_s from the JSON of paper-profile training runs on the shipped maze,
-# always run here (never reused), one at a time.
-for s in 0 1 2; do
-  echo "bench: cli_paper_maze_s$s (throughput of the train CLI)" >&2
-  "$TRAIN" --map "$ROOT/maps/maze.yaml" --profile paper --episodes 14000 --seed "$s" --out "$OUT/cli_paper_maze_s$s.model" \
-    --quiet | tail -n 1 > "$OUT/cli_paper_maze_s$s.json"
-done
-
-run() {  # run NAME ARGS...: reuse RUNS_DIR/NAME.json when present
-  local name="$1"; shift
-  if [ -s "$RUNS_DIR/$name.json" ]; then cp "$RUNS_DIR/$name.json" "$OUT/$name.json";
-    [ -f "$RUNS_DIR/${name}_eval.csv" ] && cp "$RUNS_DIR/${name}_eval.csv" "$OUT/"; return 0; fi
-  echo "bench: $name" >&2
-  "$TRAIN" "$@" --out "$OUT/$name.model" --curve "$OUT/${name}_eval.csv" --quiet | tail -n 1 > "$OUT/$name.json"
-}
-for s in 0 1 2 3 4; do
-  for m in house hospital maze; do run "fast_${m}_s$s" --map "$ROOT/maps/$m.yaml" --profile fast --seed "$s"; done
-done
-for s in 0 1 2; do
-  run "paper_house_s$s" --map "$ROOT/maps/house.yaml" --profile paper --seed "$s" --eval-every 100
-  run "paper_hospital_s$s" --map "$ROOT/maps/hospital.yaml" --profile paper --seed "$s" --eval-every 500
-  run "paper_maze_s$s" --map "$ROOT/maps/maze.yaml" --profile paper --seed "$s" --eval-every 2000
-done
+# The train runs, one at a time (bench/dqn.yaml); their own cache, so a second make bench on the same build
+# reruns only the throughput runs.
+echo "bench: train runs (bench/dqn.yaml, one worker)" >&2
+/usr/bin/python3 "$ROOT/scripts/sweep" "$HERE/dqn.yaml" --out "$OUT/sweep" --workers 1 --build-dir "$BUILD_DIR" \
+  --cache "$BUILD_DIR/bench/cache" | tail -n 1
+cp "$OUT"/sweep/runs/*.json "$OUT"/sweep/runs/*_eval.csv "$OUT"/
 /usr/bin/python3 "$HERE/bench_report.py" --dir "$OUT" --out "$ROOT/docs/bench.md"
 echo "bench: wrote docs/bench.md" >&2
+
+# The experiment runner: overhead per run on loopback, and the 2-worker speed-up (docs/sweeps.md).
+SPEEDUP=(--only "stage=paper_hospital,safe_paper_hospital,f9,abl,fast,t3,t1,paper_house,safe_paper_house"
+         --only "map=hospital,house")
+if [ "${SWEEP_SPEEDUP:-}" = all ]; then SPEEDUP=(); elif [ -n "${SWEEP_SPEEDUP:-}" ]; then
+  read -r -a SPEEDUP <<< "$SWEEP_SPEEDUP"; fi
+echo "bench: experiment runner (bench/sweep_bench.py ${SPEEDUP[*]})" >&2
+/usr/bin/python3 "$HERE/sweep_bench.py" --build-dir "$BUILD_DIR" "${SPEEDUP[@]}" --json "$BUILD_DIR/bench/sweep.json" \
+  --out "$ROOT/docs/bench_sweep.md" > /dev/null
+echo "bench: wrote docs/bench_sweep.md" >&2
+
 # Simulator real-time factor -> docs/bench_sim.md.
 bash "$HERE/run_sim_bench.sh" "$BUILD_DIR"

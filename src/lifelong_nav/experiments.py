@@ -15,11 +15,9 @@ import csv
 import hashlib
 import io
 import json
-import math
 import os
 import re
 import shutil
-import signal
 import socket
 import subprocess
 import sys
@@ -187,8 +185,8 @@ def _locate_tool(payload):
     if tried:
         return None, ("%s on %s is another build than the caller's (build id %s...): build the same source on "
                       "every worker (docs/sweeps.md)" % (" / ".join(tried), host, payload["build_id"][:12]))
-    return None, "no '%s' tool on %s (looked for %s); build on every worker" % (payload["tool"], host,
-                                                                                 payload["tool_path"])
+    return None, "no '%s' tool on %s (looked for %s); build on every worker" % (
+        payload["tool"], host, payload["tool_path"])
 
 
 def execute_run(payload):
@@ -234,7 +232,7 @@ def execute_run(payload):
         out["stderr"] = _neutral(p.stderr.decode("utf-8", "replace"), replacements)
         stdout = p.stdout.decode("utf-8", "replace").strip().splitlines()
         if p.returncode != 0:
-            lines = [l for l in out["stderr"].splitlines() if l.strip()]
+            lines = [line for line in out["stderr"].splitlines() if line.strip()]
             out["error"] = "exit %d: %s" % (p.returncode, lines[-1] if lines else "(no stderr)")
             return out
         try:
@@ -491,8 +489,8 @@ def load_sweep(path, build_dir=None, tools=None):
                     options[opt] = {"input": opt}
                 else:
                     if isinstance(value, (dict, list)):
-                        raise SweepError("%s: %s: option '%s' needs a plain value, not %r" % (where, origin, opt,
-                                                                                            value))
+                        raise SweepError("%s: %s: option '%s' needs a plain value, not %r"
+                                         % (where, origin, opt, value))
                     s = _option_string(value, opt, opt in info.flags, "%s: %s" % (where, origin))
                     if s is not False:
                         options[opt] = s
@@ -835,7 +833,6 @@ def run_sweep(sweep, out_dir, runs=None, cache_dir=None, scheduler=None, workers
     os.makedirs(runs_dir)
     cloudpickle.register_pickle_by_value(sys.modules[__name__])
 
-    wanted = {r.index for r in runs}
     dependents = {r.index: [] for r in runs}
     for r in runs:
         for d in r.deps.values():
@@ -844,7 +841,7 @@ def run_sweep(sweep, out_dir, runs=None, cache_dir=None, scheduler=None, workers
     file_cache = {}
     prog = Progress(len(runs), stream, progress)
     topic = "lifelong_nav-sweep-%s" % uuid.uuid4().hex
-    timing = {"tool_s": 0.0, "fresh": 0}
+    timing = {"tool_s": 0.0, "fresh": 0, "startup_s": 0.0}
 
     def read(path):
         if path not in file_cache:
@@ -930,7 +927,9 @@ def run_sweep(sweep, out_dir, runs=None, cache_dir=None, scheduler=None, workers
     def submit(payload, key, priority):
         """The cluster starts with the first run that is not cached."""
         if conn["client"] is None:
+            t0 = time.time()
             conn["client"] = stack.enter_context(dask_client(scheduler, workers))
+            timing["startup_s"] = time.time() - t0
         if progress and not conn.get("subscribed"):
             conn["client"].subscribe_topic(topic, prog.event)
             conn["subscribed"] = True
@@ -961,6 +960,7 @@ def run_sweep(sweep, out_dir, runs=None, cache_dir=None, scheduler=None, workers
     return {"runs": len(results), "failed": failed, "cached": sum(1 for o in results if o.cached),
             "results": paths["results"], "summary": paths["summary"], "plots": paths["plots"],
             "wall_s": round(time.time() - t_start, 3), "loop_s": round(t_loop, 3),
+            "startup_s": round(timing["startup_s"], 3),
             "tool_s": round(timing["tool_s"], 3), "fresh_runs": timing["fresh"]}
 
 
@@ -1052,8 +1052,10 @@ def write_outputs(sweep, outcomes, out_dir):
         w.writerow(row)
     results = os.path.join(out_dir, "results.csv")
     write_atomic(results, buf.getvalue())
+    stages = [{"name": st.name, "tool": st.tool, "grid": [[k, v] for k, v in (st.grid or [])], "fixed": st.fixed}
+              for st in sweep.stages]
     write_atomic(os.path.join(out_dir, "results.json"), json.dumps(
-        {"sweep": sweep.path, "runs": recs}, indent=1, sort_keys=True))
+        {"sweep": sweep.path, "stages": stages, "runs": recs}, indent=1))  # file order kept
     summary = os.path.join(out_dir, "summary.csv")
     groups = summarise(recs)
     write_atomic(summary, _summary_csv(groups, grid))
@@ -1161,7 +1163,8 @@ def write_plots(groups, recs, out_dir):
                     with open(c) as f:
                         rows = list(csv.DictReader(f))
                     if rows and "test_success_rate" in rows[0]:
-                        xs_all.append(([int(x["episode"]) for x in rows], [float(x["test_success_rate"]) for x in rows]))
+                        xs_all.append(([int(x["episode"]) for x in rows],
+                                       [float(x["test_success_rate"]) for x in rows]))
             if xs_all:
                 curves.append((_label(g["config"]), xs_all))
         if curves:
@@ -1184,11 +1187,13 @@ def write_plots(groups, recs, out_dir):
     return paths
 
 
-def load_results(out_dir):
+def load_results(out_dir, with_stages=False):
     """The records of a finished sweep (DIR/results.json): stage, run, grid, options, status, error, json (the
-    tool's JSON without `failures`), files {out, log, curve} (DIR/runs/...), key, cached, worker, run_s."""
+    tool's JSON without `failures`), files {out, log, curve} (DIR/runs/...), key, cached, worker, run_s. With
+    with_stages, also the sweep file's stages as written (name, tool, grid [[key, values]], fixed)."""
     with open(os.path.join(out_dir, "results.json")) as f:
-        return json.load(f)["runs"]
+        doc = json.load(f)
+    return (doc["runs"], doc["stages"]) if with_stages else doc["runs"]
 
 
 # ---------------------------------------------------------------------------------------------------------------

@@ -270,8 +270,8 @@ def test_results_json_and_csv_name_every_grid_key(tmp_path, maps):
     rc, summary, err = run_sweep([path, "--out", tmp_path / "out", "--workers", "1"])
     assert rc == 0, err
     row = results_csv(tmp_path / "out")[0]
-    assert (row["map"], row["seed"], row["knobs"], row["hidden"], row["batch_size"]) == (maps["alpha"], "3",
-                                                                                       "small", "8", "16")
+    got = (row["map"], row["seed"], row["knobs"], row["hidden"], row["batch_size"])
+    assert got == (maps["alpha"], "3", "small", "8", "16")
     with open(str(tmp_path / "out" / "summary.csv")) as f:
         lines = f.read().splitlines()
     assert lines[0].startswith("stage,map,knobs,runs,failed,test_success_rate_mean,test_success_rate_lo")

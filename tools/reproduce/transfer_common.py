@@ -1,110 +1,77 @@
-"""Shared machinery of the transfer reproduction scripts: find the tools, run `train` / `transfer` for many
-seeds in parallel (cached by command line, so an interrupted reproduction resumes), summarise with
-lifelong_nav.transfer_metrics and write Markdown tables.
+"""Shared machinery of the transfer reports: read the runs of a transfer sweep (tools/reproduce/transfer_*.yaml,
+run by the sweep runner, docs/sweeps.md), summarise them with lifelong_nav.transfer_metrics and write Markdown
+tables.
 
-Raw runs (models, per-episode CSVs, JSON) go to a work directory outside the repository
-(default build/reproduce/transfer); only summaries and figures go to docs/results/transfer/.
+Raw runs (models, per-episode CSVs, JSON) stay in the sweep's output directory (default
+build/reproduce/transfer_*); only summaries and figures go to docs/results/transfer/.
 """
 
-import concurrent.futures
-import hashlib
-import json
 import os
-import subprocess
 import sys
-import tempfile
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 sys.path.insert(0, os.path.join(ROOT, "src"))
 
 from lifelong_nav import transfer_metrics as tm  # noqa: E402
+from lifelong_nav.experiments import load_results, write_atomic  # noqa: E402,F401
 
 MAPS = os.path.join(ROOT, "maps")
 RESULTS = os.path.join(ROOT, "docs", "results", "transfer")
 
 
-def find_tool(name, build_dir):
-    for d in (os.path.join(build_dir, "devel", "lib", "lifelong_nav"), build_dir, os.path.join(build_dir, "bin")):
-        p = os.path.join(d, name)
-        if os.path.isfile(p) and os.access(p, os.X_OK):
-            return p
-    raise SystemExit("cannot find the '%s' tool under %s (build first: make build)" % (name, build_dir))
+class Sweep(object):
+    """The finished runs of a transfer sweep, by stage: every result is the tool's JSON plus `model`, `log`,
+    `curve_file` (the run's files), `grid` (its grid labels) and `run` (its name)."""
 
+    def __init__(self, results_dir):
+        records, self.stages = load_results(results_dir, with_stages=True)
+        bad = [r for r in records if r["status"] != "ok"]
+        if bad:
+            raise SystemExit("%s: %d runs failed (first: %s: %s); run the sweep again to retry them"
+                             % (results_dir, len(bad), bad[0]["run"], bad[0]["error"]))
+        self.runs = {}
+        for r in records:
+            d = dict(r["json"])
+            d.update({"model": r["files"].get("out"), "log": r["files"].get("log"),
+                      "curve_file": r["files"].get("curve"), "grid": r["grid"], "run": r["run"]})
+            self.runs.setdefault(r["stage"], []).append(d)
 
-def write_atomic(path, text):
-    d = os.path.dirname(os.path.abspath(path))
-    os.makedirs(d, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=".tmp_", dir=d)
-    with os.fdopen(fd, "w") as f:
-        f.write(text)
-    os.replace(tmp, path)
+    def stage(self, name):
+        for s in self.stages:
+            if s["name"] == name:
+                return s
+        raise SystemExit("the sweep has no stage '%s'" % name)
 
+    def fixed(self, stage):
+        return self.stage(stage)["fixed"]
 
-class Runner(object):
-    """Runs the C++ tools with caching; every result is the tool's JSON (without the bulky failure list)."""
-
-    def __init__(self, build_dir, work_dir, jobs=2, verbose=True):
-        self.train_bin = find_tool("train", build_dir)
-        self.transfer_bin = find_tool("transfer", build_dir)
-        self.work = os.path.abspath(work_dir)
-        self.jobs = max(1, jobs)
-        self.verbose = verbose
-        os.makedirs(self.work, exist_ok=True)
-
-    def _run(self, cmd, outdir, stem):
-        key = hashlib.sha1(" ".join(cmd[1:]).encode()).hexdigest()[:12]
-        os.makedirs(outdir, exist_ok=True)
-        jpath = os.path.join(outdir, stem + ".json")
-        if os.path.exists(jpath):
-            with open(jpath) as f:
-                cached = json.load(f)
-            if cached.get("_key") == key:
-                return cached
-        p = subprocess.run(["nice", "-n", "10"] + cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                           universal_newlines=True)
-        if p.returncode != 0:
-            raise RuntimeError("%s failed (%d): %s" % (" ".join(cmd), p.returncode, p.stderr.strip()[-2000:]))
-        out = json.loads(p.stdout.strip().splitlines()[-1])
-        out.pop("failures", None)
-        out["_key"] = key
-        out["_cmd"] = " ".join(os.path.relpath(c, ROOT) if c.startswith(ROOT) else c for c in cmd)
-        write_atomic(jpath, json.dumps(out))
-        if self.verbose:
-            sys.stderr.write("  %s  test %.3f  %s\n" % (stem, out.get("test_success_rate", -1), os.path.relpath(jpath, self.work)))
+    def configs(self, stage, key):
+        """[(label, variant, extra options as command-line words)] of a stage's grid key, in sweep-file order."""
+        values = dict((k, v) for k, v in self.stage(stage)["grid"])[key]
+        out = []
+        for b in values:
+            extra = []
+            for k, v in b.items():
+                if k in ("name", "variant"):
+                    continue
+                extra += ["--" + k] if v is True else ["--" + k, str(v)]
+            out.append((b["name"], b["variant"], extra))
         return out
 
-    def train(self, map_path, seed, profile="paper", episodes=None, tag=None):
-        name = os.path.splitext(os.path.basename(map_path))[0]
-        outdir = os.path.join(self.work, "models")
-        stem = "%s_%s_s%d" % (tag or name, profile, seed)
-        model = os.path.join(outdir, stem + ".model")
-        cmd = [self.train_bin, "--map", map_path, "--profile", profile, "--seed", str(seed), "--quiet", "--out", model]
-        if episodes:
-            cmd += ["--episodes", str(episodes)]
-        out = self._run(cmd, outdir, stem)
-        out["model"] = model
-        return out
+    def bundle(self, stage, key, label):
+        """The options of one value (a mapping with that name) of a stage's grid key."""
+        for b in dict((k, v) for k, v in self.stage(stage)["grid"])[key]:
+            if b["name"] == label:
+                return b
+        raise SystemExit("stage '%s' has no %s '%s'" % (stage, key, label))
 
-    def transfer(self, group, source_map, source_model, map_path, variant, seed, episodes=None, extra=(),
-                 eval_every=100):
-        outdir = os.path.join(self.work, group)
-        stem = "%s_s%d" % (variant, seed)
-        model = os.path.join(outdir, stem + ".model")
-        log = os.path.join(outdir, stem + "_train.csv")
-        curve = os.path.join(outdir, stem + "_eval.csv")
-        cmd = [self.transfer_bin, "--source-map", source_map, "--source-model", source_model, "--map", map_path,
-               "--variant", variant, "--seed", str(seed), "--eval-every", str(eval_every), "--quiet",
-               "--out", model, "--log", log, "--curve", curve] + list(extra)
-        if episodes:
-            cmd += ["--episodes", str(episodes)]
-        out = self._run(cmd, outdir, stem)
-        out.update({"model": model, "log": log, "curve_file": curve})
-        return out
+    def seeds(self, stage):
+        return sorted({r["grid"]["seed"] for r in self.runs.get(stage, [])})
 
-    def parallel(self, fn, items):
-        """fn(*item) for every item, `jobs` at a time; results in item order."""
-        with concurrent.futures.ThreadPoolExecutor(self.jobs) as ex:
-            return list(ex.map(lambda it: fn(*it), items))
+    def select(self, stage, **labels):
+        """The results of a stage whose grid labels are these, in seed order."""
+        rs = [r for r in self.runs.get(stage, []) if all(r["grid"].get(k) == v for k, v in labels.items())]
+        return sorted(rs, key=lambda r: r["grid"]["seed"])
 
 
 # ---------------------------------------------------------------------------------------------------------
@@ -170,28 +137,6 @@ def md_table(header, rows):
     for r in rows:
         out.append("| " + " | ".join(str(c) for c in r) + " |")
     return "\n".join(out) + "\n"
-
-
-# ---------------------------------------------------------------------------------------------------------
-# One map change: a source model per seed, then every configuration for every seed
-# ---------------------------------------------------------------------------------------------------------
-
-def run_change(runner, group, source_map, target_map, seeds, configs, source_profile="paper", source_models=None):
-    """configs: list of (label, variant, extra_args, episodes). Returns (sources, {label: [result per seed]}).
-
-    `source_models` (one per seed) replaces training a source model on `source_map` per seed.
-    """
-    if source_models is None:
-        sources = runner.parallel(lambda s: runner.train(source_map, s, source_profile), [(s,) for s in seeds])
-    else:
-        sources = [{"model": m} for m in source_models]
-    out = {}
-    for label, variant, extra, episodes in configs:
-        items = [(i, s) for i, s in enumerate(seeds)]
-        out[label] = runner.parallel(
-            lambda i, s: runner.transfer("%s/%s" % (group, label), source_map, sources[i]["model"], target_map,
-                                         variant, s, episodes, extra), items)
-    return sources, out
 
 
 def summarise(results, budget, threshold=tm.DEFAULT_THRESHOLD):

@@ -1,14 +1,17 @@
 #!/usr/bin/python3
 """Transfer on changes of our own design: two hospital changes and a five-step lifelong sequence.
 
+Reads the runs of the sweep tools/reproduce/transfer_hospital.yaml:
 1. hospital -> hospital_blocked (main corridor blocked, detour) and hospital -> hospital_wing (new wing with
-   new destinations): every variant and our options, --seeds seeds, source agents trained on the hospital.
-2. Lifelong: hospital -> lifelong/hospital_1 -> ... -> hospital_5. At each change the TL chain transfers from its
-   own previous model; the retraining chain trains from scratch (variant none). Cumulative episodes to 100 %
-   testing success, TL vs retraining (a stage that never converges counts its whole budget).
+   new destinations): every configuration, source agents trained on the hospital (stage `changes`).
+2. Lifelong: hospital -> lifelong/hospital_1 -> ... -> hospital_5 (stages life1..life5). At each change the TL
+   chain transfers from its own previous model; the retraining chain trains from scratch (variant none).
+   Cumulative episodes to 100 % testing success, TL vs retraining (a stage that never converges counts its whole
+   budget).
 
-Writes docs/results/transfer/hospital.{md,json}, lifelong.{md,json} and figures. Raw runs in --work.
-usage: transfer_hospital.py [--build-dir build] [--work DIR] [--seeds 10] [--jobs 2] [--only changes|lifelong]
+Writes docs/results/transfer/hospital.{md,json}, lifelong.{md,json} and figures.
+usage: transfer_hospital.py --results DIR [--out docs/results/transfer] [--only changes|lifelong]
+  (DIR: the --out of `sweep tools/reproduce/transfer_hospital.yaml`)
 """
 
 import argparse
@@ -20,39 +23,9 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import transfer_common as tc  # noqa: E402
 from transfer_common import tm  # noqa: E402
 
-sys.path.insert(0, os.path.join(tc.ROOT, "src"))
-from lifelong_nav import transfer_maps  # noqa: E402
-
-EPISODES = 12000   # the paper's hospital training length, for every run
-DECAY = 7000       # ε and β horizon: the house experiment's 1300 / 2200 of the source's training length
-SCHED = ["--epsilon-episodes", str(DECAY)]
-OURS = SCHED + ["--warm-start", "--epsilon-from-beta"]
-TARGET = ["--target-period", "250"]  # a target network (the fast profile's period): the paper's DQN has none
-SUCC = ["--beta0-from", "source-success"]  # β₀ from the source's testing success on the target (beyond the paper)
-FAST = ["--profile", "fast"]  # the target agent on our fast DQN profile (its own ε schedule; stops when optimal)
-CONFIGS = [
-    ("none", "none", SCHED, EPISODES),
-    ("no-beta", "no-beta", SCHED, EPISODES),
-    ("constant-beta", "constant-beta", SCHED, EPISODES),
-    ("beta-decay", "beta-decay", SCHED, EPISODES),
-    ("beta-decay+warm+eps", "beta-decay", OURS, EPISODES),
-    ("none+target", "none", SCHED + TARGET, EPISODES),
-    ("beta-decay+target", "beta-decay", SCHED + TARGET, EPISODES),
-    ("beta-decay+warm+eps+target", "beta-decay", OURS + TARGET, EPISODES),
-    ("beta-decay+warm+eps+succ+target", "beta-decay", OURS + SUCC + TARGET, EPISODES),
-    ("fast:none", "none", FAST, EPISODES),
-    ("fast:beta-decay", "beta-decay", FAST, EPISODES),
-    ("fast:beta-decay+warm", "beta-decay", FAST + ["--warm-start"], EPISODES),
-]
-CHANGES = [("hospital_blocked", "blocked main corridor, detour through the lifts and laboratories"),
-           ("hospital_wing", "new rehabilitation wing, 4 new destinations")]
-# Lifelong chains: label -> (variant, extra args)
-CHAINS = [("retrain (none)", "none", SCHED), ("TL beta-decay", "beta-decay", SCHED),
-          ("retrain (none+target)", "none", SCHED + TARGET),
-          ("TL beta-decay+warm+eps+target", "beta-decay", OURS + TARGET),
-          ("TL beta-decay+warm+eps+succ+target", "beta-decay", OURS + SUCC + TARGET),
-          ("retrain (fast)", "none", FAST), ("TL fast beta-decay", "beta-decay", FAST),
-          ("TL fast beta-decay+warm", "beta-decay", FAST + ["--warm-start"])]
+CHANGES = {"hospital_blocked": "blocked main corridor, detour through the lifts and laboratories",
+           "hospital_wing": "new rehabilitation wing, 4 new destinations"}
+LIFELONG_STAGES = ["life1", "life2", "life3", "life4", "life5"]
 # Each chain against retraining with the same DQN.
 SAME_DQN = {"TL beta-decay": "retrain (none)", "TL beta-decay+warm+eps+target": "retrain (none+target)",
             "TL beta-decay+warm+eps+succ+target": "retrain (none+target)",
@@ -65,27 +38,35 @@ def padded_curve(run, last_episode, every=100):
     return xs, [tc.test_success_at(run, x) for x in xs]
 
 
-def changes(runner, seeds, out):
+def changes(sw, out):
     hospital = os.path.join(tc.MAPS, "hospital.yaml")
+    configs = sw.configs("changes", "config")
+    episodes = int(sw.fixed("changes")["episodes"])
+    decay = int(sw.bundle("changes", "config", "none")["epsilon-episodes"])
+    seeds = sw.seeds("changes")
+    sources = sw.select("source")
     L = ["# β-decay transfer on two hospital changes of our design\n",
-         "Generated by `tools/reproduce/transfer_hospital.py` (%d seeds; mean and 95 %% t-interval). Source: "
+         "Generated by `tools/reproduce/transfer_hospital.py` from the sweep `tools/reproduce/transfer_hospital.yaml` "
+         "(%d seeds; mean and 95 %% t-interval). Source: "
          "`train --map maps/hospital.yaml --profile paper --seed s` (12000 episodes). Every transfer run: %d "
          "episodes, ε and β decaying by eq. 5 over %d episodes (`--epsilon-episodes %d`), testing every 100 "
          "episodes. Maps from `scripts/build_transfer_maps` (src/lifelong_nav/transfer_maps.py).\n"
-         % (len(seeds), EPISODES, DECAY, DECAY)]
+         % (len(seeds), episodes, decay, decay)]
     summary = {}
-    for target, what in CHANGES:
+    for target in dict((k, v) for k, v in sw.stage("changes")["grid"])["map"]:
+        what = CHANGES.get(target, target)
         tpath = os.path.join(tc.MAPS, target + ".yaml")
         b0 = tm.beta0(hospital, tpath)
-        sources, results = tc.run_change(runner, target, hospital, tpath, seeds, CONFIGS)
-        src_acc = tm.mean_ci([s["test_success_rate"] for s in sources])
+        results = {c[0]: sw.select("changes", map=target, config=c[0]) for c in configs}
+        src = [s for s in sources if s["grid"]["seed"] in seeds]
+        src_acc = tm.mean_ci([s["test_success_rate"] for s in src])
         runs, summ = {}, {}
         for label, res in results.items():
-            runs[label], summ[label] = tc.summarise(res, EPISODES)
+            runs[label], summ[label] = tc.summarise(res, episodes)
         L.append("## hospital → %s: %s\n" % (target, what))
         L.append("β₀ = %.4f. Source agents' testing success on the hospital: %s.\n" % (b0, tc.fmt_ci(src_acc, True)))
         rows = []
-        for label, _, extra, _ in CONFIGS:
+        for label, _, extra in configs:
             s = summ[label]
             rows.append([label, tc.fmt_ci(s["jumpstart"], True), tc.fmt_ci(s["time_to_threshold"]),
                          tc.fmt_ci(s["time_to_converge"]),
@@ -103,23 +84,23 @@ def changes(runner, seeds, out):
             rows.append(["%s vs. %s" % (label, base),
                          tc.fmt_ci(tc.paired_ratio(pm1["jumpstart"], pm0["jumpstart"]), digits=1),
                          tc.fmt_ci(tc.paired_ratio(pm0["time_to_threshold"], pm1["time_to_threshold"]), digits=2),
-                         tc.fmt_ci(tc.paired_ratio(tc.censored(pm0["time_to_converge"], EPISODES),
-                                                   tc.censored(pm1["time_to_converge"], EPISODES)), digits=2)])
+                         tc.fmt_ci(tc.paired_ratio(tc.censored(pm0["time_to_converge"], episodes),
+                                                   tc.censored(pm1["time_to_converge"], episodes)), digits=2)])
         L.append("Improvement over retraining from scratch with the same DQN (per-seed ratios; never-converged runs "
-                 "count as %d):\n" % EPISODES)
+                 "count as %d):\n" % episodes)
         L.append(tc.md_table(["TL configuration", "jumpstart ×", "time-to-threshold ×", "time-to-converge ×"], rows))
         rows = []
         for ep in CHECKPOINTS:
             rows.append([ep] + [tc.fmt_ci(tm.mean_ci([tc.test_success_at(r, ep) for r in runs[c[0]]]), True)
-                                for c in CONFIGS])
+                                for c in configs])
         L.append("Testing success vs. episodes:\n")
-        L.append(tc.md_table(["episodes"] + [c[0] for c in CONFIGS], rows))
+        L.append(tc.md_table(["episodes"] + [c[0] for c in configs], rows))
         png = "%s_testing.png" % target
-        tm.plot_testing_success({c[0]: [padded_curve(r, EPISODES) for r in runs[c[0]]] for c in CONFIGS},
+        tm.plot_testing_success({c[0]: [padded_curve(r, episodes) for r in runs[c[0]]] for c in configs},
                                 os.path.join(out, png),
                                 title="hospital -> %s: testing success, %d seeds" % (target, len(seeds)))
         png2 = "%s_training.png" % target
-        tm.plot_training_success({c[0]: [r["success"] for r in runs[c[0]]] for c in CONFIGS
+        tm.plot_training_success({c[0]: [r["success"] for r in runs[c[0]]] for c in configs
                                   if c[0] in ("none", "beta-decay", "none+target", "beta-decay+warm+eps+target")},
                                  os.path.join(out, png2),
                                  title="hospital -> %s: training success, %d seeds" % (target, len(seeds)))
@@ -129,60 +110,56 @@ def changes(runner, seeds, out):
     tc.write_atomic(os.path.join(out, "hospital.json"), json.dumps(summary, indent=1, sort_keys=True))
 
 
-def lifelong(runner, seeds, out):
+def lifelong(sw, out):
     hospital = os.path.join(tc.MAPS, "hospital.yaml")
-    stages = [os.path.join(tc.MAPS, s + ".yaml") for s in transfer_maps.LIFELONG]
+    chains = sw.configs(LIFELONG_STAGES[0], "chain")
+    episodes = int(sw.fixed(LIFELONG_STAGES[0])["episodes"])
+    decay = int(sw.bundle(LIFELONG_STAGES[0], "chain", "retrain (none)")["epsilon-episodes"])
+    seeds = sw.seeds(LIFELONG_STAGES[0])
+    stages = [os.path.join(tc.MAPS, sw.fixed(st)["map"] + ".yaml") for st in LIFELONG_STAGES]
     names = [os.path.basename(s)[:-5] for s in stages]
     betas = [tm.beta0(a, b) for a, b in zip([hospital] + stages, stages)]
-    sources = runner.parallel(lambda s: runner.train(hospital, s), [(s,) for s in seeds])
-
-    def chain(i, seed, label, variant, extra):
-        prev_map, prev_model, res = hospital, sources[i]["model"], []
-        for k, stage in enumerate(stages):
-            r = runner.transfer("lifelong/%s/%d_%s" % (label.replace(" ", "_").replace("(", "").replace(")", ""),
-                                                       k + 1, names[k]),
-                                prev_map, prev_model, stage, variant, seed, EPISODES, extra)
-            res.append(r)
-            prev_map, prev_model = stage, r["model"]
-        return res
 
     per_chain = {}
-    for label, variant, extra in CHAINS:
-        per_chain[label] = runner.parallel(lambda i, s: chain(i, s, label, variant, extra),
-                                           [(i, s) for i, s in enumerate(seeds)])
+    for label, _, _ in chains:
+        by_stage = [sw.select(st, chain=label) for st in LIFELONG_STAGES]
+        per_chain[label] = [list(r) for r in zip(*by_stage)]
+        for r in per_chain[label]:
+            if len({x["grid"]["seed"] for x in r}) != 1:
+                raise SystemExit("lifelong chain %s: the stages do not have the same seeds" % label)
     L = ["# Lifelong: five successive changes of the hospital\n",
          "Generated by `tools/reproduce/transfer_hospital.py` (%d seeds). Stage 0 is an agent trained on "
          "maps/hospital.yaml (paper profile, seed s). At each change k the TL chains run `transfer` from their "
          "own stage k−1 model to maps/lifelong/hospital_k; the retraining chain trains a new agent from scratch "
          "(variant `none`). Each run: %d episodes, ε (and β) over %d; time-to-converge = first evaluation "
          "(every 100 episodes) at 100 %% testing success; a stage that never converged counts %d.\n"
-         % (len(seeds), EPISODES, DECAY, EPISODES)]
+         % (len(seeds), episodes, decay, episodes)]
     rows = []
     for k in range(len(stages)):
         row = [k + 1, names[k], "%.3f" % betas[k]]
-        for label, _, _ in CHAINS:
+        for label, _, _ in chains:
             ttc = [tm.time_to_converge(*_eval(r[k])) for r in per_chain[label]]
             row.append(tc.fmt_ci(tm.mean_ci(ttc)))
         rows.append(row)
     L.append("Episodes to 100 % testing success at each change:\n")
-    L.append(tc.md_table(["change", "map", "β₀"] + [c[0] for c in CHAINS], rows))
+    L.append(tc.md_table(["change", "map", "β₀"] + [c[0] for c in chains], rows))
     rows = []
     cum_summary = {}
-    for label, _, _ in CHAINS:
+    for label, _, _ in chains:
         cums = []
         for r in per_chain[label]:
             ttc = [tm.time_to_converge(*_eval(x)) for x in r]
-            cums.append(sum(EPISODES if t is None else t for t in ttc))
+            cums.append(sum(episodes if t is None else t for t in ttc))
         never = sum(1 for r in per_chain[label] for x in r if tm.time_to_converge(*_eval(x)) is None)
         cum_summary[label] = {"cumulative": tm.mean_ci(cums), "never_converged_stages": never, "per_seed": cums}
         rows.append([label, tc.fmt_ci(tm.mean_ci(cums)), never,
                      tc.fmt_ci(tm.mean_ci([r[-1]["test_success_rate"] for r in per_chain[label]]), True)])
-    base = cum_summary[CHAINS[0][0]]["per_seed"]
+    base = cum_summary[chains[0][0]]["per_seed"]
     L.append("Cumulative episodes to 100 % over the five changes:\n")
     L.append(tc.md_table(["chain", "cumulative episodes", "stages never at 100 %% (of %d)" % (5 * len(seeds)),
                           "testing success after change 5"], rows))
     rows = []
-    for label, _, _ in CHAINS[1:]:
+    for label, _, _ in chains[1:]:
         rows.append([label, tc.fmt_ci(tc.paired_ratio(base, cum_summary[label]["per_seed"]), digits=2)])
     L.append("Speed-up of the cumulative episodes over retraining (per-seed ratio):\n")
     L.append(tc.md_table(["chain", "retrain / chain"], rows))
@@ -192,7 +169,7 @@ def lifelong(runner, seeds, out):
         for rt, rb in zip(per_chain[label], per_chain[base_label]):
             for xt, xb in zip(rt, rb):
                 t, b = tm.time_to_converge(*_eval(xt)), tm.time_to_converge(*_eval(xb))
-                t, b = EPISODES if t is None else t, EPISODES if b is None else b
+                t, b = episodes if t is None else t, episodes if b is None else b
                 fewer += t < b
                 ties += t == b
         cum_summary[label]["changes_fewer_than_retrain"] = fewer
@@ -200,7 +177,7 @@ def lifelong(runner, seeds, out):
         rows.append([label, base_label, tc.fmt_ci(ratio, digits=2),
                      "%d of %d (ties %d)" % (fewer, 5 * len(seeds), ties)])
     L.append("Against retraining with the same DQN: cumulative speed-up, and the (seed, change) pairs at which the "
-             "TL chain reached 100 %% in fewer episodes (a change never at 100 %% counts %d):\n" % EPISODES)
+             "TL chain reached 100 %% in fewer episodes (a change never at 100 %% counts %d):\n" % episodes)
     L.append(tc.md_table(["TL chain", "retraining chain", "retrain / TL", "changes with fewer episodes"], rows))
     tc.write_atomic(os.path.join(out, "lifelong.md"), "\n".join(L))
     tc.write_atomic(os.path.join(out, "lifelong.json"),
@@ -214,22 +191,16 @@ def _eval(result):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--build-dir", default=os.environ.get("BUILD_DIR", os.path.join(tc.ROOT, "build")))
-    ap.add_argument("--work", default=None)
-    ap.add_argument("--seeds", type=int, default=10)
-    ap.add_argument("--lifelong-seeds", type=int, default=5)
-    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--results", required=True, help="output directory of the sweep transfer_hospital.yaml")
     ap.add_argument("--only", choices=("changes", "lifelong"))
     ap.add_argument("--out", default=tc.RESULTS)
     a = ap.parse_args()
-    work = a.work or os.path.join(a.build_dir, "reproduce", "transfer")
-    runner = tc.Runner(a.build_dir, work, a.jobs)
-    seeds = list(range(a.seeds))
+    sw = tc.Sweep(a.results)
     os.makedirs(a.out, exist_ok=True)
     if a.only in (None, "changes"):
-        changes(runner, seeds, a.out)
+        changes(sw, a.out)
     if a.only in (None, "lifelong"):
-        lifelong(runner, list(range(a.lifelong_seeds)), a.out)
+        lifelong(sw, a.out)
 
 
 if __name__ == "__main__":

@@ -1,11 +1,12 @@
 #!/usr/bin/python3
 """Paper Tables 5-7 and Fig. 16 on house -> house_obstacle, over many seeds (docs/transfer.md).
 
-For every seed s: a source agent trained on maps/house.yaml (paper profile, seed s), then a transfer run on
-maps/house_obstacle.yaml for each variant (seed s). Writes docs/results/transfer/house_obstacle.{md,json} and
-the figures beside them. Raw runs go to --work (default build/reproduce/transfer), cached.
+Reads the runs of the sweep tools/reproduce/transfer_house.yaml (for every seed s: a source agent trained on
+maps/house.yaml, paper profile, seed s, then a transfer run on maps/house_obstacle.yaml for each configuration,
+seed s) and writes docs/results/transfer/house_obstacle.{md,json} and the figures beside them.
 
-usage: transfer_house.py [--build-dir build] [--work DIR] [--seeds 20] [--jobs 2]
+usage: transfer_house.py --results DIR [--out docs/results/transfer]
+  (DIR: the --out of `sweep tools/reproduce/transfer_house.yaml`)
 """
 
 import argparse
@@ -17,36 +18,10 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import transfer_common as tc  # noqa: E402
 from transfer_common import tm  # noqa: E402
 
-EPISODES = 2500       # the range of the paper's Table 6
-DECAY = 1300          # the paper's eq. 5 horizon for the TL run ("e = 0.9984 for 1300 episodes"); ε and β both
 PAPER_T5 = {"no-beta": 0.074, "constant-beta": 0.41, "beta-decay": 0.76}
 PAPER_T6 = {500: (0.267, 0.214), 1000: (0.79, 0.69), 1100: (0.89, 0.71), 1200: (0.91, 0.72), 1300: (1.0, 0.73),
             1400: (1.0, 0.74), 1500: (1.0, 0.75), 2000: (1.0, 0.75), 2500: (1.0, 0.79)}
 VARIANTS = ["none", "no-beta", "constant-beta", "beta-decay"]
-
-
-def configs():
-    sched = ["--epsilon-episodes", str(DECAY)]
-    c = [(v, v, sched, EPISODES) for v in VARIANTS]
-    # Sensitivity: ε and β decaying over the whole run instead of 1300 episodes.
-    c += [(v + "@2500", v, [], EPISODES) for v in VARIANTS]
-    # Beyond the paper (ours), same DQN profile and schedule.
-    c += [
-        ("beta-decay+warm", "beta-decay", sched + ["--warm-start"], EPISODES),
-        ("beta-decay+eps", "beta-decay", sched + ["--epsilon-from-beta"], EPISODES),
-        ("beta-decay+warm+eps", "beta-decay", sched + ["--warm-start", "--epsilon-from-beta"], EPISODES),
-        ("beta-decay+warm+eps+succ", "beta-decay",
-         sched + ["--warm-start", "--epsilon-from-beta", "--beta0-from", "source-success"], EPISODES),
-        ("beta-decay+warm+eps+succ+target", "beta-decay",
-         sched + ["--warm-start", "--epsilon-from-beta", "--beta0-from", "source-success", "--target-period", "250"],
-         EPISODES),
-        ("fast:none", "none", ["--profile", "fast"], EPISODES),
-        ("fast:beta-decay", "beta-decay", ["--profile", "fast"], EPISODES),
-        ("fast:beta-decay+warm", "beta-decay", ["--profile", "fast", "--warm-start"], EPISODES),
-        ("fast:beta-decay+warm+eps", "beta-decay", ["--profile", "fast", "--warm-start", "--epsilon-from-beta"],
-         EPISODES),
-    ]
-    return c
 
 
 def padded_curve(run, last_episode, every=100):
@@ -61,36 +36,42 @@ def pct(v):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--build-dir", default=os.environ.get("BUILD_DIR", os.path.join(tc.ROOT, "build")))
-    ap.add_argument("--work", default=None)
-    ap.add_argument("--seeds", type=int, default=20)
-    ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--results", required=True, help="output directory of the sweep transfer_house.yaml")
     ap.add_argument("--out", default=tc.RESULTS)
     a = ap.parse_args()
-    work = a.work or os.path.join(a.build_dir, "reproduce", "transfer")
-    runner = tc.Runner(a.build_dir, work, a.jobs)
+    sw = tc.Sweep(a.results)
     house = os.path.join(tc.MAPS, "house.yaml")
     obstacle = os.path.join(tc.MAPS, "house_obstacle.yaml")
-    seeds = list(range(a.seeds))
+    configs = sw.configs("transfer", "config")
+    episodes = int(sw.fixed("transfer")["episodes"])  # the range of the paper's Table 6
+    # The paper's eq. 5 horizon for the TL run ("e = 0.9984 for 1300 episodes"); ε and β both.
+    decay = int(sw.bundle("transfer", "config", "beta-decay")["epsilon-episodes"])
+    sources = sw.select("source")
+    seeds = [s["grid"]["seed"] for s in sources]
     b0 = tm.beta0(house, obstacle)
     sys.stderr.write("house -> house_obstacle: beta0 = %.4f, %d seeds\n" % (b0, len(seeds)))
+    results = {label: sw.select("transfer", config=label) for label, _, _ in configs}
+    for label, res in results.items():
+        if [r["grid"]["seed"] for r in res] != seeds:
+            raise SystemExit("%s: configuration %s has the seeds %s, the sources %s"
+                             % (a.results, label, [r["grid"]["seed"] for r in res], seeds))
 
-    sources, results = tc.run_change(runner, "house_obstacle", house, obstacle, seeds, configs())
     src_ok = sum(1 for s in sources if s["test_success_rate"] >= 1.0)
     runs, summ = {}, {}
     for label, res in results.items():
-        runs[label], summ[label] = tc.summarise(res, EPISODES)
+        runs[label], summ[label] = tc.summarise(res, episodes)
 
     tl, non = "beta-decay", "none"
     L = []
     L.append("# β-decay transfer learning on house → house_obstacle\n")
-    L.append("Generated by `tools/reproduce/transfer_house.py` (%d seeds; mean and 95 %% Student-t interval over "
+    L.append("Generated by `tools/reproduce/transfer_house.py` from the sweep `tools/reproduce/transfer_house.yaml` "
+             "(%d seeds; mean and 95 %% Student-t interval over "
              "seeds). Source agents: `train --map maps/house.yaml --profile paper --seed s` (2200 episodes), "
              "%d/%d at 100 %% testing success. Target: `transfer --source-map maps/house.yaml --source-model "
              "house_s.model --map maps/house_obstacle.yaml --variant V --episodes %d --epsilon-episodes %d "
              "--seed s`: ε and β both decay by eq. 5 over %d episodes (the paper's β horizon, e = %.5f; the paper "
              "prints 0.9984), then stay at their minimum; testing every 100 episodes.\n"
-             % (len(seeds), src_ok, len(seeds), EPISODES, DECAY, DECAY, 0.1 ** (1.0 / DECAY)))
+             % (len(seeds), src_ok, len(seeds), episodes, decay, decay, 0.1 ** (1.0 / decay)))
     L.append("β₀ = |S_target ∩ S_source| / |S_target| = 15/19 = %.4f (paper: 0.78).\n" % b0)
 
     # Table 5
@@ -136,8 +117,8 @@ def main():
                      tc.fmt_ci(s1["time_to_threshold"]), tc.fmt_ci(s0["time_to_threshold"]),
                      "%s (ratio of means %.2f×)" % (tc.fmt_ci(tt_r, digits=2), tm.ratio(
                          s0["time_to_threshold"]["mean"], s1["time_to_threshold"]["mean"]) or 0), "> 3×"])
-        c1 = tc.censored(pm1["time_to_converge"], EPISODES)
-        c0 = tc.censored(pm0["time_to_converge"], EPISODES)
+        c1 = tc.censored(pm1["time_to_converge"], episodes)
+        c0 = tc.censored(pm0["time_to_converge"], episodes)
         tc_r = tc.paired_ratio(c0, c1)
         rows.append(["time-to-converge (episodes to 100 % testing success)", tc.fmt_ci(s1["time_to_converge"]),
                      tc.fmt_ci(s0["time_to_converge"]), "%s (ratio of means %.2f×)" % (
@@ -150,7 +131,7 @@ def main():
     L.append("## Table 7 — transfer metrics and improvement factors\n")
     L.append("Improvement = non-TL / TL for the times, TL / non-TL for the jumpstart; per-seed ratios (seed s of "
              "both runs share the source agent), mean and 95 %% interval. A run that never converged counts as "
-             "%d (a lower bound) in the ratio.\n" % EPISODES)
+             "%d (a lower bound) in the ratio.\n" % episodes)
     L.append(table7(tl, non, "Paper algorithm (beta-decay vs. none, paper DQN profile)"))
     L.append(table7("beta-decay+warm+eps", non, "Ours: beta-decay + warm start + ε from β vs. none (same profile)"))
     L.append(table7("beta-decay+warm+eps+succ", non, "Ours with β₀ from the source's testing success on the target "
@@ -165,7 +146,7 @@ def main():
     # All configurations
     L.append("## All configurations\n")
     rows = []
-    for label, _, extra, _ in configs():
+    for label, _, extra in configs:
         s = summ[label]
         rows.append([label, " ".join(extra) or "—", tc.fmt_ci(s["jumpstart"], True),
                      tc.fmt_ci(s["time_to_threshold"]), tc.fmt_ci(s["time_to_converge"]),
@@ -188,12 +169,12 @@ def main():
                              title="house -> house_obstacle: training success, %d seeds (Fig. 16)" % len(seeds))
     groups = {}
     for label in VARIANTS + ["beta-decay+warm+eps"]:
-        groups[label] = [padded_curve(r, EPISODES) for r in runs[label]]
+        groups[label] = [padded_curve(r, episodes) for r in runs[label]]
     tm.plot_testing_success(groups, os.path.join(a.out, "house_obstacle_testing.png"),
                             title="house -> house_obstacle: testing success, %d seeds (Table 6)" % len(seeds))
 
     tc.write_atomic(os.path.join(a.out, "house_obstacle.md"), "\n".join(L))
-    summary = {"beta0": b0, "seeds": seeds, "episodes": EPISODES, "decay_episodes": DECAY,
+    summary = {"beta0": b0, "seeds": seeds, "episodes": episodes, "decay_episodes": decay,
                "source_models_at_100pct": src_ok,
                "configs": {k: {kk: vv for kk, vv in v.items()} for k, v in summ.items()},
                "table5_test_at_500": {v: tm.mean_ci([tc.test_success_at(r, 500) for r in runs[v]]) for v in VARIANTS},
