@@ -438,6 +438,9 @@ def load_sweep(path, build_dir=None, tools=None):
         inherited = None
         if stage.grid is None:
             opt = [k for k, v in stage.fixed.items() if isinstance(v, dict) and "from" in v][0]
+            if opt not in MODEL_OPTIONS:
+                raise SweepError("%s: fixed: %s: only %s can come {from: STAGE}"
+                                 % (where0, opt, " or ".join(MODEL_OPTIONS)))
             up = _upstream(stage.fixed[opt], [], by_name, stage, "%s: fixed: %s" % (where0, opt), expand,
                            chain + [stage.name], every=True)
             inherited = [(opt, u) for u in up]
@@ -795,20 +798,25 @@ def dask_client(scheduler=None, workers=None):
             client.close()
         return
     n = workers or len(os.sched_getaffinity(0))
+    scratch = tempfile.mkdtemp(prefix="lifelong_nav_dask_")  # the workers' own files, gone with the cluster
     # One queued task per thread: a run is handed to a worker when it can start it, so a worker that dies holds
     # at most the run it was executing.
-    with dask.config.set({"distributed.scheduler.worker-saturation": 1.0}):
-        cluster = distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                           scheduler_port=0, dashboard_address="127.0.0.1:0",
-                                           worker_dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR)
-        try:
-            client = distributed.Client(cluster)
+    try:
+        with dask.config.set({"distributed.scheduler.worker-saturation": 1.0}):
+            cluster = distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                               scheduler_port=0, dashboard_address="127.0.0.1:0",
+                                               worker_dashboard_address="127.0.0.1:0", local_directory=scratch,
+                                               silence_logs=logging.ERROR)
             try:
-                yield client
+                client = distributed.Client(cluster)
+                try:
+                    yield client
+                finally:
+                    client.close()
             finally:
-                client.close()
-        finally:
-            cluster.close()
+                cluster.close()
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
 
 
 class _Outcome(object):

@@ -194,6 +194,12 @@ BAD = {
     "unknown stage": ("stages:\n  a: {tool: evaluate, grid: {map: [house]}, fixed: {model: {from: b}}}\n",
                       "give {from: STAGE}"),
     "not yaml": ("tool: [train\n", "cannot read the sweep file"),
+    "map from a stage": ("stages:\n  a: {tool: train, grid: {seed: [0]}, fixed: {map: house}}\n"
+                         "  b: {tool: evaluate, fixed: {map: {from: a}, model: x.model}}\n",
+                         "only source-model or model can come {from: STAGE}"),
+    "no match": ("stages:\n  a: {tool: train, grid: {seed: [0]}, fixed: {map: house}}\n"
+                 "  b: {tool: evaluate, grid: {seed: [{name: 1}]}, fixed: {map: house, model: {from: a}}}\n",
+                 "0 runs of stage 'a' match {'seed': '1'}"),
 }
 
 
