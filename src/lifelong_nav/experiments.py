@@ -311,10 +311,11 @@ def _resolve_map(value, where, base):
     for cand in (os.path.join(MAPS, v + ".yaml"), os.path.join(MAPS, v)):
         if v and os.path.isfile(cand) and ".." not in v.split("/"):
             return os.path.abspath(cand)
-    cand = os.path.join(base, v)
-    if v and os.path.isfile(cand):
-        return os.path.abspath(cand)
-    raise SweepError("%s: unknown map '%s' (neither maps/%s.yaml nor a file relative to %s)" % (where, v, v, base))
+    for cand in (os.path.join(base, v), v):
+        if v and os.path.isfile(cand):
+            return os.path.abspath(cand)
+    raise SweepError("%s: unknown map '%s' (neither maps/%s.yaml nor a file relative to %s or to the current "
+                     "directory)" % (where, v, v, base))
 
 
 def _option_string(value, option, flag, where):
@@ -486,6 +487,8 @@ def load_sweep(path, build_dir=None, tools=None):
                                               expand, chain + [stage.name])
                     else:
                         p = str(value) if os.path.isabs(str(value)) else os.path.join(base, str(value))
+                        if not os.path.isfile(p) and os.path.isfile(str(value)):
+                            p = str(value)  # relative to the current directory
                         if not os.path.isfile(p):
                             raise SweepError("%s: %s: %s '%s': no such file" % (where, origin, opt, value))
                         inputs[opt] = {"path": os.path.abspath(p), "label": str(value)}

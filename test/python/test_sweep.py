@@ -284,3 +284,12 @@ def test_results_json_and_csv_name_every_grid_key(tmp_path, maps):
     assert lines[1].startswith("train,%s,small,1,0," % maps["alpha"])
     js = json.load(open(str(tmp_path / "out" / "runs" / (row["run"] + ".json"))))
     assert js["map_file"] == maps["alpha"] and js["model"] == row["model_file"]
+
+
+def test_option_names_and_flags_come_from_the_tools_help(build_dir):
+    train = ex.ToolInfo("train", build_dir)
+    transfer = ex.ToolInfo("transfer", build_dir)
+    assert {"map", "seed", "episodes", "explore-safe", "fixed-goal", "double-dqn"} <= train.options
+    assert "double-dqn" not in train.flags and "quiet" in train.flags
+    assert {"warm-start", "epsilon-from-beta", "match-position", "quiet"} <= transfer.flags
+    assert {"source-map", "source-model", "variant", "beta0-from"} <= transfer.options - transfer.flags
