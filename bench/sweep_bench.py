@@ -14,11 +14,12 @@ usage: sweep_bench.py [--build-dir build] [--overhead-runs 200] [--skip-overhead
 Nothing here is a test: it asserts no timing.
 """
 import argparse
+import contextlib
 import hashlib
 import json
 import os
+import resource
 import shutil
-import signal
 import subprocess
 import sys
 import tempfile
@@ -38,9 +39,46 @@ def load():
     return list(os.getloadavg())
 
 
+def cpu_self_and_children():
+    """CPU seconds of this process and of every descendant it has reaped (the tools, a closed local cluster)."""
+    t = 0.0
+    for who in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN):
+        r = resource.getrusage(who)
+        t += r.ru_utime + r.ru_stime
+    return t
+
+
+def cpu_of_trees(procs):
+    """CPU seconds of these processes, their live descendants and what they reaped (read before killing them)."""
+    import psutil
+    t = 0.0
+    for p in procs:
+        try:
+            tree = [psutil.Process(p.pid)]
+            tree += tree[0].children(recursive=True)
+        except psutil.NoSuchProcess:
+            continue
+        for q in tree:
+            try:
+                c = q.cpu_times()
+                t += c.user + c.system + c.children_user + c.children_system
+            except psutil.NoSuchProcess:
+                pass
+    return t
+
+
+def autogroup():
+    try:
+        with open("/proc/sys/kernel/sched_autogroup_enabled") as f:
+            return f.read().strip() == "1"
+    except OSError:
+        return None
+
+
 def one_by_one(runs, sweep, work):
-    """Every run as a plain process, one after another, in sweep order; (wall s, {run name: model sha256})."""
+    """Every run as a plain process, one after another, in sweep order; (wall s, CPU s, {run name: model sha256})."""
     models = {}
+    c0 = cpu_self_and_children()
     t0 = time.time()
     for r in runs:
         info = sweep.tools[r.stage.tool]
@@ -57,7 +95,7 @@ def one_by_one(runs, sweep, work):
         if "out" in outputs:
             with open(outputs["out"], "rb") as f:
                 models[r.name] = hashlib.sha256(f.read()).hexdigest()
-    return time.time() - t0, models
+    return time.time() - t0, cpu_self_and_children() - c0, models
 
 
 def swept_models(out_dir):
@@ -98,40 +136,78 @@ class LoopbackCluster(object):
         return self
 
     def _start(self, cmd, log):
-        return subprocess.Popen(cmd, stdout=open(os.path.join(self.work, log), "w"), stderr=subprocess.STDOUT,
-                                start_new_session=True)
+        # In this session, like the local cluster's workers: with autogroup scheduling, a new session would get
+        # its own share of a busy machine and make the comparison unfair.
+        return subprocess.Popen(cmd, stdout=open(os.path.join(self.work, log), "w"), stderr=subprocess.STDOUT)
+
+    def cpu(self):
+        return cpu_of_trees(self.procs)
 
     def __exit__(self, *exc):
+        import psutil
         for p in reversed(self.procs):
             try:
-                os.killpg(p.pid, signal.SIGKILL)
-            except ProcessLookupError:
-                pass
+                tree = psutil.Process(p.pid).children(recursive=True)
+            except psutil.NoSuchProcess:
+                tree = []
+            for q in [p] + tree:
+                with contextlib.suppress(ProcessLookupError, psutil.NoSuchProcess):
+                    q.kill()
             p.wait()
+            psutil.wait_procs(tree, timeout=10)
+
+
+def cpu_now():
+    """CPU seconds so far of this process, of the descendants it reaped and of its live descendants (with what
+    they reaped): a local cluster's workers, a loopback cluster started here, the tools."""
+    import psutil
+    t = cpu_self_and_children()
+    for q in psutil.Process().children(recursive=True):
+        try:
+            c = q.cpu_times()
+            t += c.user + c.system + c.children_user + c.children_system
+        except psutil.NoSuchProcess:
+            pass
+    return t
+
+
+def _sweep_file(work, name, seeds):
+    path = os.path.join(work, name + ".yaml")
+    with open(path, "w") as f:
+        f.write("tool: train\ngrid: {seed: %s}\nfixed: {map: %s, episodes: 1}\n" % (list(seeds), TINY))
+    return path
 
 
 def measure_overhead(n, build_dir, work):
+    """On a running cluster with one worker, after a warm-up sweep (imports, first connections): n runs."""
+    import distributed
     os.makedirs(work)
-    path = os.path.join(work, "overhead.yaml")
-    with open(path, "w") as f:
-        f.write("tool: train\ngrid: {seed: %s}\nfixed: {map: %s, episodes: 1}\n" % (list(range(n)), TINY))
-    sweep = ex.load_sweep(path, build_dir)
+    sweep = ex.load_sweep(_sweep_file(work, "overhead", range(n)), build_dir)
+    warm = ex.load_sweep(_sweep_file(work, "warmup", range(n, n + 5)), build_dir, sweep.tools)
     out = {"runs": n, "command": "train --map test/fixtures/dqn/tiny.yaml --episodes 1 --seed S (S = 0..%d)" % (n - 1)}
-    seq, _ = one_by_one(sweep.runs, sweep, os.path.join(work, "seq"))
-    out["one_by_one_s"] = seq
-    for label, scheduler in (("local", None), ("loopback", True)):
+    seq, seq_cpu, _ = one_by_one(sweep.runs, sweep, os.path.join(work, "seq"))
+    out["one_by_one_s"], out["one_by_one_cpu_s"] = seq, seq_cpu
+    for label in ("local", "loopback"):
         load0 = load()
-        if scheduler:
-            with LoopbackCluster(os.path.join(work, "cluster_dir")) as c:
-                s = ex.run_sweep(sweep, os.path.join(work, label), cache_dir=os.path.join(work, label + "_cache"),
-                                 scheduler=c.address, workers=1, progress=False)
-        else:
-            s = ex.run_sweep(sweep, os.path.join(work, label), cache_dir=os.path.join(work, label + "_cache"),
-                             workers=1, progress=False)
-        busy = s["loop_s"] - s["startup_s"]
-        out[label] = {"sweep_s": busy, "startup_s": s["startup_s"], "tool_s": s["tool_s"], "wall_s": s["wall_s"],
-                      "failed": s["failed"], "overhead_ms_per_run": 1000.0 * (busy - seq) / n,
+        with contextlib.ExitStack() as stack:
+            if label == "local":
+                client = stack.enter_context(ex.dask_client(None, 1))
+            else:
+                c = stack.enter_context(LoopbackCluster(os.path.join(work, "cluster_dir")))
+                client = stack.enter_context(distributed.Client(c.address, timeout="60s"))
+                client.wait_for_workers(1)
+            ex.run_sweep(warm, os.path.join(work, label + "_warmup"), client=client, progress=False,
+                         cache_dir=os.path.join(work, label + "_cache"))
+            c0 = cpu_now()
+            s = ex.run_sweep(sweep, os.path.join(work, label), client=client, progress=False,
+                             cache_dir=os.path.join(work, label + "_cache"))
+            cpu = cpu_now() - c0
+        busy = s["loop_s"]
+        out[label] = {"sweep_s": busy, "wall_s": s["wall_s"], "tool_s": s["tool_s"], "tool_cpu_s": s["tool_cpu_s"],
+                      "cpu_s": cpu, "failed": s["failed"], "fresh_runs": s["fresh_runs"],
+                      "overhead_ms_per_run": 1000.0 * (busy - seq) / n,
                       "overhead_vs_tool_time_ms_per_run": 1000.0 * (busy - s["tool_s"]) / n,
+                      "runner_cpu_ms_per_run": 1000.0 * (cpu - s["tool_cpu_s"]) / n,
                       "load_before": load0, "load_after": load()}
     return out
 
@@ -142,13 +218,16 @@ def measure_speedup(sweep_file, only, workers, build_dir, work):
     runs = ex.select(sweep, only)
     out = {"sweep": os.path.relpath(sweep_file, ROOT), "only": only or [], "runs": len(runs), "workers": workers}
     out["load_before_sequential"] = load()
-    seq, seq_models = one_by_one(runs, sweep, os.path.join(work, "seq"))
-    out["one_by_one_s"] = seq
+    seq, seq_cpu, seq_models = one_by_one(runs, sweep, os.path.join(work, "seq"))
+    out["one_by_one_s"], out["one_by_one_cpu_s"] = seq, seq_cpu
     out["load_before_sweep"] = load()
+    c0 = cpu_self_and_children()
     t0 = time.time()
     s = ex.run_sweep(sweep, os.path.join(work, "sweep"), runs, cache_dir=os.path.join(work, "cache"),
                      workers=workers, progress=False)
     out["sweep_s"] = time.time() - t0
+    out["sweep_cpu_s"] = cpu_self_and_children() - c0
+    out["sweep_tool_cpu_s"] = s["tool_cpu_s"]
     out["load_after"] = load()
     out["startup_s"] = s["startup_s"]
     out["failed"] = s["failed"]
@@ -173,24 +252,30 @@ def markdown(res):
         pass
     L = ["# Experiment runner benchmark", "",
          "Written by `bench/sweep_bench.py` (`make bench`) on %s; %s, %d logical CPUs. Load averages (1, 5, 15 min) "
-         "are given beside every figure: above about 2 on this 2-core machine other work shared it, and the "
-         "timings are then those of a busy machine, not of an idle one. Nothing here is asserted by `make test`."
-         % (time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), cpu, os.cpu_count() or 0), ""]
+         "are given beside every figure: above about 2 on this 2-core machine other work shared it, and wall times "
+         "are then those of a busy machine, not of an idle one.%s CPU seconds (user + system, of every process "
+         "involved) do not depend on the load and are given beside the wall times. Nothing here is asserted by "
+         "`make test`." % (time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), cpu, os.cpu_count() or 0,
+                           " The kernel's autogroup scheduling is on: every session gets an equal share of a busy "
+                           "machine, however many processes it runs, so on a shared machine two workers get no more "
+                           "CPU than one run alone." if res.get("autogroup") else ""), ""]
     o = res.get("overhead")
     if o:
         L += ["## Runner overhead per run (target ≤ %.0f ms on loopback)" % TARGET_OVERHEAD_MS, "",
-              "%d runs of `%s`: one after another as plain processes (%.2f s), then as a sweep on one single-threaded "
-              "worker. Overhead per run = (sweep wall after the cluster is up − the plain processes) / %d; the second "
-              "figure subtracts the tools' own run time on the worker instead."
-              % (o["runs"], o["command"], o["one_by_one_s"], o["runs"]), "",
-              "| cluster | sweep s | start-up s | overhead ms/run | vs. tool time ms/run | target "
+              "%d runs of `%s`: one after another as plain processes (%.2f s wall, %.2f s CPU), then as a sweep on one "
+              "single-threaded worker of a cluster already up (after a 5-run warm-up sweep on it). Overhead per run = "
+              "(sweep wall, first run to last result stored − the plain processes' wall) / %d; the next figure "
+              "subtracts the tools' own wall time on the worker instead; runner CPU = (CPU of the caller, scheduler, "
+              "worker and tools during the sweep, results and plots included − the tools' CPU) / %d."
+              % (o["runs"], o["command"], o["one_by_one_s"], o["one_by_one_cpu_s"], o["runs"], o["runs"]), "",
+              "| cluster | sweep s | overhead ms/run | vs. tool wall ms/run | runner CPU ms/run | target "
               "| load before → after |", "|---|---|---|---|---|---|---|"]
         for label, what in (("local", "LocalCluster (the default), 1 worker"),
                             ("loopback", "dask-scheduler + 1 dask-worker on 127.0.0.1")):
             x = o[label]
-            L.append("| %s | %.2f | %.2f | **%.1f** | %.1f | %s | %s → %s |" % (
-                what, x["sweep_s"], x["startup_s"], x["overhead_ms_per_run"], x["overhead_vs_tool_time_ms_per_run"],
-                "met" if x["overhead_ms_per_run"] <= TARGET_OVERHEAD_MS else "**missed**",
+            L.append("| %s | %.2f | **%.1f** | %.1f | %.1f | %s | %s → %s |" % (
+                what, x["sweep_s"], x["overhead_ms_per_run"], x["overhead_vs_tool_time_ms_per_run"],
+                x["runner_cpu_ms_per_run"], "met" if x["overhead_ms_per_run"] <= TARGET_OVERHEAD_MS else "**missed**",
                 _loads(x["load_before"]), _loads(x["load_after"])))
         L.append("")
     s = res.get("speedup")
@@ -198,16 +283,20 @@ def markdown(res):
         L += ["## Speed-up of the local default (target: the DQN part of `make reproduce` in ≤ %.2f× the sequential "
               "wall time)" % TARGET_RATIO, "",
               "`%s`%s: %d runs, one after another as plain processes, then as one sweep on the local default with %d "
-              "workers (fresh cache; the cluster's start-up, %.1f s, is included)."
+              "workers (fresh cache; the cluster's start-up, %.1f s, is included). Cores used = CPU s / wall s."
               % (s["sweep"], (" with `%s`" % " ".join("--only " + x for x in s["only"])) if s["only"] else "",
                  s["runs"], s["workers"], s["startup_s"]), "",
-              "| one after another s | sweep s | ratio | target | same model bytes "
-              "| load: before seq. / before sweep / after |", "|---|---|---|---|---|---|",
-              "| %.1f | %.1f | **%.3f** | %s | %d of %d | %s / %s / %s |" % (
-                  s["one_by_one_s"], s["sweep_s"], s["ratio"], "met" if s["ratio"] <= TARGET_RATIO else "**missed**",
-                  s["models_identical"], s["models_compared"], _loads(s["load_before_sequential"]),
-                  _loads(s["load_before_sweep"]), _loads(s["load_after"])),
-              ""]
+              "| | wall s | CPU s | cores used | load before → after |", "|---|---|---|---|---|",
+              "| one after another | %.1f | %.1f | %.2f | %s → %s |" % (
+                  s["one_by_one_s"], s["one_by_one_cpu_s"], s["one_by_one_cpu_s"] / s["one_by_one_s"],
+                  _loads(s["load_before_sequential"]), _loads(s["load_before_sweep"])),
+              "| sweep, %d workers | %.1f | %.1f (tools %.1f) | %.2f | %s → %s |" % (
+                  s["workers"], s["sweep_s"], s["sweep_cpu_s"], s["sweep_tool_cpu_s"], s["sweep_cpu_s"] / s["sweep_s"],
+                  _loads(s["load_before_sweep"]), _loads(s["load_after"])), "",
+              "Ratio sweep / one after another: **%.3f** (target ≤ %.2f: %s). The sweep's models are byte-identical "
+              "to the plain runs' for %d of %d runs." % (
+                  s["ratio"], TARGET_RATIO, "met" if s["ratio"] <= TARGET_RATIO else "**missed**",
+                  s["models_identical"], s["models_compared"]), ""]
         if s["only"]:
             L += ["This is a subset of the DQN part of `make reproduce`, not the whole of it.", ""]
     return "\n".join(L) + "\n"
@@ -226,7 +315,7 @@ def main():
     ap.add_argument("--out", default=os.path.join(ROOT, "docs", "bench_sweep.md"))
     a = ap.parse_args()
     work = tempfile.mkdtemp(prefix="sweep_bench_")
-    res = {}
+    res = {"autogroup": autogroup()}
     try:
         if not a.skip_overhead:
             sys.stderr.write("sweep_bench: overhead, %d runs\n" % a.overhead_runs)

@@ -36,8 +36,8 @@ OUTPUTS = {"train": ("out", "log", "curve"), "transfer": ("out", "log", "curve")
 OUTPUT_FILES = {"out": "out.model", "log": "log.csv", "curve": "curve.csv"}
 RUNNER_OPTIONS = ("out", "log", "curve", "quiet", "help")   # the runner sets these; a sweep may not
 METRICS = ("test_success_rate", "optimal_path_rate", "episodes", "env_steps", "wall_s")
-RUN_COLUMNS = ("stage", "run", "status", "error", "key", "cached", "worker", "run_s", "model_file", "log_file",
-               "curve_file")
+RUN_COLUMNS = ("stage", "run", "status", "error", "key", "cached", "worker", "run_s", "cpu_s", "model_file",
+               "log_file", "curve_file")
 SEED_KEY = "seed"                             # the replicate key of summary.csv
 KEY_VERSION = 1                               # bump when the runner changes what a key means
 TOP_KEYS = ("tool", "grid", "fixed", "name", "cache")
@@ -226,11 +226,24 @@ def execute_run(payload):
         if payload.get("nice"):
             prefix += ["nice", "-n", str(int(payload["nice"]))]
         t_run = time.time()
-        p = subprocess.run(prefix + cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=tmp)
+        # stdout and stderr go to files, so the tool can be reaped with wait4: its own CPU time, even when other
+        # threads of this worker run other tools.
+        with open(os.path.join(tmp, "stdout"), "wb") as so, open(os.path.join(tmp, "stderr"), "wb") as se:
+            p = subprocess.Popen(prefix + cmd, stdout=so, stderr=se, cwd=tmp)
+            try:
+                _, status, usage = os.wait4(p.pid, 0)
+            except BaseException:
+                p.kill()
+                p.wait()
+                raise
+            p.returncode = os.waitstatus_to_exitcode(status)
         out["run_s"] = time.time() - t_run
+        out["cpu_s"] = usage.ru_utime + usage.ru_stime
         out["returncode"] = p.returncode
-        out["stderr"] = _neutral(p.stderr.decode("utf-8", "replace"), replacements)
-        stdout = p.stdout.decode("utf-8", "replace").strip().splitlines()
+        with open(os.path.join(tmp, "stderr"), "rb") as fh:
+            out["stderr"] = _neutral(fh.read().decode("utf-8", "replace"), replacements)
+        with open(os.path.join(tmp, "stdout"), "rb") as fh:
+            stdout = fh.read().decode("utf-8", "replace").strip().splitlines()
         if p.returncode != 0:
             lines = [line for line in out["stderr"].splitlines() if line.strip()]
             out["error"] = "exit %d: %s" % (p.returncode, lines[-1] if lines else "(no stderr)")
@@ -789,7 +802,6 @@ def dask_client(scheduler=None, workers=None):
     processes (default: one per core). Everything this starts is closed on the way out."""
     import logging
 
-    import dask
     import distributed
     if scheduler:
         client = distributed.Client(scheduler, timeout="30s")
@@ -802,22 +814,21 @@ def dask_client(scheduler=None, workers=None):
         return
     n = workers or len(os.sched_getaffinity(0))
     scratch = tempfile.mkdtemp(prefix="lifelong_nav_dask_")  # the workers' own files, gone with the cluster
-    # One queued task per thread: a run is handed to a worker when it can start it, so a worker that dies holds
-    # at most the run it was executing.
+    # Dask's default queueing (worker-saturation 1.1): a single-threaded worker holds the run it executes and the
+    # next one, so it never waits for the scheduler between runs; a worker that dies gives both back.
     try:
-        with dask.config.set({"distributed.scheduler.worker-saturation": 1.0}):
-            cluster = distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                               scheduler_port=0, dashboard_address="127.0.0.1:0",
-                                               worker_dashboard_address="127.0.0.1:0", local_directory=scratch,
-                                               silence_logs=logging.ERROR)
+        cluster = distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                           scheduler_port=0, dashboard_address="127.0.0.1:0",
+                                           worker_dashboard_address="127.0.0.1:0", local_directory=scratch,
+                                           silence_logs=logging.ERROR)
+        try:
+            client = distributed.Client(cluster)
             try:
-                client = distributed.Client(cluster)
-                try:
-                    yield client
-                finally:
-                    client.close()
+                yield client
             finally:
-                cluster.close()
+                client.close()
+        finally:
+            cluster.close()
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
 
@@ -852,7 +863,7 @@ def run_sweep(sweep, out_dir, runs=None, cache_dir=None, scheduler=None, workers
     file_cache = {}
     prog = Progress(len(runs), stream, progress)
     topic = "lifelong_nav-sweep-%s" % uuid.uuid4().hex
-    timing = {"tool_s": 0.0, "fresh": 0, "startup_s": 0.0}
+    timing = {"tool_s": 0.0, "tool_cpu_s": 0.0, "fresh": 0, "startup_s": 0.0}
 
     def read(path):
         if path not in file_cache:
@@ -919,9 +930,11 @@ def run_sweep(sweep, out_dir, runs=None, cache_dir=None, scheduler=None, workers
         base = {"key": key, "tool": None, "status": res.get("status"), "error": res.get("error"),
                 "json": res.get("json"), "stderr": res.get("stderr", ""), "returncode": res.get("returncode"),
                 "worker": res.get("worker"), "host": res.get("host"), "run_s": res.get("run_s"),
+                "cpu_s": res.get("cpu_s"),
                 "finished": time.time()}
         if res.get("status") == "ok":
             timing["tool_s"] += res.get("run_s") or 0.0
+            timing["tool_cpu_s"] += res.get("cpu_s") or 0.0
             timing["fresh"] += 1
         group = inflight.pop(key)
         first = group[0]
@@ -972,7 +985,8 @@ def run_sweep(sweep, out_dir, runs=None, cache_dir=None, scheduler=None, workers
             "results": paths["results"], "summary": paths["summary"], "plots": paths["plots"],
             "wall_s": round(time.time() - t_start, 3), "loop_s": round(t_loop, 3),
             "startup_s": round(timing["startup_s"], 3),
-            "tool_s": round(timing["tool_s"], 3), "fresh_runs": timing["fresh"]}
+            "tool_s": round(timing["tool_s"], 3), "tool_cpu_s": round(timing["tool_cpu_s"], 3),
+            "fresh_runs": timing["fresh"]}
 
 
 def _export_run(run, record, cache, runs_dir):
@@ -1032,7 +1046,8 @@ def _records(sweep, outcomes, out_dir):
                                      (run.inputs[k]["label"] if k in run.inputs else {"from": run.deps[k].name}))
                                  for k, v in sorted(run.options.items())},
                      "status": rec.get("status"), "error": err, "key": rec.get("key"), "cached": o.cached,
-                     "worker": rec.get("worker"), "run_s": rec.get("run_s"), "files": files,
+                     "worker": rec.get("worker"), "run_s": rec.get("run_s"), "cpu_s": rec.get("cpu_s"),
+                     "files": files,
                      "stderr_file": os.path.join(runs_dir, run.name + ".err"),
                      "json": ({k: v for k, v in js.items() if k != "failures"} if js else None)})
     return recs
@@ -1059,7 +1074,8 @@ def write_outputs(sweep, outcomes, out_dir):
         row += [_cell(flat.get(k)) for k, _ in json_cols]
         row += [r["stage"], r["run"], r["status"], (r["error"] or "").replace("\n", " "), r["key"] or "",
                 int(bool(r["cached"])), r["worker"] or "", "" if r["run_s"] is None else "%.3f" % r["run_s"],
-                r["files"].get("out", ""), r["files"].get("log", ""), r["files"].get("curve", "")]
+                "" if r["cpu_s"] is None else "%.3f" % r["cpu_s"], r["files"].get("out", ""),
+                r["files"].get("log", ""), r["files"].get("curve", "")]
         w.writerow(row)
     results = os.path.join(out_dir, "results.csv")
     write_atomic(results, buf.getvalue())
