@@ -802,6 +802,7 @@ def dask_client(scheduler=None, workers=None):
     processes (default: one per core). Everything this starts is closed on the way out."""
     import logging
 
+    import dask
     import distributed
     if scheduler:
         client = distributed.Client(scheduler, timeout="30s")
@@ -815,20 +816,26 @@ def dask_client(scheduler=None, workers=None):
     n = workers or len(os.sched_getaffinity(0))
     scratch = tempfile.mkdtemp(prefix="lifelong_nav_dask_")  # the workers' own files, gone with the cluster
     # Dask's default queueing (worker-saturation 1.1): a single-threaded worker holds the run it executes and the
-    # next one, so it never waits for the scheduler between runs; a worker that dies gives both back.
+    # next one, so it never waits for the scheduler between runs; a worker that dies gives both back, and work
+    # stealing gives a queued run to a worker that is idle. Runs last from milliseconds to minutes, so the
+    # event-loop, system and memory monitors need not look 2-50 times a second: idle, the cluster of two workers
+    # then takes 6 % of a core instead of 10 % (bench/sweep_bench.py's machine), which the tools get back.
+    quiet = {"distributed.admin.tick.interval": "1s", "distributed.admin.system-monitor.interval": "5s",
+             "distributed.worker.memory.monitor-interval": "5s"}
     try:
-        cluster = distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                           scheduler_port=0, dashboard_address="127.0.0.1:0",
-                                           worker_dashboard_address="127.0.0.1:0", local_directory=scratch,
-                                           silence_logs=logging.ERROR)
-        try:
-            client = distributed.Client(cluster)
+        with dask.config.set(quiet):
+            cluster = distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                               scheduler_port=0, dashboard_address="127.0.0.1:0",
+                                               worker_dashboard_address="127.0.0.1:0", local_directory=scratch,
+                                               silence_logs=logging.ERROR)
             try:
-                yield client
+                client = distributed.Client(cluster)
+                try:
+                    yield client
+                finally:
+                    client.close()
             finally:
-                client.close()
-        finally:
-            cluster.close()
+                cluster.close()
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
 
