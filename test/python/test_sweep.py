@@ -13,6 +13,15 @@ from test_sweep_helpers import (FIXTURES, assert_same_as_tool, copy_map, read_by
                                 run_sweep, run_tool, start, stop, wait_for, write)
 
 
+@pytest.fixture(autouse=True)
+def private_tmp(tmp_path, monkeypatch):
+    """The sweeps' processes keep their temporary files (a killed worker's run, a killed cluster's scratch) here."""
+    d = tmp_path / "tmp"
+    d.mkdir()
+    monkeypatch.setenv("TMPDIR", str(d))
+    return d
+
+
 @pytest.fixture
 def maps(tmp_path):
     """Two maps that are not in the repository (the DQN fixtures under other names) and one that shares nodes

@@ -34,8 +34,17 @@ def _tree(proc):
         return []
 
 
+@pytest.fixture(autouse=True)
+def private_tmp(tmp_path, monkeypatch):
+    """The workers keep their temporary files (the killed worker's run) here."""
+    d = tmp_path / "tmp"
+    d.mkdir()
+    monkeypatch.setenv("TMPDIR", str(d))
+    return d
+
+
 @pytest.fixture
-def cluster(tmp_path):
+def cluster(tmp_path, private_tmp):
     """dask-scheduler and two dask-workers on loopback; all killed (process groups) whatever the test does."""
     procs = []
     env = dict(os.environ)
