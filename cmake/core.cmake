@@ -2,7 +2,8 @@
 add_library(lifelong_nav_core
   src/core/topo_map.cpp
   src/core/mdp.cpp
-  src/core/evaluation.cpp)
+  src/core/evaluation.cpp
+  src/core/route.cpp)
 target_include_directories(lifelong_nav_core PUBLIC include ${EIGEN3_INCLUDE_DIRS})
 target_link_libraries(lifelong_nav_core PUBLIC yaml-cpp)
 

@@ -16,7 +16,10 @@ add_library(lifelong_nav_dqn
   src/core/replay_buffer.cpp
   src/core/dqn.cpp
   src/core/profiles.cpp
-  src/core/model_file.cpp)
+  src/core/model_file.cpp
+  src/core/planner.cpp
+  src/core/training_log.cpp
+  src/core/training.cpp)
 target_link_libraries(lifelong_nav_dqn PUBLIC lifelong_nav_core)
 target_include_directories(lifelong_nav_dqn PUBLIC include)
 set(LN_DQN_FLAGS -O3 -ffp-contract=off -fno-math-errno -DEIGEN_NO_DEBUG -Wno-maybe-uninitialized)  # GCC 12 false positives in AVX-512 intrinsics

@@ -86,7 +86,7 @@ TEST(Cli, TrainThenEvaluatePrintJsonLastLine)
   std::ifstream csv(log);
   std::string header;
   std::getline(csv, header);
-  EXPECT_EQ(header.rfind("episode,epsilon,reward,success,steps", 0), 0u);
+  EXPECT_EQ(header, "episode,epsilon,beta,reward,success,steps,start,goal,choice_experience,choice_explore,choice_exploit");
 
   const CommandResult e = run(kEval + " --map " + kDir + "tiny.yaml --model " + model);
   ASSERT_EQ(e.code, 0) << e.err;

@@ -41,13 +41,15 @@ TEST(Evaluator, SmallMapPairsAndPaths)
   EXPECT_EQ(r.results[0].path, (std::vector<int>{ map.home(), map.find("V1"), map.find("D1") }));
 }
 
-TEST(Evaluator, DetourIsSuccessButNotOptimal)
+TEST(Evaluator, ADetourReentersAStateAndIsStoppedAsALoop)
 {
+  // In a tree every walk to the goal other than the shortest one re-enters a node, and a greedy policy is a function
+  // of (state, goal): re-entering means circling forever. So the rollout stops there, and for such policies success
+  // implies an optimal path (docs/mdp.md). A policy with memory that detours once shows the stop.
   const TopoMap map = TopoMap::load(kRoot + "/test/fixtures/maps/small.yaml");
   const NavMdp mdp(map);
   const TreeDistances d(map);
-  const int v1 = map.find("V1"), d1 = map.find("D1");
-  // Detour through D2 on the way from Home to D1, otherwise the oracle.
+  const int v1 = map.find("V1"), d1 = map.find("D1"), d2 = map.find("D2");
   bool went = false;
   const Policy detour = [&](int s, int goal) {
     if (goal == d1 && s == v1 && !went)
@@ -58,9 +60,41 @@ TEST(Evaluator, DetourIsSuccessButNotOptimal)
     return d.firstAction(s, goal);
   };
   const EvaluationResult r = evaluate(mdp, d, detour);
-  EXPECT_EQ(r.successes, 9);
+  EXPECT_EQ(r.successes, 8);
   EXPECT_EQ(r.optimal, 8);
-  EXPECT_NEAR(r.optimalPathRate(), 8.0 / 9.0, 1e-12);
+  const PairResult& home_d1 = r.results[0];
+  ASSERT_EQ(home_d1.goal, d1);
+  EXPECT_FALSE(home_d1.success);
+  EXPECT_EQ(home_d1.end, RolloutEnd::Loop);
+  EXPECT_EQ(home_d1.path, (std::vector<int>{ map.home(), v1, d2, v1 }));
+}
+
+TEST(Rollout, EndsAtGoalUnknownLoopOrNoAction)
+{
+  const TopoMap map = TopoMap::load(kRoot + "/test/fixtures/maps/small.yaml");
+  const NavMdp mdp(map);
+  const TreeDistances d(map);
+  const int d1 = map.find("D1");
+  const Rollout ok = rollout(mdp, map.home(), d1, oraclePolicy(d));
+  EXPECT_EQ(ok.end, RolloutEnd::Goal);
+  EXPECT_EQ(ok.steps, d.distance(map.home(), d1));
+  const Rollout u = rollout(mdp, map.home(), d1, [](int, int) { return Action::Backward; });
+  EXPECT_EQ(u.end, RolloutEnd::Unknown);
+  EXPECT_EQ(u.path.back(), map.unknownState());
+  const Rollout none = rollout(mdp, map.home(), d1, PartialPolicy([](int, int, Action*) { return false; }));
+  EXPECT_EQ(none.end, RolloutEnd::NoAction);
+  EXPECT_EQ(none.steps, 0);
+  // Back and forth re-enters Home: a loop. (In a tree a walk without re-entering a node is shorter than |S|, so the
+  // |S| step limit is a bound that a rollout never reaches first.)
+  int calls = 0;
+  const Rollout limit = rollout(mdp, map.home(), d1, PartialPolicy([&](int s, int, Action* a) {
+    ++calls;
+    *a = s == map.home() ? Action::Forward : Action::Backward;
+    return true;
+  }));
+  EXPECT_EQ(limit.end, RolloutEnd::Loop);  // Home → V1 → Home re-enters Home
+  EXPECT_LE(limit.steps, mdp.maxSteps());
+  EXPECT_EQ(calls, limit.steps);
 }
 
 class OnShippedMap : public ::testing::TestWithParam<const char*>

@@ -175,42 +175,27 @@ TEST(ActionMapping, MapsByName)
 
 namespace
 {
-struct ChoiceFrequencies
-{
-  double experience = 0, exploration = 0, exploitation = 0;
-  int forward = 0;
-};
-
-// Step choices at one (state, goal) over many draws with a fixed seed.
-ChoiceFrequencies frequencies(const HousePair& p, TransferVariant v, int episode, const std::string& state,
-                              const std::string& goal, double epsilon, int draws = 20000)
+// How often the chooser takes the source action at one (state, goal) over many draws with a fixed seed. The other
+// steps are the DQN trainer's own ε-greedy choice (tested in dqn_test.cpp and, for transfer runs, below).
+double experienceShare(const HousePair& p, TransferVariant v, int episode, const std::string& state,
+                       const std::string& goal, int draws = 20000)
 {
   const TreeDistances source_dist(p.source);
   const StateMatching m(p.source, p.target);
   EeeStepChooser chooser(m, oraclePolicy(source_dist), makeBetaSchedule(v, m.beta0(), 1300));
   chooser.beginEpisode(episode);
   Rng rng(42);
-  // The target network's greedy action stands in as "backward", so a source action ("forward" here) is recognisable.
-  const Policy target_greedy = [](int, int) { return Action::Backward; };
-  ChoiceFrequencies f;
+  int experience = 0;
   for (int i = 0; i < draws; ++i)
   {
-    const StepDecision d = chooser.choose(p.target.find(state), p.target.find(goal), epsilon, rng, target_greedy);
-    if (d.choice == StepChoice::Experience)
+    Action a = Action::Backward;
+    if (chooser.experience(p.target.find(state), p.target.find(goal), rng, &a))
     {
-      f.experience += 1.0 / draws;
-      EXPECT_EQ(d.action, Action::Forward);  // the source's V1 → V2 move, mapped by name
+      ++experience;
+      EXPECT_EQ(a, Action::Forward);  // the source's V1 → V2 move, mapped by name
     }
-    else if (d.choice == StepChoice::Exploration)
-      f.exploration += 1.0 / draws;
-    else
-    {
-      f.exploitation += 1.0 / draws;
-      EXPECT_EQ(d.action, Action::Backward);
-    }
-    f.forward += d.action == Action::Forward;
   }
-  return f;
+  return static_cast<double>(experience) / draws;
 }
 }  // namespace
 
@@ -218,37 +203,20 @@ TEST(EeeStepChooser, VariantFrequenciesAtASharedState)
 {
   HousePair p;
   const double b0 = 15.0 / 19.0;
-  // none: never the source; ε = 0.3 splits the rest.
-  ChoiceFrequencies f = frequencies(p, TransferVariant::None, 0, "V1", "D4", 0.3);
-  EXPECT_EQ(f.experience, 0.0);
-  EXPECT_NEAR(f.exploration, 0.3, 0.015);
-  // no-beta: always the source where it applies.
-  f = frequencies(p, TransferVariant::NoBeta, 700, "V1", "D4", 0.3);
-  EXPECT_NEAR(f.experience, 1.0, 1e-9);
-  // constant-beta: β₀ whatever the episode, then ε-greedy on the remaining 1 − β₀.
-  f = frequencies(p, TransferVariant::ConstantBeta, 1000, "V1", "D4", 0.5);
-  EXPECT_NEAR(f.experience, b0, 0.015);
-  EXPECT_NEAR(f.exploration, (1 - b0) * 0.5, 0.015);
-  EXPECT_NEAR(f.exploitation, (1 - b0) * 0.5, 0.015);
+  EXPECT_EQ(experienceShare(p, TransferVariant::None, 0, "V1", "D4"), 0.0);      // none: never the source
+  EXPECT_NEAR(experienceShare(p, TransferVariant::NoBeta, 700, "V1", "D4"), 1.0, 1e-9);  // always where it applies
+  EXPECT_NEAR(experienceShare(p, TransferVariant::ConstantBeta, 1000, "V1", "D4"), b0, 0.015);  // β₀ at any episode
   // beta-decay: β₀ at the start, β₀·e^650 half-way, β_min = 0.1·β₀ at the end.
-  f = frequencies(p, TransferVariant::BetaDecay, 0, "V1", "D4", 0.0);
-  EXPECT_NEAR(f.experience, b0, 0.015);
-  EXPECT_NEAR(f.exploitation, 1 - b0, 0.015);
-  f = frequencies(p, TransferVariant::BetaDecay, 650, "V1", "D4", 0.0);
-  EXPECT_NEAR(f.experience, b0 * std::sqrt(0.1), 0.015);
-  f = frequencies(p, TransferVariant::BetaDecay, 1300, "V1", "D4", 0.0);
-  EXPECT_NEAR(f.experience, 0.1 * b0, 0.01);
+  EXPECT_NEAR(experienceShare(p, TransferVariant::BetaDecay, 0, "V1", "D4"), b0, 0.015);
+  EXPECT_NEAR(experienceShare(p, TransferVariant::BetaDecay, 650, "V1", "D4"), b0 * std::sqrt(0.1), 0.015);
+  EXPECT_NEAR(experienceShare(p, TransferVariant::BetaDecay, 1300, "V1", "D4"), 0.1 * b0, 0.01);
 }
 
 TEST(EeeStepChooser, NoExperienceAtANewStateOrForANewGoal)
 {
   HousePair p;
   for (TransferVariant v : { TransferVariant::NoBeta, TransferVariant::ConstantBeta, TransferVariant::BetaDecay })
-  {
-    const ChoiceFrequencies f = frequencies(p, v, 0, "X1", "D4", 0.25, 4000);  // X1 is new in the target
-    EXPECT_EQ(f.experience, 0.0) << toString(v);
-    EXPECT_NEAR(f.exploration, 0.25, 0.03) << toString(v);
-  }
+    EXPECT_EQ(experienceShare(p, v, 0, "X1", "D4", 4000), 0.0) << toString(v);  // X1 is new in the target
 }
 
 TEST(EeeStepChooser, ExactCountsForAFixedSeedAreReproducible)
@@ -259,23 +227,22 @@ TEST(EeeStepChooser, ExactCountsForAFixedSeedAreReproducible)
   auto run = [&](uint64_t seed) {
     EeeStepChooser chooser(m, oraclePolicy(source_dist), makeBetaSchedule(TransferVariant::BetaDecay, m.beta0(), 100));
     Rng rng(seed);
-    StepChoiceCounts c;
+    int experience = 0;
     for (int e = 0; e < 100; ++e)
     {
       chooser.beginEpisode(e);
       for (int i = 0; i < 10; ++i)
-        c.add(chooser.choose(p.target.find("V2"), p.target.find("D8"), 0.2, rng, [](int, int) { return Action::Left; })
-                  .choice);
+      {
+        Action a;
+        experience += chooser.experience(p.target.find("V2"), p.target.find("D8"), rng, &a);
+      }
     }
-    return c;
+    return experience;
   };
-  const StepChoiceCounts a = run(7), b = run(7), c = run(8);
-  EXPECT_EQ(a.experience, b.experience);
-  EXPECT_EQ(a.exploration, b.exploration);
-  EXPECT_EQ(a.total(), 1000);
-  EXPECT_TRUE(a.experience != c.experience || a.exploration != c.exploration);
+  EXPECT_EQ(run(7), run(7));
+  EXPECT_NE(run(7), run(8));
   // Mean β over the 100 episodes: β₀ (1 − e^100) / (100 (1 − e)) = β₀ · 0.9 / (100 (1 − 0.1^0.01)) ≈ 0.312.
-  EXPECT_NEAR(static_cast<double>(a.experience), 312.0, 50.0);
+  EXPECT_NEAR(static_cast<double>(run(7)), 312.0, 50.0);
 }
 
 TEST(EeeStepChooser, NoneConsumesNoRandomNumberForBeta)

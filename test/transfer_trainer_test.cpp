@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "lifelong_nav/profiles.h"
+#include "lifelong_nav/model_file.h"
 #include "lifelong_nav/transfer_trainer.h"
 
 using namespace lifelong_nav;
@@ -30,10 +31,11 @@ Mlp randomNetwork(const TopoMap& map, int hidden, uint64_t seed)
   return net;
 }
 
-DqnConfig smallConfig(const TopoMap& map, int episodes)
+DqnConfig smallConfig(const TopoMap& map, int episodes, int eval_every = 0)
 {
   DqnConfig c = paperProfile(map);
   c.episodes = episodes;
+  c.eval_every = eval_every;
   return c;
 }
 
@@ -98,8 +100,8 @@ TEST(SourceGreedyPolicy, RefusesANetworkOfAnotherMap)
 {
   const TopoMap house = TopoMap::load(kMaps + "house.yaml");
   const TopoMap obstacle = TopoMap::load(kMaps + "house_obstacle.yaml");
-  EXPECT_THROW(sourceGreedyPolicy(house, randomNetwork(obstacle, 8, 1)), ModelError);
-  EXPECT_NO_THROW(sourceGreedyPolicy(house, randomNetwork(house, 8, 1)));
+  EXPECT_THROW(greedyPolicy(house, randomNetwork(obstacle, 8, 1)), ModelError);
+  EXPECT_NO_THROW(greedyPolicy(house, randomNetwork(house, 8, 1)));
 }
 
 TEST(WarmStart, CopiesSharedColumnsAndDeeperLayers)
@@ -133,8 +135,7 @@ TEST(TransferTrainer, LogsBetaAndChoicesPerEpisodeAndIsDeterministic)
   const Mlp src = randomNetwork(house, 48, 5);
   TransferConfig tc;
   tc.variant = TransferVariant::BetaDecay;
-  tc.eval_every = 50;
-  TransferTrainer a(house, src, obstacle, smallConfig(obstacle, 120), tc, 11);
+  TransferTrainer a(house, src, obstacle, smallConfig(obstacle, 120, 50), tc, 11);
   EXPECT_DOUBLE_EQ(a.beta0(), 15.0 / 19.0);
   EXPECT_EQ(a.targetConfig().hidden, paperHiddenSize(obstacle));
   const TransferResult ra = a.run();
@@ -142,18 +143,19 @@ TEST(TransferTrainer, LogsBetaAndChoicesPerEpisodeAndIsDeterministic)
   EXPECT_DOUBLE_EQ(ra.log.front().beta, 15.0 / 19.0);
   EXPECT_NEAR(ra.log.back().beta, a.schedule().value(119), 1e-12);
   EXPECT_GT(ra.choices.experience, 0);
-  for (const TransferEpisodeRecord& r : ra.log)
-    EXPECT_EQ(r.choices.total(), r.episode.steps);
+  for (const EpisodeRecord& r : ra.log)
+    EXPECT_LE(r.hook_steps + r.random_steps, r.steps);
+  EXPECT_EQ(ra.choices.total(), ra.train.env_steps);
   ASSERT_EQ(ra.evals.size(), 4u);  // 0, 50, 100, 120
   EXPECT_EQ(ra.evals[0].episode, 0);
   EXPECT_EQ(ra.evals[3].episode, 120);
 
-  TransferTrainer b(house, src, obstacle, smallConfig(obstacle, 120), tc, 11);
+  TransferTrainer b(house, src, obstacle, smallConfig(obstacle, 120, 50), tc, 11);
   const TransferResult rb = b.run();
   for (size_t k = 0; k < ra.log.size(); ++k)
   {
-    EXPECT_EQ(ra.log[k].episode.reward, rb.log[k].episode.reward) << k;
-    EXPECT_EQ(ra.log[k].choices.experience, rb.log[k].choices.experience) << k;
+    EXPECT_EQ(ra.log[k].reward, rb.log[k].reward) << k;
+    EXPECT_EQ(ra.log[k].hook_steps, rb.log[k].hook_steps) << k;
   }
   const auto& pa = a.agent().network().params();
   const auto& pb = b.agent().network().params();
@@ -176,7 +178,6 @@ TEST(TransferTrainer, NoneIsPlainTrainingWithTheSameSeed)
   const TopoMap obstacle = TopoMap::load(kMaps + "house_obstacle.yaml");
   TransferConfig tc;
   tc.variant = TransferVariant::None;
-  tc.eval_every = 0;
   TransferTrainer t(house, randomNetwork(house, 48, 5), obstacle, smallConfig(obstacle, 60), tc, 4);
   const TransferResult r = t.run();
   EXPECT_EQ(r.choices.experience, 0);
@@ -187,7 +188,7 @@ TEST(TransferTrainer, NoneIsPlainTrainingWithTheSameSeed)
   const TrainResult p = plain.run();
   ASSERT_EQ(p.episodes_log.size(), r.log.size());
   for (size_t k = 0; k < r.log.size(); ++k)
-    EXPECT_EQ(p.episodes_log[k].reward, r.log[k].episode.reward) << k;
+    EXPECT_EQ(p.episodes_log[k].reward, r.log[k].reward) << k;
   for (size_t k = 0; k < agent.network().params().size(); ++k)
     ASSERT_EQ(agent.network().params()[k], t.agent().network().params()[k]) << k;
 }
@@ -198,10 +199,9 @@ TEST(TransferTrainer, NoBetaFollowsTheSourceWhereverItApplies)
   const TopoMap obstacle = TopoMap::load(kMaps + "house_obstacle.yaml");
   TransferConfig tc;
   tc.variant = TransferVariant::NoBeta;
-  tc.eval_every = 0;
   TransferTrainer t(house, randomNetwork(house, 48, 5), obstacle, smallConfig(obstacle, 50), tc, 2);
   const TransferResult r = t.run();
-  for (const TransferEpisodeRecord& e : r.log)
+  for (const EpisodeRecord& e : r.log)
     EXPECT_EQ(e.beta, 1.0);
   // Every step from a shared state takes the source action; X1..X4 are the only states that are not shared.
   EXPECT_GT(r.choices.experience, r.choices.exploration + r.choices.exploitation);
@@ -254,9 +254,32 @@ TEST_F(TransferCli, PrintsTheMetricsAsOneJsonLine)
   std::ifstream csv(dir_ + "/t.csv");
   std::string header;
   std::getline(csv, header);
-  EXPECT_EQ(header, "episode,epsilon,beta,reward,success,steps,choice_experience,choice_explore,choice_exploit");
+  EXPECT_EQ(header, "episode,epsilon,beta,reward,success,steps,start,goal,choice_experience,choice_explore,choice_exploit");
   std::ifstream model(dir_ + "/t.model");
   EXPECT_TRUE(model.good());
+}
+
+// One resolution of a configuration: transfer `--variant none` is training from scratch, so with the same profile,
+// options and seed it must write the same network as `train`, bit for bit (docs/profiles.md).
+TEST_F(TransferCli, NoneIsTrainWithTheSameProfileBitForBit)
+{
+  for (const char* profile : { "fast", "paper" })
+  {
+    const std::string p(profile);
+    const CmdResult tr = run(std::string(LN_TRAIN_BIN) + " --map " + kMaps + "house_obstacle.yaml --profile " + p +
+                             " --episodes 300 --seed 5 --quiet --out " + dir_ + "/train_" + p + ".model");
+    ASSERT_EQ(tr.status, 0) << tr.err;
+    const CmdResult tf = run(base() + " --variant none --profile " + p + " --episodes 300 --seed 5 --out " + dir_ +
+                             "/none_" + p + ".model");
+    ASSERT_EQ(tf.status, 0) << tf.err;
+    const Model a = loadModel(dir_ + "/train_" + p + ".model");
+    const Model b = loadModel(dir_ + "/none_" + p + ".model");
+    EXPECT_EQ(a.info.config, b.info.config) << p;
+    EXPECT_EQ(a.info.episodes, b.info.episodes) << p;
+    EXPECT_EQ(a.info.env_steps, b.info.env_steps) << p;
+    ASSERT_EQ(a.network.params().size(), b.network.params().size());
+    EXPECT_TRUE(std::equal(a.network.params().begin(), a.network.params().end(), b.network.params().begin())) << p;
+  }
 }
 
 TEST_F(TransferCli, NeverReachedIsNull)
@@ -312,14 +335,13 @@ TEST(TransferTrainer, EpsilonFromBetaAndWarmStartOptions)
   TransferConfig tc;
   tc.warm_start = true;
   tc.epsilon_from_beta = true;
-  tc.eval_every = 0;
   const Mlp src = randomNetwork(house, 48, 5);
   TransferTrainer t(house, src, obstacle, smallConfig(obstacle, 10), tc, 1);
   EXPECT_NEAR(t.targetConfig().epsilon_initial, 4.0 / 19.0, 1e-12);
   EXPECT_NEAR(t.targetConfig().epsilon_min, 0.4 / 19.0, 1e-12);
   EXPECT_EQ(t.targetConfig().hidden, 48);  // the source's, for the warm start
   // A warm network acts like the source at a shared (state, goal) before any training.
-  const Policy source = sourceGreedyPolicy(house, src);
+  const Policy source = greedyPolicy(house, src);
   EXPECT_EQ(t.agent().greedy(obstacle.find("V3"), obstacle.find("D4")), source(house.find("V3"), house.find("D4")));
 }
 
@@ -331,10 +353,9 @@ TEST(TransferTrainer, Beta0FromTheSourceSuccessSetsBetaAndEpsilon)
   TransferConfig tc;
   tc.beta0_from_source_success = true;
   tc.epsilon_from_beta = true;
-  tc.eval_every = 0;
   TransferTrainer t(house, src, obstacle, smallConfig(obstacle, 10), tc, 1);
   const double expected =
-      sourceSuccessOnTarget(obstacle, StateMatching(house, obstacle), sourceGreedyPolicy(house, src));
+      sourceSuccessOnTarget(obstacle, StateMatching(house, obstacle), greedyPolicy(house, src));
   EXPECT_DOUBLE_EQ(t.beta0(), expected);
   EXPECT_DOUBLE_EQ(t.beta0Names(), 15.0 / 19.0);
   EXPECT_DOUBLE_EQ(t.schedule().value(0), expected);

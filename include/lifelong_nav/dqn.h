@@ -54,6 +54,16 @@ struct DqnConfig
   int fixed_goal = -1;
 };
 
+/// argmax over the four Q-values, ties to the lowest action index: the greedy choice of every policy in the package.
+Action greedyAction(const float q[kNumActions]);
+/// greedyAction() of the network's Q-values for the input with ones at `hot0` and `hot1` (hot1 < 0: one block).
+Action greedyAction(const Mlp& network, int hot0, int hot1);
+
+/// The greedy policy of a goal-conditioned network trained on `map`: argmax_a Q(one-hot(s) ‖ one-hot(goal), a) over
+/// `map`'s state indices. The returned policy holds its own copy of the network. Throws ModelError when the network
+/// does not fit the map (input width ≠ |S| + |G| or not 4 outputs).
+Policy greedyPolicy(const TopoMap& map, const Mlp& network);
+
 /// The learner: online network, target network when configured, Adam, replay buffer.
 class DqnAgent
 {
@@ -97,9 +107,11 @@ public:
   void qValues(int state, int goal_state, float q[kNumActions]) const;
   /// argmax_a Q(s, g, a), ties to the lowest action index.
   Action greedy(int state, int goal_state) const;
-  /// Random action with probability ε, else greedy.
+  /// Random action with probability ε, else greedy: the one ε-greedy choice of training and transfer.
   /// `excluded` (optional, kNumActions flags): actions a random draw skips; uniform over all when every one is.
-  Action epsilonGreedy(int state, int goal_state, double epsilon, Rng& rng, const uint8_t* excluded = nullptr) const;
+  /// `explored` (optional) is set to whether the action was the random one.
+  Action epsilonGreedy(int state, int goal_state, double epsilon, Rng& rng, const uint8_t* excluded = nullptr,
+                       bool* explored = nullptr) const;
   /// The greedy policy, for evaluate(). It refers to this agent.
   Policy policy() const;
 
@@ -140,6 +152,9 @@ struct EpisodeRecord
   int steps = 0;
   int start = -1;
   int goal = -1;
+  int random_steps = 0;  ///< steps whose action was the ε-random one ("exploration")
+  int hook_steps = 0;    ///< steps whose action the action hook chose (transfer "experience")
+  double beta = 0.0;     ///< β of a transfer run in this episode (0 when training from scratch)
 };
 
 /// One periodic test evaluation.
@@ -148,6 +163,7 @@ struct EvalRecord
   int episode = 0;
   double test_success_rate = 0.0;
   double optimal_path_rate = 0.0;
+  double wall_s = 0.0;  ///< seconds since the run started
 };
 
 /// What an action hook sees before each step.
@@ -172,6 +188,7 @@ struct TrainResult
   std::vector<EpisodeRecord> episodes_log;
   std::vector<EvalRecord> evals;
   int converged_episode = -1;  ///< first evaluation with 100 % success and optimal paths, -1 if none
+  bool stopped = false;        ///< ended early by the stop condition
 };
 
 /// The ε-greedy training loop of docs/mdp.md–4 over a DqnAgent.
@@ -195,7 +212,13 @@ public:
     on_eval_ = std::move(cb);
   }
 
-  /// Run config.episodes episodes (fewer when stop_when_optimal fires).
+  /// Polled after every episode; the run ends early (TrainResult::stopped) when it returns true (a cancelled goal).
+  void setStopCondition(std::function<bool()> stop)
+  {
+    should_stop_ = std::move(stop);
+  }
+
+  /// Run config.episodes episodes (fewer when stop_when_optimal fires or the stop condition holds).
   TrainResult run();
   /// Run one episode with the current ε, then decay ε (eq. 5).
   EpisodeRecord runEpisode();
@@ -231,6 +254,7 @@ private:
   ActionHook hook_;
   std::function<void(const EpisodeRecord&)> on_episode_;
   std::function<void(const EvalRecord&, const EvaluationResult&)> on_eval_;
+  std::function<bool()> should_stop_;
   double epsilon_ = 1.0;
   double decay_ = 1.0;
   int episode_ = 0;

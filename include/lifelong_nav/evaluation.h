@@ -34,6 +34,38 @@ private:
 
 /// A greedy policy: the action to take in `state` when heading for `goal_state`.
 using Policy = std::function<Action(int state, int goal_state)>;
+/// A policy that may have no action for a (state, goal): it returns false then (e.g. a source agent at a state the
+/// source map lacks, docs/transfer.md).
+using PartialPolicy = std::function<bool(int state, int goal_state, Action* action)>;
+
+/// How a greedy rollout ended.
+enum class RolloutEnd
+{
+  Goal,       ///< reached the goal
+  Unknown,    ///< entered U
+  Loop,       ///< re-entered a state: a deterministic policy would circle forever
+  StepLimit,  ///< |S| steps without reaching the goal
+  NoAction    ///< the policy had no action (PartialPolicy only)
+};
+const char* toString(RolloutEnd end);
+
+/// One greedy rollout (docs/mdp.md): the states visited, the start first.
+struct Rollout
+{
+  std::vector<int> path;
+  int steps = 0;
+  RolloutEnd end = RolloutEnd::StepLimit;
+  bool success() const
+  {
+    return end == RolloutEnd::Goal;
+  }
+};
+
+/// The one greedy rollout of the package: from `start`, follow `policy` towards `goal_state` for at most |S| steps;
+/// stop at the goal, at U, on re-entering a state (a loop) or when the policy has no action. Every evaluation, the
+/// transfer's β₀ from source success, plan_route and the planner node use it.
+Rollout rollout(const NavMdp& mdp, int start, int goal_state, const PartialPolicy& policy);
+Rollout rollout(const NavMdp& mdp, int start, int goal_state, const Policy& policy);
 
 struct PairResult
 {
@@ -42,6 +74,7 @@ struct PairResult
   bool success = false;
   bool optimal = false;
   int steps = 0;           ///< steps taken in the rollout
+  RolloutEnd end = RolloutEnd::StepLimit;
   int tree_distance = 0;   ///< BFS distance, the optimum
   std::vector<int> path;   ///< states visited, start first
 };
@@ -62,8 +95,10 @@ struct EvaluationResult
   }
 };
 
-/// Greedy rollout of every ordered (start, goal), start ∈ {Home} ∪ G, goal ∈ G, start ≠ goal, at most |S| steps.
+/// rollout() of every ordered (start, goal), start ∈ {Home} ∪ G, goal ∈ G, start ≠ goal (docs/mdp.md).
 /// Success: the goal is reached without entering U. Optimal: success in exactly the tree distance.
+/// A failed pair's path ends where its rollout stopped.
+EvaluationResult evaluate(const NavMdp& mdp, const TreeDistances& distances, const PartialPolicy& policy);
 EvaluationResult evaluate(const NavMdp& mdp, const TreeDistances& distances, const Policy& policy);
 
 /// The BFS oracle: always the first action of the shortest path.

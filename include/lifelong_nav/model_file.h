@@ -26,6 +26,7 @@ struct ModelInfo
   MlpShape shape;
   int fixed_goal = -1;  ///< state index for a single-goal network, -1 for the goal-conditioned one
   std::string profile;
+  std::string config;  ///< describeConfig() of the resolved training configuration (profiles.h); empty if unknown
   uint64_t seed = 0;
   int64_t episodes = 0;
   int64_t env_steps = 0;

@@ -2,7 +2,9 @@
 /// The training profiles: `paper` (docs/profiles.md, the paper's Tables 2 and 4) and `fast` (ours).
 #pragma once
 
+#include <map>
 #include <string>
+#include <vector>
 
 #include "lifelong_nav/dqn.h"
 #include "lifelong_nav/topo_map.h"
@@ -23,4 +25,31 @@ DqnConfig paperProfile(const TopoMap& map);
 DqnConfig fastProfile(const TopoMap& map);
 /// "paper" or "fast"; throws ArgumentError naming the profile otherwise.
 DqnConfig profileByName(const std::string& name, const TopoMap& map);
+
+/// Overrides of a profile: option names as the tools spell them (without "--") mapped to their values as text.
+using ConfigOverrides = std::map<std::string, std::string>;
+
+/// An option resolveConfig() accepts, for usage texts and for tools that forward their arguments.
+struct ConfigOption
+{
+  const char* name;
+  const char* help;
+};
+/// Every option resolveConfig() knows, in a stable order.
+const std::vector<ConfigOption>& configOptions();
+
+/// The one resolution of a training configuration (docs/profiles.md): the profile `profile` ("paper" or "fast") for
+/// `map`, then every override applied and checked. Rules that tie options together live here too: an explicit
+/// `episodes` caps the ε decay at that many episodes unless `epsilon-episodes` is given; `double-dqn` needs a target
+/// network; `fixed-goal` (a destination name) trains the single-goal network of Table 1 without relabelling or
+/// evaluations. Throws ArgumentError naming the profile, the option and the value.
+DqnConfig resolveConfig(const std::string& profile, const TopoMap& map, const ConfigOverrides& overrides = {});
+
+/// Every field of a configuration as "key:value" pairs separated by commas (model files, JSON), stable order.
+std::string describeConfig(const DqnConfig& config);
+
+/// Integer / real option values with their ranges, for resolveConfig() and the tools' own options. Throw
+/// ArgumentError naming the option ("--name") and the value.
+long long parseIntegerOption(const std::string& name, const std::string& text, long long min, long long max);
+double parseRealOption(const std::string& name, const std::string& text, double min, double max);
 }  // namespace lifelong_nav

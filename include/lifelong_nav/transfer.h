@@ -120,41 +120,13 @@ private:
 double sourceSuccessOnTarget(const TopoMap& target, const StateMatching& matching, const Policy& source_policy,
                              const ActionMapping& actions = ActionMapping());
 
-/// Where the action of one training step came from.
-enum class StepChoice
-{
-  Experience,   ///< the source agent's greedy action
-  Exploration,  ///< a uniformly random action (probability ε)
-  Exploitation  ///< the target network's greedy action
-};
-const char* toString(StepChoice c);
-
-struct StepDecision
-{
-  Action action = Action::Forward;
-  StepChoice choice = StepChoice::Exploitation;
-};
-
-/// Counts of step choices (per episode or per run).
-struct StepChoiceCounts
-{
-  int64_t experience = 0;
-  int64_t exploration = 0;
-  int64_t exploitation = 0;
-  void add(StepChoice c);
-  int64_t total() const
-  {
-    return experience + exploration + exploitation;
-  }
-};
-
-/// The EEE step choice of docs/transfer.md / paper Algorithm 1.
+/// The experience half of the EEE step choice of paper Algorithm 1 (docs/transfer.md).
 ///
 /// Each step: when the current state and the goal both exist in the source map (the goal as a destination) and a
-/// draw u ~ U[0, 1) is below β, the source agent's greedy action, mapped by name ("experience"); otherwise ε-greedy
-/// on the target network ("exploration" with probability ε, else "exploitation"). No random number is drawn for
-/// the β test when β = 0 (variant `none`) or β = 1 (`no-beta`), so `none` consumes the generator exactly like
-/// plain ε-greedy training.
+/// draw u ~ U[0, 1) is below β, the source agent's greedy action, mapped by name ("experience"); otherwise the DQN
+/// trainer's own ε-greedy step on the target network ("exploration" when random, else "exploitation"), the same
+/// step as training from scratch. No random number is drawn for the β test when β = 0 (variant `none`) or β = 1
+/// (`no-beta`), so `none` is exactly training from scratch.
 class EeeStepChooser
 {
 public:
@@ -182,10 +154,6 @@ public:
 
   /// The experience half of the choice: true (and the action) when this step takes the source action.
   bool experience(int target_state, int target_goal_state, Rng& rng, Action* out) const;
-
-  /// The whole EEE choice. `target_greedy` is the target network's greedy action (called only when needed).
-  StepDecision choose(int target_state, int target_goal_state, double epsilon, Rng& rng,
-                      const Policy& target_greedy) const;
 
 private:
   StateMatching matching_;

@@ -37,15 +37,20 @@ struct TransferConfig
   bool beta0_from_source_success = false;
   double threshold = 0.425;  ///< training success threshold of time-to-threshold
   int window = 100;          ///< episodes of the jumpstart and of the moving training success
-  int eval_every = 100;      ///< evaluate the target greedy policy every N episodes (and before training)
 };
 
-/// One episode of a transfer run as logged (the CSV row of docs/transfer.md).
-struct TransferEpisodeRecord
+/// Counts of step choices over a run: experience (the source action), exploration (ε-random), exploitation.
+struct StepChoiceCounts
 {
-  EpisodeRecord episode;
-  double beta = 0.0;
-  StepChoiceCounts choices;
+  int64_t experience = 0;
+  int64_t exploration = 0;
+  int64_t exploitation = 0;
+  /// Add one episode's steps, as the trainer recorded them.
+  void add(const EpisodeRecord& episode);
+  int64_t total() const
+  {
+    return experience + exploration + exploitation;
+  }
 };
 
 /// Taylor & Stone metrics; a negative value means "never reached" (null in JSON, None in Python).
@@ -66,16 +71,12 @@ int timeToConverge(const std::vector<EvalRecord>& evals);
 struct TransferResult
 {
   TrainResult train;                          ///< the trainer's result (its evals exclude episode 0)
-  std::vector<TransferEpisodeRecord> log;     ///< one per episode
+  std::vector<EpisodeRecord> log;             ///< one per episode, with β and the step choices
   std::vector<EvalRecord> evals;              ///< episode 0 first, then every eval_every, then the last
   StepChoiceCounts choices;                   ///< over the whole run
   TransferMetrics metrics;
   EvaluationResult final_evaluation;
 };
-
-/// Greedy policy of a source network over source state indices (input one-hot(s) ‖ one-hot(goal) of `source_map`).
-/// Throws ModelError when the network does not fit the map (input width ≠ |S| + |G| or not 4 outputs).
-Policy sourceGreedyPolicy(const TopoMap& source_map, const Mlp& source_network);
 
 /// Warm start: a target network of `target_shape` (hidden must equal the source's) with the source's weights copied
 /// for matched states and goals and for every deeper layer; other first-layer columns from `rng` (Glorot).
@@ -124,7 +125,7 @@ public:
   }
 
   /// Called after every episode and after every evaluation (progress reporting, CSV writing).
-  void setEpisodeCallback(std::function<void(const TransferEpisodeRecord&)> cb)
+  void setEpisodeCallback(std::function<void(const EpisodeRecord&)> cb)
   {
     on_episode_ = std::move(cb);
   }
@@ -133,7 +134,13 @@ public:
     on_eval_ = std::move(cb);
   }
 
-  /// Train for the configured episodes (fewer when the profile stops at convergence).
+  /// Polled after every episode; true ends the run early (a cancelled goal).
+  void setStopCondition(std::function<bool()> stop)
+  {
+    should_stop_ = std::move(stop);
+  }
+
+  /// Train for the configured episodes (fewer when the profile stops at convergence or the stop condition holds).
   TransferResult run();
 
 private:
@@ -147,12 +154,9 @@ private:
   Policy source_policy_;
   std::unique_ptr<DqnAgent> agent_;
   std::unique_ptr<EeeStepChooser> chooser_;
-  std::function<void(const TransferEpisodeRecord&)> on_episode_;
+  std::function<void(const EpisodeRecord&)> on_episode_;
   std::function<void(const EvalRecord&)> on_eval_;
+  std::function<bool()> should_stop_;
 };
 
-/// CSV writers for the formats of docs/transfer.md, atomic (temporary file + rename); throw ArgumentError naming
-/// the path on I/O failure.
-void writeTrainingCsv(const std::string& path, const std::vector<TransferEpisodeRecord>& log);
-void writeEvaluationCsv(const std::string& path, const std::vector<EvalRecord>& evals);
 }  // namespace lifelong_nav

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <string>
 
 #include "lifelong_nav/exceptions.h"
@@ -74,13 +75,42 @@ private:
 
 int argmax4(const float* q)
 {
+  return static_cast<int>(greedyAction(q));
+}
+}  // namespace
+
+Action greedyAction(const float q[kNumActions])
+{
   int best = 0;
   for (int a = 1; a < kNumActions; ++a)
     if (q[a] > q[best])
       best = a;
-  return best;
+  return static_cast<Action>(best);
 }
-}  // namespace
+
+Action greedyAction(const Mlp& network, int hot0, int hot1)
+{
+  float q[kNumActions];
+  network.predict(hot0, hot1, q);
+  return greedyAction(q);
+}
+
+Policy greedyPolicy(const TopoMap& map, const Mlp& network)
+{
+  const int want = map.numStates() + map.numGoals();
+  if (network.shape().inputs != want || network.shape().outputs != kNumActions)
+    throw ModelError("model has " + std::to_string(network.shape().inputs) + " inputs and " +
+                     std::to_string(network.shape().outputs) + " outputs; map '" + map.name() + "' (" + map.source() +
+                     ") needs " + std::to_string(want) + " inputs (|S| + |G|) and " + std::to_string(kNumActions));
+  auto net = std::make_shared<const Mlp>(network);
+  const int num_states = map.numStates();
+  std::vector<int> goal_index(static_cast<size_t>(num_states), -1);
+  for (int s = 0; s < num_states; ++s)
+    goal_index[static_cast<size_t>(s)] = map.goalIndex(s);
+  return [net, num_states, goal_index](int s, int g) {
+    return greedyAction(*net, s, num_states + goal_index.at(static_cast<size_t>(g)));
+  };
+}
 
 double epsilonDecayFactor(double epsilon_initial, double epsilon_min, int episodes)
 {
@@ -143,14 +173,18 @@ void DqnAgent::qValues(int state, int goal_state, float q[kNumActions]) const
 
 Action DqnAgent::greedy(int state, int goal_state) const
 {
-  float q[kNumActions];
-  qValues(state, goal_state, q);
-  return static_cast<Action>(argmax4(q));
+  int h0, h1;
+  hotIndices(state, goal_state, h0, h1);
+  return greedyAction(online_, h0, h1);
 }
 
-Action DqnAgent::epsilonGreedy(int state, int goal_state, double epsilon, Rng& rng, const uint8_t* excluded) const
+Action DqnAgent::epsilonGreedy(int state, int goal_state, double epsilon, Rng& rng, const uint8_t* excluded,
+                               bool* explored) const
 {
-  if (!(rng.uniform() < epsilon))
+  const bool random = rng.uniform() < epsilon;
+  if (explored)
+    *explored = random;
+  if (!random)
     return greedy(state, goal_state);
   if (excluded)
   {
@@ -275,52 +309,6 @@ double DqnAgent::update(Rng& rng)
 
 // ---------------------------------------------------------------------------------------------------------
 
-namespace
-{
-// The evaluator of docs/mdp.md for the periodic checks, with one shortcut: a greedy policy is deterministic in
-// (state, goal), so once a rollout revisits a state it loops forever and can never reach the goal; U is
-// absorbing. Stopping there gives the same success/optimal counts as evaluate() (which walks on to |S| steps)
-// at a fraction of the cost early in training, when most rollouts loop. Failed pairs keep the shortened path.
-EvaluationResult evaluateGreedy(const NavMdp& mdp, const TreeDistances& dist, const DqnAgent& agent)
-{
-  EvaluationResult ev;
-  const TopoMap& map = mdp.map();
-  const int unknown = map.unknownState();
-  std::vector<int> stamp(static_cast<size_t>(mdp.numStates()), 0);
-  int pair_id = 0;
-  for (int start : mdp.startStates())
-    for (int goal : map.goals())
-    {
-      if (start == goal)
-        continue;
-      ++pair_id;
-      PairResult r;
-      r.start = start;
-      r.goal = goal;
-      r.tree_distance = dist.distance(start, goal);
-      r.path.push_back(start);
-      int s = start;
-      stamp[static_cast<size_t>(s)] = pair_id;
-      while (r.steps < mdp.maxSteps())
-      {
-        s = mdp.transition(s, agent.greedy(s, goal));
-        ++r.steps;
-        r.path.push_back(s);
-        if (s == goal || s == unknown || stamp[static_cast<size_t>(s)] == pair_id)
-          break;
-        stamp[static_cast<size_t>(s)] = pair_id;
-      }
-      r.success = s == goal;
-      r.optimal = r.success && r.steps == r.tree_distance;
-      ++ev.pairs;
-      ev.successes += r.success;
-      ev.optimal += r.optimal;
-      ev.results.push_back(std::move(r));
-    }
-  return ev;
-}
-}  // namespace
-
 Trainer::Trainer(const NavMdp& mdp, DqnAgent& agent, uint64_t seed)
   : mdp_(&mdp), agent_(&agent), distances_(mdp.map()), rng_(seed)
 {
@@ -399,6 +387,7 @@ EpisodeRecord Trainer::runEpisode()
   Episode ep(*mdp_, start, goal);
   const float revisit_reward = static_cast<float>(mdp_->rewards().revisit);
   const int unknown = mdp_->map().unknownState();
+  int hook_steps = 0, random_steps = 0;
   StepContext ctx;
   ctx.episode = episode_;
   ctx.goal = goal;
@@ -409,11 +398,15 @@ EpisodeRecord Trainer::runEpisode()
     ctx.state = s;
     ctx.step = ep.steps();
     Action a;
-    if (!(hook_ && hook_(ctx, rng_, a)))
+    if (hook_ && hook_(ctx, rng_, a))
+      ++hook_steps;
+    else
     {
       const uint8_t* known_bad =
           c.explore_safe ? &leads_to_unknown_[static_cast<size_t>(kNumActions * s)] : nullptr;
-      a = agent_->epsilonGreedy(s, goal, epsilon_, rng_, known_bad);
+      bool explored = false;
+      a = agent_->epsilonGreedy(s, goal, epsilon_, rng_, known_bad, &explored);
+      random_steps += explored;
     }
     const StepResult r = ep.step(a);
     ++env_steps_;
@@ -439,6 +432,8 @@ EpisodeRecord Trainer::runEpisode()
   rec.steps = ep.steps();
   rec.start = start;
   rec.goal = goal;
+  rec.random_steps = random_steps;
+  rec.hook_steps = hook_steps;
   epsilon_ = std::max(c.epsilon_min, epsilon_ * decay_);
   return rec;
 }
@@ -457,11 +452,12 @@ TrainResult Trainer::run()
       on_episode_(rec);
     if (c.eval_every > 0 && c.fixed_goal < 0 && (episode_ % c.eval_every == 0 || e + 1 == c.episodes))
     {
-      const EvaluationResult ev = evaluateGreedy(*mdp_, distances_, *agent_);
+      const EvaluationResult ev = evaluate(*mdp_, distances_, agent_->policy());
       EvalRecord er;
       er.episode = episode_;
       er.test_success_rate = ev.testSuccessRate();
       er.optimal_path_rate = ev.optimalPathRate();
+      er.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       res.evals.push_back(er);
       if (on_eval_)
         on_eval_(er, ev);
@@ -472,6 +468,11 @@ TrainResult Trainer::run()
         if (c.stop_when_optimal)
           break;
       }
+    }
+    if (should_stop_ && should_stop_())
+    {
+      res.stopped = true;
+      break;
     }
   }
   res.episodes = static_cast<int>(res.episodes_log.size());

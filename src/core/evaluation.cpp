@@ -58,7 +58,87 @@ std::vector<int> TreeDistances::path(int from, int to) const
   return p;
 }
 
-EvaluationResult evaluate(const NavMdp& mdp, const TreeDistances& distances, const Policy& policy)
+const char* toString(RolloutEnd end)
+{
+  switch (end)
+  {
+    case RolloutEnd::Goal:
+      return "goal";
+    case RolloutEnd::Unknown:
+      return "unknown";
+    case RolloutEnd::Loop:
+      return "loop";
+    case RolloutEnd::StepLimit:
+      return "step_limit";
+    case RolloutEnd::NoAction:
+      return "no_action";
+  }
+  return "?";
+}
+
+Rollout rollout(const NavMdp& mdp, int start, int goal_state, const PartialPolicy& policy)
+{
+  Rollout r;
+  const int unknown = mdp.map().unknownState();
+  // Visited marks: a greedy policy is deterministic in (state, goal), so re-entering a state means a loop that can
+  // never reach the goal. Stopping there changes no success or optimal count and saves the walk to |S| steps.
+  std::vector<char> seen(static_cast<size_t>(mdp.numStates()), 0);
+  int s = start;
+  r.path.push_back(s);
+  seen[static_cast<size_t>(s)] = 1;
+  while (true)
+  {
+    if (r.steps >= mdp.maxSteps())
+    {
+      r.end = RolloutEnd::StepLimit;
+      break;
+    }
+    Action a;
+    if (!policy(s, goal_state, &a))
+    {
+      r.end = RolloutEnd::NoAction;
+      break;
+    }
+    s = mdp.transition(s, a);
+    ++r.steps;
+    r.path.push_back(s);
+    if (s == goal_state)
+    {
+      r.end = RolloutEnd::Goal;
+      break;
+    }
+    if (s == unknown)
+    {
+      r.end = RolloutEnd::Unknown;
+      break;
+    }
+    if (seen[static_cast<size_t>(s)])
+    {
+      r.end = RolloutEnd::Loop;
+      break;
+    }
+    seen[static_cast<size_t>(s)] = 1;
+  }
+  return r;
+}
+
+namespace
+{
+PartialPolicy total(const Policy& policy)
+{
+  return [&policy](int s, int g, Action* a) {
+    *a = policy(s, g);
+    return true;
+  };
+}
+}  // namespace
+
+Rollout rollout(const NavMdp& mdp, int start, int goal_state, const Policy& policy)
+{
+  return rollout(mdp, start, goal_state, total(policy));
+}
+
+EvaluationResult evaluate(const NavMdp& mdp, const TreeDistances& distances, const PartialPolicy& policy)
 {
   EvaluationResult result;
   for (int start : mdp.startStates())
@@ -66,23 +146,27 @@ EvaluationResult evaluate(const NavMdp& mdp, const TreeDistances& distances, con
     {
       if (start == goal)
         continue;
+      Rollout r = rollout(mdp, start, goal, policy);
       PairResult pr;
       pr.start = start;
       pr.goal = goal;
       pr.tree_distance = distances.distance(start, goal);
-      Episode episode(mdp, start, goal);
-      while (!episode.done())
-        episode.step(policy(episode.state(), goal));
-      pr.success = episode.reachedGoal();
-      pr.steps = episode.steps();
+      pr.success = r.success();
+      pr.steps = r.steps;
+      pr.end = r.end;
       pr.optimal = pr.success && pr.steps == pr.tree_distance;
-      pr.path = episode.path();
+      pr.path = std::move(r.path);
       ++result.pairs;
       result.successes += pr.success;
       result.optimal += pr.optimal;
       result.results.push_back(std::move(pr));
     }
   return result;
+}
+
+EvaluationResult evaluate(const NavMdp& mdp, const TreeDistances& distances, const Policy& policy)
+{
+  return evaluate(mdp, distances, total(policy));
 }
 
 Policy oraclePolicy(const TreeDistances& distances)

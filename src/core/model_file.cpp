@@ -90,6 +90,8 @@ void saveModel(const std::string& path, const ModelInfo& info, const Mlp& networ
   h << "outputs=" << network.shape().outputs << '\n';
   h << "fixed_goal=" << info.fixed_goal << '\n';
   h << "profile=" << oneLine(info.profile.empty() ? "unknown" : info.profile) << '\n';
+  if (!info.config.empty())
+    h << "config=" << oneLine(info.config) << '\n';
   h << "seed=" << info.seed << '\n';
   h << "episodes=" << info.episodes << '\n';
   h << "env_steps=" << info.env_steps << '\n';
@@ -172,6 +174,7 @@ Model loadModel(const std::string& path)
   info.map_name = kv["map"];
   info.fingerprint = kv["fingerprint"];
   info.profile = kv["profile"];
+  info.config = kv.count("config") ? kv["config"] : "";
   info.num_states = parseNumber<int>(kv, "states", path);
   info.num_goals = parseNumber<int>(kv, "goals", path);
   info.shape.inputs = parseNumber<int>(kv, "inputs", path);

@@ -1,7 +1,11 @@
 #include "lifelong_nav/profiles.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
+#include <functional>
+#include <sstream>
 
 #include "lifelong_nav/exceptions.h"
 
@@ -54,6 +58,8 @@ DqnConfig paperProfile(const TopoMap& map)
   c.updates_per_step = 1;
   c.epsilon_initial = 1.0;
   c.epsilon_min = 0.1;
+  // Our measurement schedule, not part of the algorithm: evaluations do not change what is learned (no stop).
+  c.eval_every = 100;
   return c;
 }
 
@@ -94,5 +100,185 @@ DqnConfig profileByName(const std::string& name, const TopoMap& map)
   if (name == "fast")
     return fastProfile(map);
   throw ArgumentError("unknown profile '" + name + "' (expected paper or fast)");
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// resolveConfig
+
+long long parseIntegerOption(const std::string& name, const std::string& text, long long min, long long max)
+{
+  char* end = nullptr;
+  errno = 0;
+  const long long v = std::strtoll(text.c_str(), &end, 10);
+  if (text.empty() || *end != '\0' || errno == ERANGE)
+    throw ArgumentError("option '--" + name + "' needs an integer, got '" + text + "'");
+  if (v < min || v > max)
+    throw ArgumentError("option '--" + name + "' must be in [" + std::to_string(min) + ", " + std::to_string(max) +
+                        "], got " + text);
+  return v;
+}
+
+double parseRealOption(const std::string& name, const std::string& text, double min, double max)
+{
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != '\0' || !std::isfinite(v))
+    throw ArgumentError("option '--" + name + "' needs a number, got '" + text + "'");
+  if (v < min || v > max)
+  {
+    std::ostringstream range;
+    range << "[" << min << ", " << max << "]";
+    throw ArgumentError("option '--" + name + "' must be in " + range.str() + ", got " + text);
+  }
+  return v;
+}
+
+namespace
+{
+constexpr long long kMaxCount = 100000000;
+
+struct OptionRule
+{
+  ConfigOption option;
+  std::function<void(DqnConfig&, const std::string& value, const TopoMap& map)> apply;
+};
+
+bool flagValue(const std::string& name, const std::string& v)
+{
+  return parseIntegerOption(name, v, 0, 1) != 0;
+}
+
+const std::vector<OptionRule>& rules()
+{
+  static const std::vector<OptionRule> r = {
+    { { "episodes", "training episodes (an upper bound for profiles that stop at 100 % optimal)" },
+      [](DqnConfig& c, const std::string& v, const TopoMap&) {
+        c.episodes = static_cast<int>(parseIntegerOption("episodes", v, 1, kMaxCount));
+      } },
+    { { "eval-every", "evaluate every test pair every N episodes (0: never during training)" },
+      [](DqnConfig& c, const std::string& v, const TopoMap&) {
+        c.eval_every = static_cast<int>(parseIntegerOption("eval-every", v, 0, kMaxCount));
+      } },
+    { { "hidden", "width h of both hidden layers" },
+      [](DqnConfig& c, const std::string& v, const TopoMap&) {
+        c.hidden = static_cast<int>(parseIntegerOption("hidden", v, 1, 100000));
+      } },
+    { { "batch", "minibatch size" },
+      [](DqnConfig& c, const std::string& v, const TopoMap&) {
+        c.batch_size = static_cast<int>(parseIntegerOption("batch", v, 1, 1000000));
+      } },
+    { { "lr", "Adam learning rate" },
+      [](DqnConfig& c, const std::string& v, const TopoMap&) {
+        c.adam.learning_rate = parseRealOption("lr", v, 1e-9, 10.0);
+      } },
+    { { "gamma", "discount" },
+      [](DqnConfig& c, const std::string& v, const TopoMap&) { c.gamma = parseRealOption("gamma", v, 0.0, 1.0); } },
+    { { "replay", "replay buffer capacity, transitions" },
+      [](DqnConfig& c, const std::string& v, const TopoMap&) {
+        c.replay_capacity = static_cast<size_t>(parseIntegerOption("replay", v, 1, 1000000000));
+      } },
+    { { "epsilon-init", "initial epsilon (eq. 5)" },
+      [](DqnConfig& c, const std::string& v, const TopoMap&) {
+        c.epsilon_initial = parseRealOption("epsilon-init", v, 1e-9, 1.0);
+      } },
+    { { "epsilon-min", "final epsilon (eq. 5)" },
+      [](DqnConfig& c, const std::string& v, const TopoMap&) {
+        c.epsilon_min = parseRealOption("epsilon-min", v, 1e-9, 1.0);
+      } },
+    { { "epsilon-episodes", "episodes over which epsilon decays (0: all of them)" },
+      [](DqnConfig& c, const std::string& v, const TopoMap&) {
+        c.epsilon_decay_episodes = static_cast<int>(parseIntegerOption("epsilon-episodes", v, 0, kMaxCount));
+      } },
+    { { "epsilon-decay", "per-episode epsilon factor given directly (0: from eq. 5)" },
+      [](DqnConfig& c, const std::string& v, const TopoMap&) {
+        c.epsilon_decay = parseRealOption("epsilon-decay", v, 0.0, 1.0);
+      } },
+    { { "double-dqn", "0|1: double DQN (needs --target-period)" },
+      [](DqnConfig& c, const std::string& v, const TopoMap&) { c.double_dqn = flagValue("double-dqn", v); } },
+    { { "target-period", "updates between target-network copies (0: bootstrap from the online network)" },
+      [](DqnConfig& c, const std::string& v, const TopoMap&) {
+        c.target_update_period = static_cast<int>(parseIntegerOption("target-period", v, 0, kMaxCount));
+      } },
+    { { "her", "hindsight relabelling: extra goals per transition (-1: every goal)" },
+      [](DqnConfig& c, const std::string& v, const TopoMap&) {
+        c.her_goals = static_cast<int>(parseIntegerOption("her", v, -1, 100000));
+      } },
+    { { "sparse-adam", "0|1: lazy Adam for the one-hot input layer" },
+      [](DqnConfig& c, const std::string& v, const TopoMap&) { c.sparse_adam = flagValue("sparse-adam", v); } },
+    { { "updates-per-step", "gradient steps per environment step" },
+      [](DqnConfig& c, const std::string& v, const TopoMap&) {
+        c.updates_per_step = static_cast<int>(parseIntegerOption("updates-per-step", v, 0, 1000));
+      } },
+    { { "stop-when-optimal", "0|1: stop at the first evaluation with every test pair optimal" },
+      [](DqnConfig& c, const std::string& v, const TopoMap&) {
+        c.stop_when_optimal = flagValue("stop-when-optimal", v);
+      } },
+    { { "explore-safe", "0|1: safe exploration, random actions skip moves already seen to end in U" },
+      [](DqnConfig& c, const std::string& v, const TopoMap&) { c.explore_safe = flagValue("explore-safe", v); } },
+    { { "fixed-goal", "NODE: the single-goal network of Table 1, every episode heads for this destination" },
+      [](DqnConfig& c, const std::string& v, const TopoMap& map) {
+        const int g = map.find(v);
+        if (g < 0 || map.goalIndex(g) < 0)
+          throw ArgumentError("option '--fixed-goal': '" + v + "' is not a destination of map " + map.source());
+        c.fixed_goal = g;
+      } },
+  };
+  return r;
+}
+}  // namespace
+
+const std::vector<ConfigOption>& configOptions()
+{
+  static const std::vector<ConfigOption> options = [] {
+    std::vector<ConfigOption> o;
+    for (const OptionRule& r : rules())
+      o.push_back(r.option);
+    return o;
+  }();
+  return options;
+}
+
+DqnConfig resolveConfig(const std::string& profile, const TopoMap& map, const ConfigOverrides& overrides)
+{
+  DqnConfig c = profileByName(profile, map);
+  for (const auto& kv : overrides)
+  {
+    const auto& all = rules();
+    const auto rule = std::find_if(all.begin(), all.end(),
+                                   [&](const OptionRule& r) { return kv.first == r.option.name; });
+    if (rule == all.end())
+      throw ArgumentError("unknown training option '--" + kv.first + "'");
+    rule->apply(c, kv.second, map);
+  }
+  if (overrides.count("episodes") && !overrides.count("epsilon-episodes"))
+    c.epsilon_decay_episodes = std::min(c.epsilon_decay_episodes, c.episodes);
+  if (c.epsilon_min > c.epsilon_initial)
+    throw ArgumentError("option '--epsilon-min' must not exceed '--epsilon-init'");
+  if (c.double_dqn && c.target_update_period == 0)
+    throw ArgumentError("option '--double-dqn 1' needs a target network ('--target-period' > 0)");
+  if (c.fixed_goal >= 0)
+  {
+    // Table 1's network sees one goal: nothing to relabel and no (start, goal) pairs to evaluate.
+    c.her_goals = 0;
+    c.eval_every = 0;
+    c.stop_when_optimal = false;
+  }
+  return c;
+}
+
+std::string describeConfig(const DqnConfig& c)
+{
+  std::ostringstream o;
+  o.precision(17);
+  o << "profile:" << c.profile << ",hidden:" << c.hidden << ",episodes:" << c.episodes << ",gamma:" << c.gamma
+    << ",lr:" << c.adam.learning_rate << ",adam_beta1:" << c.adam.beta1 << ",adam_beta2:" << c.adam.beta2
+    << ",adam_epsilon:" << c.adam.epsilon << ",batch:" << c.batch_size << ",replay:" << c.replay_capacity
+    << ",learning_starts:" << c.learning_starts << ",updates_per_step:" << c.updates_per_step
+    << ",epsilon_init:" << c.epsilon_initial << ",epsilon_min:" << c.epsilon_min
+    << ",epsilon_episodes:" << c.epsilon_decay_episodes << ",epsilon_decay:" << c.epsilon_decay
+    << ",double_dqn:" << c.double_dqn << ",target_period:" << c.target_update_period << ",her:" << c.her_goals
+    << ",sparse_adam:" << c.sparse_adam << ",stop_when_optimal:" << c.stop_when_optimal
+    << ",eval_every:" << c.eval_every << ",explore_safe:" << c.explore_safe << ",fixed_goal:" << c.fixed_goal;
+  return o.str();
 }
 }  // namespace lifelong_nav

@@ -124,36 +124,6 @@ ActionMapping::ActionMapping()
     map_[static_cast<size_t>(a)] = actionFromString(toString(static_cast<Action>(a)));
 }
 
-const char* toString(StepChoice c)
-{
-  switch (c)
-  {
-    case StepChoice::Experience:
-      return "experience";
-    case StepChoice::Exploration:
-      return "exploration";
-    case StepChoice::Exploitation:
-      return "exploitation";
-  }
-  return "?";
-}
-
-void StepChoiceCounts::add(StepChoice c)
-{
-  switch (c)
-  {
-    case StepChoice::Experience:
-      ++experience;
-      break;
-    case StepChoice::Exploration:
-      ++exploration;
-      break;
-    case StepChoice::Exploitation:
-      ++exploitation;
-      break;
-  }
-}
-
 EeeStepChooser::EeeStepChooser(StateMatching matching, Policy source_policy, BetaDecaySchedule schedule)
   : matching_(std::move(matching))
   , source_policy_(std::move(source_policy))
@@ -194,62 +164,19 @@ bool EeeStepChooser::experience(int target_state, int target_goal_state, Rng& rn
   return true;
 }
 
-StepDecision EeeStepChooser::choose(int target_state, int target_goal_state, double epsilon, Rng& rng,
-                                    const Policy& target_greedy) const
-{
-  StepDecision d;
-  if (experience(target_state, target_goal_state, rng, &d.action))
-  {
-    d.choice = StepChoice::Experience;
-    return d;
-  }
-  if (rng.uniform() < epsilon)
-  {
-    d.action = static_cast<Action>(rng.below(kNumActions));
-    d.choice = StepChoice::Exploration;
-  }
-  else
-  {
-    d.action = target_greedy(target_state, target_goal_state);
-    d.choice = StepChoice::Exploitation;
-  }
-  return d;
-}
-
 double sourceSuccessOnTarget(const TopoMap& target, const StateMatching& matching, const Policy& source_policy,
                              const ActionMapping& actions)
 {
   const NavMdp mdp(target);
-  const int unknown = target.unknownState();
-  std::vector<int> stamp(static_cast<size_t>(mdp.numStates()), 0);
-  int pairs = 0, successes = 0;
-  for (int start : mdp.startStates())
-    for (int goal : target.goals())
-    {
-      if (start == goal)
-        continue;
-      ++pairs;
-      const int source_goal = matching.sourceGoalState(goal);
-      if (source_goal < 0)
-        continue;
-      int s = start;
-      stamp[static_cast<size_t>(s)] = pairs;
-      for (int step = 0; step < mdp.maxSteps(); ++step)
-      {
-        const int source_state = matching.sourceState(s);
-        if (source_state < 0)
-          break;
-        s = mdp.transition(s, actions(source_policy(source_state, source_goal)));
-        if (s == goal)
-        {
-          ++successes;
-          break;
-        }
-        if (s == unknown || stamp[static_cast<size_t>(s)] == pairs)
-          break;
-        stamp[static_cast<size_t>(s)] = pairs;
-      }
-    }
-  return pairs ? static_cast<double>(successes) / pairs : 0.0;
+  // The source's action for the matched (state, goal); none where the target state or goal has no counterpart.
+  const PartialPolicy mapped = [&](int s, int goal, Action* a) {
+    const int source_state = matching.sourceState(s);
+    const int source_goal = matching.sourceGoalState(goal);
+    if (source_state < 0 || source_goal < 0)
+      return false;
+    *a = actions(source_policy(source_state, source_goal));
+    return true;
+  };
+  return evaluate(mdp, TreeDistances(target), mapped).testSuccessRate();
 }
 }  // namespace lifelong_nav

@@ -50,30 +50,6 @@ int timeToConverge(const std::vector<EvalRecord>& evals)
   return -1;
 }
 
-Policy sourceGreedyPolicy(const TopoMap& source_map, const Mlp& source_network)
-{
-  const int want = source_map.numStates() + source_map.numGoals();
-  if (source_network.shape().inputs != want || source_network.shape().outputs != kNumActions)
-    throw ModelError("source model has " + std::to_string(source_network.shape().inputs) + " inputs and " +
-                     std::to_string(source_network.shape().outputs) + " outputs; source map '" + source_map.name() +
-                     "' (" + source_map.source() + ") needs " + std::to_string(want) + " inputs (|S| + |G|) and " +
-                     std::to_string(kNumActions));
-  auto net = std::make_shared<const Mlp>(source_network);
-  const int num_states = source_map.numStates();
-  std::vector<int> goal_index(static_cast<size_t>(num_states), -1);
-  for (int s = 0; s < num_states; ++s)
-    goal_index[static_cast<size_t>(s)] = source_map.goalIndex(s);
-  return [net, num_states, goal_index](int s, int g) {
-    float q[kNumActions];
-    net->predict(s, num_states + goal_index.at(static_cast<size_t>(g)), q);
-    int best = 0;
-    for (int a = 1; a < kNumActions; ++a)
-      if (q[a] > q[best])
-        best = a;
-    return static_cast<Action>(best);
-  };
-}
-
 Mlp warmStartNetwork(const TopoMap& source_map, const Mlp& source_network, const TopoMap& target_map,
                      const StateMatching& matching, Rng& rng)
 {
@@ -120,14 +96,11 @@ TransferTrainer::TransferTrainer(const TopoMap& source_map, const Mlp& source_ne
   , mdp_(target_map)
 {
   requireSharedStates(matching_, source_map, target_map);
-  source_policy_ = sourceGreedyPolicy(source_map, source_network);
+  source_policy_ = greedyPolicy(source_map, source_network);
   beta0_ = config_.beta0_from_source_success ? sourceSuccessOnTarget(target_map, matching_, source_policy_)
                                              : matching_.beta0();
   if (target_config.episodes <= 0)
     throw ArgumentError("transfer: episodes must be > 0, got " + std::to_string(target_config.episodes));
-  if (config_.eval_every < 0)
-    throw ArgumentError("transfer: --eval-every must be >= 0, got " + std::to_string(config_.eval_every));
-  target_config.eval_every = config_.eval_every;
   if (config_.epsilon_from_beta)
   {
     target_config.epsilon_initial = std::max(0.05, 1.0 - beta0_);
@@ -162,7 +135,7 @@ TransferResult TransferTrainer::run()
     if (on_eval_)
       on_eval_(e);
   };
-  if (config_.eval_every > 0)
+  if (agent_->config().eval_every > 0)
   {
     const EvaluationResult ev = evaluate(mdp_, distances, agent_->policy());
     EvalRecord e;
@@ -173,35 +146,31 @@ TransferResult TransferTrainer::run()
   }
 
   Trainer trainer(mdp_, *agent_, seed_);
-  const Policy target_greedy = agent_->policy();
-  StepChoiceCounts current;
   EeeStepChooser* chooser = chooser_.get();
-  trainer.setActionHook([&, chooser](const StepContext& ctx, Rng& rng, Action& a) {
+  // Experience comes from the chooser; every other step is the trainer's own ε-greedy step (with its exploration
+  // options), so that variant `none` is exactly `train` with the same profile and seed.
+  trainer.setActionHook([chooser](const StepContext& ctx, Rng& rng, Action& a) {
     if (ctx.step == 0)
       chooser->beginEpisode(ctx.episode - 1);
-    const StepDecision d = chooser->choose(ctx.state, ctx.goal, ctx.epsilon, rng, target_greedy);
-    current.add(d.choice);
-    res.choices.add(d.choice);
-    a = d.action;
-    return true;
+    return chooser->experience(ctx.state, ctx.goal, rng, &a);
   });
   trainer.setEpisodeCallback([&](const EpisodeRecord& rec) {
-    TransferEpisodeRecord r;
-    r.episode = rec;
+    EpisodeRecord r = rec;
     r.beta = chooser->beta();
-    r.choices = current;
-    current = StepChoiceCounts();
+    res.choices.add(r);
     res.log.push_back(r);
     if (on_episode_)
       on_episode_(r);
   });
   trainer.setEvalCallback([&](const EvalRecord& e, const EvaluationResult&) { record_eval(e); });
+  if (should_stop_)
+    trainer.setStopCondition(should_stop_);
   res.train = trainer.run();
 
   std::vector<int> success;
   success.reserve(res.log.size());
-  for (const TransferEpisodeRecord& r : res.log)
-    success.push_back(r.episode.success ? 1 : 0);
+  for (const EpisodeRecord& r : res.log)
+    success.push_back(r.success ? 1 : 0);
   res.metrics.jumpstart = jumpstart(success, config_.window);
   res.metrics.time_to_threshold = timeToThreshold(success, config_.threshold, config_.window);
   res.metrics.time_to_converge = timeToConverge(res.evals);
@@ -209,55 +178,10 @@ TransferResult TransferTrainer::run()
   return res;
 }
 
-namespace
+void StepChoiceCounts::add(const EpisodeRecord& episode)
 {
-void writeAtomically(const std::string& path, const std::string& text)
-{
-  const std::string tmp = path + ".tmp" + std::to_string(static_cast<long>(::getpid()));
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f)
-      throw ArgumentError("cannot write '" + path + "' (cannot create " + tmp + ")");
-    f << text;
-    f.flush();
-    if (!f)
-    {
-      std::remove(tmp.c_str());
-      throw ArgumentError("cannot write '" + path + "'");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-  {
-    std::remove(tmp.c_str());
-    throw ArgumentError("cannot write '" + path + "' (rename failed)");
-  }
-}
-
-std::string fmt(double v)
-{
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.6g", v);
-  return buf;
-}
-}  // namespace
-
-void writeTrainingCsv(const std::string& path, const std::vector<TransferEpisodeRecord>& log)
-{
-  std::ostringstream out;
-  out << "episode,epsilon,beta,reward,success,steps,choice_experience,choice_explore,choice_exploit\n";
-  for (const TransferEpisodeRecord& r : log)
-    out << r.episode.episode << ',' << fmt(r.episode.epsilon) << ',' << fmt(r.beta) << ',' << fmt(r.episode.reward)
-        << ',' << (r.episode.success ? 1 : 0) << ',' << r.episode.steps << ',' << r.choices.experience << ','
-        << r.choices.exploration << ',' << r.choices.exploitation << '\n';
-  writeAtomically(path, out.str());
-}
-
-void writeEvaluationCsv(const std::string& path, const std::vector<EvalRecord>& evals)
-{
-  std::ostringstream out;
-  out << "episode,test_success_rate,optimal_path_rate\n";
-  for (const EvalRecord& e : evals)
-    out << e.episode << ',' << fmt(e.test_success_rate) << ',' << fmt(e.optimal_path_rate) << '\n';
-  writeAtomically(path, out.str());
+  experience += episode.hook_steps;
+  exploration += episode.random_steps;
+  exploitation += episode.steps - episode.hook_steps - episode.random_steps;
 }
 }  // namespace lifelong_nav

@@ -4,10 +4,13 @@
 #include <cmath>
 #include <cstdlib>
 
+#include <cstdio>
+#include <fstream>
 #include <iostream>
 
 #include "lifelong_nav/exceptions.h"
 #include "lifelong_nav/json.h"
+#include "lifelong_nav/route.h"
 
 namespace lifelong_nav
 {
@@ -119,9 +122,7 @@ std::string failuresJson(const TopoMap& map, const EvaluationResult& ev)
   {
     if (r.optimal)
       continue;
-    std::vector<std::string> path;
-    for (int p : r.path)
-      path.push_back(map.stateName(p));
+    const std::vector<std::string> path = stateNames(map, r.path);
     JsonObject o;
     o.add("start", map.stateName(r.start))
         .add("goal", map.stateName(r.goal))
@@ -145,17 +146,42 @@ bool Progress::due(bool force)
   }
   return false;
 }
-void applyExplorationOptions(const Args& args, DqnConfig& c)
+void requireWritable(const std::string& path, const std::string& option)
 {
-  c.epsilon_initial = args.real("epsilon-init", c.epsilon_initial, 1e-9, 1.0);
-  c.epsilon_min = args.real("epsilon-min", c.epsilon_min, 1e-9, 1.0);
-  if (c.epsilon_min > c.epsilon_initial)
-    throw UsageError("--epsilon-min must not exceed --epsilon-init");
-  c.epsilon_decay_episodes = static_cast<int>(args.integer("epsilon-episodes", c.epsilon_decay_episodes, 0, 100000000));
-  c.target_update_period = static_cast<int>(args.integer("target-period", c.target_update_period, 0, 100000000));
-  c.double_dqn = args.integer("double-dqn", c.double_dqn, 0, 1) != 0;
-  if (c.double_dqn && c.target_update_period == 0)
-    throw UsageError("--double-dqn 1 needs a target network (--target-period > 0)");
+  const std::string probe = path + ".probe";
+  std::ofstream p(probe);
+  if (!p)
+    throw UsageError("cannot write " + option + " " + path);
+  p.close();
+  std::remove(probe.c_str());
+}
+
+std::set<std::string> withConfigOptions(std::set<std::string> own)
+{
+  for (const ConfigOption& o : configOptions())
+    own.insert(o.name);
+  return own;
+}
+
+ConfigOverrides configOverrides(const Args& args)
+{
+  ConfigOverrides out;
+  for (const ConfigOption& o : configOptions())
+    if (args.has(o.name))
+      out[o.name] = args.str(o.name);
+  return out;
+}
+
+std::string configOptionsUsage()
+{
+  std::string s;
+  for (const ConfigOption& o : configOptions())
+  {
+    std::string name = std::string("  --") + o.name;
+    name.resize(22, ' ');
+    s += name + o.help + "\n";
+  }
+  return s;
 }
 
 int runTool(const char* tool, const std::function<int()>& body)

@@ -12,6 +12,7 @@
 
 #include "lifelong_nav/dqn.h"
 #include "lifelong_nav/evaluation.h"
+#include "lifelong_nav/profiles.h"
 #include "lifelong_nav/topo_map.h"
 
 namespace lifelong_nav
@@ -51,9 +52,16 @@ private:
 /// (bad file, bad model, bad argument) → one message on stderr and 2; anything else → "internal error" and 1.
 int runTool(const char* tool, const std::function<int()>& body);
 
-/// The options train and transfer share: --epsilon-init, --epsilon-min, --epsilon-episodes (eq. 5 schedule),
-/// --target-period and --double-dqn; checks that they are consistent. Throws UsageError.
-void applyExplorationOptions(const Args& args, DqnConfig& c);
+/// Fails early (UsageError naming `option` and `path`) when `path` cannot be created, so that a long run does not
+/// end with nowhere to write its result.
+void requireWritable(const std::string& path, const std::string& option);
+
+/// `own` plus the names of every training option resolveConfig() knows (profiles.h), for Args.
+std::set<std::string> withConfigOptions(std::set<std::string> own);
+/// The training options given on the command line, for resolveConfig().
+ConfigOverrides configOverrides(const Args& args);
+/// Usage lines of the training options ("  --name  help").
+std::string configOptionsUsage();
 
 /// JSON array of the pairs that were not optimal: start, goal, success, steps, tree distance, path.
 std::string failuresJson(const TopoMap& map, const EvaluationResult& ev);

@@ -1,13 +1,12 @@
 // evaluate — greedy test of a trained model on every (start, goal) pair of its map (docs/mdp.md, docs/cli.md).
 #include <chrono>
 #include <iostream>
+#include <memory>
 #include <string>
 
 #include "cli_common.h"
-#include "lifelong_nav/dqn.h"
 #include "lifelong_nav/json.h"
-#include "lifelong_nav/model_file.h"
-#include "lifelong_nav/profiles.h"
+#include "lifelong_nav/planner.h"
 
 namespace
 {
@@ -25,50 +24,39 @@ int main(int argc, char** argv)
 {
   using namespace lifelong_nav;
   return cli::runTool("evaluate", [&]() -> int {
-    const cli::Args args(argc, argv, {"map", "model"});
+    const cli::Args args(argc, argv, { "map", "model" });
     if (args.helpRequested())
     {
       usage(std::cout);
       return 0;
     }
-    const std::string map_path = args.required("map");
-    const std::string model_path = args.required("model");
     const auto t0 = std::chrono::steady_clock::now();
-    const TopoMap map = TopoMap::load(map_path);
-    Model model = loadModel(model_path);
-    checkModelMatchesMap(model.info, map, model_path);
-    if (model.info.fixed_goal >= 0)
-      throw ModelError("model " + model_path +
-                       " is a single-goal network (Table 1 experiment); evaluate needs a "
-                       "goal-conditioned model");
-    const NavMdp mdp(map);
-    DqnConfig c = paperProfile(map);
-    c.replay_capacity = 1;
-    DqnAgent agent(mdp, c, model.network);
-    const TreeDistances dist(map);
-    const EvaluationResult ev = evaluate(mdp, dist, agent.policy());
+    const auto map = std::make_shared<const TopoMap>(TopoMap::load(args.required("map")));
+    const auto planner = RoutePlanner::load(map, args.required("model"));
+    const EvaluationResult ev = planner->evaluate();
     long long eval_steps = 0;
     for (const PairResult& r : ev.results)
       eval_steps += r.steps;
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const ModelInfo& info = planner->info();
     JsonObject json;
     json.add("test_success_rate", ev.testSuccessRate())
         .add("optimal_path_rate", ev.optimalPathRate())
         .add("pairs", ev.pairs)
         .add("successes", ev.successes)
         .add("optimal", ev.optimal)
-        .add("episodes", static_cast<long long>(model.info.episodes))
-        .add("env_steps", static_cast<long long>(model.info.env_steps))
-        .add("updates", static_cast<long long>(model.info.updates))
-        .add("wall_s", wall)
+        .add("episodes", static_cast<long long>(info.episodes))
+        .add("env_steps", static_cast<long long>(info.env_steps))
+        .add("updates", static_cast<long long>(info.updates))
+        .add("wall_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count())
         .add("eval_steps", eval_steps)
-        .add("map", map.name())
-        .add("map_file", map_path)
-        .add("model", model_path)
-        .add("profile", model.info.profile)
-        .add("seed", static_cast<long long>(model.info.seed))
-        .add("hidden", model.info.shape.hidden)
-        .raw("failures", cli::failuresJson(map, ev));
+        .add("map", map->name())
+        .add("map_file", args.str("map"))
+        .add("model", args.str("model"))
+        .add("profile", info.profile)
+        .add("config", info.config)
+        .add("seed", static_cast<long long>(info.seed))
+        .add("hidden", info.shape.hidden)
+        .raw("failures", cli::failuresJson(*map, ev));
     std::cout << json.str() << std::endl;
     return 0;
   });

@@ -1,0 +1,27 @@
+/// @file route.h
+/// Routes on a topological map: node paths to metric poses through the corridors' `via` corners, and the parent
+/// chain back to Home (docs/map_format.md).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "lifelong_nav/topo_map.h"
+
+namespace lifelong_nav
+{
+/// Metric points of a node path in the map frame, metres: each node's pose, preceded by the `via` corners of the
+/// edge that leads to it (as written when going down the tree, reversed when going up). Stops at U, which has no
+/// pose. Throws ArgumentError naming both nodes when two consecutive states are not joined by an edge.
+std::vector<Point2> routePoses(const TopoMap& map, const std::vector<int>& path);
+
+/// Length of a polyline, metres.
+double pathLength(const std::vector<Point2>& points);
+
+/// The names of a state path ("U" for the unknown state).
+std::vector<std::string> stateNames(const TopoMap& map, const std::vector<int>& path);
+
+/// The node path from `state` up the parent chain to Home, both ends included: the one route that needs no learning.
+/// Throws ArgumentError for U or an index that is not a state.
+std::vector<int> pathToHome(const TopoMap& map, int state);
+}  // namespace lifelong_nav
