@@ -37,6 +37,8 @@ struct ConfigOption
 };
 /// Every option resolveConfig() knows, in a stable order.
 const std::vector<ConfigOption>& configOptions();
+/// The entries of `options` that resolveConfig() knows (the others belong to a tool or to a transfer).
+ConfigOverrides trainingOptions(const ConfigOverrides& options);
 
 /// The one resolution of a training configuration (docs/profiles.md): the profile `profile` ("paper" or "fast") for
 /// `map`, then every override applied and checked. Rules that tie options together live here too: an explicit

@@ -12,6 +12,7 @@
 
 #include "lifelong_nav/dqn.h"
 #include "lifelong_nav/mlp.h"
+#include "lifelong_nav/profiles.h"
 #include "lifelong_nav/transfer.h"
 
 namespace lifelong_nav
@@ -38,6 +39,15 @@ struct TransferConfig
   double threshold = 0.425;  ///< training success threshold of time-to-threshold
   int window = 100;          ///< episodes of the jumpstart and of the moving training success
 };
+
+/// The transfer options resolveTransferConfig() knows, by the transfer tool's names (docs/transfer.md).
+const std::vector<ConfigOption>& transferOptions();
+
+/// The one resolution of a transfer's own options: `variant` ("none", "no-beta", "constant-beta", "beta-decay") and
+/// the transfer options among `options` (flags as "1"/"0"); the training options among them (configOptions(),
+/// profiles.h) are left to resolveConfig(). Throws ArgumentError on an unknown option or value, and when
+/// `epsilon-from-beta` meets an explicit `epsilon-init`/`epsilon-min` (it sets ε itself).
+TransferConfig resolveTransferConfig(const std::string& variant, const ConfigOverrides& options);
 
 /// Counts of step choices over a run: experience (the source action), exploration (ε-random), exploitation.
 struct StepChoiceCounts

@@ -238,6 +238,18 @@ const std::vector<ConfigOption>& configOptions()
   return options;
 }
 
+ConfigOverrides trainingOptions(const ConfigOverrides& options)
+{
+  ConfigOverrides out;
+  for (const ConfigOption& o : configOptions())
+  {
+    const auto it = options.find(o.name);
+    if (it != options.end())
+      out.insert(*it);
+  }
+  return out;
+}
+
 DqnConfig resolveConfig(const std::string& profile, const TopoMap& map, const ConfigOverrides& overrides)
 {
   DqnConfig c = profileByName(profile, map);

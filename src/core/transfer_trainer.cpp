@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <functional>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -176,6 +177,89 @@ TransferResult TransferTrainer::run()
   res.metrics.time_to_converge = timeToConverge(res.evals);
   res.final_evaluation = evaluate(mdp_, distances, agent_->policy());
   return res;
+}
+
+namespace
+{
+struct TransferRule
+{
+  ConfigOption option;
+  std::function<void(TransferConfig&, const std::string&)> apply;
+};
+
+bool flagOption(const std::string& name, const std::string& v)
+{
+  return parseIntegerOption(name, v, 0, 1) != 0;
+}
+
+const std::vector<TransferRule>& transferRules()
+{
+  static const std::vector<TransferRule> r = {
+    { { "threshold", "training success threshold of time_to_threshold (default 0.425, the paper's)" },
+      [](TransferConfig& c, const std::string& v) { c.threshold = parseRealOption("threshold", v, 0.0, 1.0); } },
+    { { "window", "episodes of the jumpstart and of the moving training success (default 100)" },
+      [](TransferConfig& c, const std::string& v) {
+        c.window = static_cast<int>(parseIntegerOption("window", v, 1, 100000000));
+      } },
+    { { "beta-episodes", "episodes over which beta decays to beta_min (default: epsilon's)" },
+      [](TransferConfig& c, const std::string& v) {
+        c.beta_decay_episodes = static_cast<int>(parseIntegerOption("beta-episodes", v, 1, 100000000));
+      } },
+    { { "beta-min", "final beta (default 0.1 * beta0)" },
+      [](TransferConfig& c, const std::string& v) { c.beta_min = parseRealOption("beta-min", v, 0.0, 1.0); } },
+    { { "warm-start", "beyond the paper: start from the source weights of shared states and goals" },
+      [](TransferConfig& c, const std::string& v) { c.warm_start = flagOption("warm-start", v); } },
+    { { "epsilon-from-beta", "beyond the paper: epsilon from max(0.05, 1 - beta0) down to a tenth of that" },
+      [](TransferConfig& c, const std::string& v) { c.epsilon_from_beta = flagOption("epsilon-from-beta", v); } },
+    { { "match-position", "beyond the paper: also match renamed nodes by position" },
+      [](TransferConfig& c, const std::string& v) { c.matching.by_position = flagOption("match-position", v); } },
+    { { "position-tolerance", "metres within which --match-position matches (default 0.05)" },
+      [](TransferConfig& c, const std::string& v) {
+        c.matching.position_tolerance = parseRealOption("position-tolerance", v, 0.0, 1e6);
+      } },
+    { { "beta0-from", "names: eq. 7 (default); source-success, beyond the paper: the source's success on the target" },
+      [](TransferConfig& c, const std::string& v) {
+        if (v != "names" && v != "source-success")
+          throw ArgumentError("option '--beta0-from' must be names or source-success, got '" + v + "'");
+        c.beta0_from_source_success = v == "source-success";
+      } },
+  };
+  return r;
+}
+}  // namespace
+
+const std::vector<ConfigOption>& transferOptions()
+{
+  static const std::vector<ConfigOption> options = [] {
+    std::vector<ConfigOption> o;
+    for (const TransferRule& r : transferRules())
+      o.push_back(r.option);
+    return o;
+  }();
+  return options;
+}
+
+TransferConfig resolveTransferConfig(const std::string& variant, const ConfigOverrides& options)
+{
+  TransferConfig c;
+  c.variant = transferVariantFromString(variant);
+  const ConfigOverrides training = trainingOptions(options);
+  for (const auto& kv : options)
+  {
+    const auto& all = transferRules();
+    const auto rule =
+        std::find_if(all.begin(), all.end(), [&](const TransferRule& r) { return kv.first == r.option.name; });
+    if (rule != all.end())
+      rule->apply(c, kv.second);
+    else if (!training.count(kv.first))
+      throw ArgumentError("unknown transfer option '--" + kv.first + "'");
+  }
+  if (c.epsilon_from_beta && (training.count("epsilon-init") || training.count("epsilon-min")))
+    throw ArgumentError("option '--epsilon-from-beta' sets epsilon itself; do not combine it with "
+                        "'--epsilon-init'/'--epsilon-min'");
+  if (training.count("fixed-goal"))
+    throw ArgumentError("option '--fixed-goal' trains a single-goal network; a transfer needs a goal-conditioned one");
+  return c;
 }
 
 void StepChoiceCounts::add(const EpisodeRecord& episode)

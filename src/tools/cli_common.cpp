@@ -156,26 +156,26 @@ void requireWritable(const std::string& path, const std::string& option)
   std::remove(probe.c_str());
 }
 
-std::set<std::string> withConfigOptions(std::set<std::string> own)
+std::set<std::string> withOptions(std::set<std::string> own, const std::vector<ConfigOption>& options)
 {
-  for (const ConfigOption& o : configOptions())
+  for (const ConfigOption& o : options)
     own.insert(o.name);
   return own;
 }
 
-ConfigOverrides configOverrides(const Args& args)
+ConfigOverrides optionValues(const Args& args, const std::vector<ConfigOption>& options)
 {
   ConfigOverrides out;
-  for (const ConfigOption& o : configOptions())
+  for (const ConfigOption& o : options)
     if (args.has(o.name))
       out[o.name] = args.str(o.name);
   return out;
 }
 
-std::string configOptionsUsage()
+std::string optionsUsage(const std::vector<ConfigOption>& options)
 {
   std::string s;
-  for (const ConfigOption& o : configOptions())
+  for (const ConfigOption& o : options)
   {
     std::string name = std::string("  --") + o.name;
     name.resize(22, ' ');

@@ -56,12 +56,14 @@ int runTool(const char* tool, const std::function<int()>& body);
 /// end with nowhere to write its result.
 void requireWritable(const std::string& path, const std::string& option);
 
-/// `own` plus the names of every training option resolveConfig() knows (profiles.h), for Args.
-std::set<std::string> withConfigOptions(std::set<std::string> own);
-/// The training options given on the command line, for resolveConfig().
-ConfigOverrides configOverrides(const Args& args);
-/// Usage lines of the training options ("  --name  help").
-std::string configOptionsUsage();
+/// `own` plus the names of every option in `options` (configOptions() of profiles.h by default), for Args.
+std::set<std::string> withOptions(std::set<std::string> own,
+                                  const std::vector<ConfigOption>& options = configOptions());
+/// The options of `options` given on the command line ("1" for a flag), for resolveConfig() and
+/// resolveTransferConfig().
+ConfigOverrides optionValues(const Args& args, const std::vector<ConfigOption>& options = configOptions());
+/// Usage lines of `options` ("  --name  help").
+std::string optionsUsage(const std::vector<ConfigOption>& options = configOptions());
 
 /// JSON array of the pairs that were not optimal: start, goal, success, steps, tree distance, path.
 std::string failuresJson(const TopoMap& map, const EvaluationResult& ev);

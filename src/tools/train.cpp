@@ -19,7 +19,7 @@ void usage(std::ostream& os)
   os << "usage: train --map FILE [--profile paper|fast] [--episodes N] [--seed S] --out MODEL\n"
         "             [--log EPISODES.csv] [--curve EVALS.csv] [--quiet] [training options]\n"
         "Training options (override the profile, docs/profiles.md):\n"
-     << cli::configOptionsUsage()
+     << cli::optionsUsage()
      << "Progress goes to stderr (a line a second and one per evaluation); the last stdout line is one JSON object\n"
         "with test_success_rate, optimal_path_rate, pairs, episodes, env_steps, updates, wall_s and more.\n"
         "Exit 2 on bad arguments or files.\n";
@@ -93,7 +93,7 @@ JsonObject report(const TopoMap& map, const cli::Args& args, const DqnConfig& c,
 int main(int argc, char** argv)
 {
   return cli::runTool("train", [&]() -> int {
-    const cli::Args args(argc, argv, cli::withConfigOptions({ "map", "profile", "seed", "out", "log", "curve" }),
+    const cli::Args args(argc, argv, cli::withOptions({ "map", "profile", "seed", "out", "log", "curve" }),
                          { "quiet" });
     if (args.helpRequested())
     {
@@ -102,7 +102,7 @@ int main(int argc, char** argv)
     }
     const TopoMap map = TopoMap::load(args.required("map"));
     const std::string out_path = args.required("out");
-    const DqnConfig c = resolveConfig(args.str("profile", "paper"), map, cli::configOverrides(args));
+    const DqnConfig c = resolveConfig(args.str("profile", "paper"), map, cli::optionValues(args));
     const uint64_t seed = static_cast<uint64_t>(args.integer("seed", 0, 0, (1LL << 62)));
     cli::requireWritable(out_path, "--out");
     for (const char* key : { "log", "curve" })

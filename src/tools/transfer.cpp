@@ -21,25 +21,16 @@ void usage(std::ostream& os)
 {
   os << "usage: transfer --source-map FILE --source-model MODEL --map FILE\n"
         "                --variant none|no-beta|constant-beta|beta-decay [--episodes N] [--seed S] --out MODEL\n"
-        "                [--profile paper|fast] [--threshold T] [--beta-episodes N] [--beta-min B] [--window N]\n"
-        "                [--warm-start] [--epsilon-from-beta] [--match-position] [--position-tolerance M]\n"
-        "                [--beta0-from names|source-success] [--log EPISODES.csv] [--curve EVALS.csv] [--quiet]\n"
-        "                [training options]\n"
+        "                [--profile paper|fast] [--log EPISODES.csv] [--curve EVALS.csv] [--quiet]\n"
+        "                [transfer options] [training options]\n"
         "  --variant        none: from scratch (exactly `train` with the same profile and seed); no-beta: beta = 1;\n"
         "                   constant-beta: beta = beta0; beta-decay: eq. 5\n"
-        "  --threshold      training success threshold of time_to_threshold (default 0.425, the paper's)\n"
-        "  --beta-episodes  episodes over which beta decays to beta_min (default: epsilon's)\n"
-        "  --beta-min       final beta (default 0.1 * beta0)\n"
-        "  --window         episodes of the jumpstart and of the moving training success (default 100)\n"
-        "  --warm-start     beyond the paper: start from the source weights of shared states and goals\n"
-        "  --epsilon-from-beta beyond the paper: epsilon from max(0.05, 1 - beta0) down to a tenth of that\n"
-        "  --match-position beyond the paper: also match renamed nodes by position (within --position-tolerance m)\n"
-        "  --beta0-from     names: eq. 7 (default); source-success, beyond the paper: the source agent's testing\n"
-        "                   success on the target map\n"
         "  --log / --curve  per-episode and evaluation CSV (docs/cli.md)\n"
-        "Training options of the target agent (override the profile, docs/profiles.md; --eval-every sets the\n"
+        "Transfer options (docs/transfer.md; --warm-start, --epsilon-from-beta and --match-position take no value):\n"
+     << cli::optionsUsage(transferOptions())
+     << "Training options of the target agent (override the profile, docs/profiles.md; --eval-every sets the\n"
         "evaluation period of time_to_converge, evaluated before training too):\n"
-     << cli::configOptionsUsage()
+     << cli::optionsUsage()
      << "Progress goes to stderr; the last stdout line is one JSON object with test_success_rate, optimal_path_rate,\n"
         "pairs, episodes, env_steps, updates, wall_s, beta0, jumpstart, time_to_threshold, time_to_converge (null\n"
         "when never reached) and the evaluation curve. Exit 2 on bad arguments or files.\n";
@@ -52,29 +43,6 @@ std::string orNull(double v)
 std::string orNull(int v)
 {
   return v < 0 ? "null" : std::to_string(v);
-}
-
-TransferConfig transferConfig(const cli::Args& args)
-{
-  TransferConfig tc;
-  tc.variant = transferVariantFromString(args.required("variant"));
-  tc.threshold = args.real("threshold", tc.threshold, 0.0, 1.0);
-  tc.window = static_cast<int>(args.integer("window", tc.window, 1, 100000000));
-  tc.beta_decay_episodes = static_cast<int>(args.integer("beta-episodes", 0, 1, 100000000));
-  tc.beta_min = args.real("beta-min", -1.0, 0.0, 1.0);
-  tc.warm_start = args.flag("warm-start");
-  tc.epsilon_from_beta = args.flag("epsilon-from-beta");
-  if (tc.epsilon_from_beta && (args.has("epsilon-init") || args.has("epsilon-min")))
-    throw cli::UsageError("--epsilon-from-beta sets epsilon itself; do not combine it with --epsilon-init/--epsilon-min");
-  if (args.has("fixed-goal"))
-    throw cli::UsageError("--fixed-goal trains a single-goal network; a transfer needs a goal-conditioned one");
-  const std::string beta0_from = args.str("beta0-from", "names");
-  if (beta0_from != "names" && beta0_from != "source-success")
-    throw cli::UsageError("--beta0-from must be names or source-success, got '" + beta0_from + "'");
-  tc.beta0_from_source_success = beta0_from == "source-success";
-  tc.matching.by_position = args.flag("match-position");
-  tc.matching.position_tolerance = args.real("position-tolerance", tc.matching.position_tolerance, 0.0, 1e6);
-  return tc;
 }
 
 /// Progress on stderr: at most one episode line a second, every evaluation.
@@ -177,16 +145,19 @@ int main(int argc, char** argv)
 {
   return cli::runTool("transfer", [&]() -> int {
     const cli::Args args(argc, argv,
-                         cli::withConfigOptions({ "source-map", "source-model", "map", "variant", "seed", "threshold",
-                                                  "out", "profile", "beta-episodes", "beta-min", "window",
-                                                  "position-tolerance", "log", "curve", "beta0-from" }),
+                         cli::withOptions(cli::withOptions({ "source-map", "source-model", "map", "variant", "seed",
+                                                             "out", "profile", "log", "curve" }),
+                                          transferOptions()),
                          { "warm-start", "epsilon-from-beta", "match-position", "quiet" });
     if (args.helpRequested())
     {
       usage(std::cout);
       return 0;
     }
-    const TransferConfig tc = transferConfig(args);
+    ConfigOverrides options = cli::optionValues(args);
+    for (const auto& kv : cli::optionValues(args, transferOptions()))
+      options.insert(kv);
+    const TransferConfig tc = resolveTransferConfig(args.required("variant"), options);
     const TopoMap source_map = TopoMap::load(args.required("source-map"));
     const TopoMap map = TopoMap::load(args.required("map"));
     const std::string source_model_path = args.required("source-model"), out_path = args.required("out");
@@ -194,7 +165,7 @@ int main(int argc, char** argv)
     checkModelMatchesMap(source.info, source_map, source_model_path);
     if (source.info.fixed_goal >= 0)
       throw ModelError(source_model_path + ": a single-goal model (fixed goal) cannot guide a transfer");
-    const DqnConfig c = resolveConfig(args.str("profile", "paper"), map, cli::configOverrides(args));
+    const DqnConfig c = resolveConfig(args.str("profile", "paper"), map, trainingOptions(options));
     const uint64_t seed = static_cast<uint64_t>(args.integer("seed", 0, 0, (1LL << 62)));
     cli::requireWritable(out_path, "--out");
     for (const char* key : { "log", "curve" })
