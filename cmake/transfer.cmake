@@ -3,7 +3,8 @@
 add_library(lifelong_nav_transfer
   src/core/beta_schedule.cpp
   src/core/transfer.cpp
-  src/core/transfer_trainer.cpp)
+  src/core/transfer_trainer.cpp
+  src/core/planner_service.cpp)
 target_link_libraries(lifelong_nav_transfer PUBLIC lifelong_nav_dqn)
 set_target_properties(lifelong_nav_transfer PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
@@ -17,3 +18,4 @@ ln_add_gtest(transfer_trainer_test SOURCES test/transfer_trainer_test.cpp LIBRAR
 add_dependencies(lifelong_nav_transfer_trainer_test lifelong_nav_transfer_tool lifelong_nav_train)
 target_compile_definitions(lifelong_nav_transfer_trainer_test PRIVATE LN_TRANSFER_BIN="$<TARGET_FILE:lifelong_nav_transfer_tool>"
                                                          LN_TRAIN_BIN="$<TARGET_FILE:lifelong_nav_train>")
+ln_add_gtest(planner_service_test SOURCES test/planner_service_test.cpp LIBRARIES lifelong_nav_transfer)

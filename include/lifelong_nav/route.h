@@ -13,7 +13,8 @@ namespace lifelong_nav
 /// Metric points of a node path in the map frame, metres: each node's pose, preceded by the `via` corners of the
 /// edge that leads to it (as written when going down the tree, reversed when going up). Stops at U, which has no
 /// pose. Throws ArgumentError naming both nodes when two consecutive states are not joined by an edge.
-std::vector<Point2> routePoses(const TopoMap& map, const std::vector<int>& path);
+/// `legs` (optional) receives, for each pose, the index in `path` of the node that pose leads to (0 for the start).
+std::vector<Point2> routePoses(const TopoMap& map, const std::vector<int>& path, std::vector<size_t>* legs = nullptr);
 
 /// Length of a polyline, metres.
 double pathLength(const std::vector<Point2>& points);

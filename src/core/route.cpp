@@ -5,9 +5,11 @@
 
 namespace lifelong_nav
 {
-std::vector<Point2> routePoses(const TopoMap& map, const std::vector<int>& path)
+std::vector<Point2> routePoses(const TopoMap& map, const std::vector<int>& path, std::vector<size_t>* legs)
 {
   std::vector<Point2> out;
+  if (legs)
+    legs->clear();
   for (size_t i = 0; i < path.size(); ++i)
   {
     const int s = path[i];
@@ -27,6 +29,8 @@ std::vector<Point2> routePoses(const TopoMap& map, const std::vector<int>& path)
                             " in map " + map.source());
     }
     out.push_back({ map.node(s).x, map.node(s).y });
+    if (legs)
+      legs->resize(out.size(), i);
   }
   return out;
 }

@@ -1,0 +1,118 @@
+/// @file planner_service.h
+/// What the planner node does, without ROS (docs/ros_api.md): routes for navigate and plan requests by node name,
+/// the robot's node from its pose, training and transfer jobs that end with a swap only when the new model tests at
+/// least as well as the served one, and the record of what is served so that a restarted node serves it again.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "lifelong_nav/planner.h"
+#include "lifelong_nav/profiles.h"
+#include "lifelong_nav/topo_map.h"
+
+namespace lifelong_nav
+{
+/// A navigate or plan request.
+struct RouteRequest
+{
+  std::string goal;      ///< a destination, or Home
+  std::string start;     ///< a node name; empty: `robot_state`
+  int robot_state = -1;  ///< the robot's node (nearest within tolerance, else the last one reached); -1: unknown
+};
+
+/// A route ready to drive, or why there is none.
+struct PlannedRoute
+{
+  bool success = false;
+  std::string message;
+  std::vector<int> node_path;      ///< states from the start to the goal
+  std::vector<Point2> poses;       ///< routePoses() of node_path, map frame, metres
+  std::vector<size_t> pose_leg;    ///< per pose: the index in node_path of the node that pose leads to
+  bool by_parent_chain = false;    ///< the route to Home, which needs no learning
+};
+
+/// The model's greedy route (RoutePlanner::route) between the named nodes, or the parent chain when the goal is Home.
+/// Refused with a message naming the culprit: an unknown goal or start, a waypoint or U as the goal, an unknown robot
+/// node, a route that loops, reaches U or runs past |S| steps (never driven). Never throws for a bad request.
+PlannedRoute planRoute(const RoutePlanner& planner, const RouteRequest& request);
+
+/// The node whose pose is nearest to (x, y) when it is within `tolerance` metres, else -1.
+int nearestNode(const TopoMap& map, double x, double y, double tolerance);
+/// The destination nearest to (x, y), at any distance (a goal clicked on a floor plan).
+int nearestDestination(const TopoMap& map, double x, double y);
+
+/// Testing success of the served model on `map`: its own test when `map` is the map it serves, else its greedy
+/// routes played on `map` node by name (sourceSuccessOnTarget, transfer.h).
+double successOnMap(const RoutePlanner& served, const TopoMap& map);
+
+/// A training or transfer job of the planner node's `train` action.
+struct TrainJob
+{
+  std::string map_path;     ///< the map to train for (a resolved, checked path)
+  std::string profile = "fast";
+  int episodes = 0;         ///< 0: the profile's
+  std::string variant;      ///< "" or "none": from scratch; otherwise a transfer from the served model
+  uint64_t seed = 0;
+  ConfigOverrides options;  ///< training and transfer options (configOptions(), transferOptions())
+  std::string output_dir;   ///< existing folder for model.model, episodes.csv, evaluations.csv
+};
+
+/// Progress of a job, every `TrainJobCallbacks::every` episodes.
+struct TrainProgress
+{
+  int episode = 0;
+  int episodes = 0;  ///< the run's cap
+  double epsilon = 0.0;
+  double beta = 0.0;
+  double moving_success = 0.0;       ///< over the last 100 episodes
+  double test_success_rate = -1.0;   ///< at the last evaluation, -1 before the first
+};
+
+struct TrainJobCallbacks
+{
+  int every = 50;                                   ///< episodes between progress calls
+  std::function<void(const TrainProgress&)> progress;
+  std::function<bool()> should_stop;                ///< polled after every episode: a cancelled goal
+};
+
+struct TrainJobResult
+{
+  bool success = false;  ///< the job ran to its end (not cancelled, no error)
+  std::string message;
+  double test_success_rate = 0.0;
+  double optimal_path_rate = 0.0;
+  double served_success_rate = 0.0;  ///< of the model served before, on the same map
+  double beta0 = 0.0;                ///< of the transfer; 0 when training from scratch
+  bool swap = false;                 ///< the new model tests at least as well as the served one: serve it
+  std::string model_path, episodes_csv, evaluations_csv;
+  std::shared_ptr<const RoutePlanner> planner;  ///< the new model on its map (set when the job ran to its end)
+};
+
+/// Train (or transfer-train from `served`) as `job` says, write the model and the logs atomically into
+/// job.output_dir, and compare with the served model. Errors (bad map, option or value) end in success = false with
+/// a message; a cancelled job writes nothing and returns success = false.
+TrainJobResult runTrainJob(const TrainJob& job, const std::shared_ptr<const RoutePlanner>& served,
+                           const TrainJobCallbacks& callbacks);
+
+/// Resolve a map named by a request: a bare name ("house_obstacle") is `maps_dir`/name.yaml; a relative path without
+/// ".." is under `maps_dir`; an absolute path must lie in `maps_dir` or one of `extra_dirs`. The file must be a regular
+/// file. Throws ArgumentError naming the request otherwise; nothing outside those folders is ever opened.
+std::string resolveMapName(const std::string& name, const std::string& maps_dir,
+                           const std::vector<std::string>& extra_dirs = {});
+
+/// What a planner node serves, as recorded for its own restart.
+struct ServedRecord
+{
+  std::string run;         ///< the launch it belongs to (a restart of the same launch restores it)
+  std::string map_path;
+  std::string model_path;
+};
+/// Write `record` to `path` atomically. Throws ArgumentError naming the path.
+void writeServedRecord(const std::string& path, const ServedRecord& record);
+/// Read a record; false when there is none or it cannot be read (then nothing is restored).
+bool readServedRecord(const std::string& path, ServedRecord& record);
+}  // namespace lifelong_nav

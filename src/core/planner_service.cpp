@@ -1,0 +1,313 @@
+#include "lifelong_nav/planner_service.h"
+
+#include <sys/stat.h>
+
+#include <climits>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+#include "lifelong_nav/exceptions.h"
+#include "lifelong_nav/route.h"
+#include "lifelong_nav/training.h"
+#include "lifelong_nav/training_log.h"
+#include "lifelong_nav/transfer.h"
+#include "lifelong_nav/transfer_trainer.h"
+
+namespace lifelong_nav
+{
+namespace
+{
+std::string joined(const TopoMap& map, const std::vector<int>& path)
+{
+  std::string s;
+  for (const std::string& n : stateNames(map, path))
+    s += (s.empty() ? "" : " ") + n;
+  return s;
+}
+
+PlannedRoute refused(const std::string& message)
+{
+  PlannedRoute r;
+  r.message = message;
+  return r;
+}
+
+/// A node of the request by name: U and unknown names are refused.
+int namedNode(const TopoMap& map, const std::string& name, const char* role, std::string& error)
+{
+  const int s = map.find(name);
+  if (name == "U" || s == map.unknownState())
+    error = std::string(role) + " 'U' is the virtual unknown state of the MDP, not a place of map " + map.name();
+  else if (s < 0)
+    error = std::string("unknown ") + role + " '" + name + "': map " + map.name() + " has no such node";
+  return error.empty() ? s : -1;
+}
+}  // namespace
+
+PlannedRoute planRoute(const RoutePlanner& planner, const RouteRequest& request)
+{
+  const TopoMap& map = planner.map();
+  std::string error;
+  const int goal = namedNode(map, request.goal, "goal", error);
+  if (goal < 0)
+    return refused(request.goal.empty() ? "empty goal: name a destination of map " + map.name() + " or Home" : error);
+  const bool home = goal == map.home();
+  if (!home && map.goalIndex(goal) < 0)
+    return refused("goal '" + request.goal + "' is a waypoint of map " + map.name() +
+                   "; a goal is a destination or Home");
+  int start = request.robot_state;
+  if (!request.start.empty())
+    start = namedNode(map, request.start, "start", error);
+  if (start < 0 || start >= map.numNodes())
+    return refused(!error.empty() ? error
+                                  : "the robot's node is unknown (no pose within the node tolerance and no node "
+                                    "reached yet): give a start");
+
+  PlannedRoute r;
+  if (start == goal)
+  {
+    r.node_path = { start };
+    r.message = "already at " + map.stateName(goal);
+  }
+  else if (home)
+  {
+    r.node_path = pathToHome(map, start);
+    r.by_parent_chain = true;
+    r.message = "Home by the parent chain (the one route that needs no learning): " + joined(map, r.node_path);
+  }
+  else
+  {
+    const Rollout ro = planner.route(start, goal);
+    const std::string what = "the model's route from " + map.stateName(start) + " to " + map.stateName(goal);
+    switch (ro.end)
+    {
+      case RolloutEnd::Goal:
+        r.message = what + ": " + joined(map, ro.path);
+        break;
+      case RolloutEnd::Loop:
+        return refused(what + " loops (" + joined(map, ro.path) + "): not driven");
+      case RolloutEnd::Unknown:
+        return refused(what + " leaves the map into U after " + std::to_string(ro.steps) + " steps (" +
+                       joined(map, ro.path) + "): not driven");
+      case RolloutEnd::StepLimit:
+      case RolloutEnd::NoAction:
+        return refused(what + " runs past |S| = " + std::to_string(map.numStates()) + " steps: not driven");
+    }
+    r.node_path = ro.path;
+  }
+  r.poses = routePoses(map, r.node_path, &r.pose_leg);
+  r.success = true;
+  return r;
+}
+
+int nearestNode(const TopoMap& map, double x, double y, double tolerance)
+{
+  int best = -1;
+  double best_d = tolerance;
+  for (int s = 0; s < map.numNodes(); ++s)
+  {
+    const double d = std::hypot(map.node(s).x - x, map.node(s).y - y);
+    if (d <= best_d)
+    {
+      best = s;
+      best_d = d;
+    }
+  }
+  return best;
+}
+
+int nearestDestination(const TopoMap& map, double x, double y)
+{
+  int best = -1;
+  double best_d = 0.0;
+  for (int s : map.goals())
+  {
+    const double d = std::hypot(map.node(s).x - x, map.node(s).y - y);
+    if (best < 0 || d < best_d)
+    {
+      best = s;
+      best_d = d;
+    }
+  }
+  return best;
+}
+
+double successOnMap(const RoutePlanner& served, const TopoMap& map)
+{
+  if (served.map().fingerprint() == map.fingerprint())
+    return served.evaluate().testSuccessRate();
+  const StateMatching matching(served.map(), map);
+  return sourceSuccessOnTarget(map, matching, served.policy());
+}
+
+TrainJobResult runTrainJob(const TrainJob& job, const std::shared_ptr<const RoutePlanner>& served,
+                           const TrainJobCallbacks& callbacks)
+{
+  TrainJobResult out;
+  try
+  {
+    const auto map = std::make_shared<const TopoMap>(TopoMap::load(job.map_path));
+    ConfigOverrides options = job.options;
+    if (job.episodes > 0)
+      options["episodes"] = std::to_string(job.episodes);
+    const bool transfer = !job.variant.empty() && job.variant != "none";
+    const TransferConfig tc = resolveTransferConfig(transfer ? job.variant : "none", options);
+    const DqnConfig config = resolveConfig(job.profile.empty() ? "fast" : job.profile, *map, trainingOptions(options));
+    if (transfer && !served)
+      throw ArgumentError("a transfer (variant " + job.variant + ") needs a served model to transfer from");
+
+    // Progress every `every` episodes, with the moving success and the last test.
+    MovingSuccess window(100);
+    TrainProgress progress;
+    progress.episodes = config.episodes;
+    const auto on_episode = [&](const EpisodeRecord& r) {
+      window.add(r.success);
+      progress.episode = r.episode;
+      progress.epsilon = r.epsilon;
+      progress.beta = r.beta;
+      progress.moving_success = window.rate();
+      if (callbacks.progress && callbacks.every > 0 && r.episode % callbacks.every == 0)
+        callbacks.progress(progress);
+    };
+    const auto on_eval = [&](const EvalRecord& e) { progress.test_success_rate = e.test_success_rate; };
+
+    Model model{ ModelInfo(), Mlp(MlpShape{ 1, 1, 1 }) };
+    TrainResult result;
+    std::vector<EpisodeRecord> log;
+    std::vector<EvalRecord> evals;
+    EvaluationResult evaluation;
+    if (transfer)
+    {
+      TransferTrainer trainer(served->map(), served->network(), *map, config, tc, job.seed);
+      trainer.setEpisodeCallback(on_episode);
+      trainer.setEvalCallback(on_eval);
+      if (callbacks.should_stop)
+        trainer.setStopCondition(callbacks.should_stop);
+      TransferResult res = trainer.run();
+      out.beta0 = trainer.beta0();
+      result = res.train;
+      log = std::move(res.log);
+      evals = std::move(res.evals);
+      evaluation = std::move(res.final_evaluation);
+      model.network = trainer.agent().network();
+      model.info = trainedModelInfo(*map, model.network, trainer.targetConfig(), job.seed, result,
+                                    evaluation.testSuccessRate());
+    }
+    else
+    {
+      TrainingCallbacks cb;
+      cb.on_episode = on_episode;
+      cb.on_eval = on_eval;
+      cb.should_stop = callbacks.should_stop;
+      TrainedModel t = trainModel(*map, config, job.seed, cb);
+      result = t.result;
+      log = result.episodes_log;
+      evals = result.evals;
+      evaluation = std::move(t.evaluation);
+      model = std::move(t.model);
+    }
+    if (result.stopped)
+    {
+      out.message = "cancelled after " + std::to_string(result.episodes) + " episodes; the served model is unchanged";
+      return out;
+    }
+    out.model_path = job.output_dir + "/model.model";
+    out.episodes_csv = job.output_dir + "/episodes.csv";
+    out.evaluations_csv = job.output_dir + "/evaluations.csv";
+    writeEpisodeCsv(out.episodes_csv, *map, log);
+    writeEvaluationCsv(out.evaluations_csv, evals);
+    saveModel(out.model_path, model.info, model.network);
+    out.test_success_rate = evaluation.testSuccessRate();
+    out.optimal_path_rate = evaluation.optimalPathRate();
+    out.served_success_rate = served ? successOnMap(*served, *map) : 0.0;
+    out.swap = out.test_success_rate >= out.served_success_rate;
+    out.planner = std::make_shared<const RoutePlanner>(map, std::move(model), out.model_path);
+    std::ostringstream msg;
+    msg.precision(4);
+    msg << (transfer ? "transfer (" + job.variant + ") " : std::string("training ")) << "on map " << map->name()
+        << ": " << result.episodes << " episodes, " << result.wall_s << " s; test success " << out.test_success_rate
+        << " (served model on this map: " << out.served_success_rate << ") -> "
+        << (out.swap ? "swapped in" : "not swapped (it tests worse)");
+    out.message = msg.str();
+    out.success = true;
+  }
+  catch (const std::exception& e)
+  {
+    out.success = false;
+    out.planner.reset();
+    out.message = e.what();
+  }
+  return out;
+}
+
+std::string resolveMapName(const std::string& name, const std::string& maps_dir,
+                           const std::vector<std::string>& extra_dirs)
+{
+  if (name.empty())
+    throw ArgumentError("empty map name");
+  if (name.find('\0') != std::string::npos || name.size() > 4096)
+    throw ArgumentError("map name is not a file name");
+  auto real = [](const std::string& p) -> std::string {
+    char buf[PATH_MAX];
+    return ::realpath(p.c_str(), buf) ? std::string(buf) : std::string();
+  };
+  auto inside = [](const std::string& file, const std::string& dir) {
+    return !dir.empty() && file.size() > dir.size() && file.compare(0, dir.size(), dir) == 0 && file[dir.size()] == '/';
+  };
+  std::string path;
+  if (name[0] == '/')
+    path = name;
+  else
+  {
+    if (name == ".." || name.find("../") != std::string::npos || name.compare(0, 2, "..") == 0 ||
+        name.find("/..") != std::string::npos)
+      throw ArgumentError("map name '" + name + "' leaves the maps folder");
+    path = maps_dir + "/" + name;
+    if (name.size() < 5 || name.compare(name.size() - 5, 5, ".yaml") != 0)
+      path += ".yaml";
+  }
+  const std::string resolved = real(path);
+  bool allowed = inside(resolved, real(maps_dir));
+  for (const std::string& d : extra_dirs)
+    allowed = allowed || inside(resolved, real(d));
+  struct stat st;
+  if (resolved.empty() || ::stat(resolved.c_str(), &st) != 0)
+    throw ArgumentError("no map '" + name + "' (looked for " + path + ")");
+  if (!allowed)
+    throw ArgumentError("map '" + name + "' is not in the maps folder " + maps_dir);
+  if (!S_ISREG(st.st_mode))
+    throw ArgumentError("map '" + name + "' is not a regular file");
+  return resolved;
+}
+
+void writeServedRecord(const std::string& path, const ServedRecord& record)
+{
+  YAML::Emitter e;
+  e << YAML::BeginMap << YAML::Key << "run" << YAML::Value << record.run << YAML::Key << "map" << YAML::Value
+    << record.map_path << YAML::Key << "model" << YAML::Value << record.model_path << YAML::EndMap;
+  writeFileAtomically(path, std::string("# what dqn_planner serves (written before each swap is announced)\n") +
+                                e.c_str() + "\n");
+}
+
+bool readServedRecord(const std::string& path, ServedRecord& record)
+{
+  try
+  {
+    const YAML::Node n = YAML::LoadFile(path);
+    if (!n.IsMap() || !n["run"] || !n["map"] || !n["model"])
+      return false;
+    record.run = n["run"].as<std::string>();
+    record.map_path = n["map"].as<std::string>();
+    record.model_path = n["model"].as<std::string>();
+    return true;
+  }
+  catch (const std::exception&)
+  {
+    return false;
+  }
+}
+}  // namespace lifelong_nav

@@ -1,0 +1,255 @@
+// What the planner node does, without ROS: routes by node name, refusals that name the culprit, the robot's node,
+// train and transfer jobs with their swap rule, map names that cannot leave the maps folder, the served record.
+#include <gtest/gtest.h>
+
+#include <sys/stat.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <memory>
+#include <string>
+
+#include "lifelong_nav/exceptions.h"
+#include "lifelong_nav/planner_service.h"
+#include "lifelong_nav/profiles.h"
+#include "lifelong_nav/route.h"
+#include "lifelong_nav/training.h"
+
+using namespace lifelong_nav;
+
+namespace
+{
+const std::string kMaps = std::string(LN_SOURCE_DIR) + "/maps/";
+
+std::shared_ptr<const RoutePlanner> trainedPlanner(const std::string& name, const std::string& dir)
+{
+  const auto map = std::make_shared<const TopoMap>(TopoMap::load(kMaps + name + ".yaml"));
+  TrainedModel t = trainModel(*map, resolveConfig("fast", *map), 0);
+  EXPECT_EQ(t.evaluation.optimal, t.evaluation.pairs) << "the fast profile solves " << name;
+  const std::string path = dir + "/" + name + ".model";
+  saveModel(path, t.model.info, t.model.network);
+  return RoutePlanner::load(map, path);
+}
+
+std::string tempDir(const std::string& name)
+{
+  const std::string d = testing::TempDir() + "/planner_service_" + name;
+  std::system(("rm -rf " + d + " && mkdir -p " + d).c_str());
+  return d;
+}
+
+class PlannerServiceTest : public testing::Test
+{
+protected:
+  static void SetUpTestSuite()
+  {
+    dir_ = tempDir("models");
+    house_ = trainedPlanner("house", dir_);
+  }
+  static std::string dir_;
+  static std::shared_ptr<const RoutePlanner> house_;
+};
+std::string PlannerServiceTest::dir_;
+std::shared_ptr<const RoutePlanner> PlannerServiceTest::house_;
+
+RouteRequest request(const std::string& goal, const std::string& start = "", int robot = -1)
+{
+  RouteRequest r;
+  r.goal = goal;
+  r.start = start;
+  r.robot_state = robot;
+  return r;
+}
+}  // namespace
+
+TEST_F(PlannerServiceTest, RoutesFollowTheModelAndCarryTheirPoses)
+{
+  const TopoMap& map = house_->map();
+  const PlannedRoute r = planRoute(*house_, request("D5", "", map.home()));
+  ASSERT_TRUE(r.success) << r.message;
+  EXPECT_EQ(r.node_path, house_->distances().path(map.home(), map.find("D5")));
+  EXPECT_EQ(r.poses.size(), routePoses(map, r.node_path).size());
+  ASSERT_EQ(r.pose_leg.size(), r.poses.size());
+  EXPECT_EQ(r.pose_leg.front(), 0u);
+  EXPECT_EQ(r.pose_leg.back(), r.node_path.size() - 1);
+  for (size_t i = 1; i < r.pose_leg.size(); ++i)
+    EXPECT_LE(r.pose_leg[i - 1], r.pose_leg[i]);
+  // A named start wins over the robot's node.
+  const PlannedRoute from_d4 = planRoute(*house_, request("D5", "D4", map.home()));
+  ASSERT_TRUE(from_d4.success) << from_d4.message;
+  EXPECT_EQ(from_d4.node_path.front(), map.find("D4"));
+}
+
+TEST_F(PlannerServiceTest, BadRequestsNameTheCulprit)
+{
+  const int home = house_->map().home();
+  struct Case
+  {
+    RouteRequest req;
+    std::vector<std::string> words;
+  };
+  const Case cases[] = {
+    { request("Kitchen9", "", home), { "unknown goal", "Kitchen9" } },
+    { request("V1", "", home), { "V1", "waypoint" } },
+    { request("U", "", home), { "'U'", "unknown state" } },
+    { request("", "", home), { "empty goal" } },
+    { request("D5", "Attic", home), { "unknown start", "Attic" } },
+    { request("D5", "", -1), { "robot's node is unknown" } },
+  };
+  for (const Case& c : cases)
+  {
+    const PlannedRoute r = planRoute(*house_, c.req);
+    EXPECT_FALSE(r.success) << c.req.goal;
+    EXPECT_TRUE(r.node_path.empty());
+    for (const std::string& w : c.words)
+      EXPECT_NE(r.message.find(w), std::string::npos) << "'" << w << "' in: " << r.message;
+  }
+}
+
+TEST_F(PlannerServiceTest, HomeGoesUpTheParentChainAndTheSameNodeIsAlreadyThere)
+{
+  const TopoMap& map = house_->map();
+  const PlannedRoute r = planRoute(*house_, request("Home", "D5"));
+  ASSERT_TRUE(r.success) << r.message;
+  EXPECT_TRUE(r.by_parent_chain);
+  EXPECT_EQ(r.node_path, pathToHome(map, map.find("D5")));
+  EXPECT_NE(r.message.find("needs no learning"), std::string::npos) << r.message;
+  const PlannedRoute here = planRoute(*house_, request("D5", "D5"));
+  ASSERT_TRUE(here.success);
+  EXPECT_EQ(here.node_path.size(), 1u);
+  EXPECT_EQ(here.poses.size(), 1u);
+}
+
+TEST_F(PlannerServiceTest, AnUntrainedModelsBadRouteIsNeverDriven)
+{
+  const auto map = house_->mapPtr();
+  // A network that was never trained: its greedy route loops or leaves the map for most pairs.
+  DqnConfig c = resolveConfig("fast", *map);
+  c.episodes = 1;
+  c.stop_when_optimal = false;
+  TrainedModel t = trainModel(*map, c, 3);
+  const std::string path = dir_ + "/untrained.model";
+  saveModel(path, t.model.info, t.model.network);
+  const auto bad = RoutePlanner::load(map, path);
+  int refused = 0;
+  for (int g : map->goals())
+  {
+    const PlannedRoute r = planRoute(*bad, request(map->stateName(g), "Home"));
+    if (!r.success)
+    {
+      ++refused;
+      EXPECT_TRUE(r.message.find("loops") != std::string::npos || r.message.find("into U") != std::string::npos)
+          << r.message;
+      EXPECT_NE(r.message.find("not driven"), std::string::npos) << r.message;
+    }
+  }
+  EXPECT_GT(refused, 0);
+}
+
+TEST_F(PlannerServiceTest, NearestNodeWithinToleranceAndNearestDestination)
+{
+  const TopoMap& map = house_->map();
+  const TopoNode& d5 = map.node(map.find("D5"));
+  EXPECT_EQ(nearestNode(map, d5.x + 0.1, d5.y, 0.3), map.find("D5"));
+  EXPECT_EQ(nearestNode(map, d5.x + 5.0, d5.y + 50.0, 0.3), -1);
+  EXPECT_EQ(nearestDestination(map, d5.x + 0.4, d5.y - 0.2), map.find("D5"));
+  EXPECT_GE(map.goalIndex(nearestDestination(map, 1000.0, 1000.0)), 0);
+}
+
+TEST_F(PlannerServiceTest, TrainJobFromScratchSwapsWhenItTestsAtLeastAsWell)
+{
+  TrainJob job;
+  job.map_path = kMaps + "house.yaml";
+  job.output_dir = tempDir("scratch");
+  int calls = 0;
+  TrainJobCallbacks cb;
+  cb.every = 20;
+  cb.progress = [&](const TrainProgress& p) {
+    ++calls;
+    EXPECT_EQ(p.episode % 20, 0);
+    EXPECT_GT(p.episodes, 0);
+  };
+  const TrainJobResult r = runTrainJob(job, house_, cb);
+  ASSERT_TRUE(r.success) << r.message;
+  EXPECT_GT(calls, 0);
+  EXPECT_DOUBLE_EQ(r.test_success_rate, 1.0);
+  EXPECT_DOUBLE_EQ(r.served_success_rate, 1.0);
+  EXPECT_TRUE(r.swap);  // ties swap
+  ASSERT_TRUE(r.planner);
+  EXPECT_EQ(loadModel(r.model_path).info.profile, "fast");
+  std::ifstream csv(r.episodes_csv);
+  EXPECT_TRUE(csv.good());
+}
+
+TEST_F(PlannerServiceTest, TransferJobFromTheServedModelOntoAChangedMap)
+{
+  TrainJob job;
+  job.map_path = kMaps + "house_obstacle.yaml";
+  job.variant = "beta-decay";
+  job.seed = 1;
+  job.options = { { "warm-start", "1" } };
+  job.output_dir = tempDir("transfer");
+  const TrainJobResult r = runTrainJob(job, house_, TrainJobCallbacks());
+  ASSERT_TRUE(r.success) << r.message;
+  EXPECT_NEAR(r.beta0, 15.0 / 19.0, 1e-12);
+  EXPECT_DOUBLE_EQ(r.test_success_rate, 1.0);
+  // The house model's routes through the blocked V1-V2 edge fail on the changed map.
+  EXPECT_LT(r.served_success_rate, 1.0);
+  EXPECT_TRUE(r.swap);
+  EXPECT_EQ(r.planner->map().name(), "house_obstacle");
+}
+
+TEST_F(PlannerServiceTest, CancelledOrBadJobsWriteNothingAndSwapNothing)
+{
+  TrainJob job;
+  job.map_path = kMaps + "house.yaml";
+  job.output_dir = tempDir("cancel");
+  TrainJobCallbacks cb;
+  int episodes = 0;
+  cb.should_stop = [&] { return ++episodes >= 5; };
+  const TrainJobResult c = runTrainJob(job, house_, cb);
+  EXPECT_FALSE(c.success);
+  EXPECT_FALSE(c.swap);
+  EXPECT_NE(c.message.find("cancelled"), std::string::npos) << c.message;
+  struct stat st;
+  EXPECT_NE(::stat((job.output_dir + "/model.model").c_str(), &st), 0);
+
+  job.options = { { "turbo", "1" } };
+  const TrainJobResult bad = runTrainJob(job, house_, TrainJobCallbacks());
+  EXPECT_FALSE(bad.success);
+  EXPECT_NE(bad.message.find("turbo"), std::string::npos) << bad.message;
+  job.options = {};
+  job.variant = "sideways";
+  EXPECT_NE(runTrainJob(job, house_, TrainJobCallbacks()).message.find("sideways"), std::string::npos);
+  job.variant = "beta-decay";
+  EXPECT_NE(runTrainJob(job, nullptr, TrainJobCallbacks()).message.find("served model"), std::string::npos);
+}
+
+TEST(ResolveMapName, StaysInTheMapsFolder)
+{
+  const std::string maps = std::string(LN_SOURCE_DIR) + "/maps";
+  EXPECT_NE(resolveMapName("house_obstacle", maps).find("/maps/house_obstacle.yaml"), std::string::npos);
+  EXPECT_NE(resolveMapName("lifelong/hospital_1_blocked", maps).find("hospital_1_blocked.yaml"), std::string::npos);
+  for (const char* bad : { "../x", "../../etc/passwd", "/etc/passwd", "nonexistent", "", "lifelong/../../x" })
+    EXPECT_THROW(resolveMapName(bad, maps), ArgumentError) << bad;
+  const std::string extra = tempDir("extra");
+  std::ofstream(extra + "/mine.yaml") << "name: mine\n";
+  EXPECT_THROW(resolveMapName(extra + "/mine.yaml", maps), ArgumentError);
+  EXPECT_EQ(resolveMapName(extra + "/mine.yaml", maps, { extra }).substr(0, 1), "/");
+  ::mkdir((extra + "/dir.yaml").c_str(), 0755);
+  EXPECT_THROW(resolveMapName(extra + "/dir.yaml", maps, { extra }), ArgumentError);
+}
+
+TEST(ServedRecord, RoundTrip)
+{
+  const std::string path = tempDir("record") + "/served.yaml";
+  ServedRecord in{ "run-1", "/a b/map.yaml", "/x/model: 1.model" }, out;
+  EXPECT_FALSE(readServedRecord(path, out));
+  writeServedRecord(path, in);
+  ASSERT_TRUE(readServedRecord(path, out));
+  EXPECT_EQ(out.run, in.run);
+  EXPECT_EQ(out.map_path, in.map_path);
+  EXPECT_EQ(out.model_path, in.model_path);
+  std::ofstream(path) << "not: [a record";
+  EXPECT_FALSE(readServedRecord(path, out));
+}
