@@ -221,7 +221,7 @@ double envStepRate(const NavMdp& mdp, const DqnConfig& base, double& updates_per
   c.episodes = episodes;
   DqnAgent agent(mdp, c, 3);
   Trainer trainer(mdp, agent, 3);
-  const TrainResult r = trainer.run();
+  const TrainingRun r = trainer.run();
   updates_per_s = r.updates / r.wall_s;
   return r.env_steps / r.wall_s;
 }

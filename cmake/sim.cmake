@@ -6,7 +6,8 @@ add_library(lifelong_nav_sim
   src/sim/world_file.cpp
   src/sim/diff_drive.cpp
   src/sim/world.cpp
-  src/sim/follower_controller.cpp)
+  src/sim/follower_controller.cpp
+  src/sim/occupancy.cpp)
 target_include_directories(lifelong_nav_sim PUBLIC include)
 target_include_directories(lifelong_nav_sim SYSTEM PUBLIC ${BULLET_INCLUDE_DIRS})
 target_link_libraries(lifelong_nav_sim PUBLIC ${BULLET_LIBRARIES} yaml-cpp)
@@ -16,7 +17,7 @@ set_target_properties(lifelong_nav_sim PROPERTIES POSITION_INDEPENDENT_CODE ON)
 add_executable(lifelong_nav_tb3_sim_node src/ros/tb3_sim_ros.cpp src/ros/tb3_sim_node.cpp)
 set_target_properties(lifelong_nav_tb3_sim_node PROPERTIES OUTPUT_NAME tb3_sim_node)
 target_include_directories(lifelong_nav_tb3_sim_node SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
-target_link_libraries(lifelong_nav_tb3_sim_node lifelong_nav_sim ${catkin_LIBRARIES})
+target_link_libraries(lifelong_nav_tb3_sim_node lifelong_nav_sim lifelong_nav_core ${catkin_LIBRARIES})
 add_dependencies(lifelong_nav_tb3_sim_node ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
 
 add_executable(lifelong_nav_path_follower_node src/ros/path_follower_ros.cpp src/ros/path_follower_node.cpp)

@@ -15,3 +15,6 @@ rotate_in_place_angle: 0.6       # rad, turn on the spot when the heading error 
 corner_angle: 0.3                # rad, slow down for poses where the path turns more than this
 blocked_timeout: 10.0            # s without progress -> stop and report BLOCKED
 progress_epsilon: 0.05           # m, the distance remaining must shrink by this to count as progress
+obstacle_stop_distance: 0.27     # m from the scanner (~0.13 m from the Burger's front): no forward motion while the scan
+                                 # sees something closer within obstacle_cone of the heading (0 = off); then BLOCKED
+obstacle_cone: 0.6               # rad, half-angle of that cone

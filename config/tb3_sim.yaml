@@ -1,5 +1,6 @@
-# tb3_sim_node defaults (private parameters, read once at start). docs/world_format.md.
-# world: ""                      # required: path of the world file (YAML, docs/world_format.md); set by the launch file
+# tb3_sim_node defaults (private parameters, read once at start). docs/world_format.md, docs/ros_api.md.
+# world: ""                      # path of the world file (YAML, docs/world_format.md); set by the launch file
+# map: ""                        # when world is empty: a topological map whose `world:` names the world
 real_time_factor: 1.0            # sim s per wall s; 0 = as fast as possible
 physics_rate: 200.0              # Hz (sim time), Bullet step = 1/physics_rate
 scan_rate: 5.0                   # Hz (sim time), 360-beam lidar
@@ -7,6 +8,8 @@ odom_rate: 50.0                  # Hz (sim time), odom topic and tf odom -> base
 cmd_vel_timeout: 0.5             # s (sim time) without cmd_vel before the robot is stopped
 clock_max_wall_rate: 1000.0      # Hz (wall time) cap on /clock messages, used only when real_time_factor * physics_rate exceeds it or real_time_factor is 0; 0 = no cap
 publish_map_to_odom: true        # static identity map -> odom (ground-truth odometry, REP 105)
+publish_body_frames: true        # static base_footprint -> base_link, base_scan (false when robot_state_publisher runs the URDF)
+map_resolution: 0.05             # m per cell of the latched `map` occupancy grid of walls and obstacles
 odom_frame: odom
 base_frame: base_footprint
 scan_frame: base_scan

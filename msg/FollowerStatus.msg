@@ -4,6 +4,7 @@ uint8 FOLLOWING=1
 uint8 ARRIVED=2
 uint8 BLOCKED=3
 std_msgs/Header header
+time path_stamp           # header.stamp of the path this status is about (tells a new path's status from an old one's)
 uint8 state
 uint32 target_index       # index of the pose being driven to
 uint32 num_poses

@@ -36,7 +36,7 @@ TEST(Dqn, EpsilonDecayFollowsEquation5)
   c.updates_per_step = 0;  // schedule only
   DqnAgent agent(mdp, c, 0);
   Trainer trainer(mdp, agent, 0);
-  const TrainResult r = trainer.run();
+  const TrainingRun r = trainer.run();
   ASSERT_EQ(r.episodes_log.size(), 200u);
   EXPECT_DOUBLE_EQ(r.episodes_log.front().epsilon, 1.0);
   EXPECT_NEAR(r.episodes_log.back().epsilon, 0.1 / trainer.epsilonDecay(), 1e-9);
@@ -95,7 +95,7 @@ TEST(Dqn, ActionHookReplacesEpsilonGreedy)
     a = Action::Backward;
     return true;
   });
-  const TrainResult r = trainer.run();
+  const TrainingRun r = trainer.run();
   EXPECT_EQ(calls, r.env_steps);
   for (size_t i = 0; i < agent.replay().size(); ++i)
     EXPECT_EQ(agent.replay()[i].action, static_cast<uint8_t>(Action::Backward));
@@ -110,7 +110,7 @@ TEST(Dqn, HindsightRelabelsWithEveryGoal)
   c.updates_per_step = 0;
   DqnAgent agent(mdp, c, 0);
   Trainer trainer(mdp, agent, 0);
-  const TrainResult r = trainer.run();
+  const TrainingRun r = trainer.run();
   EXPECT_GT(agent.replay().size(), static_cast<size_t>(r.env_steps));
   EXPECT_LE(agent.replay().size(), static_cast<size_t>(r.env_steps * map.numGoals()));
   for (size_t i = 0; i < agent.replay().size(); ++i)
@@ -216,7 +216,7 @@ TEST(Dqn, FastProfileReachesOptimalPathsOnTheHouse)
   const DqnConfig c = fastProfile(map);
   DqnAgent agent(mdp, c, 0);
   Trainer trainer(mdp, agent, 0);
-  const TrainResult r = trainer.run();
+  const TrainingRun r = trainer.run();
   const EvaluationResult ev = evaluate(mdp, TreeDistances(map), agent.policy());
   EXPECT_EQ(ev.optimal, ev.pairs);
   EXPECT_LT(r.episodes, paperEpisodes(map));
@@ -232,7 +232,7 @@ TEST(Dqn, SingleGoalNetworkUsesStateOnlyInput)
   DqnAgent agent(mdp, c, 0);
   EXPECT_EQ(agent.network().shape().inputs, map.numStates());
   Trainer trainer(mdp, agent, 0);
-  const TrainResult r = trainer.run();
+  const TrainingRun r = trainer.run();
   for (const EpisodeRecord& e : r.episodes_log)
     EXPECT_EQ(e.goal, map.find("D3"));
 }

@@ -185,7 +185,7 @@ TEST(TransferTrainer, NoneIsPlainTrainingWithTheSameSeed)
   const NavMdp mdp(obstacle);
   DqnAgent agent(mdp, smallConfig(obstacle, 60), 4);
   Trainer plain(mdp, agent, 4);
-  const TrainResult p = plain.run();
+  const TrainingRun p = plain.run();
   ASSERT_EQ(p.episodes_log.size(), r.log.size());
   for (size_t k = 0; k < r.log.size(); ++k)
     EXPECT_EQ(p.episodes_log[k].reward, r.log[k].reward) << k;

@@ -179,7 +179,7 @@ struct StepContext
 /// Decides the action instead of ε-greedy when it returns true (the transfer "experience" step).
 using ActionHook = std::function<bool(const StepContext&, Rng&, Action&)>;
 
-struct TrainResult
+struct TrainingRun
 {
   int episodes = 0;
   int64_t env_steps = 0;
@@ -212,14 +212,14 @@ public:
     on_eval_ = std::move(cb);
   }
 
-  /// Polled after every episode; the run ends early (TrainResult::stopped) when it returns true (a cancelled goal).
+  /// Polled after every episode; the run ends early (TrainingRun::stopped) when it returns true (a cancelled goal).
   void setStopCondition(std::function<bool()> stop)
   {
     should_stop_ = std::move(stop);
   }
 
   /// Run config.episodes episodes (fewer when stop_when_optimal fires or the stop condition holds).
-  TrainResult run();
+  TrainingRun run();
   /// Run one episode with the current ε, then decay ε (eq. 5).
   EpisodeRecord runEpisode();
 

@@ -26,7 +26,7 @@ struct TrainingCallbacks
 struct TrainedModel
 {
   Model model;                 ///< the network and its ModelInfo (ready for saveModel)
-  TrainResult result;          ///< logs and counts of the run
+  TrainingRun result;          ///< logs and counts of the run
   EvaluationResult evaluation; ///< every test pair at the end (empty for a single-goal network)
   double epsilon_decay = 1.0;  ///< the per-episode ε factor the run used (eq. 5)
   double final_epsilon = 0.0;
@@ -38,7 +38,7 @@ TrainedModel trainModel(const TopoMap& map, const DqnConfig& config, uint64_t se
 
 /// ModelInfo of a network trained on `map`: the map's identity, the resolved configuration and the run's counts.
 ModelInfo trainedModelInfo(const TopoMap& map, const Mlp& network, const DqnConfig& config, uint64_t seed,
-                           const TrainResult& result, double test_success_rate);
+                           const TrainingRun& result, double test_success_rate);
 
 /// Success rate over the last `window` episodes, for progress lines and feedback.
 class MovingSuccess

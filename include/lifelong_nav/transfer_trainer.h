@@ -80,7 +80,7 @@ int timeToConverge(const std::vector<EvalRecord>& evals);
 
 struct TransferResult
 {
-  TrainResult train;                          ///< the trainer's result (its evals exclude episode 0)
+  TrainingRun train;                          ///< the trainer's result (its evals exclude episode 0)
   std::vector<EpisodeRecord> log;             ///< one per episode, with β and the step choices
   std::vector<EvalRecord> evals;              ///< episode 0 first, then every eval_every, then the last
   StepChoiceCounts choices;                   ///< over the whole run

@@ -438,11 +438,11 @@ EpisodeRecord Trainer::runEpisode()
   return rec;
 }
 
-TrainResult Trainer::run()
+TrainingRun Trainer::run()
 {
   const DqnConfig& c = agent_->config();
   const auto t0 = std::chrono::steady_clock::now();
-  TrainResult res;
+  TrainingRun res;
   const int64_t steps0 = env_steps_, updates0 = agent_->updates();
   for (int e = 0; e < c.episodes; ++e)
   {

@@ -99,6 +99,16 @@ PlannedRoute planRoute(const RoutePlanner& planner, const RouteRequest& request)
     }
     r.node_path = ro.path;
   }
+  if (request.from_robot && !request.start.empty() && request.robot_state >= 0 &&
+      request.robot_state < map.numNodes() && request.robot_state != start)
+  {
+    // The robot is elsewhere: it drives to the named start along the tree first, then the route from there.
+    std::vector<int> lead = planner.distances().path(request.robot_state, start);
+    r.message = "from " + map.stateName(request.robot_state) + " to the start " + map.stateName(start) +
+                " along the tree, then " + r.message;
+    lead.insert(lead.end(), r.node_path.begin() + 1, r.node_path.end());
+    r.node_path = std::move(lead);
+  }
   r.poses = routePoses(map, r.node_path, &r.pose_leg);
   r.success = true;
   return r;
@@ -176,7 +186,7 @@ TrainJobResult runTrainJob(const TrainJob& job, const std::shared_ptr<const Rout
     const auto on_eval = [&](const EvalRecord& e) { progress.test_success_rate = e.test_success_rate; };
 
     Model model{ ModelInfo(), Mlp(MlpShape{ 1, 1, 1 }) };
-    TrainResult result;
+    TrainingRun result;
     std::vector<EpisodeRecord> log;
     std::vector<EvalRecord> evals;
     EvaluationResult evaluation;

@@ -16,7 +16,7 @@ TrainedModel trainModel(const TopoMap& map, const DqnConfig& config, uint64_t se
   if (callbacks.should_stop)
     trainer.setStopCondition(callbacks.should_stop);
 
-  TrainedModel out{ Model{ ModelInfo(), agent.network() }, TrainResult(), EvaluationResult() };
+  TrainedModel out{ Model{ ModelInfo(), agent.network() }, TrainingRun(), EvaluationResult() };
   out.result = trainer.run();
   if (config.fixed_goal < 0)
     out.evaluation = evaluate(mdp, TreeDistances(map), agent.policy());
@@ -29,7 +29,7 @@ TrainedModel trainModel(const TopoMap& map, const DqnConfig& config, uint64_t se
 }
 
 ModelInfo trainedModelInfo(const TopoMap& map, const Mlp& network, const DqnConfig& config, uint64_t seed,
-                           const TrainResult& result, double test_success_rate)
+                           const TrainingRun& result, double test_success_rate)
 {
   ModelInfo info = makeModelInfo(map, network);
   info.fixed_goal = config.fixed_goal;

@@ -4,6 +4,7 @@
 #include <tf2/exceptions.h>
 
 #include <cmath>
+#include <limits>
 
 namespace lifelong_nav
 {
@@ -38,6 +39,9 @@ bool PathFollowerRos::init()
   pnh_.param("corner_angle", p.corner_angle, p.corner_angle);
   pnh_.param("blocked_timeout", p.blocked_timeout, p.blocked_timeout);
   pnh_.param("progress_epsilon", p.progress_epsilon, p.progress_epsilon);
+  pnh_.param("obstacle_stop_distance", obstacle_stop_distance_, obstacle_stop_distance_);
+  pnh_.param("obstacle_cone", obstacle_cone_, obstacle_cone_);
+  obstacle_ahead_ = std::numeric_limits<double>::infinity();
   // TurtleBot3 Burger limits: the follower never asks for more than the base can do.
   if (p.max_linear_speed > 0.22 || p.max_angular_speed > 2.84)
   {
@@ -63,6 +67,8 @@ bool PathFollowerRos::init()
   cmd_pub_ = nh_.advertise<geometry_msgs::Twist>("cmd_vel", 10);
   status_pub_ = pnh_.advertise<FollowerStatus>("status", 10, true);
   path_sub_ = pnh_.subscribe("path", 1, &PathFollowerRos::onPath, this);
+  if (obstacle_stop_distance_ > 0.0)
+    scan_sub_ = nh_.subscribe("scan", 1, &PathFollowerRos::onScan, this);
   timer_ = nh_.createTimer(ros::Duration(1.0 / control_rate_), &PathFollowerRos::onTimer, this);
   publishStatus();
   ROS_INFO("path_follower_node: following %s in %s (base %s) at %g Hz", path_sub_.getTopic().c_str(),
@@ -79,6 +85,7 @@ void PathFollowerRos::onPath(const nav_msgs::Path::ConstPtr& msg)
     for (const auto& ps : msg->poses)
       points.push_back({ps.pose.position.x, ps.pose.position.y, yawOf(ps.pose.orientation)});
     path_frame_ = msg->header.frame_id.empty() ? global_frame_ : msg->header.frame_id;
+    path_stamp_ = msg->header.stamp;
     const double now = ros::Time::now().toSec();
     if (!controller_->setPath(points, now))
       ROS_WARN("path_follower_node: %s", controller_->message().c_str());
@@ -97,6 +104,21 @@ void PathFollowerRos::onPath(const nav_msgs::Path::ConstPtr& msg)
   {
     ROS_ERROR("path_follower_node: path ignored: %s", e.what());
   }
+}
+
+void PathFollowerRos::onScan(const sensor_msgs::LaserScan::ConstPtr& msg)
+{
+  // Nearest return within the cone around the scanner's +x (the robot's heading); -inf is "closer than range_min".
+  double nearest = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < msg->ranges.size(); ++i)
+  {
+    const double a = sim::wrapAngle(msg->angle_min + static_cast<double>(i) * msg->angle_increment);
+    const float r = msg->ranges[i];
+    if (std::abs(a) <= obstacle_cone_ && !std::isnan(r) && !(r == std::numeric_limits<float>::infinity()))
+      nearest = std::min(nearest, r < 0.0f ? 0.0 : static_cast<double>(r));
+  }
+  obstacle_ahead_ = nearest;
+  obstacle_stamp_ = msg->header.stamp;
 }
 
 bool PathFollowerRos::lookupRobot(sim::Pose2D& pose)
@@ -142,7 +164,14 @@ void PathFollowerRos::onTimer(const ros::TimerEvent&)
       publishStatus();
       return;
     }
-    const sim::BodyVelocity v = controller_->update(robot, ros::Time::now().toSec());
+    sim::BodyVelocity v = controller_->update(robot, ros::Time::now().toSec());
+    const bool obstacle = obstacle_stop_distance_ > 0.0 && obstacle_ahead_ < obstacle_stop_distance_;
+    if (obstacle && v.linear > 0.0)
+    {
+      // Hold still rather than touch: without progress the control law reports BLOCKED after its timeout.
+      v.linear = 0.0;
+      ROS_WARN_THROTTLE(2.0, "path_follower_node: obstacle %.2f m ahead: holding", obstacle_ahead_);
+    }
     if (controller_->state() == sim::FollowerState::Following)
     {
       geometry_msgs::Twist cmd;
@@ -179,11 +208,14 @@ void PathFollowerRos::publishStatus()
   FollowerStatus s;
   s.header.stamp = ros::Time::now();
   s.header.frame_id = path_frame_.empty() ? global_frame_ : path_frame_;
+  s.path_stamp = path_stamp_;
   s.state = static_cast<uint8_t>(controller_->state());
   s.target_index = static_cast<uint32_t>(controller_->targetIndex());
   s.num_poses = static_cast<uint32_t>(controller_->numPoints());
   s.distance_remaining = controller_->distanceRemaining();
   s.message = tf_problem_.empty() ? controller_->message() : "waiting for tf: " + tf_problem_;
+  if (controller_->state() == sim::FollowerState::Blocked && obstacle_ahead_ < obstacle_stop_distance_)
+    s.message += " (obstacle " + std::to_string(obstacle_ahead_).substr(0, 4) + " m ahead)";
   status_pub_.publish(s);
   last_state_ = controller_->state();
 }

@@ -7,6 +7,7 @@
 
 #include <lifelong_nav/FollowerStatus.h>
 #include <nav_msgs/Path.h>
+#include <sensor_msgs/LaserScan.h>
 #include <ros/ros.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
@@ -28,6 +29,7 @@ public:
 
 private:
   void onPath(const nav_msgs::Path::ConstPtr& msg);
+  void onScan(const sensor_msgs::LaserScan::ConstPtr& msg);
   void onTimer(const ros::TimerEvent& event);
   bool lookupRobot(sim::Pose2D& pose);
   void publishStatus();
@@ -41,14 +43,21 @@ private:
   std::string global_frame_ = "map";
   std::string base_frame_ = "base_footprint";
   std::string path_frame_;
+  ros::Time path_stamp_;  ///< header.stamp of the path being followed, echoed in ~status
   double control_rate_ = 20.0;
   double transform_tolerance_ = 0.5;
 
-  ros::Subscriber path_sub_;
+  ros::Subscriber path_sub_, scan_sub_;
   ros::Publisher cmd_pub_, status_pub_;
   ros::Timer timer_;
   sim::FollowerState last_state_ = sim::FollowerState::Idle;
   std::string tf_problem_;
   bool stopped_ = true;
+  // Safety stop: no forward motion while the scan sees something closer than obstacle_stop_distance_ within
+  // obstacle_cone_ of straight ahead (the control law itself knows only the path).
+  double obstacle_stop_distance_ = 0.27;  ///< m from the scanner, 0 = off
+  double obstacle_cone_ = 0.6;            ///< rad, half-angle around the robot's heading
+  double obstacle_ahead_ = 0.0;           ///< m, nearest return in the cone of the last scan (inf: none)
+  ros::Time obstacle_stamp_;
 };
 }  // namespace lifelong_nav

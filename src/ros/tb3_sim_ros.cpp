@@ -1,13 +1,18 @@
 #include "tb3_sim_ros.h"
 
 #include <geometry_msgs/TransformStamped.h>
+#include <nav_msgs/OccupancyGrid.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/callback_queue.h>
 #include <rosgraph_msgs/Clock.h>
+#include <sensor_msgs/JointState.h>
 #include <sensor_msgs/LaserScan.h>
 #include <std_msgs/UInt32.h>
 
 #include <cmath>
+
+#include "lifelong_nav/sim/occupancy.h"
+#include "lifelong_nav/topo_map.h"
 #include <thread>
 
 namespace lifelong_nav
@@ -62,10 +67,31 @@ Tb3SimRos::Tb3SimRos(const ros::NodeHandle& nh, const ros::NodeHandle& pnh) : nh
 
 bool Tb3SimRos::init()
 {
-  if (!pnh_.getParam("world", world_path_) || world_path_.empty())
+  pnh_.getParam("world", world_path_);
+  if (world_path_.empty())
   {
-    ROS_FATAL("tb3_sim_node: the parameter ~world (path of a world file, docs/world_format.md) is required");
-    return false;
+    // No world given: the one the topological map names with `world:` (docs/map_format.md).
+    std::string map_path;
+    pnh_.getParam("map", map_path);
+    if (map_path.empty())
+    {
+      ROS_FATAL("tb3_sim_node: give ~world (a world file, docs/world_format.md) or ~map (a map that names one)");
+      return false;
+    }
+    try
+    {
+      world_path_ = TopoMap::load(map_path).worldPath();
+    }
+    catch (const LifelongNavError& e)
+    {
+      ROS_FATAL("tb3_sim_node: %s", e.what());
+      return false;
+    }
+    if (world_path_.empty())
+    {
+      ROS_FATAL("tb3_sim_node: map %s names no world (no `world:` key); give ~world", map_path.c_str());
+      return false;
+    }
   }
   if (!readRate(pnh_, "real_time_factor", real_time_factor_, true) ||
       !readRate(pnh_, "physics_rate", physics_rate_, false) || !readRate(pnh_, "scan_rate", scan_rate_, false) ||
@@ -73,6 +99,9 @@ bool Tb3SimRos::init()
       !readRate(pnh_, "clock_max_wall_rate", clock_max_wall_rate_, true))
     return false;
   pnh_.param("publish_map_to_odom", publish_map_to_odom_, true);
+  pnh_.param("publish_body_frames", publish_body_frames_, true);
+  if (!readRate(pnh_, "map_resolution", map_resolution_, false))
+    return false;
   pnh_.param<std::string>("odom_frame", odom_frame_, "odom");
   pnh_.param<std::string>("base_frame", base_frame_, "base_footprint");
   pnh_.param<std::string>("scan_frame", scan_frame_, "base_scan");
@@ -115,6 +144,8 @@ bool Tb3SimRos::init()
   collisions_pub_ = pnh_.advertise<std_msgs::UInt32>("collisions", 1, true);
   dropped_pub_ = pnh_.advertise<std_msgs::UInt32>("dropped_commands", 1, true);
   clamped_pub_ = pnh_.advertise<std_msgs::UInt32>("clamped_commands", 1, true);
+  joints_pub_ = nh_.advertise<sensor_msgs::JointState>("joint_states", 10);
+  map_pub_ = nh_.advertise<nav_msgs::OccupancyGrid>("map", 1, true);
   cmd_sub_ = nh_.subscribe("cmd_vel", 10, &Tb3SimRos::onCmdVel, this, ros::TransportHints().tcpNoDelay());
   reset_srv_ = pnh_.advertiseService("reset_pose", &Tb3SimRos::onResetPose, this);
   add_srv_ = pnh_.advertiseService("add_obstacle", &Tb3SimRos::onAddObstacle, this);
@@ -137,9 +168,12 @@ void Tb3SimRos::publishStatic()
 {
   const sim::LidarConfig& lidar = world_->config().lidar;
   std::vector<geometry_msgs::TransformStamped> transforms;
-  transforms.push_back(makeTransform(base_frame_, scan_frame_, lidar.x, lidar.y, lidar.z, 0.0, simNow()));
-  // TurtleBot3's base_link sits 10 mm above base_footprint.
-  transforms.push_back(makeTransform(base_frame_, "base_link", 0.0, 0.0, 0.010, 0.0, simNow()));
+  if (publish_body_frames_)  // else robot_state_publisher publishes them from the URDF
+  {
+    transforms.push_back(makeTransform(base_frame_, scan_frame_, lidar.x, lidar.y, lidar.z, 0.0, simNow()));
+    // TurtleBot3's base_link sits 10 mm above base_footprint.
+    transforms.push_back(makeTransform(base_frame_, "base_link", 0.0, 0.0, 0.010, 0.0, simNow()));
+  }
   if (publish_map_to_odom_)  // ground-truth odometry: the odom frame coincides with the world frame
     transforms.push_back(makeTransform(map_frame_, odom_frame_, 0.0, 0.0, 0.0, 0.0, simNow()));
   static_tf_.sendTransform(transforms);
@@ -192,6 +226,43 @@ void Tb3SimRos::publishScan(const ros::Time& now)
   scan.range_max = static_cast<float>(lidar.range_max);
   scan.ranges = ranges_;
   scan_pub_.publish(scan);
+}
+
+void Tb3SimRos::publishJointStates(const ros::Time& now, double dt)
+{
+  // Wheel angles integrated from the executed body velocity (v ∓ ω·L/2) / r, for robot_state_publisher.
+  const sim::DiffDriveLimits& d = world_->config().robot.drive;
+  const sim::BodyVelocity v = world_->robot().velocity;
+  const double wl = (v.linear - 0.5 * v.angular * d.wheel_separation) / d.wheel_radius;
+  const double wr = (v.linear + 0.5 * v.angular * d.wheel_separation) / d.wheel_radius;
+  wheel_left_ = std::remainder(wheel_left_ + wl * dt, 2.0 * M_PI);
+  wheel_right_ = std::remainder(wheel_right_ + wr * dt, 2.0 * M_PI);
+  sensor_msgs::JointState js;
+  js.header.stamp = now;
+  js.name = { "wheel_left_joint", "wheel_right_joint" };
+  js.position = { wheel_left_, wheel_right_ };
+  js.velocity = { wl, wr };
+  joints_pub_.publish(js);
+}
+
+void Tb3SimRos::publishOccupancy()
+{
+  std::vector<sim::BoxSpec> boxes = world_->spec().walls;
+  for (const sim::BoxSpec& b : world_->obstacles())
+    boxes.push_back(b);
+  const sim::OccupancyRaster g = sim::rasterizeBoxes(boxes, map_resolution_);
+  nav_msgs::OccupancyGrid grid;
+  grid.header.stamp = simNow();
+  grid.header.frame_id = map_frame_;
+  grid.info.map_load_time = grid.header.stamp;
+  grid.info.resolution = static_cast<float>(g.resolution);
+  grid.info.width = static_cast<uint32_t>(g.width);
+  grid.info.height = static_cast<uint32_t>(g.height);
+  grid.info.origin.position.x = g.origin_x;
+  grid.info.origin.position.y = g.origin_y;
+  grid.info.origin.orientation.w = 1.0;
+  grid.data = g.cells;
+  map_pub_.publish(grid);
 }
 
 void Tb3SimRos::publishCounters()
@@ -281,6 +352,7 @@ bool Tb3SimRos::onAddObstacle(AddObstacle::Request& req, AddObstacle::Response& 
     box.size_y = req.size_y;
     box.yaw = req.yaw;
     const bool replaced = world_->addObstacle(box);
+    publishOccupancy();
     res.success = true;
     res.message = std::string(replaced ? "replaced" : "added") + " obstacle '" + req.name + "'";
     ROS_INFO("tb3_sim_node: %s", res.message.c_str());
@@ -299,6 +371,8 @@ bool Tb3SimRos::onRemoveObstacle(RemoveObstacle::Request& req, RemoveObstacle::R
   try
   {
     res.success = world_->removeObstacle(req.name);
+    if (res.success)
+      publishOccupancy();
     res.message = res.success ? "removed obstacle '" + req.name + "'" : "no obstacle named '" + req.name + "'";
   }
   catch (const std::exception& e)
@@ -324,11 +398,12 @@ void Tb3SimRos::run()
   ros::CallbackQueue* queue = ros::getGlobalCallbackQueue();
 
   publishStatic();
+  publishOccupancy();
   publishClock(simNow());
   publishOdom(simNow());
   publishScan(simNow());
   publishCounters();
-  int64_t next_scan = scan_ns, next_odom = odom_ns;
+  int64_t next_scan = scan_ns, next_odom = odom_ns, last_joint_ns = world_->timeNanoseconds();
 
   // Pacing anchor: sim time `anchor_sim` should be reached at wall time `anchor_wall`.
   ros::WallTime anchor_wall = ros::WallTime::now();
@@ -359,6 +434,8 @@ void Tb3SimRos::run()
     if (odom_due)
     {
       publishOdom(stamp);
+      publishJointStates(stamp, static_cast<double>(t - last_joint_ns) * 1e-9);
+      last_joint_ns = t;
       next_odom += odom_ns * ((t - next_odom) / odom_ns + 1);
     }
     if (scan_due)

@@ -44,6 +44,8 @@ private:
   void publishOdom(const ros::Time& now);
   void publishScan(const ros::Time& now);
   void publishCounters();
+  void publishJointStates(const ros::Time& now, double dt);
+  void publishOccupancy();
   ros::Time simNow() const;
 
   ros::NodeHandle nh_, pnh_;
@@ -58,9 +60,11 @@ private:
   double cmd_vel_timeout_ = 0.5;
   double clock_max_wall_rate_ = 1000.0;
   bool publish_map_to_odom_ = true;
+  bool publish_body_frames_ = true;  ///< base_footprint -> base_link / base_scan (off when robot_state_publisher runs)
+  double map_resolution_ = 0.05;     ///< m per cell of the `map` occupancy grid
   std::string map_frame_, odom_frame_, base_frame_, scan_frame_;
 
-  ros::Publisher clock_pub_, odom_pub_, scan_pub_, collisions_pub_, dropped_pub_, clamped_pub_;
+  ros::Publisher clock_pub_, odom_pub_, scan_pub_, collisions_pub_, dropped_pub_, clamped_pub_, joints_pub_, map_pub_;
   ros::Subscriber cmd_sub_;
   ros::ServiceServer reset_srv_, add_srv_, remove_srv_;
   tf2_ros::TransformBroadcaster tf_;
@@ -73,5 +77,6 @@ private:
   uint32_t published_contacts_ = 0;
   bool contacts_published_ = false;
   std::vector<float> ranges_;
+  double wheel_left_ = 0.0, wheel_right_ = 0.0;  ///< rad, integrated wheel angles for joint_states
 };
 }  // namespace lifelong_nav

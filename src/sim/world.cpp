@@ -491,6 +491,14 @@ void World::resetRobot(const Pose2D& pose)
   w.touching.clear();
 }
 
+std::vector<BoxSpec> World::obstacles() const
+{
+  std::vector<BoxSpec> boxes;
+  for (const auto& kv : impl_->obstacles)
+    boxes.push_back(kv.second->spec);
+  return boxes;
+}
+
 const WorldSpec& World::spec() const
 {
   return impl_->spec;

@@ -49,7 +49,7 @@ TrainingCallbacks progressLines(const DqnConfig& c, MovingSuccess& window, cli::
 JsonObject report(const TopoMap& map, const cli::Args& args, const DqnConfig& c, uint64_t seed, const TrainedModel& t,
                   const MovingSuccess& window)
 {
-  const TrainResult& res = t.result;
+  const TrainingRun& res = t.result;
   double train_success = 0.0;
   for (const EpisodeRecord& r : res.episodes_log)
     train_success += r.success;

@@ -113,6 +113,8 @@ public:
   bool removeObstacle(const std::string& name);
   /// Names of the obstacles present, sorted.
   std::vector<std::string> obstacleNames() const;
+  /// The obstacles present, sorted by name.
+  std::vector<BoxSpec> obstacles() const;
 
   /// Teleport the robot and zero its velocity and command. Throws WorldError if the pose is not
   /// finite or overlaps a wall or an obstacle (the robot stays where it was).

@@ -1,0 +1,18 @@
+# dqn_planner defaults (private parameters, read once at start; docs/ros_api.md).
+# map: ""                        # required: the topological map file (docs/map_format.md); set by the launch file
+model: ""                        # trained model file; empty or missing: train `profile` at start-up
+model_out: ""                    # where the start-up training writes its model; empty: <train_dir>/<map>_<profile>_s<seed>.model
+profile: fast                    # profile of the start-up training (docs/profiles.md)
+seed: 0                          # seed of the start-up training
+train_dir: ""                    # models and logs of train goals; empty: $ROS_HOME/lifelong_nav (~/.ros/lifelong_nav)
+maps_dir: ""                     # a train goal's map name is looked up here; empty: this package's maps/
+extra_map_dirs: []               # further folders whose map files a train goal may name (the transfer manager's)
+served_record: ""                # what is served, for a restart of the same launch; empty: <train_dir>/served.yaml
+global_frame: map                # frame of the robot pose looked up in tf2
+base_frame: base_footprint       # robot frame
+node_tolerance: 0.3              # m, the robot is at a node within this distance of its pose
+follower_status_topic: path_follower/status   # the path follower's ~status (lifelong_nav/FollowerStatus)
+follower_timeout: 5.0            # s (sim time), no follower status for a new path within this -> goal aborted
+train_feedback_every: 50         # episodes between train feedback messages
+timer_rate: 10.0                 # Hz (wall time): follower watchdog, current node, train progress
+marker_scale: 1.0                # size factor of ~topo_markers

@@ -1,0 +1,17 @@
+<!-- The DQN planner alone: serves dqn_planner/navigate, dqn_planner/train, dqn_planner/plan (docs/ros_api.md).
+     Navigate goals drive through a path follower listening on /dqn_planner/path (see stack.launch). -->
+<launch>
+  <arg name="map" default="$(find lifelong_nav)/maps/house.yaml" doc="topological map file (docs/map_format.md)"/>
+  <arg name="model" default="" doc="trained model; empty or missing: train the fast profile at start-up"/>
+  <arg name="model_out" default="" doc="where the start-up training writes its model (default under ~train_dir)"/>
+  <arg name="extra_map_dirs" default="[]" doc="YAML list of further folders a train goal may name map files in"/>
+  <node pkg="lifelong_nav" type="dqn_planner_node" name="dqn_planner" output="screen" respawn="true"
+        respawn_delay="1">
+    <rosparam command="load" file="$(find lifelong_nav)/config/dqn_planner.yaml"/>
+    <param name="map" value="$(arg map)"/>
+    <param name="model" value="$(arg model)"/>
+    <param name="model_out" value="$(arg model_out)"/>
+    <param name="maps_dir" value="$(find lifelong_nav)/maps"/>
+    <rosparam param="extra_map_dirs" subst_value="true">$(arg extra_map_dirs)</rosparam>
+  </node>
+</launch>

@@ -1,0 +1,763 @@
+#include "dqn_planner_ros.h"
+
+#include <ros/package.h>
+#include <std_msgs/String.h>
+#include <sys/stat.h>
+#include <tf2/exceptions.h>
+#include <visualization_msgs/MarkerArray.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+
+#include "lifelong_nav/profiles.h"
+#include "lifelong_nav/route.h"
+#include "lifelong_nav/training.h"
+#include "ros_params.h"
+
+namespace lifelong_nav
+{
+namespace
+{
+const char* kNode = "dqn_planner";
+
+geometry_msgs::Quaternion yawQuaternion(double yaw)
+{
+  geometry_msgs::Quaternion q;
+  q.z = std::sin(0.5 * yaw);
+  q.w = std::cos(0.5 * yaw);
+  return q;
+}
+
+bool makeDirs(const std::string& path)
+{
+  std::string partial;
+  for (size_t i = 0; i <= path.size(); ++i)
+  {
+    if (i == path.size() || (path[i] == '/' && i > 0))
+    {
+      partial = path.substr(0, i);
+      if (::mkdir(partial.c_str(), 0755) != 0 && errno != EEXIST)
+        return false;
+    }
+  }
+  struct stat st;
+  return ::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
+}
+
+bool fileExists(const std::string& path)
+{
+  struct stat st;
+  return !path.empty() && ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
+}
+
+std::string rosHome()
+{
+  if (const char* h = std::getenv("ROS_HOME"))
+    return h;
+  const char* home = std::getenv("HOME");
+  return std::string(home ? home : "/tmp") + "/.ros";
+}
+
+std_msgs::ColorRGBA color(float r, float g, float b, float a = 1.0f)
+{
+  std_msgs::ColorRGBA c;
+  c.r = r;
+  c.g = g;
+  c.b = b;
+  c.a = a;
+  return c;
+}
+
+geometry_msgs::Point point(double x, double y, double z = 0.0)
+{
+  geometry_msgs::Point p;
+  p.x = x;
+  p.y = y;
+  p.z = z;
+  return p;
+}
+}  // namespace
+
+DqnPlannerRos::DqnPlannerRos(const ros::NodeHandle& nh, const ros::NodeHandle& pnh)
+  : nh_(nh), pnh_(pnh), tf_listener_(tf_buffer_)
+{
+}
+
+DqnPlannerRos::~DqnPlannerRos()
+{
+  if (train_thread_.joinable())
+  {
+    train_cancel_->store(true);
+    train_thread_.join();
+  }
+}
+
+bool DqnPlannerRos::init()
+{
+  if (!readParameters() || !loadOrTrain())
+    return false;
+  advertise();
+  return true;
+}
+
+bool DqnPlannerRos::readParameters()
+{
+  if (!pnh_.getParam("map", map_path_) || map_path_.empty())
+  {
+    ROS_FATAL("%s: the parameter ~map (a topological map file, docs/map_format.md) is required", kNode);
+    return false;
+  }
+  profile_ = "fast";
+  status_topic_ = "path_follower/status";
+  bool ok = readParam(pnh_, "model", model_path_, kNode) && readParam(pnh_, "model_out", model_out_, kNode) &&
+            readParam(pnh_, "profile", profile_, kNode) && readParam(pnh_, "seed", seed_, kNode) &&
+            readParam(pnh_, "train_dir", train_dir_, kNode) && readParam(pnh_, "maps_dir", maps_dir_, kNode) &&
+            readParam(pnh_, "extra_map_dirs", extra_map_dirs_, kNode) &&
+            readParam(pnh_, "served_record", record_path_, kNode) &&
+            readParam(pnh_, "global_frame", global_frame_, kNode) && readParam(pnh_, "base_frame", base_frame_, kNode) &&
+            readParam(pnh_, "follower_status_topic", status_topic_, kNode) &&
+            readParam(pnh_, "train_feedback_every", train_feedback_every_, kNode) &&
+            readNumber(pnh_, "node_tolerance", node_tolerance_, kNode, 0.0, false) &&
+            readNumber(pnh_, "follower_timeout", follower_timeout_, kNode, 0.0, false) &&
+            readNumber(pnh_, "timer_rate", timer_rate_, kNode, 0.0, false, 1000.0) &&
+            readNumber(pnh_, "marker_scale", marker_scale_, kNode, 0.0, false);
+  if (!ok)
+    return false;
+  if (seed_ < 0 || train_feedback_every_ <= 0)
+  {
+    ROS_FATAL("%s: ~seed must be >= 0 and ~train_feedback_every > 0", kNode);
+    return false;
+  }
+  if (train_dir_.empty())
+    train_dir_ = rosHome() + "/lifelong_nav";
+  if (maps_dir_.empty())
+    maps_dir_ = ros::package::getPath("lifelong_nav") + "/maps";
+  if (record_path_.empty())
+    record_path_ = train_dir_ + "/served.yaml";
+  ros::param::param<std::string>("/run_id", run_id_, "");
+  if (!makeDirs(train_dir_))
+  {
+    ROS_FATAL("%s: cannot create ~train_dir %s", kNode, train_dir_.c_str());
+    return false;
+  }
+  return true;
+}
+
+bool DqnPlannerRos::loadOrTrain()
+{
+  try
+  {
+    // A restart within the same launch (respawn) serves what was last swapped in.
+    ServedRecord record;
+    if (!run_id_.empty() && readServedRecord(record_path_, record) && record.run == run_id_)
+    {
+      try
+      {
+        auto map = std::make_shared<const TopoMap>(TopoMap::load(record.map_path));
+        served_ = RoutePlanner::load(map, record.model_path);
+        ROS_INFO("%s: restored the served model %s on map %s (%s)", kNode, record.model_path.c_str(),
+                 map->name().c_str(), record_path_.c_str());
+        return true;
+      }
+      catch (const LifelongNavError& e)
+      {
+        ROS_WARN("%s: the served record %s cannot be restored (%s); starting from ~map and ~model", kNode,
+                 record_path_.c_str(), e.what());
+      }
+    }
+    auto map = std::make_shared<const TopoMap>(TopoMap::load(map_path_));
+    if (fileExists(model_path_))
+    {
+      served_ = RoutePlanner::load(map, model_path_);
+      ROS_INFO("%s: serving model %s on map %s (%d states, %d destinations)", kNode, model_path_.c_str(),
+               map->name().c_str(), map->numStates(), map->numGoals());
+    }
+    else
+    {
+      if (!model_path_.empty())
+        ROS_WARN("%s: ~model %s does not exist: training one", kNode, model_path_.c_str());
+      const DqnConfig config = resolveConfig(profile_, *map);
+      if (model_out_.empty())
+        model_out_ = train_dir_ + "/" + map->name() + "_" + profile_ + "_s" + std::to_string(seed_) + ".model";
+      ROS_INFO("%s: training the %s profile on map %s (%d states, %d destinations, at most %d episodes) ...", kNode,
+               profile_.c_str(), map->name().c_str(), map->numStates(), map->numGoals(), config.episodes);
+      TrainingCallbacks cb;
+      cb.on_eval = [](const EvalRecord& e) {
+        ROS_INFO("%s: episode %d: test success %.3f, optimal %.3f (%.1f s)", kNode, e.episode, e.test_success_rate,
+                 e.optimal_path_rate, e.wall_s);
+      };
+      const TrainedModel t = trainModel(*map, config, static_cast<uint64_t>(seed_), cb);
+      saveModel(model_out_, t.model.info, t.model.network);
+      ROS_INFO("%s: trained in %.2f s (%d episodes): test success %.3f, optimal %.3f; model written to %s", kNode,
+               t.result.wall_s, t.result.episodes, t.evaluation.testSuccessRate(), t.evaluation.optimalPathRate(),
+               model_out_.c_str());
+      model_path_ = model_out_;
+      served_ = RoutePlanner::load(map, model_path_);
+    }
+    if (!run_id_.empty())
+      writeServedRecord(record_path_, { run_id_, served_->map().source(), model_path_ });
+    return true;
+  }
+  catch (const LifelongNavError& e)
+  {
+    ROS_FATAL("%s: %s", kNode, e.what());
+    return false;
+  }
+}
+
+void DqnPlannerRos::advertise()
+{
+  path_pub_ = pnh_.advertise<nav_msgs::Path>("path", 1, true);
+  current_node_pub_ = pnh_.advertise<std_msgs::String>("current_node", 1, true);
+  markers_pub_ = pnh_.advertise<visualization_msgs::MarkerArray>("topo_markers", 1, true);
+  served_pub_ = pnh_.advertise<std_msgs::String>("served_map", 1, true);
+  plan_srv_ = pnh_.advertiseService("plan", &DqnPlannerRos::onPlan, this);
+  status_sub_ = nh_.subscribe(status_topic_, 20, &DqnPlannerRos::onFollowerStatus, this);
+  clicked_sub_ = nh_.subscribe("move_base_simple/goal", 1, &DqnPlannerRos::onClickedGoal, this);
+
+  nav_server_ = std::make_unique<actionlib::SimpleActionServer<NavigateAction>>(pnh_, "navigate", false);
+  nav_server_->registerGoalCallback([this] { onNavigateGoal(); });
+  nav_server_->registerPreemptCallback([this] { onNavigatePreempt(); });
+  nav_server_->start();
+  train_server_ = std::make_unique<actionlib::SimpleActionServer<TrainAction>>(pnh_, "train", false);
+  train_server_->registerGoalCallback([this] { onTrainGoal(); });
+  train_server_->registerPreemptCallback([this] { onTrainPreempt(); });
+  train_server_->start();
+  self_client_ = std::make_unique<actionlib::SimpleActionClient<NavigateAction>>(pnh_, "navigate", false);
+  timer_ = nh_.createWallTimer(ros::WallDuration(1.0 / timer_rate_), [this](const ros::WallTimerEvent&) { onTimer(); });
+  publishMarkers();
+  publishServed();
+  std_msgs::String none;
+  none.data = "none";
+  current_node_pub_.publish(none);
+  published_node_ = none.data;
+  ROS_INFO("%s: serving %s/navigate, %s/train, %s/plan; path on %s; follower status from %s", kNode,
+           pnh_.getNamespace().c_str(), pnh_.getNamespace().c_str(), pnh_.getNamespace().c_str(),
+           path_pub_.getTopic().c_str(), status_sub_.getTopic().c_str());
+}
+
+std::shared_ptr<const RoutePlanner> DqnPlannerRos::served() const
+{
+  std::lock_guard<std::mutex> lock(served_mutex_);
+  return served_;
+}
+
+bool DqnPlannerRos::robotPose(double& x, double& y)
+{
+  try
+  {
+    const geometry_msgs::TransformStamped t = tf_buffer_.lookupTransform(global_frame_, base_frame_, ros::Time(0));
+    x = t.transform.translation.x;
+    y = t.transform.translation.y;
+    return std::isfinite(x) && std::isfinite(y);
+  }
+  catch (const tf2::TransformException&)
+  {
+    return false;
+  }
+}
+
+int DqnPlannerRos::robotNode(const TopoMap& map)
+{
+  double x, y;
+  if (robotPose(x, y))
+  {
+    const int s = nearestNode(map, x, y, node_tolerance_);
+    if (s >= 0)
+    {
+      last_node_ = map.stateName(s);
+      return s;
+    }
+  }
+  const int s = map.find(last_node_);
+  return s >= 0 && s < map.numNodes() ? s : -1;
+}
+
+nav_msgs::Path DqnPlannerRos::toPath(const TopoMap& map, const PlannedRoute& route, const ros::Time& stamp) const
+{
+  nav_msgs::Path path;
+  path.header.frame_id = map.frameId();
+  path.header.stamp = stamp;
+  const auto& pts = route.poses;
+  for (size_t i = 0; i < pts.size(); ++i)
+  {
+    // Each pose faces along the segment that reaches it (the first along the segment that leaves it).
+    double yaw = 0.0;
+    if (i > 0)
+      yaw = std::atan2(pts[i].y - pts[i - 1].y, pts[i].x - pts[i - 1].x);
+    else if (pts.size() > 1)
+      yaw = std::atan2(pts[1].y - pts[0].y, pts[1].x - pts[0].x);
+    geometry_msgs::PoseStamped ps;
+    ps.header = path.header;
+    ps.pose.position = point(pts[i].x, pts[i].y);
+    ps.pose.orientation = yawQuaternion(yaw);
+    path.poses.push_back(ps);
+  }
+  return path;
+}
+
+void DqnPlannerRos::publishPath(const nav_msgs::Path& path)
+{
+  path_pub_.publish(path);
+}
+
+void DqnPlannerRos::stopRobot()
+{
+  nav_msgs::Path empty;
+  empty.header.frame_id = global_frame_;
+  ros::Time stamp = ros::Time::now();
+  if (stamp <= last_path_stamp_)
+    stamp = last_path_stamp_ + ros::Duration(0, 1);
+  last_path_stamp_ = stamp;
+  empty.header.stamp = stamp;
+  publishPath(empty);
+}
+
+// ---- navigate -------------------------------------------------------------------------------------------------
+
+void DqnPlannerRos::onNavigateGoal()
+{
+  const bool was_driving = drive_.active;
+  drive_ = Drive();
+  const NavigateGoalConstPtr goal = nav_server_->acceptNewGoal();
+  const auto planner = served();
+  RouteRequest req;
+  req.goal = goal->goal;
+  req.start = goal->start;
+  req.robot_state = robotNode(planner->map());
+  req.from_robot = true;
+  const PlannedRoute route = planRoute(*planner, req);
+  NavigateResult result;
+  result.message = route.message;
+  if (!route.success)
+  {
+    if (was_driving)
+      stopRobot();  // the goal it replaced is over; this one is never driven
+    ROS_WARN("%s: navigate to '%s' refused: %s", kNode, goal->goal.c_str(), route.message.c_str());
+    nav_server_->setAborted(result, route.message);
+    publishMarkers();
+    return;
+  }
+  result.node_path = stateNames(planner->map(), route.node_path);
+  if (route.node_path.size() == 1)
+  {
+    if (was_driving)
+      stopRobot();
+    result.success = true;
+    nav_server_->setSucceeded(result, route.message);
+    return;
+  }
+  ros::Time stamp = ros::Time::now();
+  if (stamp <= last_path_stamp_)
+    stamp = last_path_stamp_ + ros::Duration(0, 1);
+  last_path_stamp_ = stamp;
+  drive_.active = true;
+  drive_.route = route;
+  drive_.planner = planner;
+  drive_.path = toPath(planner->map(), route, stamp);
+  drive_.sent = ros::Time::now();
+  publishPath(drive_.path);
+  ROS_INFO("%s: navigate to %s: %s", kNode, goal->goal.c_str(), route.message.c_str());
+  NavigateFeedback fb;
+  fb.current_node = result.node_path.front();
+  fb.next_node = result.node_path[1];
+  fb.progress = 0.0f;
+  nav_server_->publishFeedback(fb);
+  publishMarkers();
+}
+
+void DqnPlannerRos::onNavigatePreempt()
+{
+  if (nav_server_->isNewGoalAvailable())
+    return;  // the new goal's path replaces this one without a stop in between
+  if (drive_.active)
+    stopRobot();
+  NavigateResult result;
+  result.message = "cancelled: the robot was stopped";
+  if (drive_.active)
+  {
+    result.node_path = stateNames(drive_.planner->map(), drive_.route.node_path);
+    result.path = drive_.path;
+  }
+  drive_ = Drive();
+  nav_server_->setPreempted(result, result.message);
+  publishMarkers();
+}
+
+void DqnPlannerRos::endDrive(bool success, const std::string& message)
+{
+  NavigateResult result;
+  result.success = success;
+  result.message = message;
+  result.node_path = stateNames(drive_.planner->map(), drive_.route.node_path);
+  result.path = drive_.path;
+  drive_ = Drive();
+  if (success)
+    nav_server_->setSucceeded(result, message);
+  else
+  {
+    ROS_WARN("%s: navigate aborted: %s", kNode, message.c_str());
+    nav_server_->setAborted(result, message);
+  }
+  publishMarkers();
+}
+
+void DqnPlannerRos::onFollowerStatus(const FollowerStatus::ConstPtr& msg)
+{
+  if (!drive_.active || !nav_server_->isActive() || msg->path_stamp != drive_.path.header.stamp)
+    return;
+  drive_.status_seen = true;
+  const TopoMap& map = drive_.planner->map();
+  const PlannedRoute& route = drive_.route;
+  const size_t target = std::min<size_t>(msg->target_index, route.pose_leg.size() - 1);
+  const size_t leg = std::max<size_t>(1, route.pose_leg[target]);
+  const std::string prev = map.stateName(route.node_path[leg - 1]);
+  const std::string next = map.stateName(route.node_path[leg]);
+  last_node_ = prev;  // the robot has passed the node before the leg it drives
+  switch (msg->state)
+  {
+    case FollowerStatus::FOLLOWING:
+    {
+      NavigateFeedback fb;
+      double x, y;
+      const int at = robotPose(x, y) ? nearestNode(map, x, y, node_tolerance_) : -1;
+      fb.current_node = at >= 0 ? map.stateName(at) : prev;
+      fb.next_node = next;
+      const double total = pathLength(route.poses);
+      fb.progress = static_cast<float>(
+          total > 0 ? std::min(1.0, std::max(0.0, 1.0 - msg->distance_remaining / total)) : 0.0);
+      nav_server_->publishFeedback(fb);
+      break;
+    }
+    case FollowerStatus::ARRIVED:
+      last_node_ = map.stateName(route.node_path.back());
+      endDrive(true, "arrived at " + last_node_ + " (" + route.message + ")");
+      break;
+    case FollowerStatus::BLOCKED:
+      endDrive(false, "blocked between " + prev + " and " + next + ": " + msg->message);
+      break;
+    default:
+      endDrive(false, "the path follower dropped the path: " + msg->message);
+      break;
+  }
+}
+
+void DqnPlannerRos::onClickedGoal(const geometry_msgs::PoseStamped::ConstPtr& msg)
+{
+  const auto planner = served();
+  const int d = nearestDestination(planner->map(), msg->pose.position.x, msg->pose.position.y);
+  if (d < 0 || !std::isfinite(msg->pose.position.x) || !std::isfinite(msg->pose.position.y))
+    return;
+  if (!msg->header.frame_id.empty() && msg->header.frame_id != planner->map().frameId())
+    ROS_WARN("%s: clicked goal in frame %s, taken as %s", kNode, msg->header.frame_id.c_str(),
+             planner->map().frameId().c_str());
+  NavigateGoal goal;
+  goal.goal = planner->map().stateName(d);
+  ROS_INFO("%s: clicked (%.2f, %.2f): navigate to the nearest destination, %s", kNode, msg->pose.position.x,
+           msg->pose.position.y, goal.goal.c_str());
+  self_client_->sendGoal(goal);
+}
+
+bool DqnPlannerRos::onPlan(Plan::Request& req, Plan::Response& res)
+{
+  const auto planner = served();
+  RouteRequest r;
+  r.goal = req.goal;
+  r.start = req.start;
+  if (r.start.empty())
+    r.robot_state = robotNode(planner->map());
+  const PlannedRoute route = planRoute(*planner, r);
+  res.success = route.success;
+  res.message = route.message;
+  if (route.success)
+  {
+    res.node_path = stateNames(planner->map(), route.node_path);
+    res.path = toPath(planner->map(), route, ros::Time::now());
+  }
+  return true;
+}
+
+// ---- train ----------------------------------------------------------------------------------------------------
+
+void DqnPlannerRos::onTrainGoal()
+{
+  const TrainGoalConstPtr goal = train_server_->acceptNewGoal();
+  if (train_thread_.joinable())
+  {
+    // The running job belonged to the goal this one preempted: stop it; the timer starts this one after it.
+    train_cancel_->store(true);
+    pending_train_ = goal;
+    return;
+  }
+  startTrainJob(goal);
+}
+
+void DqnPlannerRos::onTrainPreempt()
+{
+  if (train_server_->isNewGoalAvailable())
+    return;
+  if (train_thread_.joinable())
+    train_cancel_->store(true);  // the timer ends the goal as preempted once the job has stopped
+  else if (train_server_->isActive())
+    train_server_->setPreempted(TrainResult(), "cancelled");
+}
+
+void DqnPlannerRos::startTrainJob(const TrainGoalConstPtr& goal)
+{
+  const auto planner = served();
+  TrainJob job;
+  TrainResult refused;
+  try
+  {
+    job.map_path = goal->map.empty() ? planner->map().source() : resolveMapName(goal->map, maps_dir_, extra_map_dirs_);
+    job.profile = goal->profile.empty() ? "fast" : goal->profile;
+    job.episodes = static_cast<int>(goal->episodes);
+    job.variant = goal->variant;
+    job.seed = goal->seed;
+    for (const std::string& o : goal->options)
+    {
+      const size_t eq = o.find('=');
+      if (eq == std::string::npos || eq == 0)
+        throw ArgumentError("option '" + o + "' is not name=value");
+      job.options[o.substr(o.compare(0, 2, "--") == 0 ? 2 : 0, eq - (o.compare(0, 2, "--") == 0 ? 2 : 0))] =
+          o.substr(eq + 1);
+    }
+    const auto now = std::chrono::system_clock::now().time_since_epoch();
+    job.output_dir = train_dir_ + "/train_" +
+                     std::to_string(std::chrono::duration_cast<std::chrono::seconds>(now).count()) + "_" +
+                     std::to_string(++train_jobs_);
+    if (!makeDirs(job.output_dir))
+      throw ArgumentError("cannot create " + job.output_dir);
+  }
+  catch (const std::exception& e)
+  {
+    refused.message = e.what();
+    ROS_WARN("%s: train goal refused: %s", kNode, refused.message.c_str());
+    train_server_->setAborted(refused, refused.message);
+    return;
+  }
+  ROS_INFO("%s: train: map %s, profile %s, variant %s, seed %u -> %s", kNode, job.map_path.c_str(),
+           job.profile.c_str(), job.variant.empty() ? "none" : job.variant.c_str(), goal->seed,
+           job.output_dir.c_str());
+  train_shared_ = std::make_shared<TrainShared>();
+  train_cancel_ = std::make_shared<std::atomic<bool>>(false);
+  auto shared = train_shared_;
+  auto cancel = train_cancel_;
+  const int every = train_feedback_every_;
+  train_thread_ = std::thread([job, planner, shared, cancel, every] {
+    TrainJobCallbacks cb;
+    cb.every = every;
+    cb.progress = [shared](const TrainProgress& p) {
+      std::lock_guard<std::mutex> lock(shared->mutex);
+      shared->progress = p;
+      shared->has_progress = true;
+    };
+    cb.should_stop = [cancel] { return cancel->load(); };
+    TrainJobResult r = runTrainJob(job, planner, cb);
+    std::lock_guard<std::mutex> lock(shared->mutex);
+    shared->result = std::move(r);
+    shared->done = true;
+  });
+}
+
+bool DqnPlannerRos::swapIn(const TrainJobResult& result, std::string& problem)
+{
+  try
+  {
+    // Persisted first: a node restarted after the announcement serves this model again.
+    if (!run_id_.empty())
+      writeServedRecord(record_path_, { run_id_, result.planner->map().source(), result.model_path });
+  }
+  catch (const LifelongNavError& e)
+  {
+    problem = e.what();
+    return false;
+  }
+  {
+    std::lock_guard<std::mutex> lock(served_mutex_);
+    served_ = result.planner;
+  }
+  ROS_INFO("%s: now serving %s on map %s", kNode, result.model_path.c_str(), result.planner->map().name().c_str());
+  publishMarkers();
+  publishServed();
+  return true;
+}
+
+void DqnPlannerRos::finishTrainJob()
+{
+  if (!train_thread_.joinable())
+    return;
+  TrainFeedback fb;
+  bool feedback = false, done = false;
+  TrainJobResult r;
+  {
+    std::lock_guard<std::mutex> lock(train_shared_->mutex);
+    if (train_shared_->has_progress)
+    {
+      const TrainProgress& p = train_shared_->progress;
+      fb.episode = static_cast<uint32_t>(p.episode);
+      fb.episodes = static_cast<uint32_t>(p.episodes);
+      fb.epsilon = p.epsilon;
+      fb.beta = p.beta;
+      fb.success_rate = p.moving_success;
+      fb.test_success_rate = p.test_success_rate;
+      train_shared_->has_progress = false;
+      feedback = true;
+    }
+    if (train_shared_->done)
+    {
+      done = true;
+      r = train_shared_->result;
+    }
+  }
+  if (feedback && !pending_train_ && train_server_->isActive())
+    train_server_->publishFeedback(fb);
+  if (!done)
+    return;
+  train_thread_.join();
+  const bool cancelled = train_cancel_->load();
+  if (pending_train_)
+  {
+    const TrainGoalConstPtr next = pending_train_;
+    pending_train_.reset();
+    startTrainJob(next);
+    return;
+  }
+  if (!train_server_->isActive())
+    return;
+  TrainResult result;
+  result.message = r.message;
+  result.test_success_rate = r.test_success_rate;
+  result.optimal_path_rate = r.optimal_path_rate;
+  result.served_success_rate = r.served_success_rate;
+  result.beta0 = r.beta0;
+  result.model_path = r.model_path;
+  result.episodes_csv = r.episodes_csv;
+  result.evaluations_csv = r.evaluations_csv;
+  if (cancelled)
+  {
+    result.message = "cancelled; the served model is unchanged";
+    train_server_->setPreempted(result, result.message);
+    return;
+  }
+  if (!r.success)
+  {
+    ROS_WARN("%s: train failed: %s", kNode, r.message.c_str());
+    train_server_->setAborted(result, r.message);
+    return;
+  }
+  std::string problem;
+  result.swapped = r.swap && swapIn(r, problem);
+  if (r.swap && !result.swapped)
+    result.message += "; not swapped: " + problem;
+  result.success = true;
+  ROS_INFO("%s: %s", kNode, result.message.c_str());
+  train_server_->setSucceeded(result, result.message);
+}
+
+// ---- timer: follower watchdog, current node, train job --------------------------------------------------------
+
+void DqnPlannerRos::onTimer()
+{
+  finishTrainJob();
+  if (drive_.active && !drive_.status_seen && nav_server_->isActive() &&
+      (ros::Time::now() - drive_.sent).toSec() > follower_timeout_)
+    endDrive(false, "no path follower answered on " + status_sub_.getTopic() + " within " +
+                        std::to_string(follower_timeout_) + " s");
+  updateCurrentNode();
+}
+
+void DqnPlannerRos::updateCurrentNode()
+{
+  const auto planner = served();
+  double x, y;
+  std::string name = "none";
+  if (robotPose(x, y))
+  {
+    const int s = nearestNode(planner->map(), x, y, node_tolerance_);
+    if (s >= 0)
+    {
+      name = planner->map().stateName(s);
+      last_node_ = name;
+    }
+  }
+  if (name != published_node_)
+  {
+    std_msgs::String msg;
+    msg.data = name;
+    current_node_pub_.publish(msg);
+    published_node_ = name;
+  }
+}
+
+void DqnPlannerRos::publishServed()
+{
+  std_msgs::String msg;
+  msg.data = served()->map().source();
+  served_pub_.publish(msg);
+}
+
+void DqnPlannerRos::publishMarkers()
+{
+  const auto planner = served();
+  const TopoMap& map = planner->map();
+  const double s = marker_scale_;
+  visualization_msgs::MarkerArray array;
+  visualization_msgs::Marker clear;
+  clear.action = visualization_msgs::Marker::DELETEALL;
+  array.markers.push_back(clear);
+  auto base = [&](const std::string& ns, int id, int type) {
+    visualization_msgs::Marker m;
+    m.header.frame_id = map.frameId();
+    m.header.stamp = ros::Time(0);
+    m.ns = ns;
+    m.id = id;
+    m.type = type;
+    m.action = visualization_msgs::Marker::ADD;
+    m.pose.orientation.w = 1.0;
+    return m;
+  };
+  // Nodes by kind: Home yellow, waypoints blue, destinations red (docs/maps.md's colours).
+  visualization_msgs::Marker nodes = base("nodes", 0, visualization_msgs::Marker::SPHERE_LIST);
+  nodes.scale.x = nodes.scale.y = nodes.scale.z = 0.25 * s;
+  visualization_msgs::Marker edges = base("edges", 0, visualization_msgs::Marker::LINE_LIST);
+  edges.scale.x = 0.03 * s;
+  edges.color = color(0.3f, 0.3f, 0.8f, 0.8f);
+  for (int i = 0; i < map.numNodes(); ++i)
+  {
+    const TopoNode& n = map.node(i);
+    nodes.points.push_back(point(n.x, n.y, 0.05));
+    nodes.colors.push_back(n.kind == NodeKind::Home          ? color(1.0f, 0.85f, 0.0f)
+                           : n.kind == NodeKind::Destination ? color(0.85f, 0.1f, 0.1f)
+                                                             : color(0.2f, 0.4f, 1.0f));
+    if (n.parent >= 0)
+    {
+      const std::vector<Point2> seg = routePoses(map, { n.parent, i });
+      for (size_t k = 1; k < seg.size(); ++k)
+      {
+        edges.points.push_back(point(seg[k - 1].x, seg[k - 1].y, 0.02));
+        edges.points.push_back(point(seg[k].x, seg[k].y, 0.02));
+      }
+    }
+    visualization_msgs::Marker label = base("names", i, visualization_msgs::Marker::TEXT_VIEW_FACING);
+    label.pose.position = point(n.x, n.y, 0.35 * s);
+    label.scale.z = 0.22 * s;
+    label.color = color(1.0f, 1.0f, 1.0f);
+    label.text = n.name;
+    array.markers.push_back(label);
+  }
+  array.markers.push_back(nodes);
+  array.markers.push_back(edges);
+  if (drive_.active && drive_.planner->map().fingerprint() == map.fingerprint())
+  {
+    visualization_msgs::Marker route = base("route", 0, visualization_msgs::Marker::LINE_STRIP);
+    route.scale.x = 0.08 * s;
+    route.color = color(0.1f, 0.9f, 0.2f);
+    for (const Point2& p : drive_.route.poses)
+      route.points.push_back(point(p.x, p.y, 0.06));
+    array.markers.push_back(route);
+  }
+  markers_pub_.publish(array);
+}
+}  // namespace lifelong_nav

@@ -1,0 +1,128 @@
+/// @file dqn_planner_ros.h
+/// ROS wrapper of the planner service (planner_service.h): serves a trained model on a topological map
+/// (docs/ros_api.md). Actions ~navigate (lifelong_nav/Navigate: drive to a node through the path follower) and
+/// ~train (lifelong_nav/Train: train or transfer-train on a background thread, swap when the new model tests at least
+/// as well); service ~plan (lifelong_nav/Plan); latched ~path (nav_msgs/Path, for the follower), ~current_node
+/// (std_msgs/String), ~served_map (std_msgs/String: the served map file) and ~topo_markers
+/// (visualization_msgs/MarkerArray); subscribes the follower's status and
+/// move_base_simple/goal (a pose clicked in rviz becomes a goal to the nearest destination).
+#pragma once
+
+#include <actionlib/client/simple_action_client.h>
+#include <actionlib/server/simple_action_server.h>
+#include <geometry_msgs/PoseStamped.h>
+#include <lifelong_nav/FollowerStatus.h>
+#include <lifelong_nav/NavigateAction.h>
+#include <lifelong_nav/Plan.h>
+#include <lifelong_nav/TrainAction.h>
+#include <nav_msgs/Path.h>
+#include <ros/ros.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+
+#include <atomic>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "lifelong_nav/planner_service.h"
+
+namespace lifelong_nav
+{
+class DqnPlannerRos
+{
+public:
+  /// `nh` for the follower's topics and move_base_simple/goal, `pnh` (~) for parameters, actions, service, topics.
+  DqnPlannerRos(const ros::NodeHandle& nh, const ros::NodeHandle& pnh);
+  ~DqnPlannerRos();
+
+  /// Read the parameters once, load (or train) the served model and start serving. Logs and returns false on error.
+  bool init();
+
+private:
+  /// The goal being driven.
+  struct Drive
+  {
+    bool active = false;
+    PlannedRoute route;
+    std::shared_ptr<const RoutePlanner> planner;  ///< the model (and map) the route came from
+    nav_msgs::Path path;
+    ros::Time sent;
+    bool status_seen = false;
+  };
+
+  /// A train job's outcome or progress, handed from its thread to the callback thread.
+  struct TrainShared
+  {
+    std::mutex mutex;
+    bool has_progress = false;
+    TrainProgress progress;
+    bool done = false;
+    TrainJobResult result;
+  };
+
+  bool readParameters();
+  bool loadOrTrain();
+  void advertise();
+
+  void onNavigateGoal();
+  void onNavigatePreempt();
+  void onFollowerStatus(const FollowerStatus::ConstPtr& msg);
+  void onClickedGoal(const geometry_msgs::PoseStamped::ConstPtr& msg);
+  bool onPlan(Plan::Request& req, Plan::Response& res);
+  void onTrainGoal();
+  void onTrainPreempt();
+  void onTimer();
+
+  void startTrainJob(const TrainGoalConstPtr& goal);
+  void finishTrainJob();
+  bool swapIn(const TrainJobResult& result, std::string& problem);
+
+  std::shared_ptr<const RoutePlanner> served() const;
+  /// The robot's node on `map`: the nearest within ~node_tolerance by tf, else the last node reached; -1 if none.
+  int robotNode(const TopoMap& map);
+  bool robotPose(double& x, double& y);
+  nav_msgs::Path toPath(const TopoMap& map, const PlannedRoute& route, const ros::Time& stamp) const;
+  void publishPath(const nav_msgs::Path& path);
+  void stopRobot();
+  void endDrive(bool success, const std::string& message);
+  void publishMarkers();
+  void publishServed();
+  void updateCurrentNode();
+
+  ros::NodeHandle nh_, pnh_;
+  tf2_ros::Buffer tf_buffer_;
+  tf2_ros::TransformListener tf_listener_;
+
+  // Parameters (config/dqn_planner.yaml has every default with its unit).
+  std::string map_path_, model_path_, model_out_, profile_, train_dir_, maps_dir_, record_path_, run_id_;
+  std::vector<std::string> extra_map_dirs_;
+  std::string global_frame_ = "map", base_frame_ = "base_footprint", status_topic_;
+  int seed_ = 0, train_feedback_every_ = 50;
+  double node_tolerance_ = 0.3, follower_timeout_ = 5.0, timer_rate_ = 10.0, marker_scale_ = 1.0;
+
+  mutable std::mutex served_mutex_;  ///< guards served_ (swapped by the callback thread, read by every handler)
+  std::shared_ptr<const RoutePlanner> served_;
+
+  std::unique_ptr<actionlib::SimpleActionServer<NavigateAction>> nav_server_;
+  std::unique_ptr<actionlib::SimpleActionServer<TrainAction>> train_server_;
+  std::unique_ptr<actionlib::SimpleActionClient<NavigateAction>> self_client_;
+  ros::ServiceServer plan_srv_;
+  ros::Publisher path_pub_, current_node_pub_, markers_pub_, served_pub_;
+  ros::Subscriber status_sub_, clicked_sub_;
+  ros::WallTimer timer_;
+
+  Drive drive_;
+  std::string last_node_ = "Home";  ///< the last node the robot was at (Home after start-up)
+  std::string published_node_;
+  ros::Time last_path_stamp_;
+
+  std::thread train_thread_;
+  std::shared_ptr<TrainShared> train_shared_;
+  std::shared_ptr<std::atomic<bool>> train_cancel_;
+  TrainGoalConstPtr pending_train_;  ///< accepted while a preempted job was still stopping
+  int train_jobs_ = 0;
+};
+}  // namespace lifelong_nav
