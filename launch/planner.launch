@@ -4,6 +4,7 @@
   <arg name="map" default="$(find lifelong_nav)/maps/house.yaml" doc="topological map file (docs/map_format.md)"/>
   <arg name="model" default="" doc="trained model; empty or missing: train the fast profile at start-up"/>
   <arg name="model_out" default="" doc="where the start-up training writes its model (default under ~train_dir)"/>
+  <arg name="train_dir" default="" doc="trained models and logs (default $ROS_HOME/lifelong_nav)"/>
   <arg name="extra_map_dirs" default="[]" doc="YAML list of further folders a train goal may name map files in"/>
   <node pkg="lifelong_nav" type="dqn_planner_node" name="dqn_planner" output="screen" respawn="true"
         respawn_delay="1">
@@ -12,6 +13,7 @@
     <param name="model" value="$(arg model)"/>
     <param name="model_out" value="$(arg model_out)"/>
     <param name="maps_dir" value="$(find lifelong_nav)/maps"/>
+    <param name="train_dir" value="$(arg train_dir)"/>
     <rosparam param="extra_map_dirs" subst_value="true">$(arg extra_map_dirs)</rosparam>
   </node>
 </launch>

@@ -5,10 +5,8 @@
   <arg name="world" default="" doc="simulator world file (docs/world_format.md); empty: the map's own `world:`"/>
   <arg name="model" default="" doc="trained model for the map; empty or missing: the planner trains one at start-up"/>
   <arg name="real_time_factor" default="1.0" doc="simulated seconds per wall second (0: as fast as possible)"/>
-  <arg name="history_dir" default="$(eval optenv('ROS_HOME', env('HOME') + '/.ros') + '/lifelong_nav/history')"
-       doc="the transfer manager's lifelong record, one folder per map change"/>
-  <arg name="map_dir" default="$(eval optenv('ROS_HOME', env('HOME') + '/.ros') + '/lifelong_nav/maps')"
-       doc="where update_map stores maps sent as YAML text"/>
+  <arg name="state_dir" default="$(eval optenv('ROS_HOME', env('HOME') + '/.ros') + '/lifelong_nav')"
+       doc="where the planner keeps trained models and the transfer manager its maps and lifelong record"/>
 
   <include file="$(find lifelong_nav)/launch/sim.launch">
     <arg name="world" value="$(arg world)"/>
@@ -22,13 +20,14 @@
   <include file="$(find lifelong_nav)/launch/planner.launch">
     <arg name="map" value="$(arg map)"/>
     <arg name="model" value="$(arg model)"/>
-    <arg name="extra_map_dirs" value="[$(arg map_dir)]"/>
+    <arg name="train_dir" value="$(arg state_dir)"/>
+    <arg name="extra_map_dirs" value="[$(arg state_dir)/maps]"/>
   </include>
   <node pkg="lifelong_nav" type="transfer_manager" name="transfer_manager" output="screen">
     <rosparam command="load" file="$(find lifelong_nav)/config/transfer_manager.yaml"/>
     <param name="maps_dir" value="$(find lifelong_nav)/maps"/>
-    <param name="map_dir" value="$(arg map_dir)"/>
-    <param name="history_dir" value="$(arg history_dir)"/>
+    <param name="map_dir" value="$(arg state_dir)/maps"/>
+    <param name="history_dir" value="$(arg state_dir)/history"/>
   </node>
   <!-- The TurtleBot3 Burger model for rviz: base_footprint -> base_link -> wheels, base_scan. -->
   <param name="robot_description" textfile="$(find lifelong_nav)/urdf/turtlebot3_burger.urdf"/>

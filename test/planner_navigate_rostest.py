@@ -1,0 +1,116 @@
+#!/usr/bin/python3
+"""rostest of the planner stack on the house (test/planner_navigate.test): Home->D5 and Home->D4 arrive within
+0.1 m with zero contacts; unknown goals, waypoint goals and unknown starts are refused naming the culprit; a cancel
+mid-route stops the robot within 1 s of sim time; the plan service agrees with plan_route on every pair."""
+import json
+import math
+import os
+import subprocess
+import sys
+import unittest
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from stack_testing import StackClient, load_nodes, state_name, wait_until  # noqa: E402
+
+import rospy  # noqa: E402
+import rostest  # noqa: E402
+from actionlib_msgs.msg import GoalStatus  # noqa: E402
+from lifelong_nav.msg import NavigateGoal  # noqa: E402
+
+ARRIVAL_TOLERANCE = 0.1  # m
+
+
+class PlannerNavigate(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("planner_navigate_rostest")
+        cls.map_path = rospy.get_param("~map")
+        cls.model = rospy.get_param("~model")
+        cls.nodes = load_nodes(cls.map_path)
+        cls.stack = StackClient()
+
+    def drive(self, goal, expected_route):
+        contacts = self.stack.collisions
+        state, result, feedback = self.stack.navigate(goal)
+        self.assertEqual(state, GoalStatus.SUCCEEDED, "%s: %s %s" % (goal, state_name(state), result.message))
+        self.assertTrue(result.success)
+        self.assertEqual(list(result.node_path), expected_route)
+        self.assertEqual(len(result.path.poses) > 0, True)
+        wait_until(lambda: self.stack.odom_log[-1][3] < 1e-3, what="the robot to stand still")
+        x, y = self.stack.position()
+        d = math.hypot(x - self.nodes[goal]["x"], y - self.nodes[goal]["y"])
+        self.assertLess(d, ARRIVAL_TOLERANCE, "%s: stopped %.3f m from the goal" % (goal, d))
+        self.assertEqual(self.stack.collisions, contacts, "%s: contacts while driving" % goal)
+        self.assertTrue(feedback, "no feedback")
+        self.assertTrue(all(0.0 <= f.progress <= 1.0 for f in feedback))
+        self.assertEqual(feedback[0].next_node, expected_route[1])
+        wait_until(lambda: self.stack.current_node == goal, 30, "current_node %s" % goal)
+        return result
+
+    def test_1_home_to_d5_and_back_home_then_d4(self):
+        self.drive("D5", ["Home", "V1", "V2", "V3", "D5"])
+        result = self.drive("Home", ["D5", "V3", "V2", "V1", "Home"])
+        self.assertIn("parent chain", result.message)
+        self.drive("D4", ["Home", "V1", "V2", "V3", "D4"])
+        self.drive("Home", ["D4", "V3", "V2", "V1", "Home"])
+        self.assertEqual(self.stack.collisions, 0)
+
+    def test_2_bad_goals_name_the_culprit(self):
+        for goal, start, words in (("Garage7", "", ["unknown goal", "Garage7"]),
+                                   ("V2", "", ["V2", "waypoint"]),
+                                   ("D5", "Cellar", ["unknown start", "Cellar"]),
+                                   ("U", "", ["'U'"])):
+            state, result, _ = self.stack.navigate(goal, start)
+            self.assertEqual(state, GoalStatus.ABORTED, goal)
+            self.assertFalse(result.success)
+            for w in words:
+                self.assertIn(w, result.message)
+            plan = self.stack.plan(start or "Home", goal)
+            self.assertFalse(plan.success)
+            for w in words:
+                self.assertIn(w, plan.message)
+
+    def test_3_cancel_mid_route_stops_within_one_sim_second(self):
+        started = []
+        self.stack.nav.send_goal(NavigateGoal(goal="D7"), feedback_cb=lambda f: started.append(f.progress))
+        wait_until(lambda: started and started[-1] > 0.3, what="the drive to be under way")
+        cancel_at = rospy.Time.now().to_sec()
+        self.stack.nav.cancel_goal()
+        wait_until(lambda: self.stack.nav.get_state() == GoalStatus.PREEMPTED, 30, "the goal to be preempted")
+        self.assertIn("cancel", self.stack.nav.get_result().message)
+        wait_until(lambda: self.stack.odom_log[-1][0] > cancel_at + 2.0, what="2 s of sim time after the cancel")
+        moving = [t for (t, _, _, v) in self.stack.odom_log if t > cancel_at + 1.0 and v > 1e-3]
+        self.assertEqual(moving, [], "still moving more than 1 s (sim) after the cancel")
+        # Back home for the next test.
+        state, result, _ = self.stack.navigate("Home")
+        self.assertEqual(state, GoalStatus.SUCCEEDED, result.message)
+
+    def test_4_plan_agrees_with_plan_route_on_every_pair(self):
+        tool = os.path.join(os.environ.get("LN_BUILD_DIR", ""), "devel", "lib", "lifelong_nav", "plan_route")
+        if not os.access(tool, os.X_OK):
+            tool = "plan_route"
+        starts = ["Home"] + [n for n, v in self.nodes.items() if v["kind"] == "destination"]
+        goals = starts[1:]
+        pairs = 0
+        for s in starts:
+            for g in goals:
+                if s == g:
+                    continue
+                plan = self.stack.plan(s, g)
+                out = subprocess.run([tool, "--map", self.map_path, "--model", self.model, "--start", s, "--goal", g],
+                                     stdout=subprocess.PIPE, stderr=subprocess.PIPE, universal_newlines=True)
+                ref = json.loads(out.stdout.strip().splitlines()[-1])
+                self.assertEqual(plan.success, ref["success"], (s, g))
+                self.assertEqual(list(plan.node_path), ref["node_path"] if ref["success"] else [], (s, g))
+                if ref["success"]:
+                    pts = [[p.pose.position.x, p.pose.position.y] for p in plan.path.poses]
+                    self.assertEqual(len(pts), len(ref["poses"]), (s, g))
+                    for a, b in zip(pts, ref["poses"]):
+                        self.assertAlmostEqual(a[0], b[0], places=9)
+                        self.assertAlmostEqual(a[1], b[1], places=9)
+                pairs += 1
+        self.assertEqual(pairs, 64)  # (1 + 8 destinations) x 8 goals, minus start == goal
+
+
+if __name__ == "__main__":
+    rostest.rosrun("lifelong_nav", "planner_navigate_rostest", PlannerNavigate, sys.argv)

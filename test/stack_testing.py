@@ -1,0 +1,118 @@
+"""What the planner-stack rostests share: a client of dqn_planner, tb3_sim and transfer_manager that waits in wall
+time (the stack runs on sim time, faster than real time) and records what a user would look at."""
+import math
+import pkgutil
+import threading
+import time
+
+import lifelong_nav
+
+# When src/ comes first on PYTHONPATH the source package hides the generated msg/srv modules of the devel space;
+# let the package span both (what catkin's generated __init__.py does).
+lifelong_nav.__path__ = pkgutil.extend_path(lifelong_nav.__path__, "lifelong_nav")
+import actionlib  # noqa: E402
+import rospy  # noqa: E402
+import yaml  # noqa: E402
+from actionlib_msgs.msg import GoalStatus  # noqa: E402
+from lifelong_nav.msg import NavigateAction, NavigateGoal, TrainAction, TrainGoal  # noqa: E402
+from lifelong_nav.srv import AddObstacle, Plan, UpdateMap  # noqa: E402
+from nav_msgs.msg import Odometry  # noqa: E402
+from std_msgs.msg import String, UInt32  # noqa: E402
+
+WALL_TIMEOUT = 240.0  # s of wall time for any one wait
+
+
+def state_name(state):
+    return actionlib.get_name_of_constant(GoalStatus, state)
+
+
+def wait_until(predicate, timeout=WALL_TIMEOUT, what="condition"):
+    deadline = time.time() + timeout
+    while time.time() < deadline and not rospy.is_shutdown():
+        if predicate():
+            return
+        time.sleep(0.02)
+    raise AssertionError("timed out after %.0f s waiting for %s" % (timeout, what))
+
+
+def load_nodes(map_path):
+    with open(map_path) as f:
+        return {n["name"]: n for n in yaml.safe_load(f)["nodes"]}
+
+
+class StackClient(object):
+    """Actions, services and topics of the stack; every wait is bounded in wall time."""
+
+    def __init__(self):
+        self.lock = threading.Lock()
+        self.odom = None
+        self.odom_log = []  # (sim time, x, y, linear speed)
+        self.collisions = None
+        self.current_node = None
+        self.served_map = None
+        rospy.Subscriber("/odom", Odometry, self._on_odom, queue_size=50)
+        rospy.Subscriber("/tb3_sim/collisions", UInt32, self._on_collisions, queue_size=1)
+        rospy.Subscriber("/dqn_planner/current_node", String, self._on_node, queue_size=1)
+        rospy.Subscriber("/dqn_planner/served_map", String, self._on_served, queue_size=1)
+        self.nav = actionlib.SimpleActionClient("/dqn_planner/navigate", NavigateAction)
+        self.train_client = actionlib.SimpleActionClient("/dqn_planner/train", TrainAction)
+        wait_until(lambda: self.nav.wait_for_server(rospy.Duration(0.5)), what="dqn_planner/navigate")
+        wait_until(lambda: self.train_client.wait_for_server(rospy.Duration(0.5)), what="dqn_planner/train")
+        wait_until(lambda: self.odom is not None and self.collisions is not None and self.served_map,
+                   what="odom, tb3_sim/collisions and dqn_planner/served_map")
+        self.plan_srv = rospy.ServiceProxy("/dqn_planner/plan", Plan)
+        self.add_obstacle_srv = rospy.ServiceProxy("/tb3_sim/add_obstacle", AddObstacle)
+
+    def _on_odom(self, msg):
+        with self.lock:
+            p = msg.pose.pose.position
+            self.odom = msg
+            self.odom_log.append((msg.header.stamp.to_sec(), p.x, p.y,
+                                  math.hypot(msg.twist.twist.linear.x, msg.twist.twist.angular.z)))
+
+    def _on_collisions(self, msg):
+        self.collisions = msg.data
+
+    def _on_node(self, msg):
+        self.current_node = msg.data
+
+    def _on_served(self, msg):
+        self.served_map = msg.data
+
+    def position(self):
+        with self.lock:
+            p = self.odom.pose.pose.position
+            return p.x, p.y
+
+    def navigate(self, goal, start="", timeout=WALL_TIMEOUT, on_feedback=None):
+        """(final state, result, feedback messages) of one navigate goal."""
+        feedback = []
+
+        def fb(f):
+            feedback.append(f)
+            if on_feedback:
+                on_feedback(f)
+
+        self.nav.send_goal(NavigateGoal(goal=goal, start=start), feedback_cb=fb)
+        wait_until(lambda: self.nav.get_state() not in (GoalStatus.PENDING, GoalStatus.ACTIVE), timeout,
+                   "the navigate goal %s" % goal)
+        return self.nav.get_state(), self.nav.get_result(), feedback
+
+    def plan(self, start, goal):
+        rospy.wait_for_service("/dqn_planner/plan", 30.0)
+        return self.plan_srv(start=start, goal=goal)
+
+    def update_map(self, **request):
+        rospy.wait_for_service("/transfer_manager/update_map", 60.0)
+        return rospy.ServiceProxy("/transfer_manager/update_map", UpdateMap)(**request)
+
+    def add_obstacle(self, **box):
+        rospy.wait_for_service("/tb3_sim/add_obstacle", 30.0)
+        return self.add_obstacle_srv(**box)
+
+    def train(self, wait=True, **goal):
+        self.train_client.send_goal(TrainGoal(**goal))
+        if wait:
+            wait_until(lambda: self.train_client.get_state() not in (GoalStatus.PENDING, GoalStatus.ACTIVE),
+                       what="the train goal")
+        return self.train_client.get_state(), self.train_client.get_result()
