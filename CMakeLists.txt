@@ -47,7 +47,8 @@ endfunction()
 #   transfer: beta-decay transfer learning core + transfer tool
 #   sim:      ROS-free Bullet world + tb3_sim_node / path_follower_node
 #   apps:     route planning from a trained model (plan_route) and the demo
-set(LN_AREAS core dqn transfer sim apps CACHE STRING "Areas to build (cmake/<area>.cmake)")
+#   python:   the Python binding of the core, lifelong_nav._core (needs core, dqn, transfer and sim)
+set(LN_AREAS core dqn transfer sim apps python CACHE STRING "Areas to build (cmake/<area>.cmake)")
 foreach(area ${LN_AREAS})
   include(cmake/${area}.cmake)
 endforeach()
