@@ -19,6 +19,7 @@ from collections import deque
 
 import numpy as np
 
+from lifelong_nav.files import read_input
 from lifelong_nav.topomap import Node, dump_map
 from lifelong_nav.world import World, boxes_from_grid, dump_world
 
@@ -29,7 +30,7 @@ DIRS = (NORTH, EAST, SOUTH, WEST)
 DIR_NAME = {NORTH: "north", EAST: "east", SOUTH: "south", WEST: "west"}
 
 
-class MazeError(Exception):
+class MazeError(ValueError):
     """A grid that is not a Moving AI map, not a cell maze, has a loop, or cannot give K goals."""
 
 
@@ -391,11 +392,7 @@ def _describe_cell(cell):
 
 
 def load_grid(path):
-    try:
-        with open(path, "rb") as f:
-            data = f.read()
-    except (IOError, OSError) as exc:
-        raise MazeError("%s: cannot read grid file (%s)" % (path, exc.strerror or exc))
+    data = read_input(path, "grid file", MazeError)
     try:
         text = data.decode("ascii")
     except UnicodeDecodeError:

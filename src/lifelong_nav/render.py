@@ -4,10 +4,12 @@
   ordered left / forward / right, kinds coloured, branch letters L/F/R on the edges.
 * :func:`render_floor_plan` — the map over its world: walls, obstacles, node poses, and edges
   following their via points.
+
+:func:`render_both` writes the two together (render_map); :func:`tree_figure` and :func:`floor_plan_figure` draw
+without writing, and :func:`png` turns a figure into content for :func:`lifelong_nav.files.write_atomic`.
 """
 
 import math
-import os
 
 import matplotlib
 
@@ -15,6 +17,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.collections import LineCollection, PolyCollection  # noqa: E402
 from matplotlib.patches import Polygon  # noqa: E402
+
+from lifelong_nav.files import write_atomic  # noqa: E402
 
 KIND_COLOURS = {"home": "#f4b400", "waypoint": "#8ab4f8", "destination": "#f28b82"}
 KIND_EDGE = {"home": "#8a6500", "waypoint": "#1a5bb8", "destination": "#a50e0e"}
@@ -60,6 +64,12 @@ def tree_layout(topo):
 
 def render_tree(topo, path, dpi=110):
     """Write the tree drawing of ``topo`` to ``path`` (PNG)."""
+    fig, dpi = tree_figure(topo, dpi)
+    _save(fig, path, dpi)
+
+
+def tree_figure(topo, dpi=110):
+    """The tree drawing of ``topo``: (figure, dpi), the dpi capped for very large trees."""
     pos, leaves = tree_layout(topo)
     depth = topo.depth
     big = topo.num_nodes > 40
@@ -99,7 +109,7 @@ def render_tree(topo, path, dpi=110):
     ax.set_title(_title(topo) + ", depth %d" % depth, fontsize=10)
     _legend(ax, topo)
     fig.tight_layout()
-    _save(fig, path, dpi)
+    return fig, dpi
 
 
 def render_floor_plan(topo, world, path, dpi=110, labels=True, rooms=None):
@@ -107,6 +117,23 @@ def render_floor_plan(topo, world, path, dpi=110, labels=True, rooms=None):
 
     ``rooms``: optional (label, x0, y0, x1, y1) rectangles whose labels are written in their corner.
     """
+    _save(floor_plan_figure(topo, world, labels, rooms), path, dpi)
+
+
+def render_both(topo, world, tree_path, plan_path, labels=True, rooms=None, inputs=()):
+    """Write the tree and the floor plan together: both PNGs or neither (files.write_atomic; ``inputs`` are the
+    files the drawing came from, which neither output may overwrite)."""
+    tree, tree_dpi = tree_figure(topo)
+    plan = floor_plan_figure(topo, world, labels, rooms)
+    try:
+        write_atomic([(tree_path, png(tree, tree_dpi)), (plan_path, png(plan))], inputs)
+    finally:
+        plt.close(tree)
+        plt.close(plan)
+
+
+def floor_plan_figure(topo, world, labels=True, rooms=None):
+    """The floor plan of ``topo`` over ``world`` (or None: nodes and edges only) as a figure."""
     x0, y0, x1, y1 = world.bounds() if world is not None and world.boxes() else _node_bounds(topo)
     nx0, ny0, nx1, ny1 = _node_bounds(topo)
     x0, y0, x1, y1 = min(x0, nx0), min(y0, ny0), max(x1, nx1), max(y1, ny1)
@@ -156,7 +183,7 @@ def render_floor_plan(topo, world, path, dpi=110, labels=True, rooms=None):
     ax.set_title(_title(topo), fontsize=10)
     _legend(ax, topo, loc="best")
     fig.tight_layout()
-    _save(fig, path, dpi)
+    return fig
 
 
 def _node_bounds(topo):
@@ -165,14 +192,14 @@ def _node_bounds(topo):
     return min(xs), min(ys), max(xs), max(ys)
 
 
+def png(fig, dpi=110):
+    """Content for files.write_atomic: the figure as PNG."""
+    return lambda f: fig.savefig(f, dpi=dpi, format="png")
+
+
 def _save(fig, path, dpi):
-    """Save atomically: a temp PNG renamed over ``path``."""
-    d = os.path.dirname(os.path.abspath(path))
-    tmp = os.path.join(d, ".%s.tmp%d.png" % (os.path.basename(path), os.getpid()))
+    """Save atomically (files.write_atomic) and close the figure."""
     try:
-        fig.savefig(tmp, dpi=dpi)
-        os.replace(tmp, path)
+        write_atomic([(path, png(fig, dpi))])
     finally:
         plt.close(fig)
-        if os.path.exists(tmp):
-            os.unlink(tmp)

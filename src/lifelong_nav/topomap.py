@@ -1,33 +1,28 @@
-"""Topological map of docs/map_format.md, loaded and validated in Python (ROS-free).
+"""Topological maps of docs/map_format.md in Python (ROS-free): a name-based view of the C++ core's map, the YAML
+writer of generated maps, and a geometry check of the branch labels.
 
-The C++ ``TopoMap`` loader is the strict reference; this module mirrors its rules so that the
-renderer, the maze tool and the rospy transfer manager refuse the same files with messages that
-name the file and the node at fault.
+Loading and validation are the core's (``lifelong_nav._core.TopoMap``, the one loader the C++ tools use too), so
+the renderer, the map generators and the C++ tools accept and refuse the same files with the same message naming
+the file and the node. The view adds what Python code wants: nodes by name, parents and children as names, and
+poses as (x, y) tuples; distances, paths and edge polylines come from the core as well.
 
 State order is file order; the virtual unknown state ``U`` is appended last.
 """
 
 import math
-import os
-import re
-from collections import deque
 
-import yaml
+from lifelong_nav import _core
+from lifelong_nav.files import check_input
 
 KINDS = ("home", "waypoint", "destination")
 BRANCHES = ("left", "right", "forward")
 UNKNOWN = "U"
-_NAME_RE = re.compile(r"^[A-Za-z0-9_]+$")
-_TOP_KEYS = {"name", "frame_id", "world", "description", "nodes"}  # as the C++ loader
-_NODE_KEYS = {"name", "kind", "x", "y", "parent", "branch", "via", "description"}
 
-
-class MapError(Exception):
-    """A map file that is missing, not YAML or violates the map contract."""
+MapError = _core.MapError  # a ValueError whose message is the core's
 
 
 class Node(object):
-    """One place of the map. ``x``/``y`` in metres in the map frame."""
+    """One place of the map. ``x``/``y`` in metres in the map frame; ``parent`` and ``branch`` are names."""
 
     __slots__ = ("name", "kind", "x", "y", "parent", "branch", "via", "index", "children", "depth")
 
@@ -39,9 +34,9 @@ class Node(object):
         self.parent = parent  # parent name, None for Home
         self.branch = branch  # branch under the parent, None for Home
         self.via = [tuple(p) for p in (via or [])]  # corridor corners from the parent, metres
-        self.index = -1  # state index
-        self.children = {}  # branch -> child name
-        self.depth = 0  # edges from Home
+        self.index = -1  # state index (loaded maps)
+        self.children = {}  # branch -> child name (loaded maps)
+        self.depth = 0  # edges from Home (loaded maps)
 
     @property
     def pose(self):
@@ -52,44 +47,51 @@ class Node(object):
 
 
 class TopoMap(object):
-    """A validated topological tree. Use :func:`load_map` or :func:`from_yaml`."""
+    """A validated topological tree by names, over the core's map (``core``). Use :func:`load_map` or
+    :func:`from_yaml`."""
 
-    def __init__(self, name, frame_id, nodes, world=None, source="<map>"):
-        self.name = name
-        self.frame_id = frame_id
-        self.nodes = list(nodes)  # file order == state order
-        self.world = world  # absolute world file path or None
-        self.source = source
+    def __init__(self, core):
+        self.core = core
+        self.name = core.name
+        self.frame_id = core.frame_id
+        self.world = core.world_path or None  # the world file's path (relative to the map file's folder) or None
+        self.source = core.source
+        self.nodes = []  # file order == state order
+        for i, cn in enumerate(core.nodes):
+            n = Node(cn.name, cn.kind, cn.x, cn.y, core.state_name(cn.parent) if cn.parent >= 0 else None, cn.branch,
+                     cn.via)
+            n.index, n.depth = i, cn.depth
+            n.children = {b: core.state_name(c) for b, c in sorted(cn.children.items(), key=lambda bc: bc[1])}
+            self.nodes.append(n)
         self.by_name = {n.name: n for n in self.nodes}
-        for i, n in enumerate(self.nodes):
-            n.index = i
-        self.home = next(n for n in self.nodes if n.kind == "home")
-        self.goals = [n for n in self.nodes if n.kind == "destination"]
+        self.home = self.nodes[core.home]
+        self.goals = [self.nodes[g] for g in core.goals]
+        self._distances = None
 
     # -- counts (docs/map_format.md: |S| counts U) --------------------------------------------------------
     @property
     def num_nodes(self):
-        return len(self.nodes)
+        return self.core.num_nodes
 
     @property
     def num_states(self):
-        return len(self.nodes) + 1
+        return self.core.num_states
 
     @property
     def num_goals(self):
-        return len(self.goals)
+        return self.core.num_goals
 
     @property
     def num_waypoints(self):
-        return sum(1 for n in self.nodes if n.kind == "waypoint")
+        return self.core.num_waypoints
 
     @property
     def depth(self):
-        return max(n.depth for n in self.nodes)
+        return self.core.depth
 
     def state_names(self):
         """Names of all states in state order, U last."""
-        return [n.name for n in self.nodes] + [UNKNOWN]
+        return _core.state_names(self.core, list(range(self.num_states)))
 
     def summary(self):
         return {
@@ -101,216 +103,51 @@ class TopoMap(object):
             "depth": self.depth,
         }
 
-    # -- tree queries --------------------------------------------------------------------------
-    def neighbours(self, name):
-        n = self.by_name[name]
-        out = list(n.children.values())
-        if n.parent is not None:
-            out.append(n.parent)
-        return out
+    # -- tree queries (the core's TreeDistances and routePoses) ------------------------------------------------
+    def state(self, name):
+        """State index of a node name; KeyError naming the map when there is none."""
+        s = self.core.find(name)
+        if s < 0 or s == self.core.unknown_state:
+            raise KeyError("no node named '%s' in %s" % (name, self.source))
+        return s
+
+    def _tree(self):
+        if self._distances is None:
+            self._distances = _core.TreeDistances(self.core)
+        return self._distances
 
     def distances(self, start):
-        """BFS tree distance (edges) from node ``start`` to every node, as a dict name -> int."""
-        if start not in self.by_name:
-            raise KeyError("no node named '%s' in %s" % (start, self.source))
-        dist = {start: 0}
-        queue = deque([start])
-        while queue:
-            cur = queue.popleft()
-            for nb in self.neighbours(cur):
-                if nb not in dist:
-                    dist[nb] = dist[cur] + 1
-                    queue.append(nb)
-        return dist
+        """Tree distance (edges) from node ``start`` to every node, as a dict name -> int."""
+        s, tree = self.state(start), self._tree()
+        return {n.name: tree.distance(s, n.index) for n in self.nodes}
 
     def distance(self, a, b):
-        return self.distances(a)[b]
+        return self._tree().distance(self.state(a), self.state(b))
 
     def path(self, a, b):
         """Node names on the unique tree path from ``a`` to ``b`` (both included)."""
-        up_a = self._ancestors(a)
-        up_b = self._ancestors(b)
-        common = set(up_a) & set(up_b)
-        meet = next(n for n in up_a if n in common)
-        head = up_a[: up_a.index(meet) + 1]
-        tail = up_b[: up_b.index(meet)]
-        return head + list(reversed(tail))
-
-    def _ancestors(self, name):
-        out = [name]
-        while self.by_name[out[-1]].parent is not None:
-            out.append(self.by_name[out[-1]].parent)
-        return out
+        return _core.state_names(self.core, self._tree().path(self.state(a), self.state(b)))
 
     def edge_polyline(self, child):
         """Metric polyline parent -> via points -> child for the edge into ``child``."""
         n = self.by_name[child]
-        p = self.by_name[n.parent]
-        return [p.pose] + list(n.via) + [n.pose]
+        return _core.route_poses(self.core, [self.state(n.parent), n.index])
 
     def edges(self):
         """(parent, child) name pairs in file order of the child."""
         return [(n.parent, n.name) for n in self.nodes if n.parent is not None]
 
 
-def _fail(source, msg):
-    raise MapError("%s: %s" % (source, msg))
-
-
-def _number(source, where, key, value):
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        _fail(source, "%s: '%s' must be a number, got %r" % (where, key, value))
-    if not math.isfinite(value):
-        _fail(source, "%s: '%s' must be finite, got %r" % (where, key, value))
-    return float(value)
-
-
-def from_yaml(text, source="<yaml>", base_dir=None):
-    """Parse and validate map YAML text. ``source`` names it in errors; ``base_dir`` resolves ``world``."""
-    try:
-        doc = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        _fail(source, "not valid YAML (%s)" % str(exc).replace("\n", " "))
-    if doc is None:
-        _fail(source, "empty map file")
-    if not isinstance(doc, dict):
-        _fail(source, "top level must be a mapping with 'nodes', got %s" % type(doc).__name__)
-    unknown = sorted(str(k) for k in doc if k not in _TOP_KEYS)
-    if unknown:
-        _fail(source, "unknown top-level key '%s'" % unknown[0])
-    name = doc.get("name", os.path.splitext(os.path.basename(source))[0])
-    if not isinstance(name, str) or not name:
-        _fail(source, "'name' must be a non-empty string")
-    frame_id = doc.get("frame_id", "map")
-    if not isinstance(frame_id, str) or not frame_id:
-        _fail(source, "'frame_id' must be a non-empty string")
-    world = doc.get("world")
-    if world is not None:
-        if not isinstance(world, str) or not world:
-            _fail(source, "'world' must be a file name")
-        if not os.path.isabs(world):
-            world = os.path.normpath(os.path.join(base_dir or os.getcwd(), world))
-    raw = doc.get("nodes")
-    if raw is None:
-        _fail(source, "missing 'nodes'")
-    if not isinstance(raw, list):
-        _fail(source, "'nodes' must be a list")
-    if not raw:
-        _fail(source, "'nodes' is empty")
-
-    nodes = []
-    for i, item in enumerate(raw):
-        where = "node #%d" % i
-        if not isinstance(item, dict):
-            _fail(source, "%s: must be a mapping" % where)
-        nm = item.get("name")
-        if nm is None:
-            _fail(source, "%s: missing 'name'" % where)
-        if not isinstance(nm, str) or not _NAME_RE.match(nm):
-            _fail(source, "%s: bad name %r (must match [A-Za-z0-9_]+)" % (where, nm))
-        where = "node '%s'" % nm
-        if nm == UNKNOWN:
-            _fail(source, "%s: the name 'U' is reserved for the unknown state" % where)
-        bad = sorted(str(k) for k in item if k not in _NODE_KEYS)
-        if bad:
-            _fail(source, "%s: unknown key '%s'" % (where, bad[0]))
-        kind = item.get("kind")
-        if kind not in KINDS:
-            _fail(source, "%s: bad kind %r (must be one of %s)" % (where, kind, ", ".join(KINDS)))
-        for key in ("x", "y"):
-            if key not in item:
-                _fail(source, "%s: missing '%s'" % (where, key))
-        x = _number(source, where, "x", item["x"])
-        y = _number(source, where, "y", item["y"])
-        parent = item.get("parent")
-        branch = item.get("branch")
-        if kind == "home":
-            if parent is not None or branch is not None:
-                _fail(source, "%s: the home node must have no parent or branch" % where)
-        else:
-            if parent is None:
-                _fail(source, "%s: missing 'parent'" % where)
-            if not isinstance(parent, str):
-                _fail(source, "%s: parent must be a node name, got %r" % (where, parent))
-            if branch not in BRANCHES:
-                _fail(source, "%s: bad branch %r (must be one of %s)" % (where, branch, ", ".join(BRANCHES)))
-        via = item.get("via", [])
-        if via is None:
-            via = []
-        if not isinstance(via, list):
-            _fail(source, "%s: 'via' must be a list of [x, y] points" % where)
-        if via and kind == "home":
-            _fail(source, "%s: the home node cannot have 'via' points" % where)
-        pts = []
-        for j, p in enumerate(via):
-            if not isinstance(p, (list, tuple)) or len(p) != 2:
-                _fail(source, "%s: via point #%d must be [x, y]" % (where, j))
-            pts.append((_number(source, where, "via[%d].x" % j, p[0]), _number(source, where, "via[%d].y" % j, p[1])))
-        nodes.append(Node(nm, kind, x, y, parent, branch, pts))
-
-    seen = {}
-    for n in nodes:
-        if n.name in seen:
-            _fail(source, "node '%s': duplicate name" % n.name)
-        seen[n.name] = n
-    homes = [n for n in nodes if n.kind == "home"]
-    if not homes:
-        _fail(source, "no home node")
-    if len(homes) > 1:
-        _fail(source, "node '%s': a second home node (first is '%s')" % (homes[1].name, homes[0].name))
-    if not any(n.kind == "destination" for n in nodes):
-        _fail(source, "no destination node")
-    for n in nodes:
-        if n.parent is None:
-            continue
-        if n.parent not in seen:
-            _fail(source, "node '%s': unknown parent '%s'" % (n.name, n.parent))
-        if n.parent == n.name:
-            _fail(source, "node '%s': is its own parent (cycle)" % n.name)
-        p = seen[n.parent]
-        if p.kind == "destination":
-            _fail(source, "node '%s': parent '%s' is a destination; destinations are leaves" % (n.name, p.name))
-        if n.branch in p.children:
-            _fail(source, "node '%s': parent '%s' already has child '%s' on branch %s"
-                  % (n.name, p.name, p.children[n.branch], n.branch))
-        p.children[n.branch] = n.name
-    # Every node must be reachable from Home through the children links (breadth first, so that
-    # deep maps cost O(N)); a node that is not sits on, or hangs below, a cycle of parents.
-    home = homes[0]
-    home.depth = 0
-    reached = {home.name}
-    queue = deque([home])
-    while queue:
-        cur = queue.popleft()
-        for child in cur.children.values():
-            c = seen[child]
-            if c.name not in reached:
-                reached.add(c.name)
-                c.depth = cur.depth + 1
-                queue.append(c)
-    for n in nodes:
-        if n.name in reached:
-            continue
-        chain = [n.name]
-        cur = n
-        while cur.parent not in chain:
-            chain.append(cur.parent)
-            cur = seen[cur.parent]
-        _fail(source, "node '%s': cycle through parents (%s), not reachable from '%s'"
-              % (n.name, " -> ".join(chain + [cur.parent]), home.name))
-    return TopoMap(name, frame_id, nodes, world, source)
+def from_yaml(text, source="<yaml>"):
+    """Parse and validate map YAML text (the core's TopoMap.from_yaml); ``source`` names it in errors. A relative
+    ``world`` stays as written."""
+    return TopoMap(_core.TopoMap.from_yaml(text, source))
 
 
 def load_map(path):
-    """Load and validate a map file; raises :class:`MapError` naming the file and the node."""
-    try:
-        with open(path, "r") as f:
-            text = f.read()
-    except (IOError, OSError) as exc:
-        raise MapError("%s: cannot read map file (%s)" % (path, exc.strerror or exc))
-    except UnicodeDecodeError:
-        raise MapError("%s: not a text file" % path)
-    return from_yaml(text, source=path, base_dir=os.path.dirname(os.path.abspath(path)))
+    """Load and validate a map file (the core's TopoMap.load); raises :class:`MapError` naming the file and the node."""
+    check_input(path, "map file", MapError)
+    return TopoMap(_core.TopoMap.load(path))
 
 
 def _fmt(v):
@@ -345,30 +182,6 @@ def dump_map(name, nodes, world=None, frame_id="map", header=None, comments=None
             line += "  # " + comments[n.name]
         lines.append(line)
     return "\n".join(lines) + "\n"
-
-
-def write_atomic(path, text):
-    """Write ``text`` to ``path`` through a temporary file and a rename: never a partial file."""
-    write_atomic_many([(path, text)])
-
-
-def write_atomic_many(files):
-    """Write several (path, text) files: all temporaries first, then the renames, so that a
-    failure (disk full, permissions) leaves every target untouched."""
-    temps = []
-    try:
-        for path, text in files:
-            d = os.path.dirname(os.path.abspath(path))
-            tmp = os.path.join(d, ".%s.tmp%d" % (os.path.basename(path), os.getpid()))
-            temps.append((tmp, path))
-            with open(tmp, "w") as f:
-                f.write(text)
-        for tmp, path in temps:
-            os.replace(tmp, path)
-    finally:
-        for tmp, _ in temps:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
 
 
 def branch_mismatches(topo, tolerance_deg=30.0):

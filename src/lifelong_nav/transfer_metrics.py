@@ -1,12 +1,12 @@
-"""β-decay transfer learning metrics (docs/transfer.md), ROS-free.
+"""β-decay transfer learning metrics for the published tables (docs/transfer.md), ROS-free.
 
 What is here:
 
-* β₀ from two topological map files (states matched by name, ``U`` matches ``U``; optionally by
-  position too when names differ) -- paper eq. 7.
-* Taylor & Stone transfer metrics from a run's CSV files: jumpstart, time-to-threshold,
-  time-to-converge (``None`` when never reached).
-* Mean and 95 % t-interval over seeds.
+* β₀ of a map change (paper eq. 7) and the Taylor & Stone metrics jumpstart, time-to-threshold and time-to-converge
+  (``None`` when never reached): the core's own functions (``lifelong_nav._core``: StateMatching, jumpstart,
+  timeToThreshold, timeToConverge, MovingSuccess), the ones the ``transfer`` tool's JSON reports, with the same
+  tolerances and defaults.
+* Reading a run's CSV files, mean and 95 % t-interval over seeds (report aggregation, Python's own).
 * Plots (matplotlib, Agg backend): training success curves TL vs non-TL with bands (paper Fig. 16)
   and testing success vs episodes (paper Table 6).
 
@@ -25,18 +25,20 @@ Run as a tool: ``python3 -m lifelong_nav.transfer_metrics beta0 SOURCE.yaml TARG
 """
 
 import csv
+import io
 import json
 import math
 import os
 import sys
-import tempfile
 
-import yaml
+from lifelong_nav import _core
+from lifelong_nav.files import read_input, write_atomic
+from lifelong_nav.topomap import TopoMap, load_map
 
 UNKNOWN = "U"
-DEFAULT_THRESHOLD = 0.425  # the paper's training success threshold (house, after 1800 episodes)
-DEFAULT_WINDOW = 100  # episodes in the jumpstart and in the moving training success
-DEFAULT_POSITION_TOLERANCE = 0.05  # m, two nodes closer than this are "the same place"
+DEFAULT_THRESHOLD = _core.DEFAULT_THRESHOLD  # the paper's training success threshold (house, after 1800 episodes)
+DEFAULT_WINDOW = _core.DEFAULT_WINDOW  # episodes in the jumpstart and in the moving training success
+DEFAULT_POSITION_TOLERANCE = _core.DEFAULT_POSITION_TOLERANCE  # m, two nodes closer than this are "the same place"
 
 TRAINING_COLUMNS = ("episode", "epsilon", "beta", "reward", "success", "steps",
                     "choice_experience", "choice_explore", "choice_exploit")
@@ -44,80 +46,20 @@ EVALUATION_COLUMNS = ("episode", "test_success_rate", "optimal_path_rate")
 
 
 class TransferMetricsError(ValueError):
-    """A map or CSV file that cannot be read; the message names the file and what is wrong."""
+    """A CSV file that cannot be read; the message names the file and what is wrong."""
 
 
 # ---------------------------------------------------------------------------------------------
-# Maps and β₀
+# Maps and β₀ (the core's StateMatching)
 # ---------------------------------------------------------------------------------------------
-
-class MapStates(object):
-    """The state space of a topological map: node names in file order, then ``U``.
-
-    Only what β₀ needs is read (names, kinds, positions); full validation of the map contract is the
-    C++ core's and ``validate_map``'s job.
-    """
-
-    def __init__(self, name, states, goals, positions, source):
-        self.name = name
-        self.states = states          # list of state names, U last
-        self.goals = goals            # destination names in file order
-        self.positions = positions    # name -> (x, y) in metres, U absent
-        self.source = source
-
-    @property
-    def num_states(self):
-        return len(self.states)
-
-
-def _load_yaml(path_or_text, source=None):
-    if source is None and isinstance(path_or_text, str) and "\n" not in path_or_text \
-            and os.path.exists(path_or_text):
-        source = path_or_text
-        try:
-            with open(path_or_text) as f:
-                text = f.read()
-        except OSError as e:
-            raise TransferMetricsError("%s: cannot read: %s" % (path_or_text, e))
-    elif source is None and isinstance(path_or_text, str) and "\n" not in path_or_text:
-        raise TransferMetricsError("%s: no such map file" % path_or_text)
-    else:
-        text = path_or_text
-        source = source or "<yaml text>"
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as e:
-        raise TransferMetricsError("%s: not YAML: %s" % (source, e))
-    return data, source
-
-
-def load_map_states(path_or_text, source=None):
-    """Read the states of a map file (or of YAML text when it contains a newline or `source` is given)."""
-    data, source = _load_yaml(path_or_text, source)
-    if not isinstance(data, dict) or not isinstance(data.get("nodes"), list) or not data["nodes"]:
-        raise TransferMetricsError("%s: not a topological map (no 'nodes' list)" % source)
-    states, goals, positions = [], [], {}
-    for i, node in enumerate(data["nodes"]):
-        if not isinstance(node, dict) or "name" not in node:
-            raise TransferMetricsError("%s: node %d has no name" % (source, i))
-        name = str(node["name"])
-        if name == UNKNOWN:
-            raise TransferMetricsError("%s: node %d is named 'U', which is reserved" % (source, i))
-        if name in positions or name in states:
-            raise TransferMetricsError("%s: duplicate node name '%s'" % (source, name))
-        states.append(name)
-        if node.get("kind") == "destination":
-            goals.append(name)
-        try:
-            positions[name] = (float(node["x"]), float(node["y"]))
-        except (KeyError, TypeError, ValueError):
-            raise TransferMetricsError("%s: node '%s' has a missing or non-numeric coordinate" % (source, name))
-    states.append(UNKNOWN)
-    return MapStates(str(data.get("name", "")), states, goals, positions, source)
-
 
 def _as_map(m):
-    return m if isinstance(m, MapStates) else load_map_states(m)
+    """A map given as a path or a loaded :class:`lifelong_nav.topomap.TopoMap`."""
+    return m if isinstance(m, TopoMap) else load_map(m)
+
+
+def _matching(source, target, by_position, tolerance):
+    return _core.StateMatching(source.core, target.core, by_position=by_position, position_tolerance=tolerance)
 
 
 def match_states(source, target, by_position=False, tolerance=DEFAULT_POSITION_TOLERANCE):
@@ -127,32 +69,19 @@ def match_states(source, target, by_position=False, tolerance=DEFAULT_POSITION_T
     matched to the nearest unmatched source node within `tolerance` metres (a renamed place).
     """
     source, target = _as_map(source), _as_map(target)
-    src_names = set(source.states)
-    mapping = {s: s for s in target.states if s in src_names}
-    if by_position:
-        used = set(mapping.values())
-        for name in target.states:
-            if name in mapping or name == UNKNOWN:
-                continue
-            tx, ty = target.positions[name]
-            best, best_d = None, None
-            for sname in source.states:
-                if sname == UNKNOWN or sname in used:
-                    continue
-                sx, sy = source.positions[sname]
-                d = math.hypot(sx - tx, sy - ty)
-                if d <= tolerance and (best_d is None or d < best_d):
-                    best, best_d = sname, d
-            if best is not None:
-                mapping[name] = best
-                used.add(best)
-    return mapping
+    m = _matching(source, target, by_position, tolerance)
+    out = {}
+    for t in range(target.num_states):
+        s = m.source_state(t)
+        if s >= 0:
+            out[target.core.state_name(t)] = source.core.state_name(s)
+    return out
 
 
 def beta0(source, target, by_position=False, tolerance=DEFAULT_POSITION_TOLERANCE):
     """β₀ = |S_target ∩ S_source| / |S_target| (eq. 7), with U counted in both maps."""
     source, target = _as_map(source), _as_map(target)
-    return len(match_states(source, target, by_position, tolerance)) / float(target.num_states)
+    return _matching(source, target, by_position, tolerance).beta0
 
 
 # ---------------------------------------------------------------------------------------------
@@ -160,31 +89,38 @@ def beta0(source, target, by_position=False, tolerance=DEFAULT_POSITION_TOLERANC
 # ---------------------------------------------------------------------------------------------
 
 def _read_csv(path, required):
+    data = read_input(path, "CSV file", TransferMetricsError)
     try:
-        with open(path, newline="") as f:
-            reader = csv.DictReader(f)
-            if reader.fieldnames is None:
-                raise TransferMetricsError("%s: empty CSV" % path)
-            missing = [c for c in required if c not in reader.fieldnames]
-            if missing:
-                raise TransferMetricsError("%s: missing column(s) %s" % (path, ", ".join(missing)))
-            cols = {c: [] for c in reader.fieldnames}
-            for lineno, row in enumerate(reader, start=2):
-                for c in reader.fieldnames:
-                    v = row.get(c)
-                    if v is None or v == "":
-                        if c in required:
-                            raise TransferMetricsError("%s:%d: empty '%s'" % (path, lineno, c))
-                        cols[c].append(None)
-                        continue
-                    try:
-                        cols[c].append(float(v))
-                    except ValueError:
-                        if c in required:
-                            raise TransferMetricsError("%s:%d: '%s' is not a number: %r" % (path, lineno, c, v))
-                        cols[c].append(v)
-    except OSError as e:
-        raise TransferMetricsError("%s: cannot read: %s" % (path, e))
+        text = data.decode("utf-8")
+    except UnicodeDecodeError:
+        raise TransferMetricsError("%s: not a UTF-8 text file" % path)
+    try:
+        reader = csv.DictReader(io.StringIO(text, newline=""))
+        if reader.fieldnames is None:
+            raise TransferMetricsError("%s: empty CSV" % path)
+        missing = [c for c in required if c not in reader.fieldnames]
+        if missing:
+            raise TransferMetricsError("%s: missing column(s) %s" % (path, ", ".join(missing)))
+        cols = {c: [] for c in reader.fieldnames}
+        for lineno, row in enumerate(reader, start=2):
+            for c in reader.fieldnames:
+                v = row.get(c)
+                if v is None or v == "":
+                    if c in required:
+                        raise TransferMetricsError("%s:%d: empty '%s'" % (path, lineno, c))
+                    cols[c].append(None)
+                    continue
+                try:
+                    cols[c].append(float(v))
+                except ValueError:
+                    if c in required:
+                        raise TransferMetricsError("%s:%d: '%s' is not a number: %r" % (path, lineno, c, v))
+                    cols[c].append(v)
+    except csv.Error as e:
+        raise TransferMetricsError("%s: not a CSV file (%s)" % (path, e))
+    for lineno, e in enumerate(cols["episode"], start=2):
+        if not math.isfinite(e):
+            raise TransferMetricsError("%s:%d: 'episode' is not finite: %r" % (path, lineno, e))
     cols["episode"] = [int(round(e)) for e in cols["episode"]]
     return cols
 
@@ -199,48 +135,43 @@ def read_evaluation_csv(path):
     return _read_csv(path, ("episode", "test_success_rate"))
 
 
-def moving_success(success, window=DEFAULT_WINDOW):
-    """Trailing moving mean of a 0/1 sequence; entry k averages episodes max(0, k-window+1)..k."""
-    out, acc = [], 0.0
-    for k, s in enumerate(success):
-        acc += s
-        if k >= window:
-            acc -= success[k - window]
-        out.append(acc / min(k + 1, window))
+def _flags(success):
+    """0/1 episode outcomes as ints (the CSV reader gives floats); anything else is refused."""
+    out = []
+    for k, v in enumerate(success):
+        if v not in (0, 1):
+            raise TransferMetricsError("success of episode %d must be 0 or 1, got %r" % (k + 1, v))
+        out.append(int(v))
     return out
+
+
+def moving_success(success, window=DEFAULT_WINDOW):
+    """Trailing moving mean of a 0/1 sequence; entry k averages episodes max(0, k-window+1)..k (MovingSuccess)."""
+    return _core.moving_success(_flags(success), window)
 
 
 def jumpstart(success, window=DEFAULT_WINDOW):
     """Mean training success over the first `window` episodes (fewer if the run is shorter); None if empty."""
-    first = list(success[:window])
-    return sum(first) / float(len(first)) if first else None
+    return _core.jumpstart(_flags(success), window)
 
 
-def time_to_threshold(success, threshold=DEFAULT_THRESHOLD, window=DEFAULT_WINDOW, episodes=None):
-    """First episode at which the `window`-episode moving training success reaches `threshold`.
-
-    Only full windows count (the earliest possible answer is episode `window`), so one lucky first
-    episode does not count as "reaching 42.5 %". `episodes` gives the episode numbers (default 1..N).
-    Returns None when never reached.
-    """
-    if episodes is None:
-        episodes = list(range(1, len(success) + 1))
-    acc = 0.0
-    for k, s in enumerate(success):
-        acc += s
-        if k >= window:
-            acc -= success[k - window]
-        if k + 1 >= window and acc / window >= threshold - 1e-12:
-            return int(episodes[k])
-    return None
+def time_to_threshold(success, threshold=DEFAULT_THRESHOLD, window=DEFAULT_WINDOW):
+    """First 1-based episode k >= `window` at which the `window`-episode moving training success reaches
+    `threshold` (only full windows count, so one lucky first episode does not count as reaching 42.5 %); None when
+    never reached."""
+    return _core.time_to_threshold(_flags(success), threshold, window)
 
 
-def time_to_converge(eval_episodes, test_success, target=1.0):
-    """First evaluation episode at which testing success reaches `target` (100 %); None if never."""
-    for e, r in zip(eval_episodes, test_success):
-        if r is not None and r >= target - 1e-9:
-            return int(e)
-    return None
+def time_to_converge(eval_episodes, test_success):
+    """First evaluation episode at which testing success reaches 100 %; None if never. Evaluations whose rate is
+    missing (None) are skipped."""
+    pairs = [(int(e), float(r)) for e, r in zip(eval_episodes, test_success) if r is not None]
+    return _core.time_to_converge([e for e, _ in pairs], [r for _, r in pairs])
+
+
+def _episode(episodes, k):
+    """The CSV's episode number of the k-th row (1-based), None for None."""
+    return None if k is None else int(episodes[k - 1])
 
 
 def run_metrics(training_csv, evaluation_csv=None, threshold=DEFAULT_THRESHOLD, window=DEFAULT_WINDOW):
@@ -249,7 +180,7 @@ def run_metrics(training_csv, evaluation_csv=None, threshold=DEFAULT_THRESHOLD, 
     out = {
         "episodes": len(tr["success"]),
         "jumpstart": jumpstart(tr["success"], window),
-        "time_to_threshold": time_to_threshold(tr["success"], threshold, window, tr["episode"]),
+        "time_to_threshold": _episode(tr["episode"], time_to_threshold(tr["success"], threshold, window)),
         "time_to_converge": None,
         "final_test_success_rate": None,
     }
@@ -352,21 +283,11 @@ def _pyplot():
     return plt
 
 
-def save_figure(fig, path):
-    """Write a matplotlib figure to `path` as PNG atomically (temp file + rename); the figure stays open."""
-    d = os.path.dirname(os.path.abspath(path)) or "."
-    os.makedirs(d, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=".tmp_", suffix=".png", dir=d)
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=110, format="png")
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the PNG the mode a plain open() would
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+def save_figure(fig, path, dpi=110):
+    """Write a matplotlib figure to `path` as PNG atomically (files.write_atomic), creating its folder; the figure
+    stays open."""
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    write_atomic([(path, lambda f: fig.savefig(f, dpi=dpi, format="png"))])
 
 
 def _finish(plt, fig, ax, title, path):
@@ -442,16 +363,16 @@ def main(argv=None):
     args = p.parse_args(argv)
     try:
         if args.cmd == "beta0":
-            src, tgt = load_map_states(args.source), load_map_states(args.target)
-            matched = match_states(src, tgt, args.by_position, args.tolerance)
-            out = {"beta0": len(matched) / float(tgt.num_states), "matched": len(matched),
-                   "target_states": tgt.num_states, "source_states": src.num_states}
+            src, tgt = load_map(args.source), load_map(args.target)
+            m = _matching(src, tgt, args.by_position, args.tolerance)
+            out = {"beta0": m.beta0, "matched": m.matched, "target_states": m.target_states,
+                   "source_states": src.num_states}
         elif args.cmd == "metrics":
             out = run_metrics(args.training_csv, args.evaluation_csv, args.threshold, args.window)
         else:
             p.print_usage(sys.stderr)
             return 2
-    except TransferMetricsError as e:
+    except ValueError as e:  # TransferMetricsError, FileError and every core error (lifelong_nav._core)
         sys.stderr.write("transfer_metrics: %s\n" % e)
         return 2
     print(json.dumps(out))

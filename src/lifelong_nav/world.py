@@ -1,22 +1,18 @@
-"""Simulator world files of docs/world_format.md (ROS-free): load, write, and the geometry checks on them.
+"""Simulator world files of docs/world_format.md (ROS-free): loaded through the core, written, and the geometry
+checks on them.
 
 A world is a spawn pose, walls (oriented boxes given by centre, length along ``yaw``, thickness
 across it) and named obstacles (centre, ``size_x``/``size_y`` in the box frame, ``yaw``). Metres,
-radians, map frame.
+radians, map frame. Loading and validation are the simulator's own (``lifelong_nav._core.load_world_file``, the
+loader tb3_sim_node uses), so a world Python accepts is one the simulator accepts.
 """
 
 import math
 
-import yaml
+from lifelong_nav import _core
+from lifelong_nav.files import check_input
 
-_TOP_KEYS = ("frame_id", "robot", "walls", "obstacles")
-_ROBOT_KEYS = ("x", "y", "yaw")
-_WALL_KEYS = ("x", "y", "length", "thickness", "yaw")
-_OBSTACLE_KEYS = ("name", "x", "y", "size_x", "size_y", "yaw")
-
-
-class WorldError(Exception):
-    """A world file that is missing or malformed."""
+WorldError = _core.WorldError  # a ValueError whose message is the core's
 
 
 class Box(object):
@@ -60,71 +56,20 @@ class World(object):
         return min(xs), min(ys), max(xs), max(ys)
 
 
-def _num(source, where, key, d):
-    if key not in d:
-        raise WorldError("%s: %s: missing '%s'" % (source, where, key))
-    v = d[key]
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-        raise WorldError("%s: %s: '%s' must be a finite number, got %r" % (source, where, key, v))
-    return float(v)
-
-
-def _keys(source, where, d, allowed):
-    if not isinstance(d, dict):
-        raise WorldError("%s: %s must be a mapping" % (source, where))
-    for k in d:
-        if k not in allowed:
-            raise WorldError("%s: %s: unknown key '%s'" % (source, where, k))
+def _from_spec(spec):
+    return World(spec.frame_id, spec.robot, [Box(b.x, b.y, b.size_x, b.size_y, b.yaw) for b in spec.walls],
+                 [Box(o.x, o.y, o.size_x, o.size_y, o.yaw, o.name) for o in spec.obstacles], spec.source)
 
 
 def world_from_yaml(text, source="<world>"):
-    try:
-        doc = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise WorldError("%s: not valid YAML (%s)" % (source, str(exc).replace("\n", " ")))
-    if doc is None:
-        raise WorldError("%s: empty world file" % source)
-    _keys(source, "top level", doc, _TOP_KEYS)
-    robot = doc.get("robot", {"x": 0.0, "y": 0.0, "yaw": 0.0})
-    _keys(source, "robot", robot, _ROBOT_KEYS)
-    pose = tuple(_num(source, "robot", k, robot) if k in robot else 0.0 for k in _ROBOT_KEYS)
-    walls = []
-    for i, w in enumerate(doc.get("walls") or []):
-        where = "wall #%d" % i
-        _keys(source, where, w, _WALL_KEYS)
-        length, thick = _num(source, where, "length", w), _num(source, where, "thickness", w)
-        if length <= 0 or thick <= 0:
-            raise WorldError("%s: %s: length and thickness must be positive" % (source, where))
-        walls.append(Box(_num(source, where, "x", w), _num(source, where, "y", w), length, thick,
-                         _num(source, where, "yaw", w) if "yaw" in w else 0.0))
-    obstacles = []
-    names = set()
-    for i, o in enumerate(doc.get("obstacles") or []):
-        where = "obstacle #%d" % i
-        _keys(source, where, o, _OBSTACLE_KEYS)
-        name = o.get("name")
-        if not isinstance(name, str) or not name:
-            raise WorldError("%s: %s: missing 'name'" % (source, where))
-        if name in names:
-            raise WorldError("%s: obstacle '%s': duplicate name" % (source, name))
-        names.add(name)
-        where = "obstacle '%s'" % name
-        sx, sy = _num(source, where, "size_x", o), _num(source, where, "size_y", o)
-        if sx <= 0 or sy <= 0:
-            raise WorldError("%s: %s: sizes must be positive" % (source, where))
-        obstacles.append(Box(_num(source, where, "x", o), _num(source, where, "y", o), sx, sy,
-                             _num(source, where, "yaw", o) if "yaw" in o else 0.0, name))
-    frame_id = doc.get("frame_id", "map")
-    return World(frame_id, pose, walls, obstacles, source)
+    """Parse and validate world YAML text (the core's parseWorldYaml); ``source`` names it in errors."""
+    return _from_spec(_core.parse_world_yaml(text, source))
 
 
 def load_world(path):
-    try:
-        with open(path, "r") as f:
-            text = f.read()
-    except (IOError, OSError) as exc:
-        raise WorldError("%s: cannot read world file (%s)" % (path, exc.strerror or exc))
-    return world_from_yaml(text, source=path)
+    """Load and validate a world file as the simulator does; raises :class:`WorldError` naming the file and the key."""
+    check_input(path, "world file", WorldError)
+    return _from_spec(_core.load_world_file(path))
 
 
 def _f(v):

@@ -1,11 +1,22 @@
-"""Shared pytest fixtures: where the repository and the build are."""
+"""Shared pytest fixtures: where the repository and the build are.
+
+The Python modules come from src/ (first on sys.path); the compiled binding lifelong_nav._core from the build's
+devel python space, which sourcing devel/setup.bash puts on PYTHONPATH. When the suite runs without that, the build
+directory's devel space is added here, for this process and for the tools the tests start.
+"""
+import glob
 import os
 import sys
 
 import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+BUILD = os.environ.get("LN_BUILD_DIR", os.path.join(ROOT, "build"))
 sys.path.insert(0, os.path.join(ROOT, "src"))
+for devel_python in glob.glob(os.path.join(BUILD, "devel", "lib", "python3*", "*-packages")):
+    if devel_python not in sys.path:
+        sys.path.append(devel_python)
+        os.environ["PYTHONPATH"] = os.pathsep.join(p for p in (os.environ.get("PYTHONPATH"), devel_python) if p)
 
 
 @pytest.fixture(scope="session")
@@ -15,7 +26,7 @@ def repo_root():
 
 @pytest.fixture(scope="session")
 def build_dir():
-    return os.environ.get("LN_BUILD_DIR", os.path.join(ROOT, "build"))
+    return BUILD
 
 
 @pytest.fixture(scope="session")

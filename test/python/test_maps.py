@@ -234,15 +234,16 @@ def test_tree_layout_orders_children_left_forward_right():
 
 @pytest.mark.parametrize("text,words", [
     ("frame_id: map\nroom: 1\n", "unknown key 'room'"),
-    ("walls:\n  - {x: 0, y: 0, length: 1, thickness: 0.1, yaw: 0, colour: red}\n", "wall #0: unknown key 'colour'"),
-    ("walls:\n  - {x: 0, y: .nan, length: 1, thickness: 0.1}\n", "'y' must be a finite number"),
-    ("walls:\n  - {x: 0, y: 0, length: 0, thickness: 0.1}\n", "positive"),
+    ("walls:\n  - {x: 0, y: 0, length: 1, thickness: 0.1, yaw: 0, colour: red}\n", "walls[0]: unknown key 'colour'"),
+    ("walls:\n  - {x: 0, y: .nan, length: 1, thickness: 0.1}\n", "'y' is not finite"),
+    ("walls:\n  - {x: 0, y: 0, length: 0, thickness: 0.1}\n", "'length' must be > 0"),
     ("obstacles:\n  - {name: a, x: 0, y: 0, size_x: 1, size_y: 1}\n  - {name: a, x: 1, y: 0, size_x: 1, size_y: 1}\n",
      "duplicate"),
     ("robot: {x: 0, y: 0, yaw: 0, z: 1}\n", "robot: unknown key 'z'"),
     ("", "empty"),
 ])
 def test_world_loader_is_strict(text, words):
+    """world.py reads worlds through the simulator's loader (the binding): its messages, naming the file."""
     from lifelong_nav.world import WorldError, world_from_yaml
     with pytest.raises(WorldError) as err:
         world_from_yaml(text, "w.yaml")

@@ -328,7 +328,7 @@ def test_grid_with_a_loop_is_refused_and_nothing_is_written(tmp_path):
 
 
 BAD_ARGS = {
-    "missing grid": (["/nonexistent/maze.map", "--destinations", 3], "no such grid file"),
+    "missing grid": (["/nonexistent/maze.map", "--destinations", 3], "cannot open grid file"),
     "not a Moving AI map": (["@BADGRID", "--destinations", 3], "not a Moving AI map"),
     "too many destinations": ([os.path.join(GRIDS, "maze512-32-0.map"), "--destinations", 49], "dead ends"),
     "zero destinations": ([os.path.join(GRIDS, "maze512-32-0.map"), "--destinations", 0], "at least 1"),

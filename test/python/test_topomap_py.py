@@ -1,4 +1,5 @@
-"""Python map loader (src/lifelong_nav/topomap.py): docs/map_format.md validation, BFS distances, YAML round trip."""
+"""Maps in Python (src/lifelong_nav/topomap.py): the name-based view of the core's loader (the binding) carries
+its verdicts and messages, its tree queries, and the YAML writer round-trips through the loader."""
 
 import os
 import sys
@@ -41,17 +42,18 @@ MALFORMED = {
     "unknown parent": (_replace("parent: V1, branch: left", "parent: V9, branch: left"), ["D1", "V9"]),
     "cycle": (GOOD + "  - {name: V2, kind: waypoint, x: 5, y: 0, parent: V3, branch: left}\n"
               "  - {name: V3, kind: waypoint, x: 6, y: 0, parent: V2, branch: left}\n", ["V2", "cycle"]),
-    "self parent": (GOOD + "  - {name: V2, kind: waypoint, x: 5, y: 0, parent: V2, branch: left}\n", ["V2", "cycle"]),
+    "self parent": (GOOD + "  - {name: V2, kind: waypoint, x: 5, y: 0, parent: V2, branch: left}\n",
+                    ["V2", "own parent"]),
     "two children on a branch": (_replace("branch: right", "branch: left"), ["D2", "left"]),
     "destination with children": (GOOD + "  - {name: D3, kind: destination, x: 3, y: 3, parent: D1, branch: left}\n",
-                                  ["D3", "D1", "leaves"]),
+                                  ["D3", "D1", "leaf"]),
     "bad kind": (_replace("kind: waypoint", "kind: room"), ["V1", "kind"]),
     "bad branch": (_replace("branch: left", "branch: up"), ["D1", "branch"]),
     "bad name": (_replace("name: D2,", "name: 'D-2',"), ["D-2", "name"]),
     "reserved U": (_replace("name: D2,", "name: U,"), ["'U'", "reserved"]),
     "non-numeric x": (_replace("x: 2.0, y: 1.5", "x: two, y: 1.5"), ["D1", "'x'"]),
     "non-finite y": (_replace("x: 2.0, y: 1.5", "x: 2.0, y: .inf"), ["D1", "'y'", "finite"]),
-    "missing y": (_replace("x: 2.0, y: 1.5,", "x: 2.0,"), ["D1", "missing 'y'"]),
+    "missing y": (_replace("x: 2.0, y: 1.5,", "x: 2.0,"), ["D1", "missing", "'y'"]),
     "no home": (_replace("{name: Home, kind: home, x: 0.0, y: 0.0}",
                          "{name: Home, kind: waypoint, x: 0.0, y: 0.0, parent: V1, branch: forward}"), ["no home"]),
     "two homes": (GOOD + "  - {name: H2, kind: home, x: 9, y: 9}\n", ["H2", "home"]),
@@ -89,7 +91,7 @@ def test_each_malformed_case_has_its_own_message():
 
 def test_missing_file_names_the_path(tmp_path):
     missing = str(tmp_path / "nope.yaml")
-    with pytest.raises(MapError, match="nope.yaml: cannot read"):
+    with pytest.raises(MapError, match="nope.yaml: cannot open map file"):
         load_map(missing)
     assert not os.path.exists(missing)
 
@@ -123,22 +125,10 @@ def test_dump_map_round_trips_nodes_via_and_comments():
     text = dump_map("rt", nodes, "rt_world.yaml", header="a test map", comments={"D1": "kitchen"})
     assert text.startswith("# a test map\n")
     assert "# kitchen" in text
-    m = from_yaml(text, "rt.yaml", base_dir="/tmp")
-    assert m.world == "/tmp/rt_world.yaml"
+    m = from_yaml(text, "rt.yaml")
+    assert m.world == "rt_world.yaml"  # as written: only load_map knows the folder it is relative to
     assert [(n.name, n.kind, n.x, n.y, n.parent, n.branch, n.via) for n in m.nodes] == [
         ("Home", "home", 0.0, 0.0, None, None, []),
         ("V1", "waypoint", 1.25, -0.5, "Home", "forward", []),
         ("D1", "destination", 3.0, 2.0, "V1", "left", [(1.25, 2.0)]),
     ]
-
-
-def test_atomic_writes_leave_every_target_untouched_on_failure(tmp_path):
-    from lifelong_nav.topomap import write_atomic_many
-    a = tmp_path / "a.yaml"
-    a.write_text("old a\n")
-    with pytest.raises(OSError):
-        write_atomic_many([(str(a), "new a\n"), (str(tmp_path / "missing" / "b.yaml"), "b\n")])
-    assert a.read_text() == "old a\n"
-    assert sorted(os.listdir(tmp_path)) == ["a.yaml"]  # no temporary left behind
-    write_atomic_many([(str(a), "new a\n"), (str(tmp_path / "b.yaml"), "b\n")])
-    assert a.read_text() == "new a\n" and (tmp_path / "b.yaml").read_text() == "b\n"

@@ -10,7 +10,9 @@ import pytest
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 sys.path.insert(0, os.path.join(ROOT, "src"))
 
+from lifelong_nav import _core  # noqa: E402
 from lifelong_nav import transfer_metrics as tm  # noqa: E402
+from lifelong_nav.topomap import MapError, from_yaml  # noqa: E402
 
 SOURCE_MAP = """name: small
 nodes:
@@ -49,12 +51,12 @@ def write_csv(path, header, rows):
     return str(path)
 
 
-def test_load_map_states_appends_u_and_lists_goals(maps):
-    m = tm.load_map_states(maps[1])
-    assert m.states == ["Home", "W1", "D1", "X1", "D2", "D3", "U"]
-    assert m.goals == ["D1", "D2", "D3"]
-    assert m.num_states == 7
-    assert m.positions["W1"] == (1.01, 0.0)
+def test_metrics_are_the_cores_with_its_defaults():
+    """One implementation: the Python names are the binding's functions and the transfer run's defaults."""
+    assert (tm.DEFAULT_THRESHOLD, tm.DEFAULT_WINDOW, tm.DEFAULT_POSITION_TOLERANCE) == (0.425, 100, 0.05)
+    s = [0] + [1] * 42 + [0] * 57 + [1]
+    assert tm.time_to_threshold(s) == _core.time_to_threshold(s) == 101
+    assert tm.jumpstart(s) == _core.jumpstart(s)
 
 
 def test_beta0_by_name_counts_u(maps):
@@ -76,9 +78,8 @@ def test_beta0_identical_maps_is_one(maps):
     assert tm.beta0(maps[0], maps[0]) == 1.0
 
 
-def test_beta0_accepts_yaml_text():
-    assert tm.beta0(tm.load_map_states(SOURCE_MAP, "src"), tm.load_map_states(TARGET_MAP, "tgt")) == \
-        pytest.approx(4.0 / 7.0)
+def test_beta0_accepts_loaded_maps():
+    assert tm.beta0(from_yaml(SOURCE_MAP, "src"), from_yaml(TARGET_MAP, "tgt")) == pytest.approx(4.0 / 7.0)
 
 
 def test_beta0_house_obstacle_if_shipped():
@@ -89,22 +90,25 @@ def test_beta0_house_obstacle_if_shipped():
     assert tm.beta0(house, obstacle) == pytest.approx(15.0 / 19.0)
 
 
-def test_bad_map_files_are_refused_with_the_file_name(tmp_path):
+def test_bad_map_files_are_refused_with_the_file_name(tmp_path, maps):
     bad = tmp_path / "bad.yaml"
     bad.write_text("nodes: [\n")
-    with pytest.raises(tm.TransferMetricsError, match="bad.yaml"):
-        tm.load_map_states(str(bad))
+    with pytest.raises(MapError, match="bad.yaml"):
+        tm.beta0(maps[0], str(bad))
     dup = tmp_path / "dup.yaml"
     dup.write_text("nodes:\n  - {name: A, kind: home, x: 0, y: 0}\n  - {name: A, kind: destination, x: 1, y: 0}\n")
-    with pytest.raises(tm.TransferMetricsError, match="duplicate node name 'A'"):
-        tm.load_map_states(str(dup))
-    with pytest.raises(tm.TransferMetricsError, match="no such map file"):
-        tm.load_map_states(str(tmp_path / "missing.yaml"))
+    with pytest.raises(MapError, match="node 'A': duplicate name"):
+        tm.beta0(str(dup), maps[1])
+    with pytest.raises(MapError, match="missing.yaml: cannot open map file"):
+        tm.match_states(maps[0], str(tmp_path / "missing.yaml"))
 
 
 def test_moving_success_partial_then_full_window():
     assert tm.moving_success([1, 0, 1, 1], window=2) == [1.0, 0.5, 0.5, 1.0]
     assert tm.moving_success([0, 1, 1], window=5) == [0.0, 0.5, pytest.approx(2.0 / 3.0)]
+    assert tm.moving_success([1.0, 0.0], window=1) == [1.0, 0.0]  # the CSV reader's floats
+    with pytest.raises(tm.TransferMetricsError, match="episode 2 must be 0 or 1"):
+        tm.moving_success([1, 0.5])
 
 
 def test_jumpstart_is_mean_of_first_window():
