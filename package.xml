@@ -14,6 +14,7 @@
   <build_depend>eigen</build_depend>
   <build_depend>bullet</build_depend>
   <build_depend>yaml-cpp</build_depend>
+  <build_depend>pybind11-dev</build_depend>
   <depend>roscpp</depend>
   <depend>rospy</depend>
   <depend>actionlib</depend>
