@@ -68,26 +68,12 @@ class TopoMap(object):
         self.goals = [self.nodes[g] for g in core.goals]
         self._distances = None
 
-    # -- counts (docs/map_format.md: |S| counts U) --------------------------------------------------------
-    @property
-    def num_nodes(self):
-        return self.core.num_nodes
-
-    @property
-    def num_states(self):
-        return self.core.num_states
-
-    @property
-    def num_goals(self):
-        return self.core.num_goals
-
-    @property
-    def num_waypoints(self):
-        return self.core.num_waypoints
-
-    @property
-    def depth(self):
-        return self.core.depth
+    # -- counts (docs/map_format.md: |S| counts U), the core's --------------------------------------------
+    num_nodes = property(lambda self: self.core.num_nodes, doc="real nodes, Home included, U excluded")
+    num_states = property(lambda self: self.core.num_states, doc="|S|: nodes + U")
+    num_goals = property(lambda self: self.core.num_goals, doc="|G|: destinations")
+    num_waypoints = property(lambda self: self.core.num_waypoints)
+    depth = property(lambda self: self.core.depth, doc="largest depth of any node (edges from Home)")
 
     def state_names(self):
         """Names of all states in state order, U last."""

@@ -108,15 +108,17 @@ def _run(cmd):
     return p.returncode, p.stderr
 
 
-def map_verdicts(path, tool, render_map, out_dir, capsys):
-    v = {}
-    rc, err = _run([tool("validate_map"), path])
-    v["validate_map"] = _exit_verdict(rc, "validate_map")
+def _binding_verdict(load, error, path):
     try:
-        load_map(path)
-        v["binding"] = "accepted"
-    except MapError:
-        v["binding"] = "refused"
+        load(path)
+    except error:
+        return "refused"
+    return "accepted"
+
+
+def map_verdicts(path, tool, render_map, out_dir, capsys):
+    v = {"validate_map": _exit_verdict(_run([tool("validate_map"), path])[0], "validate_map"),
+         "binding": _binding_verdict(load_map, MapError, path)}
     os.makedirs(out_dir)
     rc = cli.run("render_map", render_map.main, [path, "--tree", os.path.join(out_dir, "t.png"),
                                                  "--plan", os.path.join(out_dir, "p.png")])
@@ -128,14 +130,8 @@ def map_verdicts(path, tool, render_map, out_dir, capsys):
 
 
 def world_verdicts(path, world_file_check, render_map, out_dir, capsys):
-    v = {}
-    rc, _ = _run([world_file_check, path])
-    v["sim::loadWorldFile"] = _exit_verdict(rc, "world_file_check")
-    try:
-        load_world(path)
-        v["binding"] = "accepted"
-    except WorldError:
-        v["binding"] = "refused"
+    v = {"sim::loadWorldFile": _exit_verdict(_run([world_file_check, path])[0], "world_file_check"),
+         "binding": _binding_verdict(load_world, WorldError, path)}
     os.makedirs(out_dir)
     holder = os.path.join(out_dir, "holder.yaml")
     with open(holder, "w") as f:
@@ -160,19 +156,17 @@ def test_every_entry_point_gives_a_world_file_the_same_verdict(rel, world_file_c
     assert v == dict.fromkeys(v, "refused" if refused else "accepted")
 
 
-@pytest.mark.parametrize("probe", sorted(MAP_PROBES))
-def test_map_probes_get_one_verdict(probe, tool, render_map, tmp_path, capsys):
-    path = tmp_path / ("probe_%s.yaml" % probe)
-    path.write_text(MAP_PROBES[probe])
-    v = map_verdicts(str(path), tool, render_map, str(tmp_path / "out"), capsys)
-    assert len(set(v.values())) == 1, v
-
-
-@pytest.mark.parametrize("probe", sorted(WORLD_PROBES))
-def test_world_probes_get_one_verdict(probe, world_file_check, render_map, tmp_path, capsys):
-    path = tmp_path / ("probe_%s_world.yaml" % probe)
-    path.write_text(WORLD_PROBES[probe])
-    v = world_verdicts(str(path), world_file_check, render_map, str(tmp_path / "out"), capsys)
+@pytest.mark.parametrize("kind,probe", [("map", p) for p in sorted(MAP_PROBES)]
+                         + [("world", p) for p in sorted(WORLD_PROBES)])
+def test_probes_get_one_verdict(kind, probe, tool, world_file_check, render_map, tmp_path, capsys):
+    path = str(tmp_path / ("probe_%s%s.yaml" % (probe, "" if kind == "map" else "_world")))
+    with open(path, "w") as f:
+        f.write((MAP_PROBES if kind == "map" else WORLD_PROBES)[probe])
+    out = str(tmp_path / "out")
+    if kind == "map":
+        v = map_verdicts(path, tool, render_map, out, capsys)
+    else:
+        v = world_verdicts(path, world_file_check, render_map, out, capsys)
     assert len(set(v.values())) == 1, v
 
 
