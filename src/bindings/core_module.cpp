@@ -49,6 +49,41 @@ std::vector<Point2> toPoints(const std::vector<Xy>& pairs)
   return out;
 }
 
+// Map and world files are bytes; yaml-cpp hands their strings over undecoded, so a name need not be UTF-8. Text that
+// comes from a file reaches Python decoded with surrogateescape and goes back to C++ re-encoded the same way, and
+// paths use the file system's encoding (os.fsencode), so every file the C++ tools accept the binding accepts too.
+py::str text(const std::string& bytes)
+{
+  return py::reinterpret_steal<py::str>(
+      PyUnicode_DecodeUTF8(bytes.data(), static_cast<Py_ssize_t>(bytes.size()), "surrogateescape"));
+}
+
+py::list texts(const std::vector<std::string>& items)
+{
+  py::list out;
+  for (const std::string& item : items)
+    out.append(text(item));
+  return out;
+}
+
+std::string bytesOf(const py::str& value)
+{
+  py::object encoded =
+      py::reinterpret_steal<py::object>(PyUnicode_AsEncodedString(value.ptr(), "utf-8", "surrogateescape"));
+  if (!encoded)
+    throw py::error_already_set();
+  return encoded.cast<std::string>();
+}
+
+/// A path given as str, bytes or os.PathLike, as the bytes the file system sees.
+std::string pathOf(const py::object& path)
+{
+  const std::string bytes = py::module_::import("os").attr("fsencode")(path).cast<std::string>();
+  if (bytes.find('\0') != std::string::npos)
+    throw ArgumentError("a path must not contain a NUL byte: " + bytes.substr(0, bytes.find('\0')) + "\\0...");
+  return bytes;
+}
+
 Branch branchFromString(const std::string& name)
 {
   if (name == "left")
@@ -81,6 +116,14 @@ std::optional<T> reached(T value)
   return value < 0 ? std::nullopt : std::optional<T>(value);
 }
 
+void setError(const py::handle& type, const std::exception& e)
+{
+  const std::string what = e.what();
+  py::object message = py::reinterpret_steal<py::object>(
+      PyUnicode_DecodeUTF8(what.data(), static_cast<Py_ssize_t>(what.size()), "backslashreplace"));
+  PyErr_SetObject(type.ptr(), message.ptr());
+}
+
 py::dict nodeChildren(const TopoNode& node)
 {
   py::dict out;
@@ -93,19 +136,46 @@ py::dict nodeChildren(const TopoNode& node)
 void bindErrors(py::module_& m)
 {
   // One Python class per C++ class; LifelongNavError derives from ValueError so that callers that only know "a bad
-  // value" still catch every core error. The message is the C++ what(): it names the file, node, key or value.
-  // Registered first so that its translator is tried last: a subclass finds its own Python class.
-  auto& base = py::register_exception<LifelongNavError>(m, "LifelongNavError", PyExc_ValueError);
-  py::register_exception<MapError>(m, "MapError", base.ptr());
-  py::register_exception<WorldError>(m, "WorldError", base.ptr());
-  py::register_exception<ModelError>(m, "ModelError", base.ptr());
-  py::register_exception<ArgumentError>(m, "ArgumentError", base.ptr());
+  // value" still catch every core error. The message is the C++ what() (it names the file, node, key or value),
+  // decoded with backslashreplace: a file's bytes that are not UTF-8 are shown, never lost.
+  static py::exception<LifelongNavError> base(m, "LifelongNavError", PyExc_ValueError);
+  static py::exception<MapError> map_error(m, "MapError", base.ptr());
+  static py::exception<WorldError> world_error(m, "WorldError", base.ptr());
+  static py::exception<ModelError> model_error(m, "ModelError", base.ptr());
+  static py::exception<ArgumentError> argument_error(m, "ArgumentError", base.ptr());
+  py::register_exception_translator([](std::exception_ptr p) {
+    try
+    {
+      if (p)
+        std::rethrow_exception(p);
+    }
+    catch (const MapError& e)
+    {
+      setError(map_error, e);
+    }
+    catch (const WorldError& e)
+    {
+      setError(world_error, e);
+    }
+    catch (const ModelError& e)
+    {
+      setError(model_error, e);
+    }
+    catch (const ArgumentError& e)
+    {
+      setError(argument_error, e);
+    }
+    catch (const LifelongNavError& e)
+    {
+      setError(base, e);
+    }
+  });
 }
 
 void bindMaps(py::module_& m)
 {
   py::class_<TopoNode>(m, "TopoNode", "One node of a loaded map (topo_map.h); parent and children are state indices.")
-      .def_readonly("name", &TopoNode::name)
+      .def_property_readonly("name", [](const TopoNode& n) { return text(n.name); })
       .def_property_readonly("kind", [](const TopoNode& n) { return std::string(toString(n.kind)); })
       .def_readonly("x", &TopoNode::x)
       .def_readonly("y", &TopoNode::y)
@@ -124,18 +194,19 @@ void bindMaps(py::module_& m)
 
   py::class_<TopoMap, std::shared_ptr<TopoMap>>(m, "TopoMap", "A validated topological map (docs/map_format.md).")
       .def_static(
-          "load", [](const std::string& path) { return std::make_shared<TopoMap>(TopoMap::load(path)); },
+          "load", [](const py::object& path) { return std::make_shared<TopoMap>(TopoMap::load(pathOf(path))); },
           py::arg("path"), "Load and validate a map file; MapError names the file and the node or key at fault.")
       .def_static(
           "from_yaml",
-          [](const std::string& text, const std::string& source) {
-            return std::make_shared<TopoMap>(TopoMap::fromYaml(text, source));
+          [](const py::str& yaml, const py::str& source) {
+            return std::make_shared<TopoMap>(TopoMap::fromYaml(bytesOf(yaml), bytesOf(source)));
           },
           py::arg("text"), py::arg("source") = "<yaml>", "Parse and validate map YAML text.")
-      .def_property_readonly("name", &TopoMap::name)
-      .def_property_readonly("frame_id", &TopoMap::frameId)
-      .def_property_readonly("world_path", &TopoMap::worldPath, "the world file's path, '' when none")
-      .def_property_readonly("source", &TopoMap::source)
+      .def_property_readonly("name", [](const TopoMap& map) { return text(map.name()); })
+      .def_property_readonly("frame_id", [](const TopoMap& map) { return text(map.frameId()); })
+      .def_property_readonly(
+          "world_path", [](const TopoMap& map) { return text(map.worldPath()); }, "the world file's path, '' when none")
+      .def_property_readonly("source", [](const TopoMap& map) { return text(map.source()); })
       .def_property_readonly("num_nodes", &TopoMap::numNodes)
       .def_property_readonly("num_states", &TopoMap::numStates)
       .def_property_readonly("num_goals", &TopoMap::numGoals)
@@ -147,16 +218,19 @@ void bindMaps(py::module_& m)
       .def_property_readonly("nodes", &TopoMap::nodes, "every node in state order (U excluded)")
       .def("node", &TopoMap::node, py::arg("state"))
       .def("goal_index", &TopoMap::goalIndex, py::arg("state"))
-      .def("find", &TopoMap::find, py::arg("name"), "state index of a name, -1 when there is none")
-      .def("state_name", &TopoMap::stateName, py::arg("state"))
+      .def(
+          "find", [](const TopoMap& map, const py::str& name) { return map.find(bytesOf(name)); }, py::arg("name"),
+          "state index of a name, -1 when there is none")
+      .def(
+          "state_name", [](const TopoMap& map, int s) { return text(map.stateName(s)); }, py::arg("state"))
       .def(
           "child", [](const TopoMap& map, int s, const std::string& b) { return map.child(s, branchFromString(b)); },
           py::arg("state"), py::arg("branch"))
       .def("parent", &TopoMap::parent, py::arg("state"))
       .def("fingerprint", &TopoMap::fingerprint)
       .def("__repr__", [](const TopoMap& map) {
-        return "<TopoMap '" + map.name() + "' from " + map.source() + ": " + std::to_string(map.numStates()) +
-               " states>";
+        return text("<TopoMap '" + map.name() + "' from " + map.source() + ": " + std::to_string(map.numStates()) +
+                    " states>");
       });
 }
 
@@ -165,22 +239,26 @@ void bindWorlds(py::module_& m)
   using sim::BoxSpec;
   using sim::WorldSpec;
   py::class_<BoxSpec>(m, "BoxSpec", "A wall or an obstacle of a world file (sim/world_file.h).")
-      .def_readonly("name", &BoxSpec::name)
+      .def_property_readonly("name", [](const BoxSpec& b) { return text(b.name); })
       .def_readonly("x", &BoxSpec::x)
       .def_readonly("y", &BoxSpec::y)
       .def_readonly("size_x", &BoxSpec::size_x)
       .def_readonly("size_y", &BoxSpec::size_y)
       .def_readonly("yaw", &BoxSpec::yaw);
   py::class_<WorldSpec>(m, "WorldSpec", "A validated simulator world file (docs/world_format.md).")
-      .def_readonly("frame_id", &WorldSpec::frame_id)
+      .def_property_readonly("frame_id", [](const WorldSpec& w) { return text(w.frame_id); })
       .def_property_readonly("robot",
                              [](const WorldSpec& w) { return std::make_tuple(w.robot.x, w.robot.y, w.robot.yaw); })
       .def_readonly("walls", &WorldSpec::walls)
       .def_readonly("obstacles", &WorldSpec::obstacles)
-      .def_readonly("source", &WorldSpec::source);
-  m.def("load_world_file", &sim::loadWorldFile, py::arg("path"),
-        "Load and validate a world file, as tb3_sim_node does; WorldError names the file and the key.");
-  m.def("parse_world_yaml", &sim::parseWorldYaml, py::arg("text"), py::arg("source") = "<world>");
+      .def_property_readonly("source", [](const WorldSpec& w) { return text(w.source); });
+  m.def(
+      "load_world_file", [](const py::object& path) { return sim::loadWorldFile(pathOf(path)); }, py::arg("path"),
+      "Load and validate a world file, as tb3_sim_node does; WorldError names the file and the key.");
+  m.def(
+      "parse_world_yaml",
+      [](const py::str& yaml, const py::str& source) { return sim::parseWorldYaml(bytesOf(yaml), bytesOf(source)); },
+      py::arg("text"), py::arg("source") = "<world>");
 }
 
 void bindEvaluation(py::module_& m)
@@ -258,14 +336,16 @@ void bindRoutes(py::module_& m)
       py::arg("map"), py::arg("path"), "Metric (x, y) points of a node path through the edges' via corners.");
   m.def(
       "path_length", [](const std::vector<Xy>& points) { return pathLength(toPoints(points)); }, py::arg("points"));
-  m.def("state_names", &stateNames, py::arg("map"), py::arg("path"));
+  m.def(
+      "state_names", [](const TopoMap& map, const std::vector<int>& path) { return texts(stateNames(map, path)); },
+      py::arg("map"), py::arg("path"));
   m.def("path_to_home", &pathToHome, py::arg("map"), py::arg("state"));
 }
 
 void bindModels(py::module_& m)
 {
   py::class_<ModelInfo>(m, "ModelInfo", "The header of a model file (model_file.h).")
-      .def_readonly("map_name", &ModelInfo::map_name)
+      .def_property_readonly("map_name", [](const ModelInfo& i) { return text(i.map_name); })
       .def_readonly("fingerprint", &ModelInfo::fingerprint)
       .def_readonly("num_states", &ModelInfo::num_states)
       .def_readonly("num_goals", &ModelInfo::num_goals)
@@ -280,20 +360,20 @@ void bindModels(py::module_& m)
       .def_readonly("updates", &ModelInfo::updates)
       .def_property_readonly("test_success_rate", [](const ModelInfo& i) { return reached(i.test_success_rate); });
   m.def(
-      "load_model_info", [](const std::string& path) { return loadModel(path).info; }, py::arg("path"),
+      "load_model_info", [](const py::object& path) { return loadModel(pathOf(path)).info; }, py::arg("path"),
       "Read and verify a model file; ModelError names the path and what is wrong.");
 
   py::class_<RoutePlanner, std::shared_ptr<RoutePlanner>>(m, "RoutePlanner", "A trained model on its map.")
       .def_static(
           "load",
-          [](std::shared_ptr<TopoMap> map, const std::string& model_path) {
-            return std::const_pointer_cast<RoutePlanner>(RoutePlanner::load(std::move(map), model_path));
+          [](std::shared_ptr<TopoMap> map, const py::object& model_path) {
+            return std::const_pointer_cast<RoutePlanner>(RoutePlanner::load(std::move(map), pathOf(model_path)));
           },
           py::arg("map"), py::arg("model_path"),
           "ModelError when the model is not a goal-conditioned model of this map.")
       .def_property_readonly("map", [](const RoutePlanner& p) { return std::const_pointer_cast<TopoMap>(p.mapPtr()); })
       .def_property_readonly("info", &RoutePlanner::info)
-      .def_property_readonly("model_path", &RoutePlanner::modelPath)
+      .def_property_readonly("model_path", [](const RoutePlanner& p) { return text(p.modelPath()); })
       .def_property_readonly("mdp", &RoutePlanner::mdp, py::return_value_policy::reference_internal)
       .def_property_readonly("distances", &RoutePlanner::distances, py::return_value_policy::reference_internal)
       .def(

@@ -10,6 +10,7 @@ without writing, and :func:`png` turns a figure into content for :func:`lifelong
 """
 
 import math
+import warnings
 
 import matplotlib
 
@@ -24,6 +25,9 @@ KIND_COLOURS = {"home": "#f4b400", "waypoint": "#8ab4f8", "destination": "#f28b8
 KIND_EDGE = {"home": "#8a6500", "waypoint": "#1a5bb8", "destination": "#a50e0e"}
 BRANCH_ORDER = ("left", "forward", "right")
 BRANCH_LETTER = {"left": "L", "forward": "F", "right": "R"}
+# A map's name may hold bytes that are not UTF-8 (they reach Python as surrogates): drawn as boxes, without a warning
+# per figure.
+warnings.filterwarnings("ignore", message="Glyph .* missing from current font")
 
 
 def _legend(ax, topo, loc="upper right"):

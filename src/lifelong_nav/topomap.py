@@ -54,7 +54,7 @@ class TopoMap(object):
         self.core = core
         self.name = core.name
         self.frame_id = core.frame_id
-        self.world = core.world_path or None  # the world file's path (relative to the map file's folder) or None
+        self.world = core.world_path or None  # load_map: joined to the map file's folder; None when none is named
         self.source = core.source
         self.nodes = []  # file order == state order
         for i, cn in enumerate(core.nodes):

@@ -119,8 +119,8 @@ def _read_csv(path, required):
     except csv.Error as e:
         raise TransferMetricsError("%s: not a CSV file (%s)" % (path, e))
     for lineno, e in enumerate(cols["episode"], start=2):
-        if not math.isfinite(e):
-            raise TransferMetricsError("%s:%d: 'episode' is not finite: %r" % (path, lineno, e))
+        if not (math.isfinite(e) and 0 <= e < 2 ** 31):
+            raise TransferMetricsError("%s:%d: 'episode' is not an episode number: %r" % (path, lineno, e))
     cols["episode"] = [int(round(e)) for e in cols["episode"]]
     return cols
 

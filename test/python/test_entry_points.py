@@ -44,8 +44,9 @@ WORLD_FILES = _rel(glob.glob(os.path.join(FIXTURES, "worlds", "**", "*.yaml"), r
 # builds the physics world from it (sim::World), which is the simulator's check, not the file format's.
 LOADER_VALID_WORLDS = {"test/fixtures/worlds/invalid/spawn_in_wall.yaml"}
 
-# The loaders' edge cases (issue 13's probes and their world counterparts). Which way each goes is the core loader's
-# rule (docs/map_format.md, docs/world_format.md); here only the agreement of the entry points is checked.
+# The loaders' edge cases (issue 13's probes, their world counterparts, bytes that are not UTF-8). Which way each
+# goes is the core loader's rule (docs/map_format.md, docs/world_format.md); here only the agreement of the entry
+# points is checked.
 MAP_HEAD = "name: probe\nnodes:\n"
 HOME = "  - {name: Home, kind: home, x: 0.0, y: 0.0}\n"
 DEST = "  - {name: D1, kind: destination, x: 1.0, y: 0.0, parent: Home, branch: forward}\n"
@@ -62,6 +63,9 @@ MAP_PROBES = {
                                            "branch: forward}\n",
     "frame_id_empty": "name: probe\nframe_id: \"\"\nnodes:\n" + HOME + DEST,
     "nodes_null": "name: probe\nnodes: null\n",
+    "map_name_latin1": b"name: caf\xe9\nnodes:\n" + (HOME + DEST).encode(),
+    "node_name_latin1": (MAP_HEAD + HOME).encode()
+    + b"  - {name: D\xe9, kind: destination, x: 1, y: 0, parent: Home, branch: forward}\n",
     "deep_nesting": MAP_HEAD + HOME + "  - {name: D1, kind: destination, x: 1, y: 0, parent: Home, branch: forward, "
                                       "via: " + "[" * 5000 + "]" * 5000 + "}\n",
 }
@@ -71,6 +75,8 @@ WORLD_PROBES = {
     "x_string": "walls:\n  - {x: \"1.0\", y: 0, length: 1, thickness: 0.1}\n",
     "walls_null": "walls: null\n",
     "obstacle_name_number": "obstacles:\n  - {name: 123, x: 0, y: 0, size_x: 1, size_y: 1}\n",
+    "frame_id_latin1": b"frame_id: m\xe9\n",
+    "obstacle_name_latin1": b"obstacles:\n  - {name: caf\xe9, x: 0, y: 0, size_x: 1, size_y: 1}\n",
     "deep_nesting": "walls: " + "[" * 5000 + "]" * 5000 + "\n",
 }
 
@@ -104,7 +110,8 @@ def world_file_check(build_dir):
 
 
 def _run(cmd):
-    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, universal_newlines=True, timeout=60)
+    p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, universal_newlines=True,
+                       errors="backslashreplace", timeout=60)
     return p.returncode, p.stderr
 
 
@@ -160,8 +167,9 @@ def test_every_entry_point_gives_a_world_file_the_same_verdict(rel, world_file_c
                          + [("world", p) for p in sorted(WORLD_PROBES)])
 def test_probes_get_one_verdict(kind, probe, tool, world_file_check, render_map, tmp_path, capsys):
     path = str(tmp_path / ("probe_%s%s.yaml" % (probe, "" if kind == "map" else "_world")))
-    with open(path, "w") as f:
-        f.write((MAP_PROBES if kind == "map" else WORLD_PROBES)[probe])
+    content = (MAP_PROBES if kind == "map" else WORLD_PROBES)[probe]
+    with open(path, "wb") as f:
+        f.write(content if isinstance(content, bytes) else content.encode())
     out = str(tmp_path / "out")
     if kind == "map":
         v = map_verdicts(path, tool, render_map, out, capsys)

@@ -163,6 +163,12 @@ def test_csv_with_extra_columns_and_missing_required(tmp_path):
     nan = write_csv(tmp_path / "c.csv", ["episode", "success"], [(1, "x")])
     with pytest.raises(tm.TransferMetricsError, match="c.csv:2"):
         tm.read_training_csv(nan)
+    huge = write_csv(tmp_path / "d.csv", ["episode", "success"], [(1, 1), (1e300, 0)])
+    with pytest.raises(tm.TransferMetricsError, match="d.csv:3: 'episode' is not an episode number"):
+        tm.read_training_csv(huge)
+    os.mkfifo(str(tmp_path / "e.csv"))
+    with pytest.raises(tm.TransferMetricsError, match="e.csv: cannot read CSV file: a FIFO"):
+        tm.read_training_csv(str(tmp_path / "e.csv"))
 
 
 def test_mean_ci_by_hand():
