@@ -14,10 +14,6 @@ import math
 from lifelong_nav import _core
 from lifelong_nav.files import check_input
 
-KINDS = ("home", "waypoint", "destination")
-BRANCHES = ("left", "right", "forward")
-UNKNOWN = "U"
-
 MapError = _core.MapError  # a ValueError whose message is the core's
 
 

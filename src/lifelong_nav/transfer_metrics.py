@@ -35,14 +35,9 @@ from lifelong_nav import _core
 from lifelong_nav.files import read_input, write_atomic
 from lifelong_nav.topomap import TopoMap, load_map
 
-UNKNOWN = "U"
 DEFAULT_THRESHOLD = _core.DEFAULT_THRESHOLD  # the paper's training success threshold (house, after 1800 episodes)
 DEFAULT_WINDOW = _core.DEFAULT_WINDOW  # episodes in the jumpstart and in the moving training success
 DEFAULT_POSITION_TOLERANCE = _core.DEFAULT_POSITION_TOLERANCE  # m, two nodes closer than this are "the same place"
-
-TRAINING_COLUMNS = ("episode", "epsilon", "beta", "reward", "success", "steps",
-                    "choice_experience", "choice_explore", "choice_exploit")
-EVALUATION_COLUMNS = ("episode", "test_success_rate", "optimal_path_rate")
 
 
 class TransferMetricsError(ValueError):

@@ -43,6 +43,12 @@ def maps(tmp_path):
     return str(s), str(t)
 
 
+# The trainer's CSV headers (docs/transfer.md), for the synthetic runs below.
+TRAINING_COLUMNS = ("episode", "epsilon", "beta", "reward", "success", "steps",
+                    "choice_experience", "choice_explore", "choice_exploit")
+EVALUATION_COLUMNS = ("episode", "test_success_rate", "optimal_path_rate")
+
+
 def write_csv(path, header, rows):
     with open(path, "w") as f:
         f.write(",".join(header) + "\n")
@@ -145,8 +151,8 @@ def test_run_metrics_from_csvs(tmp_path):
     success = [1, 1, 0, 0, 1, 1, 1, 1]
     for k, s in enumerate(success, start=1):
         rows.append((k, 0.9, 0.5, 90 if s else -100, s, 3, 1, 1, 1))
-    train = write_csv(tmp_path / "train.csv", tm.TRAINING_COLUMNS, rows)
-    ev = write_csv(tmp_path / "eval.csv", tm.EVALUATION_COLUMNS, [(0, 0.0, 0.0), (4, 0.5, 0.25), (8, 1.0, 1.0)])
+    train = write_csv(tmp_path / "train.csv", TRAINING_COLUMNS, rows)
+    ev = write_csv(tmp_path / "eval.csv", EVALUATION_COLUMNS, [(0, 0.0, 0.0), (4, 0.5, 0.25), (8, 1.0, 1.0)])
     m = tm.run_metrics(train, ev, threshold=0.75, window=4)
     # jumpstart over first 4: 2/4; windows of 4: ep4 .5, ep5 .5, ep6 .5, ep7 .75 -> 7; converge at 8
     assert m == {"episodes": 8, "jumpstart": 0.5, "time_to_threshold": 7, "time_to_converge": 8,
@@ -199,7 +205,7 @@ def test_aggregate_runs_and_ratio(tmp_path):
     runs = []
     for i, success in enumerate(([1, 1, 1, 1], [1, 0, 1, 1])):
         rows = [(k, 1, 1, 0, s, 1, 0, 0, 0) for k, s in enumerate(success, start=1)]
-        t = write_csv(tmp_path / ("t%d.csv" % i), tm.TRAINING_COLUMNS, rows)
+        t = write_csv(tmp_path / ("t%d.csv" % i), TRAINING_COLUMNS, rows)
         runs.append((t, None))
     agg = tm.aggregate_runs(runs, threshold=0.75, window=4)
     assert agg["jumpstart"]["mean"] == pytest.approx(0.875)
