@@ -50,7 +50,7 @@ class StackClient(object):
         self.collisions = None
         self.current_node = None
         self.served_map = None
-        rospy.Subscriber("/odom", Odometry, self._on_odom, queue_size=50)
+        rospy.Subscriber("/odom", Odometry, self._on_odom, queue_size=5)
         rospy.Subscriber("/tb3_sim/collisions", UInt32, self._on_collisions, queue_size=1)
         rospy.Subscriber("/dqn_planner/current_node", String, self._on_node, queue_size=1)
         rospy.Subscriber("/dqn_planner/served_map", String, self._on_served, queue_size=1)
@@ -80,6 +80,9 @@ class StackClient(object):
         self.served_map = msg.data
 
     def position(self):
+        """The robot's position from an odom message stamped after now (the subscriber may lag behind the sim)."""
+        now = rospy.Time.now().to_sec()
+        wait_until(lambda: self.odom_log[-1][0] >= now, what="odometry newer than %.2f s" % now)
         with self.lock:
             p = self.odom.pose.pose.position
             return p.x, p.y

@@ -2,100 +2,21 @@
 
 Service ``~update_map`` (lifelong_nav/UpdateMap, docs/ros_api.md): the new map is a map name under the package's
 ``maps/`` (``map_name``: no ``/``, no ``..``; nothing else is read) or a whole map as YAML text (``yaml_text``,
-checked by the map loader's strict rules and stored under ``~map_dir``). The manager computes β₀ against the served
-map, runs the β-decay transfer through the planner's ``dqn_planner/train`` action with the options of
-config/transfer_manager.yaml, and answers β₀, the new model's test success and whether the planner swapped it in
-(only when it tests at least as well as the served model on the new map). Every change leaves a folder under
-``~history_dir``: the episode and evaluation CSVs, a PNG of both curves and a JSON summary. ``~status``
-(std_msgs/String, latched) says what the manager is doing. A second request while one runs is refused; a bad request
-changes nothing.
+checked by the map loader's strict rules and stored under ``~map_dir``) — see map_update.py. The manager computes
+β₀ against the served map, runs the β-decay transfer through the planner's ``dqn_planner/train`` action with the
+options of config/transfer_manager.yaml, and answers β₀, the new model's test success and whether the planner
+swapped it in (only when it tests at least as well as the served model on the new map). Every change leaves a
+folder under ``~history_dir`` (map_update.write_record). ``~status`` (std_msgs/String, latched) says what the
+manager is doing. A second request while one runs is refused; a bad request changes nothing.
 """
 
 import datetime
-import json
 import os
-import re
-import shutil
 import threading
 
+from lifelong_nav.map_update import UpdateRefused, map_for_request, write_record
+
 NAME = "transfer_manager"
-MAP_NAME = re.compile(r"^[A-Za-z0-9_]+$")
-
-
-class UpdateRefused(Exception):
-    """A request that is refused with a message; nothing changes."""
-
-
-def _atomic_write(path, text):
-    from lifelong_nav.topomap import write_atomic
-    write_atomic(path, text)
-
-
-def map_for_request(map_name, yaml_text, maps_dir, map_dir, max_yaml_bytes):
-    """(path of the new map, its name) for an UpdateMap request, or UpdateRefused naming the culprit.
-
-    A stored yaml_text map is written under `map_dir` only once it has passed the loader; nothing is written for a
-    refused request.
-    """
-    from lifelong_nav.topomap import MapError, from_yaml, load_map
-    if bool(map_name) == bool(yaml_text):
-        raise UpdateRefused("give exactly one of map_name (a map under maps/) and yaml_text (a whole map)")
-    if map_name:
-        name = map_name[:-5] if map_name.endswith(".yaml") else map_name
-        if not MAP_NAME.match(name):
-            raise UpdateRefused("map_name '%s' is not a map name under maps/ (letters, digits and _ only; no path)"
-                                % map_name[:200])
-        path = os.path.join(maps_dir, name + ".yaml")
-        if not os.path.isfile(path):
-            raise UpdateRefused("no map '%s' under %s" % (name, maps_dir))
-        try:
-            topo = load_map(path)
-        except MapError as e:
-            raise UpdateRefused(str(e))
-        return path, topo.name
-    data = yaml_text.encode("utf-8", "surrogatepass")
-    if len(data) > max_yaml_bytes:
-        raise UpdateRefused("yaml_text has %d bytes, more than the %d allowed (~max_yaml_bytes)"
-                            % (len(data), max_yaml_bytes))
-    try:
-        topo = from_yaml(yaml_text, source="update_map yaml_text")
-    except MapError as e:
-        raise UpdateRefused(str(e))
-    except Exception as e:  # noqa: BLE001 -- any parser failure is a refused request, never a crash
-        raise UpdateRefused("update_map yaml_text: not a valid map: %s" % e)
-    if not MAP_NAME.match(topo.name or ""):
-        raise UpdateRefused("update_map yaml_text: map name '%s' cannot name a file (letters, digits and _ only)"
-                            % str(topo.name)[:200])
-    os.makedirs(map_dir, exist_ok=True)
-    path = os.path.join(map_dir, topo.name + ".yaml")
-    _atomic_write(path, yaml_text)
-    return path, topo.name
-
-
-def plot_change(episodes_csv, evaluations_csv, path, title):
-    """One PNG: the 100-episode moving training success and the test success at each evaluation."""
-    from lifelong_nav import transfer_metrics as tm
-    plt = tm._pyplot()
-    tr = tm.read_training_csv(episodes_csv)
-    ev = tm.read_evaluation_csv(evaluations_csv)
-    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.8))
-    a.plot(tr["episode"], tm.moving_success(tr["success"]), label="training success (100-episode mean)")
-    if "beta" in tr:
-        a.plot(tr["episode"], tr["beta"], label="β", linestyle="--")
-    a.set_xlabel("episode")
-    a.set_ylim(-0.02, 1.02)
-    a.grid(alpha=0.3)
-    a.legend(loc="best", fontsize="small")
-    b.plot(ev["episode"], ev["test_success_rate"], marker=".", label="test success")
-    b.plot(ev["episode"], ev["optimal_path_rate"], marker=".", label="optimal paths", alpha=0.7)
-    b.set_xlabel("episode")
-    b.set_ylim(-0.02, 1.05)
-    b.grid(alpha=0.3)
-    b.legend(loc="best", fontsize="small")
-    fig.suptitle(title)
-    fig.tight_layout()
-    tm.save_figure(fig, path)
-    plt.close(fig)
 
 
 class TransferManager(object):
@@ -196,18 +117,6 @@ class TransferManager(object):
                                  message="%s; record in %s" % (result.message, folder))
 
     def record(self, name, map_path, source_map, beta0, result):
-        """The lifelong record of one change: NNN_<map>/ with the CSVs, a PNG and summary.json."""
-        existing = [d for d in os.listdir(self.history_dir) if re.match(r"^\d{3}_", d)]
-        folder = os.path.join(self.history_dir, "%03d_%s" % (len(existing) + 1, name))
-        os.makedirs(folder, exist_ok=True)
-        episodes_csv = os.path.join(folder, "episodes.csv")
-        evaluations_csv = os.path.join(folder, "evaluations.csv")
-        shutil.copyfile(result.episodes_csv, episodes_csv)
-        shutil.copyfile(result.evaluations_csv, evaluations_csv)
-        plot_change(episodes_csv, evaluations_csv, os.path.join(folder, "curves.png"),
-                    "%s: %s transfer, beta0 %.3f, test success %.3f (%s)"
-                    % (name, self.variant, result.beta0, result.test_success_rate,
-                       "swapped in" if result.swapped else "not swapped"))
         summary = {
             "map": name, "map_file": map_path, "source_map_file": source_map,
             "beta0_names": beta0, "beta0": result.beta0, "variant": self.variant, "profile": self.profile,
@@ -217,8 +126,10 @@ class TransferManager(object):
             "model": result.model_path, "message": result.message,
             "time": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
         }
-        _atomic_write(os.path.join(folder, "summary.json"), json.dumps(summary, indent=2) + "\n")
-        return folder
+        title = "%s: %s transfer, beta0 %.3f, test success %.3f (%s)" % (
+            name, self.variant, result.beta0, result.test_success_rate,
+            "swapped in" if result.swapped else "not swapped")
+        return write_record(self.history_dir, name, result.episodes_csv, result.evaluations_csv, title, summary)
 
 
 def main():

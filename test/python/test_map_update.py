@@ -1,0 +1,72 @@
+"""The transfer manager's map requests and lifelong record (src/lifelong_nav/map_update.py), without ROS."""
+import json
+import os
+
+import pytest
+
+from lifelong_nav.map_update import UpdateRefused, map_for_request, write_record
+
+SMALL = """name: corridor
+nodes:
+  - {name: Home, kind: home, x: 0.0, y: 0.0}
+  - {name: D1, kind: destination, x: 1.0, y: 0.0, parent: Home, branch: forward}
+"""
+
+
+def test_a_map_name_is_a_file_of_maps_dir(repo_root, tmp_path):
+    maps = os.path.join(repo_root, "maps")
+    path, name = map_for_request("house_obstacle", "", maps, str(tmp_path), 1 << 20)
+    assert path == os.path.join(maps, "house_obstacle.yaml") and name == "house_obstacle"
+    assert map_for_request("house.yaml", "", maps, str(tmp_path), 1 << 20)[1] == "house"
+
+
+@pytest.mark.parametrize("name, words", [
+    ("../x", "not a map name"), ("/etc/passwd", "not a map name"), ("lifelong/hospital_1_blocked", "not a map name"),
+    ("..", "not a map name"), ("nonexistent_map", "no map 'nonexistent_map'"), ("a\0b", "not a map name"),
+])
+def test_names_that_leave_maps_dir_or_do_not_exist_are_refused(repo_root, tmp_path, name, words):
+    with pytest.raises(UpdateRefused, match=words):
+        map_for_request(name, "", os.path.join(repo_root, "maps"), str(tmp_path), 1 << 20)
+    assert os.listdir(str(tmp_path)) == []
+
+
+@pytest.mark.parametrize("text, words", [
+    ("name: [unclosed", "yaml"),
+    (SMALL.replace("D1", "U"), "'U'"),
+    (SMALL.replace("name: corridor", "name: ../../x"), "cannot name a file"),
+    ("x" * 2000, "bytes"),
+    (SMALL.replace("x: 1.0", "x: .nan"), "D1"),
+])
+def test_bad_yaml_text_is_refused_and_nothing_is_stored(repo_root, tmp_path, text, words):
+    with pytest.raises(UpdateRefused) as e:
+        map_for_request("", text, os.path.join(repo_root, "maps"), str(tmp_path / "store"), 1000)
+    assert words.lower() in str(e.value).lower()
+    assert not (tmp_path / "store").exists() or os.listdir(str(tmp_path / "store")) == []
+
+
+def test_yaml_text_is_stored_under_its_name(repo_root, tmp_path):
+    path, name = map_for_request("", SMALL, os.path.join(repo_root, "maps"), str(tmp_path), 1 << 20)
+    assert name == "corridor" and path == str(tmp_path / "corridor.yaml")
+    assert open(path).read() == SMALL
+
+
+def test_exactly_one_of_name_and_text(repo_root, tmp_path):
+    for args in (("house", SMALL), ("", "")):
+        with pytest.raises(UpdateRefused, match="exactly one"):
+            map_for_request(args[0], args[1], os.path.join(repo_root, "maps"), str(tmp_path), 1 << 20)
+
+
+def test_the_record_of_a_change(tmp_path):
+    ep = tmp_path / "episodes.csv"
+    ev = tmp_path / "evaluations.csv"
+    ep.write_text("episode,epsilon,beta,reward,success,steps\n" +
+                  "".join("%d,0.5,0.7,1,%d,3\n" % (k, k % 2) for k in range(1, 201)))
+    ev.write_text("episode,test_success_rate,optimal_path_rate,wall_s\n0,0.5,0.5,0\n100,0.9,0.8,1\n200,1,1,2\n")
+    history = tmp_path / "history"
+    first = write_record(str(history), "house_obstacle", str(ep), str(ev), "a change", {"swapped": True})
+    second = write_record(str(history), "hospital", str(ep), str(ev), "another", {"swapped": False})
+    assert os.path.basename(first) == "001_house_obstacle" and os.path.basename(second) == "002_hospital"
+    for f in ("episodes.csv", "evaluations.csv", "curves.png", "summary.json"):
+        assert os.path.getsize(os.path.join(first, f)) > 0
+    assert open(os.path.join(first, "curves.png"), "rb").read(8) == b"\x89PNG\r\n\x1a\n"
+    assert json.load(open(os.path.join(second, "summary.json"))) == {"swapped": False}
