@@ -2,7 +2,10 @@
 
 #include <ros/package.h>
 #include <std_msgs/String.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/syscall.h>
+#include <unistd.h>
 #include <tf2/exceptions.h>
 #include <visualization_msgs/MarkerArray.h>
 
@@ -118,6 +121,7 @@ bool DqnPlannerRos::readParameters()
             readParam(pnh_, "global_frame", global_frame_, kNode) && readParam(pnh_, "base_frame", base_frame_, kNode) &&
             readParam(pnh_, "follower_status_topic", status_topic_, kNode) &&
             readParam(pnh_, "train_feedback_every", train_feedback_every_, kNode) &&
+            readParam(pnh_, "train_nice", train_nice_, kNode) &&
             readNumber(pnh_, "node_tolerance", node_tolerance_, kNode, 0.0, false) &&
             readNumber(pnh_, "follower_timeout", follower_timeout_, kNode, 0.0, false) &&
             readNumber(pnh_, "timer_rate", timer_rate_, kNode, 0.0, false, 1000.0) &&
@@ -545,7 +549,11 @@ void DqnPlannerRos::startTrainJob(const TrainGoalConstPtr& goal)
   auto shared = train_shared_;
   auto cancel = train_cancel_;
   const int every = train_feedback_every_;
-  train_thread_ = std::thread([job, planner, shared, cancel, every] {
+  const int nice = train_nice_;
+  train_thread_ = std::thread([job, planner, shared, cancel, every, nice] {
+    // Training runs beside navigation: on a busy machine the drive's control loop must not wait for it.
+    if (nice > 0 && ::setpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)), nice) != 0)
+      ROS_WARN("%s: could not lower the training thread's priority", kNode);
     TrainJobCallbacks cb;
     cb.every = every;
     cb.progress = [shared](const TrainProgress& p) {

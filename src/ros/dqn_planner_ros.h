@@ -100,7 +100,7 @@ private:
   std::string map_path_, model_path_, model_out_, profile_, train_dir_, maps_dir_, record_path_, run_id_;
   std::vector<std::string> extra_map_dirs_;
   std::string global_frame_ = "map", base_frame_ = "base_footprint", status_topic_;
-  int seed_ = 0, train_feedback_every_ = 50;
+  int seed_ = 0, train_feedback_every_ = 50, train_nice_ = 10;
   double node_tolerance_ = 0.3, follower_timeout_ = 5.0, timer_rate_ = 10.0, marker_scale_ = 1.0;
 
   mutable std::mutex served_mutex_;  ///< guards served_ (swapped by the callback thread, read by every handler)
