@@ -1,7 +1,8 @@
 #!/bin/bash
 # make demo (docs/cli.md): validate and render the shipped maps, check the BFS oracle on every map, train the house,
-# drive Home->D5 and Home->D4 in the simulator, add the cuboid, retrain with beta-decay transfer onto
-# house_obstacle, drive both routes again around the obstacle, write $BUILD_DIR/demo/report.md with plots.
+# then, as a user would through the planner stack (stack.launch, docs/ros_api.md): navigate Home->D5 and Home->D4,
+# add the cuboid to the simulator, update_map house_obstacle (beta-decay transfer by the transfer manager), navigate
+# both again around the obstacle; write $BUILD_DIR/demo/report.md with plots.
 #
 #   BUILD_DIR=build bash tools/demo.sh
 #
@@ -40,7 +41,7 @@ export PYTHONPATH
 
 T0=$(date +%s%N)
 STEP=0
-NSTEPS=16
+NSTEPS=14
 elapsed() {
   local ds=$((($(date +%s%N) - T0) / 100000000))
   printf '%d.%d' $((ds / 10)) $((ds % 10))
@@ -70,9 +71,9 @@ step() {
 # jget FILE EXPR: evaluate a Python expression over the JSON object `j` of FILE.
 jget() { "$PY" -c 'import json,sys; j=json.load(open(sys.argv[1])); print(eval(sys.argv[2]))' "$1" "$2"; }
 
-# --- the simulator, in the background, on a master of our own --------------------------------------------------
+# --- the stack, in the background, on a master of our own --------------------------------------------------------
 LAUNCH_PID=""
-stop_sim() {
+stop_stack() {
   if [ -n "$LAUNCH_PID" ] && kill -0 "$LAUNCH_PID" 2> /dev/null; then
     # roslaunch was started with setsid: its process group holds the master and the nodes, and nothing else.
     kill -INT -- "-$LAUNCH_PID" 2> /dev/null || true
@@ -84,7 +85,7 @@ stop_sim() {
 }
 cleanup() {
   local rc=$?
-  stop_sim
+  stop_stack
   if [ "$rc" -ne 0 ]; then
     echo "[demo] FAILED (exit $rc); logs in $OUT/logs" >&2
   fi
@@ -95,44 +96,36 @@ trap 'exit 130' INT TERM
 
 free_port() { "$PY" -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'; }
 
-start_sim() {
-  local world="$1" port
+# start_stack MAP MODEL: stack.launch (simulator, follower, planner serving MODEL, transfer manager).
+start_stack() {
+  local map="$1" model="$2" port
   port=$(free_port)
   export ROS_MASTER_URI="http://localhost:$port"
-  setsid roslaunch -p "$port" "$ROOT/launch/sim_follower.launch" world:="$world" real_time_factor:="$RTF" \
-    > "$OUT/logs/roslaunch.log" 2>&1 < /dev/null &
+  setsid roslaunch -p "$port" lifelong_nav stack.launch map:="$map" model:="$model" real_time_factor:="$RTF" \
+    state_dir:="$OUT/state" > "$OUT/logs/roslaunch.log" 2>&1 < /dev/null &
   LAUNCH_PID=$!
-  # Up when the follower's status and the simulator's services exist (demo_drive waits for the rest).
   for _ in $(seq 300); do
     kill -0 "$LAUNCH_PID" 2> /dev/null || { tail -n 20 "$OUT/logs/roslaunch.log" >&2; fail "roslaunch exited"; }
-    if rosservice list 2> /dev/null | grep -q '^/tb3_sim/add_obstacle$' &&
-      rostopic list 2> /dev/null | grep -q '^/path_follower/status$'; then
-      say "  simulator up: master $ROS_MASTER_URI, world $(basename "$world"), real-time factor $RTF (pid $LAUNCH_PID)"
+    if rosservice list 2> /dev/null | grep -q '^/transfer_manager/update_map$' &&
+      rosservice list 2> /dev/null | grep -q '^/dqn_planner/plan$'; then
+      say "  stack up: master $ROS_MASTER_URI, map $(basename "$map"), real-time factor $RTF (pid $LAUNCH_PID)"
       return 0
     fi
     sleep 0.2
   done
   tail -n 20 "$OUT/logs/roslaunch.log" >&2
-  fail "simulator did not come up within 60 s"
+  fail "the stack did not come up within 60 s"
 }
 
-# drive NAME ROUTE_JSON: teleport to the route's start, drive it, record /odom; checks arrival and contacts.
+# drive NAME GOAL: a dqn_planner/navigate goal through stack_client; checks arrival within 0.1 m and zero contacts.
 drive() {
-  local name="$1" route="$2"
-  say "  $name: driving $(jget "$route" '" -> ".join(j["node_path"]) + " (%d poses, %.1f m)" % (len(j["poses"]), j["length_m"])') ..."
-  if ! rosrun lifelong_nav demo_drive --poses "$route" --reset --label "$name" --out "$OUT/runs/$name.json" \
+  local name="$1" goal="$2"
+  if ! rosrun lifelong_nav stack_client navigate "$goal" --out "$OUT/runs/$name.json" \
     --odom-csv "$OUT/runs/$name.odom.csv" > /dev/null 2> "$OUT/logs/$name.log" < /dev/null; then
-    grep -v ' to go$' "$OUT/logs/$name.log" | tail -n 10 | sed 's/^/    | /' >&2
+    tail -n 10 "$OUT/logs/$name.log" | sed 's/^/    | /' >&2
     fail "drive $name did not arrive cleanly (see $OUT/runs/$name.json and $OUT/logs/roslaunch.log)"
   fi
-  say "  $name: $(jget "$OUT/runs/$name.json" '"arrived %.3f m from the goal, %d contacts, %.0f s sim in %.1f s wall, %.1f m driven" % (j["final_distance_m"], j["contacts"], j["sim_time_s"], j["wall_time_s"], j["driven_length_m"])')"
-}
-
-# plan NAME MAP MODEL START GOAL: the model's greedy route; plan_route exits 1 when it misses the goal.
-plan() {
-  local name="$1" map="$2" model="$3" start="$4" goal="$5"
-  run "$name" rosrun lifelong_nav plan_route --map "$map" --model "$model" --start "$start" --goal "$goal"
-  say "  $name: $(jget "$OUT/runs/$name.json" '" ".join(j["node_path"]) + ("  (optimal, %d steps)" % j["steps"] if j["optimal"] else "  (NOT optimal: %d steps vs %d)" % (j["steps"], j["tree_distance"]))')"
+  say "  $name: $(jget "$OUT/runs/$name.json" '" -> ".join(j["node_path"]) + ": arrived %.3f m from the goal, %d contacts, %.0f s sim in %.1f s wall, %.1f m driven" % (j["final_distance_m"], j["contacts"], j["sim_time_s"], j["wall_time_s"], j["driven_length_m"])')"
 }
 
 # --- 1. the shipped maps ------------------------------------------------------------------------------------------
@@ -166,57 +159,54 @@ step "evaluate the house model"
 run eval_house rosrun lifelong_nav evaluate --map "$MAPS/house.yaml" --model "$OUT/house.model"
 say "  house: $(jget "$OUT/runs/eval_house.json" '"%d pairs, test success %.1f %%, optimal %.1f %%" % (j["pairs"], 100 * j["test_success_rate"], 100 * j["optimal_path_rate"])')"
 
-step "plan Home->D5 and Home->D4 with the house model"
-plan route_before_D5 "$MAPS/house.yaml" "$OUT/house.model" Home D5
-plan route_before_D4 "$MAPS/house.yaml" "$OUT/house.model" Home D4
+step "start the stack: stack.launch map:=house model:=house.model (tb3_sim, path_follower, dqn_planner, transfer_manager)"
+start_stack "$MAPS/house.yaml" "$OUT/house.model"
 
-step "start the simulator (tb3_sim_node + path_follower_node, house world, sim time)"
-start_sim "$MAPS/house_world.yaml"
-
-step "drive Home->D5 and Home->D4 in the house"
-drive drive_before_D5 "$OUT/runs/route_before_D5.json"
-drive drive_before_D4 "$OUT/runs/route_before_D4.json"
+step "navigate Home->D5 and Home->D4 (dqn_planner/navigate, back Home in between)"
+drive drive_before_D5 D5
+drive home_1 Home
+drive drive_before_D4 D4
+drive home_2 Home
 
 # --- 3. the house changes: a cuboid blocks the hall between V1 and V2 ---------------------------------------------
-step "add the cuboid of house_obstacle_world.yaml to the running simulator"
-run add_cuboid rosrun lifelong_nav demo_drive --add-obstacle cuboid --world "$MAPS/house_obstacle_world.yaml"
+step "add the cuboid of house_obstacle_world.yaml to the running simulator (tb3_sim/add_obstacle)"
+run add_cuboid rosrun lifelong_nav stack_client add-obstacle --world "$MAPS/house_obstacle_world.yaml" --name cuboid
 say "  $(jget "$OUT/runs/add_cuboid.json" '"cuboid at (%.2f, %.2f), %.2f x %.2f m" % (j["x"], j["y"], j["size_x"], j["size_y"])') on the old route V1-V2"
 
-step "retrain onto house_obstacle with beta-decay transfer from the house model"
-run transfer rosrun lifelong_nav transfer --source-map "$MAPS/house.yaml" --source-model "$OUT/house.model" \
-  --map "$MAPS/house_obstacle.yaml" --variant beta-decay --profile fast --seed "$SEED" \
-  --out "$OUT/house_obstacle.model" --log "$OUT/runs/transfer.episodes.csv" --curve "$OUT/runs/transfer.curve.csv"
-say "  $(jget "$OUT/runs/transfer.json" '"beta0 %.3f, %d episodes in %.2f s: test success %.1f %%, optimal %.1f %%, jumpstart %s, time to threshold %s, to converge %s" % (j["beta0"], j["episodes"], j["wall_s"], 100 * j["test_success_rate"], 100 * j["optimal_path_rate"], j["jumpstart"], j["time_to_threshold"], j["time_to_converge"])')"
+step "update_map house_obstacle (transfer_manager: beta-decay transfer through dqn_planner/train, swap)"
+run update_map rosrun lifelong_nav stack_client update-map house_obstacle
+say "  $(jget "$OUT/runs/update_map.json" '"beta0 %.3f, test success %.1f %%, swapped %s" % (j["beta0"], 100 * j["test_success_rate"], j["swapped"])')"
+[ "$(jget "$OUT/runs/update_map.json" 'j["swapped"]')" = True ] || fail "the transferred model was not swapped in"
+RECORD="$(ls -d "$OUT"/state/history/*_house_obstacle | tail -n 1)"
+MODEL_AFTER="$(jget "$RECORD/summary.json" 'j["model"]')"
+say "  lifelong record: $RECORD"
 
 step "for comparison: train house_obstacle from scratch (transfer --variant none, same seed and profile)"
 run scratch rosrun lifelong_nav transfer --source-map "$MAPS/house.yaml" --source-model "$OUT/house.model" \
-  --map "$MAPS/house_obstacle.yaml" --variant none --profile fast --seed "$SEED" \
+  --map "$MAPS/house_obstacle.yaml" --variant none --profile fast --seed 0 \
   --out "$OUT/house_obstacle_scratch.model" --log "$OUT/runs/scratch.episodes.csv" --curve "$OUT/runs/scratch.curve.csv"
 say "  $(jget "$OUT/runs/scratch.json" '"%d episodes in %.2f s: test success %.1f %%, jumpstart %s, time to threshold %s, to converge %s" % (j["episodes"], j["wall_s"], 100 * j["test_success_rate"], j["jumpstart"], j["time_to_threshold"], j["time_to_converge"])')"
 
-step "evaluate the transferred model on house_obstacle"
-run eval_house_obstacle rosrun lifelong_nav evaluate --map "$MAPS/house_obstacle.yaml" --model "$OUT/house_obstacle.model"
+step "evaluate the served model on house_obstacle"
+run eval_house_obstacle rosrun lifelong_nav evaluate --map "$MAPS/house_obstacle.yaml" --model "$MODEL_AFTER"
 say "  house_obstacle: $(jget "$OUT/runs/eval_house_obstacle.json" '"%d pairs, test success %.1f %%, optimal %.1f %%" % (j["pairs"], 100 * j["test_success_rate"], 100 * j["optimal_path_rate"])')"
 
-step "plan Home->D5 and Home->D4 with the transferred model"
-plan route_after_D5 "$MAPS/house_obstacle.yaml" "$OUT/house_obstacle.model" Home D5
-plan route_after_D4 "$MAPS/house_obstacle.yaml" "$OUT/house_obstacle.model" Home D4
+step "navigate Home->D5 and Home->D4 around the cuboid"
+drive drive_after_D5 D5
+drive home_3 Home
+drive drive_after_D4 D4
 for g in D5 D4; do
-  around=$(jget "$OUT/runs/route_after_$g.json" 'all(n in j["node_path"] for n in ("X1", "X2", "X3", "X4"))')
+  around=$(jget "$OUT/runs/drive_after_$g.json" 'all(n in j["node_path"] for n in ("X1", "X2", "X3", "X4"))')
   [ "$around" = True ] || fail "the route Home->$g after the change does not detour through X1-X4"
 done
 
-step "drive Home->D5 and Home->D4 around the cuboid"
-drive drive_after_D5 "$OUT/runs/route_after_D5.json"
-drive drive_after_D4 "$OUT/runs/route_after_D4.json"
-
-step "stop the simulator"
-stop_sim
+step "stop the stack"
+stop_stack
 
 # --- 4. the report ------------------------------------------------------------------------------------------------
 step "write the report"
 run report "$PY" "$ROOT/tools/demo_report.py" --demo-dir "$OUT" --maps "$MAPS" --rtf "$RTF" --seed "$SEED" \
-  --elapsed "$(elapsed)"
+  --record "$RECORD" --elapsed "$(elapsed)"
 say "  report: $OUT/report.md"
 for f in $(jget "$OUT/runs/report.json" '" ".join(j["figures"])'); do say "  figure: $f"; done
 say "demo passed in $(elapsed) s"

@@ -1,9 +1,11 @@
 #!/usr/bin/python3
-"""demo_report --demo-dir DIR --maps MAPS_DIR [--rtf R] [--seed S] [--elapsed SECONDS]
+"""demo_report --demo-dir DIR --maps MAPS_DIR --record DIR [--rtf R] [--seed S] [--elapsed SECONDS]
 
-Write DIR/report.md and its figures from what tools/demo.sh left in DIR/runs (tool JSON results, training
-CSVs, drive results and /odom trajectories): the floor plan before and after the change with the driven
-trajectories over the planned routes, and the training curves of the house and of the transfer. ROS-free.
+Write DIR/report.md and its figures from what tools/demo.sh left in DIR/runs (tool JSON results, training CSVs,
+the stack_client results of the navigate goals with their /odom trajectories) and in the transfer manager's record
+of the map change (--record: its episode and evaluation CSVs and summary.json): the floor plan before and after the
+change with the driven trajectories over the planned routes, and the training curves of the house and of the
+transfer. ROS-free.
 Last stdout line: one JSON object naming the files. Exit 2 when an input is missing or malformed.
 """
 import argparse
@@ -23,7 +25,7 @@ from matplotlib.patches import Polygon  # noqa: E402
 
 from lifelong_nav.render import KIND_COLOURS, KIND_EDGE  # noqa: E402
 from lifelong_nav.topomap import MapError, load_map  # noqa: E402
-from lifelong_nav.transfer_metrics import moving_success  # noqa: E402
+from lifelong_nav.transfer_metrics import moving_success, run_metrics  # noqa: E402
 from lifelong_nav.world import WorldError, load_world  # noqa: E402
 
 DRIVE_COLOURS = {"D5": "#d93025", "D4": "#188038"}
@@ -146,13 +148,16 @@ def training_figure(path, house_eps, house_curve, tr_eps, tr_curve, house_res, t
 
 
 # -- the report ------------------------------------------------------------------------------------------------
-def load_drive(runs, name):
+def load_drive(runs, name, topo):
+    """A navigate goal's stack_client result, its /odom trajectory, and whether its node path was the shortest."""
     result = read_json(os.path.join(runs, name + ".json"))
-    route = read_json(os.path.join(runs, name.replace("drive_", "route_") + ".json"))
     odom = [(float(r["x"]), float(r["y"])) for r in read_csv(os.path.join(runs, name + ".odom.csv"))]
     if not odom:
         raise ReportError("%s.odom.csv holds no odometry" % name)
-    return {"name": name, "goal": route["goal"], "result": result, "route": route, "odom": odom}
+    path = result["node_path"]
+    optimal = len(path) - 1 == topo.distance(path[0], path[-1]) if path else False
+    route = {"node_path": path, "poses": result["poses"], "optimal": optimal}
+    return {"name": name, "goal": result["goal"], "result": result, "route": route, "odom": odom}
 
 
 def drive_rows(drives):
@@ -161,7 +166,8 @@ def drive_rows(drives):
         r, route = d["result"], d["route"]
         rows.append("| Home→%s | %s | %s | %s | %.3f m | %d | %.1f m / %.1f m | %.1f s | %.1f s |" % (
             d["goal"], " ".join(route["node_path"]), "yes" if route["optimal"] else "no",
-            "**ARRIVED**" if r["arrived"] else "**%s**" % r["outcome"].upper(), r["final_distance_m"], r["contacts"],
+            "**ARRIVED**" if r["arrived"] else "**%s**" % r["outcome"].upper(), r["final_distance_m"] or 0.0,
+            r["contacts"],
             r["path_length_m"], r["driven_length_m"], r["sim_time_s"], r["wall_time_s"]))
     return rows
 
@@ -172,6 +178,7 @@ def main(argv=None):
     ap.add_argument("--maps", required=True)
     ap.add_argument("--rtf", default="?")
     ap.add_argument("--seed", default="0")
+    ap.add_argument("--record", required=True, help="the transfer manager's folder of the change")
     ap.add_argument("--elapsed", default=None, help="wall seconds of the demo so far")
     args = ap.parse_args(argv)
     out = args.demo_dir
@@ -183,15 +190,19 @@ def main(argv=None):
         obst_world = load_world(obst.world)
         train = read_json(os.path.join(runs, "train_house.json"))
         ev_before = read_json(os.path.join(runs, "eval_house.json"))
-        transfer = read_json(os.path.join(runs, "transfer.json"))
         ev_after = read_json(os.path.join(runs, "eval_house_obstacle.json"))
         cuboid = read_json(os.path.join(runs, "add_cuboid.json"))
-        before = [load_drive(runs, "drive_before_D5"), load_drive(runs, "drive_before_D4")]
-        after = [load_drive(runs, "drive_after_D5"), load_drive(runs, "drive_after_D4")]
+        update = read_json(os.path.join(runs, "update_map.json"))
+        before = [load_drive(runs, "drive_before_D5", house), load_drive(runs, "drive_before_D4", house)]
+        after = [load_drive(runs, "drive_after_D5", obst), load_drive(runs, "drive_after_D4", obst)]
         house_eps = read_csv(os.path.join(runs, "train_house.episodes.csv"))
         house_curve = read_csv(os.path.join(runs, "train_house.curve.csv"))
-        tr_eps = read_csv(os.path.join(runs, "transfer.episodes.csv"))
-        tr_curve = read_csv(os.path.join(runs, "transfer.curve.csv"))
+        tr_eps = read_csv(os.path.join(args.record, "episodes.csv"))
+        tr_curve = read_csv(os.path.join(args.record, "evaluations.csv"))
+        summary = read_json(os.path.join(args.record, "summary.json"))
+        transfer = dict(summary, **run_metrics(os.path.join(args.record, "episodes.csv"),
+                                               os.path.join(args.record, "evaluations.csv")))
+        transfer["wall_s"] = float(tr_curve[-1]["wall_s"]) if tr_curve else 0.0
         scratch = read_json(os.path.join(runs, "scratch.json"))
         scratch_curve = read_csv(os.path.join(runs, "scratch.curve.csv"))
         maps = {}
@@ -248,10 +259,12 @@ def main(argv=None):
     L.append("")
     L.append("## 3. Driving the house (before the change)")
     L.append("")
-    L.append("Routes from `plan_route` (greedy rollout of the model; poses through the corridors' `via` corners), "
-             "sent as a `nav_msgs/Path` in the `map` frame to `path_follower_node`; the robot is teleported to Home "
-             "(`~reset_pose`) before each drive; `tb3_sim_node` runs at real-time factor %s in sim time; "
-             "contacts are the change of `~collisions` during the drive." % args.rtf)
+    L.append("Everything below went through the planner stack as a user runs it: `roslaunch lifelong_nav stack.launch "
+             "map:=house model:=house.model real_time_factor:=%s`, then `stack_client navigate` sends "
+             "`dqn_planner/navigate` goals. The planner rolls its model out greedily, publishes the route's poses "
+             "(through the corridors' `via` corners) on `dqn_planner/path`, and `path_follower_node` drives it; the "
+             "robot goes back Home (by the parent chain) between goals. Contacts are the change of "
+             "`tb3_sim/collisions` during the drive." % args.rtf)
     L.append("")
     header = ("| route | node path | optimal | outcome | final distance | contacts | path / driven | sim time | "
               "wall time |")
@@ -269,23 +282,30 @@ def main(argv=None):
     L.append("")
     L.append("## 5. β-decay transfer onto house_obstacle")
     L.append("")
-    L.append("`transfer --variant beta-decay --profile fast --seed %s` from the house model onto "
-             "`maps/house_obstacle.yaml` (%d states, detour X1–X4 through the boot room):" % (
-                 args.seed, maps["house_obstacle"][0]["states"]))
+    L.append("`stack_client update-map house_obstacle` (`transfer_manager/update_map`): the manager ran a %s transfer "
+             "(profile %s, options %s, seed %s) from the served house model onto `maps/house_obstacle.yaml` (%d states, "
+             "detour X1–X4 through the boot room) through `dqn_planner/train`, and the planner swapped the new model "
+             "in (%s: it tests %s on the new map, the house model's routes %s). Its record: `%s`." % (
+                 transfer["variant"], transfer["profile"], " ".join(transfer["options"]) or "none", transfer["seed"],
+                 maps["house_obstacle"][0]["states"], "swapped" if update["swapped"] else "NOT swapped",
+                 pct(transfer["test_success_rate"]), pct(transfer["served_success_rate"]),
+                 os.path.relpath(args.record, out)))
     L.append("")
     L.append("| run | β₀ | episodes | wall | jumpstart | time to threshold | time to converge | test success | "
              "optimal |")
     L.append("|---|---|---|---|---|---|---|---|---|")
-    for label, r in (("**β-decay transfer**", transfer), ("from scratch (`--variant none`)", scratch)):
+    for label, r in (("**β-decay transfer** (update_map)", transfer), ("from scratch (`transfer --variant none`)",
+                                                                      scratch)):
         L.append("| %s | %.3f | %d | %.2f s | %s | %s | %s | %s | %s |" % (
             label, r["beta0"], r["episodes"], r["wall_s"], fmt(r.get("jumpstart"), "%.3f"),
             fmt(r.get("time_to_threshold")), fmt(r.get("time_to_converge")), pct(r["test_success_rate"]),
             pct(r["optimal_path_rate"])))
     L.append("")
     L.append("Jumpstart: mean training success over the first 100 episodes; time to threshold: first episode whose "
-             "100-episode moving training success reaches 0.425; time to converge: first evaluation (every 100 "
-             "episodes) with 100 %% test success (docs/transfer.md). One seed (%s) here, not the ≥ 10-seed statistics of "
-             "`make reproduce`." % args.seed)
+             "100-episode moving training success reaches 0.425; time to converge: first periodic evaluation "
+             "(every %d episodes here, the fast profile's) with 100 %% test success (docs/transfer.md). One seed (%s) here, not the ≥ 10-seed statistics of "
+             "`make reproduce`." % (int(tr_curve[1]["episode"]) - int(tr_curve[0]["episode"]) if len(tr_curve) > 1
+                                    else 0, args.seed))
     L.append("")
     L.append("Test success (`evaluate`, every (start, goal) pair): **before %s** (house model on house), "
              "**after %s** (transferred model on house_obstacle)." % (
@@ -303,10 +323,12 @@ def main(argv=None):
     L.append("")
     L.append("## Files")
     L.append("")
-    L.append("- `house.model`, `house_obstacle.model` — the trained models (`evaluate`/`plan_route --model`)")
-    L.append("- `runs/route_*.json` — planned routes; `runs/drive_*.json` — drive results; "
-             "`runs/drive_*.odom.csv` — /odom trajectories (t, x, y, yaw)")
-    L.append("- `runs/train_house.*.csv`, `runs/transfer.*.csv` — per-episode logs and evaluation curves")
+    L.append("- `house.model` — the house model; the transferred one is named in `%s/summary.json`"
+             % os.path.relpath(args.record, out))
+    L.append("- `runs/drive_*.json` — navigate results (node path, poses, outcome); `runs/drive_*.odom.csv` — /odom "
+             "trajectories (t, x, y, yaw)")
+    L.append("- `runs/train_house.*.csv`, `%s/*.csv` — per-episode logs and evaluation curves"
+             % os.path.relpath(args.record, out))
     L.append("- `maps/` — the shipped maps rendered; `logs/` — every tool's stderr and roslaunch's output")
     L.append("")
     report = os.path.join(out, "report.md")
