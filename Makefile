@@ -22,7 +22,7 @@ APT_PACKAGES := build-essential cmake catkin ros-base-dev libroscpp-dev python3-
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
-.PHONY: all deps build test demo bench reproduce clean format
+.PHONY: all deps build test demo bench reproduce clean format screenshot
 
 all: build
 
@@ -75,6 +75,12 @@ bench: build
 
 reproduce: build
 	BUILD_DIR=$(BUILD_DIR) bash tools/reproduce/run_all.sh
+
+# rviz under Xvfb beside the stack: docs/img/rviz_house.png (what config/lifelong_nav.rviz shows while driving).
+SCREENSHOT_PACKAGES := rviz xvfb x11-apps imagemagick
+screenshot: build
+	@$(MAKE) --no-print-directory deps APT_PACKAGES="$(SCREENSHOT_PACKAGES)"
+	BUILD_DIR=$(BUILD_DIR) bash tools/rviz_screenshot.sh
 
 format:
 	find include src test bench -name '*.cpp' -o -name '*.h' | xargs clang-format -i

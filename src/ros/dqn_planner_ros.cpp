@@ -728,7 +728,7 @@ void DqnPlannerRos::publishMarkers()
   };
   // Nodes by kind: Home yellow, waypoints blue, destinations red (docs/maps.md's colours).
   visualization_msgs::Marker nodes = base("nodes", 0, visualization_msgs::Marker::SPHERE_LIST);
-  nodes.scale.x = nodes.scale.y = nodes.scale.z = 0.25 * s;
+  nodes.scale.x = nodes.scale.y = nodes.scale.z = 0.3 * s;
   visualization_msgs::Marker edges = base("edges", 0, visualization_msgs::Marker::LINE_LIST);
   edges.scale.x = 0.03 * s;
   edges.color = color(0.3f, 0.3f, 0.8f, 0.8f);
@@ -749,9 +749,9 @@ void DqnPlannerRos::publishMarkers()
       }
     }
     visualization_msgs::Marker label = base("names", i, visualization_msgs::Marker::TEXT_VIEW_FACING);
-    label.pose.position = point(n.x, n.y, 0.35 * s);
-    label.scale.z = 0.22 * s;
-    label.color = color(1.0f, 1.0f, 1.0f);
+    label.pose.position = point(n.x + 0.3 * s, n.y + 0.25 * s, 0.35 * s);
+    label.scale.z = 0.32 * s;
+    label.color = color(0.05f, 0.05f, 0.05f);
     label.text = n.name;
     array.markers.push_back(label);
   }
