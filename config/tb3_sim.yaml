@@ -1,7 +1,11 @@
 # tb3_sim_node defaults (private parameters, read once at start). docs/world_format.md, docs/ros_api.md.
 # world: ""                      # path of the world file (YAML, docs/world_format.md); set by the launch file
 # map: ""                        # when world is empty: a topological map whose `world:` names the world
-real_time_factor: 1.0            # sim s per wall s; 0 = as fast as possible
+real_time_factor: 1.0            # sim s per wall s; 0 = as fast as the controllers allow (lockstep below)
+lockstep: true                   # at real_time_factor 0: never run more than lockstep_period of sim time past the last
+                                 # cmd_vel of any publisher that commands the robot (false: as fast as possible)
+lockstep_period: 0.06            # s (sim); at least the slowest controller's period (path_follower: 0.05 s)
+lockstep_timeout: 0.5            # s (wall); a controller quiet this long is not waited for until it commands again
 physics_rate: 200.0              # Hz (sim time), Bullet step = 1/physics_rate
 scan_rate: 5.0                   # Hz (sim time), 360-beam lidar
 odom_rate: 50.0                  # Hz (sim time), odom topic and tf odom -> base_footprint

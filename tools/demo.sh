@@ -6,7 +6,7 @@
 #
 #   BUILD_DIR=build bash tools/demo.sh
 #
-# Environment: BUILD_DIR (default ./build), DEMO_RTF (simulator real-time factor, default 20; see below),
+# Environment: BUILD_DIR (default ./build), DEMO_RTF (simulator real-time factor, default 0: lockstep; see below),
 # DEMO_SEED (training seed, default 0). Exit status 0 only when every step passed: each tool succeeded, each drive
 # arrived within 0.1 m of its goal with zero contacts, and the routes after the change go around the obstacle.
 set -euo pipefail
@@ -15,10 +15,9 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 BUILD_DIR="$(cd "${BUILD_DIR:-$ROOT/build}" && pwd)"
 OUT="$BUILD_DIR/demo"
 SEED="${DEMO_SEED:-0}"
-# The simulator can run free (real_time_factor 0: ~300-700x on this machine), but path_follower_node's 20 Hz
-# control loop (sim time) then cannot keep up in wall time and the robot stalls (BLOCKED). 20x keeps the loop
-# closed with a wide margin on a loaded 2-core machine; each drive still takes only a few wall seconds.
-RTF="${DEMO_RTF:-20}"
+# Real-time factor 0: the simulator runs as fast as the path follower's control loop allows (lockstep on its
+# cmd_vel, docs/sim.md), so the loop stays closed however busy the machine is.
+RTF="${DEMO_RTF:-0}"
 PY=/usr/bin/python3
 MAPS="$ROOT/maps"
 

@@ -13,6 +13,7 @@
 
 #include "lifelong_nav/sim/occupancy.h"
 #include "lifelong_nav/topo_map.h"
+#include "ros_params.h"
 #include <thread>
 
 namespace lifelong_nav
@@ -48,17 +49,12 @@ ros::Time fromNanoseconds(int64_t ns)
   return t;
 }
 
-// A rate parameter: read, checked finite and positive (or >= 0 when zero is allowed).
-bool readRate(const ros::NodeHandle& pnh, const std::string& name, double& value, bool zero_ok)
+const char* kNode = "tb3_sim";
+
+// A rate or duration parameter: strictly typed (ros_params.h), finite, > 0 (>= 0 when zero is allowed), bounded.
+bool readRate(const ros::NodeHandle& pnh, const std::string& name, double& value, bool zero_ok, double max)
 {
-  pnh.param(name, value, value);
-  if (!std::isfinite(value) || value < 0.0 || (!zero_ok && value == 0.0))
-  {
-    ROS_FATAL("tb3_sim_node: parameter ~%s must be finite and %s, got %g", name.c_str(), zero_ok ? ">= 0" : "> 0",
-              value);
-    return false;
-  }
-  return true;
+  return readNumber(pnh, name, value, kNode, 0.0, zero_ok, max);
 }
 }  // namespace
 
@@ -93,35 +89,58 @@ bool Tb3SimRos::init()
       return false;
     }
   }
-  if (!readRate(pnh_, "real_time_factor", real_time_factor_, true) ||
-      !readRate(pnh_, "physics_rate", physics_rate_, false) || !readRate(pnh_, "scan_rate", scan_rate_, false) ||
-      !readRate(pnh_, "odom_rate", odom_rate_, false) || !readRate(pnh_, "cmd_vel_timeout", cmd_vel_timeout_, false) ||
-      !readRate(pnh_, "clock_max_wall_rate", clock_max_wall_rate_, true))
+  // Bounds keep every period at least a microsecond and every count finite (a 1e10 Hz step would be 0 ns).
+  odom_frame_ = "odom";
+  base_frame_ = "base_footprint";
+  scan_frame_ = "base_scan";
+  if (!readRate(pnh_, "real_time_factor", real_time_factor_, true, 1e4) ||
+      !readRate(pnh_, "physics_rate", physics_rate_, false, 1e5) ||
+      !readRate(pnh_, "scan_rate", scan_rate_, false, 1e4) || !readRate(pnh_, "odom_rate", odom_rate_, false, 1e4) ||
+      !readRate(pnh_, "cmd_vel_timeout", cmd_vel_timeout_, false, 3600.0) ||
+      !readRate(pnh_, "clock_max_wall_rate", clock_max_wall_rate_, true, 1e6) ||
+      !readRate(pnh_, "map_resolution", map_resolution_, false, 10.0) ||
+      !readRate(pnh_, "lockstep_period", lockstep_period_, false, 10.0) ||
+      !readRate(pnh_, "lockstep_timeout", lockstep_timeout_, false, 60.0) ||
+      !readParam(pnh_, "lockstep", lockstep_, kNode) ||
+      !readParam(pnh_, "publish_map_to_odom", publish_map_to_odom_, kNode) ||
+      !readParam(pnh_, "publish_body_frames", publish_body_frames_, kNode) ||
+      !readParam(pnh_, "odom_frame", odom_frame_, kNode) || !readParam(pnh_, "base_frame", base_frame_, kNode) ||
+      !readParam(pnh_, "scan_frame", scan_frame_, kNode))
     return false;
-  pnh_.param("publish_map_to_odom", publish_map_to_odom_, true);
-  pnh_.param("publish_body_frames", publish_body_frames_, true);
-  if (!readRate(pnh_, "map_resolution", map_resolution_, false))
+  // Stamps follow /use_sim_time: sim time on /clock when it is true; wall time (no /clock) when it is false, which
+  // only agrees with the physics at real-time factor 1.
+  bool use_sim_time = false;
+  ros::param::get("/use_sim_time", use_sim_time);
+  wall_stamps_ = !use_sim_time;
+  if (wall_stamps_ && real_time_factor_ != 1.0)
+  {
+    ROS_FATAL("tb3_sim_node: /use_sim_time is false, so every stamp is wall time, which needs ~real_time_factor 1 "
+              "(got %g); set /use_sim_time true (sim.launch use_sim_time:=true) to run at another factor",
+              real_time_factor_);
     return false;
-  pnh_.param<std::string>("odom_frame", odom_frame_, "odom");
-  pnh_.param<std::string>("base_frame", base_frame_, "base_footprint");
-  pnh_.param<std::string>("scan_frame", scan_frame_, "base_scan");
+  }
 
   sim::WorldConfig config;
   auto& drive = config.robot.drive;
-  pnh_.param("wheel_radius", drive.wheel_radius, drive.wheel_radius);
-  pnh_.param("wheel_separation", drive.wheel_separation, drive.wheel_separation);
-  pnh_.param("max_linear_speed", drive.max_linear_speed, drive.max_linear_speed);
-  pnh_.param("max_angular_speed", drive.max_angular_speed, drive.max_angular_speed);
-  pnh_.param("max_linear_acceleration", drive.max_linear_acceleration, drive.max_linear_acceleration);
-  pnh_.param("max_angular_acceleration", drive.max_angular_acceleration, drive.max_angular_acceleration);
-  pnh_.param("robot_radius", config.robot.radius, config.robot.radius);
-  pnh_.param("wheel_noise", config.robot.wheel_noise, config.robot.wheel_noise);
-  pnh_.param("scan_noise_stddev", config.lidar.noise_stddev, config.lidar.noise_stddev);
-  pnh_.param("scan_range_min", config.lidar.range_min, config.lidar.range_min);
-  pnh_.param("scan_range_max", config.lidar.range_max, config.lidar.range_max);
-  pnh_.param("scan_beams", config.lidar.beams, config.lidar.beams);
   int seed = 0;
-  pnh_.param("seed", seed, 0);
+  if (!readParam(pnh_, "wheel_radius", drive.wheel_radius, kNode) ||
+      !readParam(pnh_, "wheel_separation", drive.wheel_separation, kNode) ||
+      !readParam(pnh_, "max_linear_speed", drive.max_linear_speed, kNode) ||
+      !readParam(pnh_, "max_angular_speed", drive.max_angular_speed, kNode) ||
+      !readParam(pnh_, "max_linear_acceleration", drive.max_linear_acceleration, kNode) ||
+      !readParam(pnh_, "max_angular_acceleration", drive.max_angular_acceleration, kNode) ||
+      !readParam(pnh_, "robot_radius", config.robot.radius, kNode) ||
+      !readParam(pnh_, "wheel_noise", config.robot.wheel_noise, kNode) ||
+      !readParam(pnh_, "scan_noise_stddev", config.lidar.noise_stddev, kNode) ||
+      !readParam(pnh_, "scan_range_min", config.lidar.range_min, kNode) ||
+      !readParam(pnh_, "scan_range_max", config.lidar.range_max, kNode) ||
+      !readParam(pnh_, "scan_beams", config.lidar.beams, kNode) || !readParam(pnh_, "seed", seed, kNode))
+    return false;
+  if (seed < 0)
+  {
+    ROS_FATAL("tb3_sim_node: ~seed must be >= 0, got %d", seed);
+    return false;
+  }
   config.seed = static_cast<uint64_t>(seed);
 
   try
@@ -155,13 +174,20 @@ bool Tb3SimRos::init()
       "tb3_sim_node: world %s (%zu walls, %zu obstacles), physics %g Hz, scan %g Hz, odom %g Hz, "
       "real-time factor %g%s",
       world_path_.c_str(), world_->spec().walls.size(), world_->spec().obstacles.size(), physics_rate_, scan_rate_,
-      odom_rate_, real_time_factor_, real_time_factor_ == 0.0 ? " (as fast as possible)" : "");
+      odom_rate_, real_time_factor_,
+      real_time_factor_ > 0.0 ? (wall_stamps_ ? " (wall-clock stamps, no /clock)" : "")
+      : lockstep_ ? " (as fast as the cmd_vel publishers allow: lockstep)" : " (as fast as possible)");
   return true;
 }
 
 ros::Time Tb3SimRos::simNow() const
 {
-  return fromNanoseconds(world_->timeNanoseconds());
+  return stampOf(world_->timeNanoseconds());
+}
+
+ros::Time Tb3SimRos::stampOf(int64_t sim_ns) const
+{
+  return wall_stamps_ ? ros::Time::now() : fromNanoseconds(sim_ns);
 }
 
 void Tb3SimRos::publishStatic()
@@ -181,6 +207,8 @@ void Tb3SimRos::publishStatic()
 
 void Tb3SimRos::publishClock(const ros::Time& now)
 {
+  if (wall_stamps_)
+    return;  // wall time: nobody listens to /clock
   rosgraph_msgs::Clock msg;
   msg.clock = now;
   clock_pub_.publish(msg);
@@ -292,8 +320,12 @@ void Tb3SimRos::publishCounters()
   }
 }
 
-void Tb3SimRos::onCmdVel(const geometry_msgs::Twist::ConstPtr& msg)
+void Tb3SimRos::onCmdVel(const ros::MessageEvent<const geometry_msgs::Twist>& event)
 {
+  const geometry_msgs::Twist::ConstPtr& msg = event.getMessage();
+  // Lockstep: this controller has answered up to now.
+  controllers_[event.getPublisherName()] = world_->timeNanoseconds();
+  quiet_.erase(event.getPublisherName());
   try
   {
     const sim::CommandResult r = world_->setCommand(msg->linear.x, msg->angular.z);
@@ -383,6 +415,39 @@ bool Tb3SimRos::onRemoveObstacle(RemoveObstacle::Request& req, RemoveObstacle::R
   return true;
 }
 
+void Tb3SimRos::waitForControllers(int64_t step_ns, ros::CallbackQueue* queue)
+{
+  // Lockstep (real_time_factor 0): the next step may not take sim time more than ~lockstep_period past the last
+  // command of any controller that commands the robot (a publisher of cmd_vel that has sent one). A controller
+  // that stays quiet for ~lockstep_timeout of wall time (idle, or gone) is not waited for until it commands again.
+  if (cmd_sub_.getNumPublishers() == 0)
+    controllers_.clear();
+  const int64_t period_ns = std::llround(lockstep_period_ * 1e9);
+  auto lagging = [&] {
+    const int64_t next = world_->timeNanoseconds() + step_ns;
+    for (const auto& kv : controllers_)
+      if (!quiet_.count(kv.first) && next - kv.second > period_ns)
+        return true;
+    return false;
+  };
+  if (!lagging())
+    return;
+  publishClock(simNow());  // the controllers must see the time they are due at, whatever the /clock cap skipped
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(lockstep_timeout_);
+  while (ros::ok() && lagging() && ros::WallTime::now() < deadline)
+    queue->callAvailable(ros::WallDuration(0.0002));
+  if (!lagging())
+    return;
+  const int64_t next = world_->timeNanoseconds() + step_ns;
+  for (const auto& kv : controllers_)
+    if (!quiet_.count(kv.first) && next - kv.second > period_ns)
+    {
+      quiet_.insert(kv.first);
+      ROS_INFO("tb3_sim_node: lockstep: %s sent no cmd_vel for %g s (wall); not waiting for it until it commands "
+               "again", kv.first.c_str(), lockstep_timeout_);
+    }
+}
+
 void Tb3SimRos::run()
 {
   const int64_t step_ns = std::llround(1e9 / physics_rate_);
@@ -410,9 +475,12 @@ void Tb3SimRos::run()
   int64_t anchor_sim = world_->timeNanoseconds();
   ros::WallTime last_clock_wall = anchor_wall;
 
+  const bool lockstep = lockstep_ && real_time_factor_ == 0.0 && !wall_stamps_;
   while (ros::ok())
   {
     queue->callAvailable();
+    if (lockstep)
+      waitForControllers(step_ns, queue);
     const int64_t now_ns = world_->timeNanoseconds();
     if (last_cmd_ns_ >= 0 && now_ns - last_cmd_ns_ > timeout_ns)
     {
@@ -421,7 +489,7 @@ void Tb3SimRos::run()
     }
     world_->step(dt);
     const int64_t t = world_->timeNanoseconds();
-    const ros::Time stamp = fromNanoseconds(t);
+    const ros::Time stamp = stampOf(t);
     const bool odom_due = t >= next_odom, scan_due = t >= next_scan;
     const ros::WallTime wall = ros::WallTime::now();
     // /clock every step, but never faster than clock_max_wall_rate in wall time (when far faster than

@@ -9,11 +9,14 @@
 #include <lifelong_nav/AddObstacle.h>
 #include <lifelong_nav/RemoveObstacle.h>
 #include <lifelong_nav/ResetPose.h>
+#include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <tf2_ros/static_transform_broadcaster.h>
 #include <tf2_ros/transform_broadcaster.h>
 
 #include <cstdint>
+#include <map>
+#include <set>
 #include <memory>
 #include <string>
 #include <vector>
@@ -34,7 +37,8 @@ public:
   void run();
 
 private:
-  void onCmdVel(const geometry_msgs::Twist::ConstPtr& msg);
+  void onCmdVel(const ros::MessageEvent<const geometry_msgs::Twist>& event);
+  void waitForControllers(int64_t step_ns, ros::CallbackQueue* queue);
   bool onResetPose(ResetPose::Request& req, ResetPose::Response& res);
   bool onAddObstacle(AddObstacle::Request& req, AddObstacle::Response& res);
   bool onRemoveObstacle(RemoveObstacle::Request& req, RemoveObstacle::Response& res);
@@ -47,6 +51,8 @@ private:
   void publishJointStates(const ros::Time& now, double dt);
   void publishOccupancy();
   ros::Time simNow() const;
+  /// The stamp of sim time `sim_ns`: itself on /clock, or the wall time now when /use_sim_time is false.
+  ros::Time stampOf(int64_t sim_ns) const;
 
   ros::NodeHandle nh_, pnh_;
   std::unique_ptr<sim::World> world_;
@@ -62,6 +68,12 @@ private:
   bool publish_map_to_odom_ = true;
   bool publish_body_frames_ = true;  ///< base_footprint -> base_link / base_scan (off when robot_state_publisher runs)
   double map_resolution_ = 0.05;     ///< m per cell of the `map` occupancy grid
+  bool wall_stamps_ = false;         ///< /use_sim_time false: stamps are wall time, no /clock
+  bool lockstep_ = true;             ///< at real_time_factor 0, wait for the cmd_vel publishers
+  double lockstep_period_ = 0.06;    ///< s (sim), how far ahead of a controller's last command time may run
+  double lockstep_timeout_ = 0.5;    ///< s (wall), after which a quiet controller is not waited for
+  std::map<std::string, int64_t> controllers_;  ///< cmd_vel publisher -> sim ns of its last command
+  std::set<std::string> quiet_;                 ///< controllers not waited for until they command again
   std::string map_frame_, odom_frame_, base_frame_, scan_frame_;
 
   ros::Publisher clock_pub_, odom_pub_, scan_pub_, collisions_pub_, dropped_pub_, clamped_pub_, joints_pub_, map_pub_;
