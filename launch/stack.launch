@@ -13,6 +13,7 @@
     <arg name="map" value="$(arg map)"/>
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
     <arg name="publish_body_frames" value="false"/>
+    <arg name="respawn" value="true"/>
   </include>
   <include file="$(find lifelong_nav)/launch/path_follower.launch">
     <arg name="path_topic" value="/dqn_planner/path"/>
@@ -23,7 +24,7 @@
     <arg name="train_dir" value="$(arg state_dir)"/>
     <arg name="extra_map_dirs" value="[$(arg state_dir)/maps]"/>
   </include>
-  <node pkg="lifelong_nav" type="transfer_manager" name="transfer_manager" output="screen">
+  <node pkg="lifelong_nav" type="transfer_manager" name="transfer_manager" output="screen" respawn="true">
     <rosparam command="load" file="$(find lifelong_nav)/config/transfer_manager.yaml"/>
     <param name="maps_dir" value="$(find lifelong_nav)/maps"/>
     <param name="map_dir" value="$(arg state_dir)/maps"/>

@@ -112,6 +112,14 @@ bool Tb3SimRos::init()
   bool use_sim_time = false;
   ros::param::get("/use_sim_time", use_sim_time);
   wall_stamps_ = !use_sim_time;
+  // A simulator restarted under running nodes (respawn) continues the clock where the last one left it
+  // (~clock_resume, kept on the parameter server): time never jumps back under the nodes' tf buffers and timers.
+  double resume = 0.0;
+  if (!wall_stamps_ && pnh_.getParam("clock_resume", resume) && std::isfinite(resume) && resume > 0.0)
+  {
+    clock_offset_ns_ = std::llround(resume * 1e9);
+    ROS_WARN("tb3_sim_node: continuing the clock of a previous simulator at %.3f s (the robot respawns)", resume);
+  }
   if (wall_stamps_ && real_time_factor_ != 1.0)
   {
     ROS_FATAL("tb3_sim_node: /use_sim_time is false, so every stamp is wall time, which needs ~real_time_factor 1 "
@@ -167,6 +175,7 @@ bool Tb3SimRos::init()
   map_pub_ = nh_.advertise<nav_msgs::OccupancyGrid>("map", 1, true);
   cmd_sub_ = nh_.subscribe("cmd_vel", 10, &Tb3SimRos::onCmdVel, this, ros::TransportHints().tcpNoDelay());
   reset_srv_ = pnh_.advertiseService("reset_pose", &Tb3SimRos::onResetPose, this);
+  suspend_tf_srv_ = pnh_.advertiseService("suspend_tf", &Tb3SimRos::onSuspendTf, this);
   add_srv_ = pnh_.advertiseService("add_obstacle", &Tb3SimRos::onAddObstacle, this);
   remove_srv_ = pnh_.advertiseService("remove_obstacle", &Tb3SimRos::onRemoveObstacle, this);
 
@@ -187,7 +196,7 @@ ros::Time Tb3SimRos::simNow() const
 
 ros::Time Tb3SimRos::stampOf(int64_t sim_ns) const
 {
-  return wall_stamps_ ? ros::Time::now() : fromNanoseconds(sim_ns);
+  return wall_stamps_ ? ros::Time::now() : fromNanoseconds(clock_offset_ns_ + sim_ns);
 }
 
 void Tb3SimRos::publishStatic()
@@ -235,7 +244,8 @@ void Tb3SimRos::publishOdom(const ros::Time& now)
     odom.twist.covariance[i * 6 + i] = planar ? known : unknown;
   }
   odom_pub_.publish(odom);
-  tf_.sendTransform(makeTransform(odom_frame_, base_frame_, s.pose.x, s.pose.y, 0.0, s.pose.yaw, now));
+  if (!tf_suspended_)
+    tf_.sendTransform(makeTransform(odom_frame_, base_frame_, s.pose.x, s.pose.y, 0.0, s.pose.yaw, now));
 }
 
 void Tb3SimRos::publishScan(const ros::Time& now)
@@ -351,6 +361,16 @@ void Tb3SimRos::onCmdVel(const ros::MessageEvent<const geometry_msgs::Twist>& ev
   {
     ROS_ERROR_THROTTLE(1.0, "tb3_sim_node: cmd_vel ignored: %s", e.what());
   }
+}
+
+bool Tb3SimRos::onSuspendTf(std_srvs::SetBool::Request& req, std_srvs::SetBool::Response& res)
+{
+  // Fault injection for the nodes downstream: without odom -> base_footprint they must stop and recover.
+  tf_suspended_ = req.data;
+  res.success = true;
+  res.message = tf_suspended_ ? "tf odom -> base_footprint suspended" : "tf odom -> base_footprint published again";
+  ROS_WARN("tb3_sim_node: %s", res.message.c_str());
+  return true;
 }
 
 bool Tb3SimRos::onResetPose(ResetPose::Request& req, ResetPose::Response& res)
@@ -473,7 +493,7 @@ void Tb3SimRos::run()
   // Pacing anchor: sim time `anchor_sim` should be reached at wall time `anchor_wall`.
   ros::WallTime anchor_wall = ros::WallTime::now();
   int64_t anchor_sim = world_->timeNanoseconds();
-  ros::WallTime last_clock_wall = anchor_wall;
+  ros::WallTime last_clock_wall = anchor_wall, last_resume_wall = anchor_wall;
 
   const bool lockstep = lockstep_ && real_time_factor_ == 0.0 && !wall_stamps_;
   while (ros::ok())
@@ -512,6 +532,11 @@ void Tb3SimRos::run()
       next_scan += scan_ns * ((t - next_scan) / scan_ns + 1);
     }
     publishCounters();
+    if (!wall_stamps_ && (wall - last_resume_wall).toSec() >= 0.5)
+    {
+      pnh_.setParam("clock_resume", stampOf(t).toSec());
+      last_resume_wall = wall;
+    }
 
     if (real_time_factor_ > 0.0)
     {

@@ -11,6 +11,7 @@
 #include <lifelong_nav/ResetPose.h>
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
+#include <std_srvs/SetBool.h>
 #include <tf2_ros/static_transform_broadcaster.h>
 #include <tf2_ros/transform_broadcaster.h>
 
@@ -42,6 +43,7 @@ private:
   bool onResetPose(ResetPose::Request& req, ResetPose::Response& res);
   bool onAddObstacle(AddObstacle::Request& req, AddObstacle::Response& res);
   bool onRemoveObstacle(RemoveObstacle::Request& req, RemoveObstacle::Response& res);
+  bool onSuspendTf(std_srvs::SetBool::Request& req, std_srvs::SetBool::Response& res);
 
   void publishStatic();
   void publishClock(const ros::Time& now);
@@ -68,6 +70,8 @@ private:
   bool publish_map_to_odom_ = true;
   bool publish_body_frames_ = true;  ///< base_footprint -> base_link / base_scan (off when robot_state_publisher runs)
   double map_resolution_ = 0.05;     ///< m per cell of the `map` occupancy grid
+  int64_t clock_offset_ns_ = 0;      ///< sim time of a previous simulator this one continues (~clock_resume)
+  bool tf_suspended_ = false;        ///< ~suspend_tf: odom -> base_footprint not broadcast (fault injection)
   bool wall_stamps_ = false;         ///< /use_sim_time false: stamps are wall time, no /clock
   bool lockstep_ = true;             ///< at real_time_factor 0, wait for the cmd_vel publishers
   double lockstep_period_ = 0.06;    ///< s (sim), how far ahead of a controller's last command time may run
@@ -78,7 +82,7 @@ private:
 
   ros::Publisher clock_pub_, odom_pub_, scan_pub_, collisions_pub_, dropped_pub_, clamped_pub_, joints_pub_, map_pub_;
   ros::Subscriber cmd_sub_;
-  ros::ServiceServer reset_srv_, add_srv_, remove_srv_;
+  ros::ServiceServer reset_srv_, add_srv_, remove_srv_, suspend_tf_srv_;
   tf2_ros::TransformBroadcaster tf_;
   tf2_ros::StaticTransformBroadcaster static_tf_;
 
