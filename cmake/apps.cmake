@@ -11,3 +11,11 @@ set_target_properties(lifelong_nav_dqn_planner_node PROPERTIES OUTPUT_NAME dqn_p
 target_include_directories(lifelong_nav_dqn_planner_node SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(lifelong_nav_dqn_planner_node lifelong_nav_transfer ${catkin_LIBRARIES} pthread)
 add_dependencies(lifelong_nav_dqn_planner_node ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})
+
+# Planner round trips against a running stack (bench/run_planner_bench.sh; docs/bench_planner.md).
+add_executable(lifelong_nav_planner_bench bench/planner_bench.cpp)
+set_target_properties(lifelong_nav_planner_bench PROPERTIES OUTPUT_NAME planner_bench
+                      RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+target_include_directories(lifelong_nav_planner_bench SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(lifelong_nav_planner_bench lifelong_nav_core ${catkin_LIBRARIES} pthread)
+add_dependencies(lifelong_nav_planner_bench ${${PROJECT_NAME}_EXPORTED_TARGETS} ${catkin_EXPORTED_TARGETS})

@@ -99,6 +99,9 @@ void PathFollowerRos::onPath(const nav_msgs::Path::ConstPtr& msg)
     else
       stopped_ = false;
     publishStatus();
+    // A new path is driven at once, not at the next tick of the control timer (up to a control period later).
+    if (controller_->state() == sim::FollowerState::Following)
+      onTimer(ros::TimerEvent());
   }
   catch (const std::exception& e)
   {
