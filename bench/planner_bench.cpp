@@ -2,8 +2,9 @@
 //   planner_bench CALLS GOALS
 // 1. dqn_planner/plan round trip over CALLS calls (persistent connection, loopback) on random (start, goal) pairs of
 //    the served map: p50, p99, max in microseconds.
-// 2. For GOALS navigate goals: the time from the goal's acceptance (ACTIVE in the status) to the first non-zero
-//    cmd_vel, in wall and in sim time; each goal is cancelled once the robot moves, and the next goes from where it is.
+// 2. For GOALS navigate goals: the time from sending the goal (an upper bound of its acceptance: the server accepts
+//    it on arrival, before the client hears so) to the first non-zero cmd_vel, in wall and in sim time; each goal is
+//    cancelled once the robot moves, and the next goes from where it is.
 // The last stdout line is one JSON object.
 #include <actionlib/client/simple_action_client.h>
 #include <geometry_msgs/Twist.h>
@@ -124,11 +125,10 @@ int main(int argc, char** argv)
       watch.armed = true;
       watch.seen = false;
     }
-    nav.sendGoal(goal, actionlib::SimpleActionClient<lifelong_nav::NavigateAction>::SimpleDoneCallback(), [&] {
-      accepted_wall = Clock::now();
-      accepted_sim = ros::Time::now();
-      active = true;
-    });
+    accepted_wall = Clock::now();
+    accepted_sim = ros::Time::now();
+    nav.sendGoal(goal, actionlib::SimpleActionClient<lifelong_nav::NavigateAction>::SimpleDoneCallback(),
+                 [&] { active = true; });
     const auto deadline = Clock::now() + std::chrono::seconds(20);
     bool moved = false;
     while (Clock::now() < deadline && ros::ok())

@@ -39,7 +39,7 @@ rows = [
     ("`dqn_planner/plan` round trip, p99", "%.0f µs" % j["plan_p99_us"],
      "target ≤ 2 ms: %s" % ("met" if j["plan_p99_us"] <= 2000 else "NOT met")),
     ("`dqn_planner/plan` round trip, max", "%.0f µs" % j["plan_max_us"], ""),
-    ("navigate goal accepted → first non-zero `cmd_vel`, median over %d goals (wall)" % j["goals"],
+    ("navigate goal sent (≥ accepted) → first non-zero `cmd_vel`, median over %d goals (wall)" % j["goals"],
      "%.1f ms" % j["first_cmd_wall_ms_p50"], "max %.1f ms" % j["first_cmd_wall_ms_max"]),
     ("the same in sim time", "%.1f ms" % j["first_cmd_sim_ms_p50"], "max %.1f ms" % j["first_cmd_sim_ms_max"]),
 ]
