@@ -18,3 +18,5 @@ progress_epsilon: 0.05           # m, the distance remaining must shrink by this
 obstacle_stop_distance: 0.27     # m from the scanner (~0.13 m from the Burger's front): no forward motion while the scan
                                  # sees something closer within obstacle_cone of the heading (0 = off); then BLOCKED
 obstacle_cone: 0.6               # rad, half-angle of that cone
+command_when_idle: false         # publish a zero cmd_vel every cycle while idle (set with a lockstep simulator, so that
+                                 # sim time waits for this loop even between paths; leave off on a shared robot)

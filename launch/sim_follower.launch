@@ -8,6 +8,7 @@
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
   </include>
   <include file="$(find lifelong_nav)/launch/path_follower.launch">
+    <arg name="command_when_idle" value="$(eval float(arg('real_time_factor')) == 0)"/>
     <arg name="path_topic" value="$(arg path_topic)"/>
   </include>
 </launch>

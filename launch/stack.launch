@@ -16,6 +16,7 @@
     <arg name="respawn" value="true"/>
   </include>
   <include file="$(find lifelong_nav)/launch/path_follower.launch">
+    <arg name="command_when_idle" value="$(eval float(arg('real_time_factor')) == 0)"/>
     <arg name="path_topic" value="/dqn_planner/path"/>
   </include>
   <include file="$(find lifelong_nav)/launch/planner.launch">

@@ -99,6 +99,8 @@ class StackClient(object):
         self.nav.send_goal(NavigateGoal(goal=goal, start=start), feedback_cb=fb)
         wait_until(lambda: self.nav.get_state() not in (GoalStatus.PENDING, GoalStatus.ACTIVE), timeout,
                    "the navigate goal %s" % goal)
+        # The terminal status can arrive before the result message: wait for the result as well.
+        wait_until(lambda: self.nav.get_result() is not None, 10.0, "the result of the navigate goal %s" % goal)
         return self.nav.get_state(), self.nav.get_result(), feedback
 
     def plan(self, start, goal):
@@ -118,4 +120,5 @@ class StackClient(object):
         if wait:
             wait_until(lambda: self.train_client.get_state() not in (GoalStatus.PENDING, GoalStatus.ACTIVE),
                        what="the train goal")
+            wait_until(lambda: self.train_client.get_result() is not None, 10.0, "the result of the train goal")
         return self.train_client.get_state(), self.train_client.get_result()

@@ -98,6 +98,8 @@ def navigate(args):
     client.send_goal(NavigateGoal(goal=args.goal, start=args.start), feedback_cb=feedback)
     _wait(lambda: client.get_state() not in (GoalStatus.PENDING, GoalStatus.ACTIVE), args.wall_timeout,
           "end of the navigate goal %s" % args.goal)
+    # The terminal status can arrive before the result message.
+    _wait(lambda: client.get_result() is not None, 10.0, "the result of the navigate goal %s" % args.goal)
     state, result = client.get_state(), client.get_result()
     t_sim, t_wall = rospy.get_time(), time.time()
     final = odom.fresh(t_sim, args.wall_timeout)

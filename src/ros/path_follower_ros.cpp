@@ -41,6 +41,7 @@ bool PathFollowerRos::init()
   pnh_.param("progress_epsilon", p.progress_epsilon, p.progress_epsilon);
   pnh_.param("obstacle_stop_distance", obstacle_stop_distance_, obstacle_stop_distance_);
   pnh_.param("obstacle_cone", obstacle_cone_, obstacle_cone_);
+  pnh_.param("command_when_idle", command_when_idle_, command_when_idle_);
   obstacle_ahead_ = std::numeric_limits<double>::infinity();
   // TurtleBot3 Burger limits: the follower never asks for more than the base can do.
   if (p.max_linear_speed > 0.22 || p.max_angular_speed > 2.84)
@@ -154,7 +155,7 @@ void PathFollowerRos::onTimer(const ros::TimerEvent&)
   {
     if (controller_->state() != sim::FollowerState::Following)
     {
-      if (!stopped_)
+      if (!stopped_ || command_when_idle_)
         publishStop();
       return;
     }
@@ -162,8 +163,9 @@ void PathFollowerRos::onTimer(const ros::TimerEvent&)
     if (!lookupRobot(robot))
     {
       ROS_WARN_THROTTLE(2.0, "path_follower_node: holding still, no robot pose: %s", tf_problem_.c_str());
-      if (!stopped_)
-        publishStop();
+      // A zero command every cycle while a path is pending: the base keeps still, and a simulator in lockstep
+      // waits for this controller (its tf then catches up) instead of running ahead without it.
+      publishStop();
       publishStatus();
       return;
     }

@@ -55,6 +55,9 @@ private:
   bool stopped_ = true;
   // Safety stop: no forward motion while the scan sees something closer than obstacle_stop_distance_ within
   // obstacle_cone_ of straight ahead (the control law itself knows only the path).
+  /// A zero command every cycle while idle too: with a simulator in lockstep (real_time_factor 0) the clock then
+  /// always waits for this controller, and never runs ahead of a path that is about to arrive.
+  bool command_when_idle_ = false;
   double obstacle_stop_distance_ = 0.27;  ///< m from the scanner, 0 = off
   double obstacle_cone_ = 0.6;            ///< rad, half-angle around the robot's heading
   double obstacle_ahead_ = 0.0;           ///< m, nearest return in the cone of the last scan (inf: none)
