@@ -1,5 +1,9 @@
-# ROS-free core library: maps, MDP, evaluation.
+# ROS-free core library: file I/O (bounded reads, atomic writes), the text and YAML value rules, maps, MDP,
+# evaluation. The simulator's world loader uses the same file I/O and YAML rules (cmake/sim.cmake).
 add_library(lifelong_nav_core
+  src/core/file_io.cpp
+  src/core/text.cpp
+  src/core/yaml_rules.cpp
   src/core/topo_map.cpp
   src/core/mdp.cpp
   src/core/evaluation.cpp)

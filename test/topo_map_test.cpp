@@ -167,9 +167,26 @@ const BadCase kBadCases[] = {
   { "no_nodes", "", "'nodes' is empty" },
   { "not_mapping", "", "must be a YAML mapping" },
   { "duplicate_key", "D1", "duplicate key 'x'" },
-  { "world_not_string", "", "key 'world' must be a string" },
+  { "world_not_string", "", "key 'world' is a list; a string is expected" },
   { "overflow", "D1", "coordinate 'x' is not finite: '1e999'" },
   { "unknown_top_key", "", "unknown key 'floors'" },
+  // The strict verdicts of docs/map_format.md "Values": a string where a number is expected, a number where a name
+  // is expected, null where a value or list is expected, an empty frame.
+  { "quoted_number", "D1", "coordinate 'x' is a string, not a number: '0.0'" },
+  { "map_name_number", "", "key 'name' is a number ('123'); a string is expected" },
+  { "node_name_integer", "7", "name is a number ('7'); a name is expected" },
+  { "name_boolean", "true", "name is a boolean ('true'); a name is expected" },
+  { "empty_frame_id", "", "key 'frame_id' is empty" },
+  { "via_null", "D1", "'via' is null; a list of [x, y] points is expected" },
+  { "home_branch_null", "Home", "must not have a branch" },
+  { "parent_null", "D1", "parent is null; a name is expected" },
+  { "parent_number", "D1", "parent is a number ('5'); a name is expected" },
+  { "duplicate_top_key", "", "duplicate key 'name'" },
+  { "name_control_character", "D\\x00x", "name holds a control character: 'D\\x00x'" },
+  { "world_empty", "", "key 'world' is empty" },
+  { "not_utf8", "", "not UTF-8 text: byte 0xe9 at line 5" },
+  { "node_null", "#3 (line 5)", "a node must be a mapping" },
+  { "coordinate_list", "D1", "coordinate 'x' is a list; a number is expected" },
 };
 
 INSTANTIATE_TEST_SUITE_P(Fixtures, MalformedMaps, ::testing::ValuesIn(kBadCases),
@@ -192,6 +209,79 @@ TEST(TopoMap, MissingFileIsAMapError)
 {
   const std::string msg = loadError(kFixtures + "does_not_exist.yaml");
   EXPECT_NE(msg.find("does_not_exist.yaml: cannot open"), std::string::npos) << msg;
+}
+
+TEST(TopoMap, QuotedStringsAreStringsAndPlainNumbersAreNumbers)
+{
+  const TopoMap map = TopoMap::load(kFixtures + "quoted_strings.yaml");
+  EXPECT_EQ(map.frameId(), "map");
+  EXPECT_EQ(map.find("123"), 1);  // a quoted '123' is a name
+  EXPECT_DOUBLE_EQ(map.node(0).y, -5.0);
+  EXPECT_DOUBLE_EQ(map.node(1).x, 1.0);
+  EXPECT_DOUBLE_EQ(map.node(1).y, 0.5);
+}
+
+TEST(TopoMap, FoldersDevicesAndFifosAreRefusedByName)
+{
+  EXPECT_NE(loadError(kFixtures).find("is a directory, not a map file"), std::string::npos) << loadError(kFixtures);
+  EXPECT_NE(loadError("/dev/zero").find("/dev/zero: is a character device"), std::string::npos);
+}
+
+namespace
+{
+std::string twoNodeMap(const std::string& destination_name)
+{
+  return "name: t\nnodes:\n  - {name: Home, kind: home, x: 0, y: 0}\n  - {name: " + destination_name +
+         ", kind: destination, x: 1, y: 0, parent: Home, branch: forward}\n";
+}
+
+std::string parseError(const std::string& text)
+{
+  try
+  {
+    TopoMap::fromYaml(text, "generated");
+  }
+  catch (const MapError& e)
+  {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(TopoMap, AHugeNameIsRefusedWithoutRecursionAndShownCut)
+{
+  // std::regex_match recursed once per character and overflowed the stack near 40 000; the check is a loop now.
+  for (size_t n : { size_t(256), size_t(40000), size_t(1000000) })
+  {
+    const std::string msg = parseError(twoNodeMap(std::string(n, 'A')));
+    EXPECT_NE(msg.find("bad name"), std::string::npos) << n;
+    EXPECT_NE(msg.find("(" + std::to_string(n) + " bytes)"), std::string::npos) << "the name is shown cut: " << n;
+    EXPECT_LT(msg.size(), 600u);
+  }
+  EXPECT_NO_THROW(TopoMap::fromYaml(twoNodeMap(std::string(255, 'A')), "generated"));
+}
+
+TEST(TopoMap, MoreNodesThanTheLimitAreRefused)
+{
+  std::string text = "name: t\nnodes:\n  - {name: Home, kind: home, x: 0, y: 0}\n";
+  std::string parent = "Home";
+  for (size_t i = 1; i <= lifelong_nav::kMaxMapNodes; ++i)
+  {
+    const std::string name = "N" + std::to_string(i);
+    text += "  - {name: " + name + ", kind: " + (i == lifelong_nav::kMaxMapNodes ? "destination" : "waypoint") +
+            ", x: 0, y: 0, parent: " + parent + ", branch: forward}\n";
+    parent = name;
+  }
+  // kMaxMapNodes + 1 nodes: refused before any per-node work.
+  EXPECT_NE(parseError(text).find("a map may have at most 10000"), std::string::npos) << parseError(text).substr(0, 200);
+  // Exactly kMaxMapNodes nodes (a 10 000-deep chain): accepted.
+  const size_t last = text.rfind("  - {");
+  std::string fits = text.substr(0, last);
+  fits.replace(fits.rfind("kind: waypoint"), 14, "kind: destination");
+  const TopoMap map = TopoMap::fromYaml(fits, "chain");
+  EXPECT_EQ(static_cast<size_t>(map.numNodes()), lifelong_nav::kMaxMapNodes);
+  EXPECT_EQ(map.depth(), static_cast<int>(lifelong_nav::kMaxMapNodes) - 1);
 }
 
 TEST(TopoMap, ParentMayComeLaterInTheFile)

@@ -37,6 +37,14 @@ public:
   using LifelongNavError::LifelongNavError;
 };
 
+/// A file that cannot be read or written as asked: missing, a folder, a device or FIFO, too large, the same file as
+/// an input, a write error (docs/cli.md). The message names the file (and the option that gave it, if any).
+class FileError : public LifelongNavError
+{
+public:
+  using LifelongNavError::LifelongNavError;
+};
+
 /// A bad argument to a core function or a command-line tool.
 class ArgumentError : public LifelongNavError
 {

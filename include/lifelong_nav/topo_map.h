@@ -4,6 +4,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -49,10 +50,16 @@ struct TopoNode
   int depth = 0;                      ///< edges from Home
 };
 
+/// Most nodes a map may have (docs/map_format.md): keeps every per-map table (tree distances, |S|^2) bounded.
+constexpr size_t kMaxMapNodes = 10000;
+
+class TopoMapBuilder;
+
 class TopoMap
 {
 public:
-  /// Load and validate a map file. Throws MapError naming the file and the node or key at fault.
+  /// Load and validate a map file (a regular file of at most kMaxMapFileBytes, file_io.h). Throws MapError naming
+  /// the file and the node or key at fault.
   static TopoMap load(const std::string& path);
   /// Parse and validate YAML text; `source` names it in error messages.
   static TopoMap fromYaml(const std::string& text, const std::string& source);
@@ -135,6 +142,8 @@ public:
   std::string fingerprint() const;
 
 private:
+  friend class TopoMapBuilder;
+
   std::string name_;
   std::string frame_id_ = "map";
   std::string world_path_;

@@ -2,14 +2,15 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include <cmath>
 #include <cstdint>
-#include <cstdlib>
-#include <fstream>
+#include <cstdio>
 #include <map>
-#include <regex>
 #include <set>
 #include <sstream>
+
+#include "lifelong_nav/file_io.h"
+#include "lifelong_nav/text.h"
+#include "lifelong_nav/yaml_rules.h"
 
 namespace lifelong_nav
 {
@@ -43,105 +44,6 @@ const char* toString(Branch branch)
 
 namespace
 {
-/// Builds error messages that always start with the file name, and names the node when there is one.
-class Reporter
-{
-public:
-  explicit Reporter(std::string source) : source_(std::move(source))
-  {
-  }
-  [[noreturn]] void fail(const std::string& what) const
-  {
-    throw MapError(source_ + ": " + what);
-  }
-  [[noreturn]] void failNode(const std::string& node, const std::string& what) const
-  {
-    fail("node '" + node + "': " + what);
-  }
-  const std::string& source() const
-  {
-    return source_;
-  }
-
-private:
-  std::string source_;
-};
-
-std::string nodeLabel(const YAML::Node& yn, size_t index)
-{
-  // Best name for a node in a message, even when its name is missing or bad.
-  if (yn.IsMap() && yn["name"] && yn["name"].IsScalar())
-    return yn["name"].Scalar();
-  std::ostringstream os;
-  os << "#" << index + 1 << " (line " << yn.Mark().line + 1 << ")";
-  return os.str();
-}
-
-double readCoordinate(const Reporter& rep, const std::string& node, const YAML::Node& value, const std::string& key)
-{
-  if (!value)
-    rep.failNode(node, "missing coordinate '" + key + "'");
-  if (!value.IsScalar())
-    rep.failNode(node, "coordinate '" + key + "' is not a number");
-  double v = 0.0;
-  try
-  {
-    v = value.as<double>();
-  }
-  catch (const YAML::Exception&)
-  {
-    // yaml-cpp refuses a literal that overflows a double (1e999); that is a non-finite number, not a word.
-    const std::string& text = value.Scalar();
-    char* end = nullptr;
-    const double parsed = std::strtod(text.c_str(), &end);
-    if (!text.empty() && end == text.c_str() + text.size() && !std::isfinite(parsed))
-      rep.failNode(node, "coordinate '" + key + "' is not finite: '" + text + "'");
-    rep.failNode(node, "coordinate '" + key + "' is not a number: '" + text + "'");
-  }
-  if (!std::isfinite(v))
-    rep.failNode(node, "coordinate '" + key + "' is not finite: '" + value.Scalar() + "'");
-  return v;
-}
-
-/// A string value; `node` empty means a top-level key of the map.
-std::string readString(const Reporter& rep, const std::string& node, const YAML::Node& value, const std::string& key)
-{
-  if (!value.IsScalar())
-  {
-    if (node.empty())
-      rep.fail("key '" + key + "' must be a string");
-    rep.failNode(node, "'" + key + "' must be a string");
-  }
-  return value.Scalar();
-}
-
-/// Refuses non-scalar, duplicate and unknown keys of a mapping; `node` empty means the top level.
-void checkKeys(const Reporter& rep, const std::string& node, const YAML::Node& mapping,
-               const std::set<std::string>& allowed)
-{
-  const auto fail = [&](const std::string& what) {
-    if (node.empty())
-      rep.fail(what);
-    rep.failNode(node, what);
-  };
-  std::set<std::string> seen;
-  for (const auto& kv : mapping)
-  {
-    if (!kv.first.IsScalar())
-      fail("a key must be a plain name (line " + std::to_string(kv.first.Mark().line + 1) + ")");
-    const std::string& key = kv.first.Scalar();
-    if (!seen.insert(key).second)
-      fail("duplicate key '" + key + "'");
-    if (!allowed.count(key))
-    {
-      std::string list;
-      for (const std::string& a : allowed)
-        list += (list.empty() ? "" : ", ") + a;
-      fail("unknown key '" + key + "' (allowed: " + list + ")");
-    }
-  }
-}
-
 std::string directoryOf(const std::string& path)
 {
   const auto slash = path.find_last_of('/');
@@ -155,18 +57,293 @@ std::string stemOf(const std::string& path)
   const auto dot = base.find_last_of('.');
   return dot == std::string::npos ? base : base.substr(0, dot);
 }
+
+const std::set<std::string> kTopKeys = { "name", "frame_id", "world", "description", "nodes" };
+const std::set<std::string> kNodeKeys = { "name", "kind", "x", "y", "parent", "branch", "via", "description" };
 }  // namespace
+
+/// Reads a map document in the order of docs/map_format.md: the header keys, each node on its own, then the tree
+/// (parents, one child per branch, leaves, reachability) and the goals. Each step refuses what it checks with a
+/// message naming the file and the node; the YAML value rules are yaml_rules.h's.
+class TopoMapBuilder
+{
+public:
+  explicit TopoMapBuilder(const std::string& source)
+    : file_(printable(source, 4096), &yaml::throwAs<MapError>)
+  {
+    map_.source_ = source;
+  }
+
+  TopoMap build(const std::string& text)
+  {
+    const YAML::Node root = yaml::parseDocument(text, file_);
+    if (!root || root.IsNull())
+      file_.fail("empty map file");
+    if (!root.IsMap())
+      file_.fail("a map must be a YAML mapping with a 'nodes' list");
+    yaml::checkKeys(root, kTopKeys, file_);
+    readHeader(root);
+    readNodes(root["nodes"]);
+    linkParents();
+    checkDestinationsAreLeaves();
+    computeDepths();
+    indexGoals();
+    return std::move(map_);
+  }
+
+private:
+  yaml::Where nodeWhere(const std::string& label) const
+  {
+    return file_ / ("node " + quoted(label));
+  }
+
+  void readHeader(const YAML::Node& root)
+  {
+    if (root["name"])
+      map_.name_ = yaml::string(root["name"], "key 'name'", file_, kMaxNameLength);
+    if (root["frame_id"])
+      map_.frame_id_ = yaml::string(root["frame_id"], "key 'frame_id'", file_, kMaxNameLength);
+    if (root["world"])
+      map_.world_path_ = yaml::string(root["world"], "key 'world'", file_, 4096);
+  }
+
+  void readNodes(const YAML::Node& list)
+  {
+    if (!list || list.IsNull())
+      file_.fail("missing key 'nodes'");
+    if (!list.IsSequence())
+      file_.fail("'nodes' must be a list");
+    if (list.size() == 0)
+      file_.fail("'nodes' is empty");
+    if (list.size() > kMaxMapNodes)
+      file_.fail("'nodes' has " + std::to_string(list.size()) + " nodes; a map may have at most " +
+                 std::to_string(kMaxMapNodes));
+    for (size_t i = 0; i < list.size(); ++i)
+      readNode(list[i], i);
+    if (map_.home_ < 0)
+      file_.fail("no home node (exactly one node must have kind: home)");
+    if (!first_orphan_.empty())
+      nodeWhere(first_orphan_).fail("missing 'parent' (only the home node has none)");
+  }
+
+  /// Best name for a node in a message, even when its name is missing or bad.
+  static std::string labelOf(const YAML::Node& yn, size_t index)
+  {
+    if (yn.IsMap() && yn["name"] && yn["name"].IsScalar())
+      return yn["name"].Scalar();
+    return "#" + std::to_string(index + 1) + " (line " + std::to_string(yn.Mark().line + 1) + ")";
+  }
+
+  void readNode(const YAML::Node& yn, size_t i)
+  {
+    const yaml::Where at = nodeWhere(labelOf(yn, i));
+    if (!yn.IsMap())
+      at.fail("a node must be a mapping with name, kind, x, y");
+    yaml::checkKeys(yn, kNodeKeys, at);
+    TopoNode node;
+    if (!yn["name"])
+      at.fail("missing 'name'");
+    node.name = yaml::name(yn["name"], "name", at);
+    if (node.name == "U")
+      at.fail("the name 'U' is reserved for the virtual unknown state");
+    const auto dup = index_.find(node.name);
+    if (dup != index_.end())
+      at.fail("duplicate name (also node #" + std::to_string(dup->second + 1) + ")");
+    node.kind = readKind(yn, at);
+    node.x = readCoordinate(yn, "x", at);
+    node.y = readCoordinate(yn, "y", at);
+    std::string parent;
+    if (node.kind == NodeKind::Home)
+      readHome(yn, i, at);
+    else
+      parent = readEdge(yn, node, at);
+    index_[node.name] = static_cast<int>(i);
+    parent_names_.push_back(parent);
+    map_.nodes_.push_back(node);
+  }
+
+  static NodeKind readKind(const YAML::Node& yn, const yaml::Where& at)
+  {
+    if (!yn["kind"])
+      at.fail("missing 'kind'");
+    const std::string kind = yaml::string(yn["kind"], "'kind'", at, kMaxNameLength, true);
+    if (kind == "home")
+      return NodeKind::Home;
+    if (kind == "waypoint")
+      return NodeKind::Waypoint;
+    if (kind == "destination")
+      return NodeKind::Destination;
+    at.fail("bad kind " + quoted(kind) + " (home, waypoint or destination)");
+  }
+
+  static double readCoordinate(const YAML::Node& yn, const std::string& key, const yaml::Where& at)
+  {
+    if (!yn[key])
+      at.fail("missing coordinate '" + key + "'");
+    return yaml::number(yn[key], "coordinate '" + key + "'", at);
+  }
+
+  /// The root: no parent, branch or via keys at all (null included), and the only one.
+  void readHome(const YAML::Node& yn, size_t i, const yaml::Where& at)
+  {
+    for (const char* key : { "parent", "branch", "via" })
+      if (yn[key])
+        at.fail(std::string("the home node is the root and must not have ") +
+                (std::string(key) == "via" ? "via points" : std::string("a ") + key));
+    if (map_.home_ >= 0)
+      at.fail("a second home node (the first is " + quoted(map_.nodes_[map_.home_].name) + ")");
+    map_.home_ = static_cast<int>(i);
+  }
+
+  /// A non-root node's parent name, branch and via corners; returns the parent's name ("" when missing).
+  std::string readEdge(const YAML::Node& yn, TopoNode& node, const yaml::Where& at)
+  {
+    std::string parent;
+    if (yn["parent"])
+      parent = yaml::name(yn["parent"], "parent", at);
+    else if (first_orphan_.empty())
+      first_orphan_ = node.name;  // reported after the home check: "no home" is the clearer fault
+    if (parent == node.name)
+      at.fail("is its own parent");
+    if (yn["branch"])
+    {
+      const std::string branch = yaml::string(yn["branch"], "'branch'", at, kMaxNameLength, true);
+      if (branch == "left")
+        node.branch = Branch::Left;
+      else if (branch == "right")
+        node.branch = Branch::Right;
+      else if (branch == "forward")
+        node.branch = Branch::Forward;
+      else
+        at.fail("bad branch " + quoted(branch) + " (left, right or forward)");
+    }
+    else if (!parent.empty())
+      at.fail("missing 'branch' (left, right or forward)");
+    if (yn["via"])
+      node.via = readVia(yn["via"], at);
+    return parent;
+  }
+
+  static std::vector<Point2> readVia(const YAML::Node& via, const yaml::Where& at)
+  {
+    if (!via.IsSequence())
+      at.fail(std::string("'via' is ") + (via.IsNull() ? "null" : "not a list") + "; a list of [x, y] points is expected");
+    std::vector<Point2> points;
+    for (size_t k = 0; k < via.size(); ++k)
+    {
+      const std::string key = "via[" + std::to_string(k) + "]";
+      const YAML::Node p = via[k];
+      if (!p.IsSequence() || p.size() != 2)
+        at.fail("'" + key + "' must be a pair [x, y]");
+      points.push_back({ yaml::number(p[0], "coordinate '" + key + "[0]'", at),
+                         yaml::number(p[1], "coordinate '" + key + "[1]'", at) });
+    }
+    return points;
+  }
+
+  void linkParents()
+  {
+    for (int i = 0; i < map_.numNodes(); ++i)
+    {
+      TopoNode& node = map_.nodes_[i];
+      if (node.kind == NodeKind::Home)
+        continue;
+      const auto it = index_.find(parent_names_[i]);
+      if (it == index_.end())
+        nodeWhere(node.name).fail("unknown parent " + quoted(parent_names_[i]));
+      node.parent = it->second;
+      TopoNode& parent = map_.nodes_[node.parent];
+      int& slot = parent.children[static_cast<size_t>(node.branch)];
+      if (slot >= 0)
+        nodeWhere(node.name).fail("parent " + quoted(parent.name) + " already has a " + toString(node.branch) +
+                                  " child " + quoted(map_.nodes_[slot].name) + " (one child per branch)");
+      slot = i;
+    }
+  }
+
+  void checkDestinationsAreLeaves() const
+  {
+    for (const TopoNode& node : map_.nodes_)
+    {
+      if (node.kind != NodeKind::Destination)
+        continue;
+      for (int c : node.children)
+        if (c >= 0)
+          nodeWhere(node.name).fail("a destination must be a leaf, but it has child " + quoted(map_.nodes_[c].name));
+    }
+  }
+
+  /// Depth of every node from Home; a node Home does not reach hangs from a cycle, which the message names.
+  void computeDepths()
+  {
+    const int n = map_.numNodes();
+    std::vector<int> depth(n, -1);
+    depth[map_.home_] = 0;
+    std::vector<int> stack{ map_.home_ };
+    while (!stack.empty())
+    {
+      const int s = stack.back();
+      stack.pop_back();
+      for (int c : map_.nodes_[s].children)
+        if (c >= 0 && depth[c] < 0)
+        {
+          depth[c] = depth[s] + 1;
+          stack.push_back(c);
+        }
+    }
+    for (int i = 0; i < n; ++i)
+      if (depth[i] < 0)
+        failUnreachable(i);
+    for (int i = 0; i < n; ++i)
+      map_.nodes_[i].depth = depth[i];
+  }
+
+  [[noreturn]] void failUnreachable(int i) const
+  {
+    const int n = map_.numNodes();
+    std::vector<int> seen_at(n, -1);
+    std::vector<int> chain;
+    int s = i;
+    while (seen_at[s] < 0)
+    {
+      seen_at[s] = static_cast<int>(chain.size());
+      chain.push_back(s);
+      s = map_.nodes_[s].parent;
+    }
+    std::string cycle;
+    for (size_t k = static_cast<size_t>(seen_at[s]); k < chain.size() && k < static_cast<size_t>(seen_at[s]) + 20; ++k)
+      cycle += map_.nodes_[chain[k]].name + " -> ";
+    if (chain.size() - static_cast<size_t>(seen_at[s]) > 20)
+      cycle += "... -> ";
+    cycle += map_.nodes_[s].name;
+    if (seen_at[s] == 0)
+      nodeWhere(map_.nodes_[i].name).fail("is on a cycle (" + cycle + ") and is unreachable from Home");
+    nodeWhere(map_.nodes_[i].name).fail("is unreachable from Home: its ancestors form a cycle (" + cycle + ")");
+  }
+
+  void indexGoals()
+  {
+    map_.goal_index_.assign(static_cast<size_t>(map_.numStates()), -1);
+    for (int i = 0; i < map_.numNodes(); ++i)
+      if (map_.nodes_[i].kind == NodeKind::Destination)
+      {
+        map_.goal_index_[i] = static_cast<int>(map_.goals_.size());
+        map_.goals_.push_back(i);
+      }
+    if (map_.goals_.empty())
+      file_.fail("no destination node (at least one node must have kind: destination)");
+  }
+
+  yaml::Where file_;
+  TopoMap map_;
+  std::map<std::string, int> index_;
+  std::vector<std::string> parent_names_;
+  std::string first_orphan_;
+};
 
 TopoMap TopoMap::load(const std::string& path)
 {
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
-    throw MapError(path + ": cannot open map file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad())
-    throw MapError(path + ": cannot read map file");
-  TopoMap map = fromYaml(text.str(), path);
+  TopoMap map = fromYaml(readInputFile<MapError>(path, "map file", kMaxMapFileBytes), path);
   if (!map.world_path_.empty() && map.world_path_.front() != '/')
     map.world_path_ = directoryOf(path) + "/" + map.world_path_;
   if (map.name_.empty())
@@ -177,217 +354,13 @@ TopoMap TopoMap::load(const std::string& path)
 TopoMap TopoMap::fromYaml(const std::string& text, const std::string& source)
 try
 {
-  const Reporter rep(source);
-  YAML::Node root;
-  try
-  {
-    root = YAML::Load(text);
-  }
-  catch (const YAML::Exception& e)
-  {
-    rep.fail("not valid YAML: " + e.msg + " (line " + std::to_string(e.mark.line + 1) + ")");
-  }
-  if (!root || root.IsNull())
-    rep.fail("empty map file");
-  if (!root.IsMap())
-    rep.fail("a map must be a YAML mapping with a 'nodes' list");
-
-  checkKeys(rep, "", root, { "name", "frame_id", "world", "description", "nodes" });
-
-  TopoMap map;
-  map.source_ = source;
-  if (root["name"])
-    map.name_ = readString(rep, "", root["name"], "name");
-  if (root["frame_id"])
-    map.frame_id_ = readString(rep, "", root["frame_id"], "frame_id");
-  if (root["world"])
-    map.world_path_ = readString(rep, "", root["world"], "world");
-
-  const YAML::Node ynodes = root["nodes"];
-  if (!ynodes || ynodes.IsNull())
-    rep.fail("missing key 'nodes'");
-  if (!ynodes.IsSequence())
-    rep.fail("'nodes' must be a list");
-  if (ynodes.size() == 0)
-    rep.fail("'nodes' is empty");
-
-  static const std::regex kNamePattern("[A-Za-z0-9_]+");
-  static const std::set<std::string> kNodeKeys = { "name", "kind", "x", "y", "parent", "branch", "via", "description" };
-  std::map<std::string, int> index;
-  std::vector<std::string> parent_names;
-  std::string first_orphan;
-  for (size_t i = 0; i < ynodes.size(); ++i)
-  {
-    const YAML::Node yn = ynodes[i];
-    const std::string label = nodeLabel(yn, i);
-    if (!yn.IsMap())
-      rep.failNode(label, "a node must be a mapping with name, kind, x, y");
-    checkKeys(rep, label, yn, kNodeKeys);
-    TopoNode node;
-    if (!yn["name"])
-      rep.failNode(label, "missing 'name'");
-    node.name = readString(rep, label, yn["name"], "name");
-    if (!std::regex_match(node.name, kNamePattern))
-      rep.failNode(label, "bad name (allowed characters: A-Z a-z 0-9 _)");
-    if (node.name == "U")
-      rep.failNode(label, "the name 'U' is reserved for the virtual unknown state");
-    if (index.count(node.name))
-      rep.failNode(node.name, "duplicate name (also node #" + std::to_string(index[node.name] + 1) + ")");
-
-    if (!yn["kind"])
-      rep.failNode(node.name, "missing 'kind'");
-    const std::string kind = readString(rep, node.name, yn["kind"], "kind");
-    if (kind == "home")
-      node.kind = NodeKind::Home;
-    else if (kind == "waypoint")
-      node.kind = NodeKind::Waypoint;
-    else if (kind == "destination")
-      node.kind = NodeKind::Destination;
-    else
-      rep.failNode(node.name, "bad kind '" + kind + "' (home, waypoint or destination)");
-
-    node.x = readCoordinate(rep, node.name, yn["x"], "x");
-    node.y = readCoordinate(rep, node.name, yn["y"], "y");
-
-    std::string parent;
-    if (yn["parent"] && !yn["parent"].IsNull())
-      parent = readString(rep, node.name, yn["parent"], "parent");
-    if (node.kind == NodeKind::Home)
-    {
-      if (!parent.empty())
-        rep.failNode(node.name, "the home node is the root and must not have a parent");
-      if (yn["branch"])
-        rep.failNode(node.name, "the home node is the root and must not have a branch");
-      if (yn["via"])
-        rep.failNode(node.name, "the home node is the root and must not have via points");
-      if (map.home_ >= 0)
-        rep.failNode(node.name, "a second home node (the first is '" + map.nodes_[map.home_].name + "')");
-      map.home_ = static_cast<int>(i);
-    }
-    else
-    {
-      if (parent.empty() && first_orphan.empty())
-        first_orphan = node.name;  // reported after the home check: "no home" is the clearer fault
-      if (parent == node.name)
-        rep.failNode(node.name, "is its own parent");
-      if (!yn["branch"] && !parent.empty())
-        rep.failNode(node.name, "missing 'branch' (left, right or forward)");
-      const std::string branch = yn["branch"] ? readString(rep, node.name, yn["branch"], "branch") : "forward";
-      if (branch == "left")
-        node.branch = Branch::Left;
-      else if (branch == "right")
-        node.branch = Branch::Right;
-      else if (branch == "forward")
-        node.branch = Branch::Forward;
-      else
-        rep.failNode(node.name, "bad branch '" + branch + "' (left, right or forward)");
-      if (yn["via"])
-      {
-        const YAML::Node via = yn["via"];
-        if (!via.IsSequence())
-          rep.failNode(node.name, "'via' must be a list of [x, y] points");
-        for (size_t k = 0; k < via.size(); ++k)
-        {
-          const std::string key = "via[" + std::to_string(k) + "]";
-          if (!via[k].IsSequence() || via[k].size() != 2)
-            rep.failNode(node.name, "'" + key + "' must be a pair [x, y]");
-          node.via.push_back({ readCoordinate(rep, node.name, via[k][0], key + "[0]"),
-                               readCoordinate(rep, node.name, via[k][1], key + "[1]") });
-        }
-      }
-    }
-    index[node.name] = static_cast<int>(i);
-    parent_names.push_back(parent);
-    map.nodes_.push_back(node);
-  }
-
-  if (map.home_ < 0)
-    rep.fail("no home node (exactly one node must have kind: home)");
-  if (!first_orphan.empty())
-    rep.failNode(first_orphan, "missing 'parent' (only the home node has none)");
-
-  // Link parents and children.
-  const int n = map.numNodes();
-  for (int i = 0; i < n; ++i)
-  {
-    TopoNode& node = map.nodes_[i];
-    if (node.kind == NodeKind::Home)
-      continue;
-    const auto it = index.find(parent_names[i]);
-    if (it == index.end())
-      rep.failNode(node.name, "unknown parent '" + parent_names[i] + "'");
-    node.parent = it->second;
-    TopoNode& parent = map.nodes_[node.parent];
-    int& slot = parent.children[static_cast<size_t>(node.branch)];
-    if (slot >= 0)
-      rep.failNode(node.name, "parent '" + parent.name + "' already has a " + toString(node.branch) + " child '" +
-                                  map.nodes_[slot].name + "' (one child per branch)");
-    slot = i;
-  }
-  for (const TopoNode& node : map.nodes_)
-  {
-    if (node.kind != NodeKind::Destination)
-      continue;
-    for (int c : node.children)
-      if (c >= 0)
-        rep.failNode(node.name, "a destination must be a leaf, but it has child '" + map.nodes_[c].name + "'");
-  }
-
-  // Every node must hang from Home; walking up from a node that does not reaches a cycle.
-  std::vector<int> depth(n, -1);
-  depth[map.home_] = 0;
-  std::vector<int> stack{ map.home_ };
-  while (!stack.empty())
-  {
-    const int s = stack.back();
-    stack.pop_back();
-    for (int c : map.nodes_[s].children)
-      if (c >= 0 && depth[c] < 0)
-      {
-        depth[c] = depth[s] + 1;
-        stack.push_back(c);
-      }
-  }
-  for (int i = 0; i < n; ++i)
-  {
-    if (depth[i] >= 0)
-      continue;
-    // Find the cycle above node i.
-    std::vector<int> seen_at(n, -1);
-    std::vector<int> chain;
-    int s = i;
-    while (seen_at[s] < 0)
-    {
-      seen_at[s] = static_cast<int>(chain.size());
-      chain.push_back(s);
-      s = map.nodes_[s].parent;
-    }
-    std::string cycle;
-    for (size_t k = static_cast<size_t>(seen_at[s]); k < chain.size(); ++k)
-      cycle += map.nodes_[chain[k]].name + " -> ";
-    cycle += map.nodes_[s].name;
-    if (seen_at[s] == 0)
-      rep.failNode(map.nodes_[i].name, "is on a cycle (" + cycle + ") and is unreachable from Home");
-    rep.failNode(map.nodes_[i].name, "is unreachable from Home: its ancestors form a cycle (" + cycle + ")");
-  }
-  for (int i = 0; i < n; ++i)
-    map.nodes_[i].depth = depth[i];
-
-  map.goal_index_.assign(static_cast<size_t>(map.numStates()), -1);
-  for (int i = 0; i < n; ++i)
-    if (map.nodes_[i].kind == NodeKind::Destination)
-    {
-      map.goal_index_[i] = static_cast<int>(map.goals_.size());
-      map.goals_.push_back(i);
-    }
-  if (map.goals_.empty())
-    rep.fail("no destination node (at least one node must have kind: destination)");
-  return map;
+  return TopoMapBuilder(source).build(text);
 }
 catch (const YAML::Exception& e)
 {
   // A structural surprise yaml-cpp caught (e.g. a non-scalar key): still one clear MapError.
-  throw MapError(source + ": malformed map (line " + std::to_string(e.mark.line + 1) + "): " + e.msg);
+  throw MapError(printable(source, 4096) + ": malformed map (line " + std::to_string(e.mark.line + 1) +
+                 "): " + printable(e.msg));
 }
 
 int TopoMap::goalIndex(int s) const
