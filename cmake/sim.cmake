@@ -9,7 +9,8 @@ add_library(lifelong_nav_sim
   src/sim/follower_controller.cpp)
 target_include_directories(lifelong_nav_sim PUBLIC include)
 target_include_directories(lifelong_nav_sim SYSTEM PUBLIC ${BULLET_INCLUDE_DIRS})
-target_link_libraries(lifelong_nav_sim PUBLIC ${BULLET_LIBRARIES} yaml-cpp)
+# lifelong_nav_core: the world loader reads files and YAML values by the core's rules (file_io.h, yaml_rules.h).
+target_link_libraries(lifelong_nav_sim PUBLIC lifelong_nav_core ${BULLET_LIBRARIES} yaml-cpp)
 set_target_properties(lifelong_nav_sim PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # ROS nodes: classes in src/ros, thin mains.

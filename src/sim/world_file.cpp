@@ -1,12 +1,16 @@
+// The world file loader (docs/world_format.md). Value rules (numbers, names, keys) are the map loader's too
+// (yaml_rules.h); the physics bound below is the simulator's own.
 #include "lifelong_nav/sim/world_file.h"
 
 #include <yaml-cpp/yaml.h>
 
-#include <cctype>
 #include <cmath>
-#include <fstream>
+#include <cstdio>
 #include <set>
-#include <sstream>
+
+#include "lifelong_nav/file_io.h"
+#include "lifelong_nav/text.h"
+#include "lifelong_nav/yaml_rules.h"
 
 namespace lifelong_nav
 {
@@ -14,192 +18,176 @@ namespace sim
 {
 namespace
 {
-[[noreturn]] void fail(const std::string& source, const std::string& where, const std::string& what)
+using yaml::Where;
+
+std::string shortNumber(double v)
 {
-  throw WorldError(source + ": " + (where.empty() ? "" : where + ": ") + what);
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
 }
 
-// A YAML mapping whose keys must all be in `allowed`; a typo silently ignored would leave a wall out.
-void checkKeys(const YAML::Node& node, const std::set<std::string>& allowed, const std::string& source,
-               const std::string& where)
-{
-  if (!node.IsMap())
-    fail(source, where, "expected a mapping");
-  for (const auto& kv : node)
-  {
-    std::string key;
-    try
-    {
-      key = kv.first.as<std::string>();
-    }
-    catch (const YAML::Exception&)
-    {
-      fail(source, where, "a key is not a string");
-    }
-    if (allowed.count(key) == 0)
-    {
-      std::string list;
-      for (const auto& a : allowed)
-        list += (list.empty() ? "" : ", ") + a;
-      fail(source, where, "unknown key '" + key + "' (allowed: " + list + ")");
-    }
-  }
-}
-
-double number(const YAML::Node& parent, const std::string& key, const std::string& source, const std::string& where,
-              bool required, double fallback)
+/// A number of the world: yaml_rules' number, and one the physics can hold. Absent: `fallback` unless required.
+double number(const YAML::Node& parent, const std::string& key, const Where& where, bool required, double fallback)
 {
   const YAML::Node n = parent[key];
   if (!n)
   {
     if (required)
-      fail(source, where, "missing key '" + key + "'");
+      where.fail("missing key '" + key + "'");
     return fallback;
   }
-  if (!n.IsScalar())
-    fail(source, where, "'" + key + "' must be a number");
-  double v = 0.0;
-  try
-  {
-    v = n.as<double>();
-  }
-  catch (const YAML::Exception&)
-  {
-    fail(source, where, "'" + key + "' is not a number: '" + n.Scalar() + "'");
-  }
-  if (!std::isfinite(v))
-    fail(source, where, "'" + key + "' is not finite");
+  const double v = yaml::number(n, "'" + key + "'", where);
+  const std::string problem = physicsProblem(v, "'" + key + "'");
+  if (!problem.empty())
+    where.fail(problem);
   return v;
 }
 
-std::string text(const YAML::Node& parent, const std::string& key, const std::string& source, const std::string& where)
+double size(const YAML::Node& parent, const std::string& key, const Where& where)
 {
-  const YAML::Node n = parent[key];
-  if (!n)
-    fail(source, where, "missing key '" + key + "'");
-  if (!n.IsScalar())
-    fail(source, where, "'" + key + "' must be a string");
-  return n.Scalar();
+  const double v = number(parent, key, where, true, 0.0);
+  if (v <= 0.0)
+    where.fail("'" + key + "' must be > 0, got " + shortNumber(v));
+  if (v < kMinPhysicsSize)
+    where.fail("'" + key + "' = " + shortNumber(v) + " m is smaller than the " + shortNumber(kMinPhysicsSize) +
+               " m the simulator resolves");
+  return v;
 }
 
-BoxSpec parseWall(const YAML::Node& n, const std::string& source, const std::string& where)
+BoxSpec parseWall(const YAML::Node& n, const Where& where)
 {
-  checkKeys(n, {"x", "y", "length", "thickness", "yaw"}, source, where);
+  yaml::checkKeys(n, {"x", "y", "length", "thickness", "yaw"}, where);
   BoxSpec b;
-  b.x = number(n, "x", source, where, true, 0.0);
-  b.y = number(n, "y", source, where, true, 0.0);
-  b.size_x = number(n, "length", source, where, true, 0.0);
-  b.size_y = number(n, "thickness", source, where, true, 0.0);
-  b.yaw = number(n, "yaw", source, where, false, 0.0);
-  if (b.size_x <= 0.0)
-    fail(source, where, "'length' must be > 0");
-  if (b.size_y <= 0.0)
-    fail(source, where, "'thickness' must be > 0");
+  b.x = number(n, "x", where, true, 0.0);
+  b.y = number(n, "y", where, true, 0.0);
+  b.size_x = size(n, "length", where);
+  b.size_y = size(n, "thickness", where);
+  b.yaw = number(n, "yaw", where, false, 0.0);
   return b;
 }
 
-BoxSpec parseObstacle(const YAML::Node& n, const std::string& source, const std::string& where)
+BoxSpec parseObstacle(const YAML::Node& n, const Where& where)
 {
-  checkKeys(n, {"name", "x", "y", "size_x", "size_y", "yaw"}, source, where);
+  yaml::checkKeys(n, {"name", "x", "y", "size_x", "size_y", "yaw"}, where);
   BoxSpec b;
-  b.name = text(n, "name", source, where);
-  b.x = number(n, "x", source, where, true, 0.0);
-  b.y = number(n, "y", source, where, true, 0.0);
-  b.size_x = number(n, "size_x", source, where, true, 0.0);
-  b.size_y = number(n, "size_y", source, where, true, 0.0);
-  b.yaw = number(n, "yaw", source, where, false, 0.0);
-  validateObstacle(b, source + ": " + where);
+  if (!n["name"])
+    where.fail("missing key 'name'");
+  b.name = yaml::name(n["name"], "obstacle name", where);
+  b.x = number(n, "x", where, true, 0.0);
+  b.y = number(n, "y", where, true, 0.0);
+  b.size_x = size(n, "size_x", where);
+  b.size_y = size(n, "size_y", where);
+  b.yaw = number(n, "yaw", where, false, 0.0);
+  validateObstacle(b, where.prefix());
   return b;
 }
 
-WorldSpec parse(const YAML::Node& root, const std::string& source)
+void parseRobot(const YAML::Node& r, const Where& where, Pose2D& pose)
+{
+  yaml::checkKeys(r, {"x", "y", "yaw"}, where);
+  pose.x = number(r, "x", where, true, 0.0);
+  pose.y = number(r, "y", where, true, 0.0);
+  pose.yaw = number(r, "yaw", where, false, 0.0);
+}
+
+WorldSpec parse(const YAML::Node& root, const Where& file, const std::string& source)
 {
   if (!root || root.IsNull())
-    fail(source, "", "empty world file");
-  checkKeys(root, {"frame_id", "robot", "walls", "obstacles"}, source, "");
+    file.fail("empty world file");
+  yaml::checkKeys(root, {"frame_id", "robot", "walls", "obstacles"}, file);
   WorldSpec w;
   w.source = source;
   if (root["frame_id"])
-  {
-    w.frame_id = text(root, "frame_id", source, "");
-    if (w.frame_id.empty())
-      fail(source, "", "'frame_id' is empty");
-  }
+    w.frame_id = yaml::string(root["frame_id"], "'frame_id'", file, kMaxNameLength);
   if (root["robot"])
-  {
-    const YAML::Node r = root["robot"];
-    checkKeys(r, {"x", "y", "yaw"}, source, "robot");
-    w.robot.x = number(r, "x", source, "robot", true, 0.0);
-    w.robot.y = number(r, "y", source, "robot", true, 0.0);
-    w.robot.yaw = number(r, "yaw", source, "robot", false, 0.0);
-  }
+    parseRobot(root["robot"], file / "robot", w.robot);
   for (const char* list : {"walls", "obstacles"})
   {
     const YAML::Node items = root[list];
-    if (!items || items.IsNull())
+    if (!items)
       continue;
     if (!items.IsSequence())
-      fail(source, list, "expected a list");
+      (file / list).fail(std::string("is ") + (items.IsNull() ? "null" : "not a list") +
+                         "; a list is expected (write [] for none)");
     for (size_t i = 0; i < items.size(); ++i)
     {
-      const std::string where = std::string(list) + "[" + std::to_string(i) + "]";
+      const Where where = file / (std::string(list) + "[" + std::to_string(i) + "]");
       if (std::string(list) == "walls")
-        w.walls.push_back(parseWall(items[i], source, where));
+        w.walls.push_back(parseWall(items[i], where));
       else
-        w.obstacles.push_back(parseObstacle(items[i], source, where));
+        w.obstacles.push_back(parseObstacle(items[i], where));
     }
   }
   std::set<std::string> names;
   for (const auto& o : w.obstacles)
     if (!names.insert(o.name).second)
-      fail(source, "obstacles", "duplicate obstacle name '" + o.name + "'");
+      (file / "obstacles").fail("duplicate obstacle name " + quoted(o.name));
   return w;
 }
 }  // namespace
 
+bool physicsCanHold(double v)
+{
+  return std::isfinite(v) && std::fabs(v) <= kMaxPhysicsMagnitude;
+}
+
+std::string physicsProblem(double v, const std::string& label)
+{
+  if (physicsCanHold(v))
+    return "";
+  if (!std::isfinite(v))
+    return label + " is not finite";
+  return label + " = " + shortNumber(v) + " is beyond what the simulator can hold (|value| <= " +
+         shortNumber(kMaxPhysicsMagnitude) + " m or rad; Bullet computes in single precision)";
+}
+
+void validatePose(const Pose2D& pose, const std::string& context)
+{
+  for (const auto& [label, v] : {std::pair<const char*, double>{"'x'", pose.x}, {"'y'", pose.y}, {"'yaw'", pose.yaw}})
+  {
+    const std::string problem = physicsProblem(v, label);
+    if (!problem.empty())
+      throw WorldError(context + ": " + problem);
+  }
+}
+
 void validateObstacle(const BoxSpec& b, const std::string& context)
 {
-  if (b.name.empty())
-    throw WorldError(context + ": obstacle name is empty");
-  for (char c : b.name)
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_'))
-      throw WorldError(context + ": obstacle name '" + b.name + "' must match [A-Za-z0-9_]+");
-  if (!std::isfinite(b.x) || !std::isfinite(b.y) || !std::isfinite(b.yaw))
-    throw WorldError(context + ": obstacle '" + b.name + "' has a non-finite pose");
-  if (!std::isfinite(b.size_x) || !std::isfinite(b.size_y) || b.size_x <= 0.0 || b.size_y <= 0.0)
-    throw WorldError(context + ": obstacle '" + b.name + "' sizes must be finite and > 0");
+  if (!isValidName(b.name))
+    throw WorldError(context + ": obstacle name " + quoted(b.name) + " must match [A-Za-z0-9_]+ (1 to " +
+                     std::to_string(kMaxNameLength) + " characters)");
+  const std::string who = context + ": obstacle " + quoted(b.name);
+  validatePose({b.x, b.y, b.yaw}, who);
+  for (const auto& [label, v] : {std::pair<const char*, double>{"'size_x'", b.size_x}, {"'size_y'", b.size_y}})
+  {
+    const std::string problem = physicsProblem(v, label);
+    if (!problem.empty())
+      throw WorldError(who + ": " + problem);
+    if (v < kMinPhysicsSize)
+      throw WorldError(who + ": sizes must be finite and at least " + shortNumber(kMinPhysicsSize) + " m, " + label +
+                       " is " + shortNumber(v));
+  }
 }
 
 WorldSpec parseWorldYaml(const std::string& text, const std::string& source)
 {
-  YAML::Node root;
+  const Where file(printable(source, 4096), &yaml::throwAs<WorldError>);
+  const YAML::Node root = yaml::parseDocument(text, file);
   try
   {
-    root = YAML::Load(text);
-  }
-  catch (const YAML::Exception& e)
-  {
-    fail(source, "", std::string("not valid YAML: ") + e.what());
-  }
-  try
-  {
-    return parse(root, source);
+    return parse(root, file, source);
   }
   catch (const YAML::Exception& e)
   {
     // Structural surprises yaml-cpp detects itself (e.g. indexing a scalar) still name the file.
-    fail(source, "", std::string("malformed world: ") + e.what());
+    file.fail("malformed world: " + printable(e.msg));
   }
 }
 
 WorldSpec loadWorldFile(const std::string& path)
 {
-  std::ifstream in(path);
-  if (!in)
-    throw WorldError(path + ": cannot open world file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parseWorldYaml(ss.str(), path);
+  return parseWorldYaml(readInputFile<WorldError>(path, "world file", kMaxWorldFileBytes), path);
 }
 }  // namespace sim
 }  // namespace lifelong_nav
