@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include "lifelong_nav/exceptions.h"
+#include "lifelong_nav/file_io.h"
 #include "lifelong_nav/model_file.h"
 
 using namespace lifelong_nav;
@@ -126,6 +127,52 @@ TEST(ModelFile, RefusesCorruptedBytes)
   expectModelError(tmpPath("missing"), "cannot open");
   std::remove(bad.c_str());
   std::remove(s.path.c_str());
+}
+
+TEST(ModelFile, TheChecksumCoversTheWholeHeader)
+{
+  const Saved s = saveTiny("header");
+  const std::string data = readAll(s.path);
+  const std::string bad = tmpPath("header_bad");
+  // Lines inserted between checksum= and end were parsed but not checksummed (profile=FORGED was reported).
+  std::string forged = data;
+  forged.insert(forged.find("\nend\n") + 1, "profile=FORGED\nepisodes=-7\n");
+  writeAll(bad, forged);
+  expectModelError(bad, "after the checksum");
+  // A repeated key before the checksum: refused as such, not silently the last one.
+  forged = data;
+  forged.insert(forged.find("checksum="), "profile=FORGED\n");
+  writeAll(bad, forged);
+  expectModelError(bad, "header key 'profile' appears twice");
+  std::remove(bad.c_str());
+  std::remove(s.path.c_str());
+}
+
+TEST(ModelFile, RefusesValuesOutOfRangeEvenWithAValidChecksum)
+{
+  Saved s = saveTiny("range");
+  s.info.episodes = -7;
+  saveModel(s.path, s.info, s.net);  // written with a correct checksum over the bad value
+  expectModelError(s.path, "bad value '-7' for 'episodes'");
+  s.info.episodes = 5;
+  s.info.test_success_rate = 3.0;
+  saveModel(s.path, s.info, s.net);
+  expectModelError(s.path, "test_success_rate");
+  std::remove(s.path.c_str());
+}
+
+TEST(ModelFile, ReadsOnlyBoundedRegularFiles)
+{
+  expectModelError("/dev/zero", "is a character device; a model file must be a regular file");
+  expectModelError(std::string(LN_SOURCE_DIR) + "/test", "is a directory, not a model file");
+  // A (sparse) file one byte over the limit is refused from its size, without reading it.
+  const std::string big = tmpPath("big");
+  {
+    std::ofstream f(big, std::ios::binary);
+  }
+  ASSERT_EQ(::truncate(big.c_str(), static_cast<off_t>(kMaxModelFileBytes) + 1), 0);
+  expectModelError(big, "bytes; a model file may have at most " + std::to_string(kMaxModelFileBytes));
+  std::remove(big.c_str());
 }
 
 TEST(ModelFile, RefusesAModelForAnotherMapNamingBoth)

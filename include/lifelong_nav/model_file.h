@@ -2,9 +2,10 @@
 /// Trained model files. Layout (version 1):
 ///   "LNDQN 1\n", then "key=value\n" header lines, then "end\n", then the float32 little-endian parameters.
 /// The header carries the map name and fingerprint (TopoMap::fingerprint()), the network shape, the profile
-/// and training statistics, and `checksum=` (FNV-1a 64 over every header line before it and the payload).
-/// Files are written atomically (temporary file in the same directory, then rename). Loading refuses a
-/// truncated, corrupted or foreign file with ModelError and never returns half a model.
+/// and training statistics, and last `checksum=` (FNV-1a 64 over every header line before it and the payload), so
+/// the checksum covers the whole header: a line after it, a repeated key or an out-of-range value is refused.
+/// Files are written atomically (file_io.h). Loading reads at most kMaxModelFileBytes of a regular file, refuses
+/// a truncated, corrupted or foreign file with ModelError and never returns half a model.
 #pragma once
 
 #include <cstdint>
@@ -39,6 +40,8 @@ struct Model
   Mlp network;
 };
 
+/// The bytes of a model file. A tool that writes several outputs puts them in AtomicFiles and commits them together.
+std::string serializeModel(const ModelInfo& info, const Mlp& network);
 /// Write atomically; throws ModelError naming the path on any I/O failure (the old file, if any, stays).
 void saveModel(const std::string& path, const ModelInfo& info, const Mlp& network);
 /// Read and verify; throws ModelError naming the path and what is wrong.

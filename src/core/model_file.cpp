@@ -1,14 +1,18 @@
 #include "lifelong_nav/model_file.h"
 
+#include <cctype>
 #include <cerrno>
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
-#include <fstream>
 #include <map>
 #include <sstream>
-#include <unistd.h>
 
 #include "lifelong_nav/exceptions.h"
+#include "lifelong_nav/file_io.h"
+#include "lifelong_nav/text.h"
 
 namespace lifelong_nav
 {
@@ -50,18 +54,73 @@ bool littleEndian()
   return c == 1;
 }
 
-template <typename T>
-T parseNumber(const std::map<std::string, std::string>& kv, const std::string& key, const std::string& path)
+/// The header of a model file: key=value lines, each key once.
+class Header
 {
-  const auto it = kv.find(key);
-  if (it == kv.end())
-    throw ModelError("model file " + path + ": header has no '" + key + "'");
-  std::istringstream in(it->second);
-  T v;
-  if (!(in >> v) || !in.eof())
-    throw ModelError("model file " + path + ": bad value '" + it->second + "' for '" + key + "'");
-  return v;
-}
+public:
+  explicit Header(std::string path) : path_(std::move(path))
+  {
+  }
+
+  [[noreturn]] void fail(const std::string& what) const
+  {
+    throw ModelError("model file " + path_ + ": " + what);
+  }
+
+  void add(const std::string& key, const std::string& value)
+  {
+    if (key.empty())
+      fail("corrupted header line " + quoted("=" + value, 80));
+    if (!kv_.emplace(key, value).second)
+      fail("header key " + quoted(key) + " appears twice (corrupted header)");
+  }
+
+  std::string text(const std::string& key) const
+  {
+    const auto it = kv_.find(key);
+    if (it == kv_.end())
+      fail("header has no " + quoted(key));
+    return it->second;
+  }
+
+  /// A decimal integer in [min, max]: optional '-', digits, nothing else.
+  long long integer(const std::string& key, long long min, long long max) const
+  {
+    const std::string v = text(key);
+    const size_t digits = v.find_first_not_of("0123456789", v.size() > 1 && v[0] == '-' ? 1 : 0);
+    errno = 0;
+    const long long n = std::strtoll(v.c_str(), nullptr, 10);
+    if (v.empty() || v == "-" || digits != std::string::npos || errno == ERANGE || n < min || n > max)
+      fail("bad value " + quoted(v, 40) + " for " + quoted(key) + " (an integer in [" + std::to_string(min) + ", " +
+           std::to_string(max) + "] is expected)");
+    return n;
+  }
+
+  /// An unsigned decimal integer: digits only.
+  uint64_t unsignedInteger(const std::string& key) const
+  {
+    const std::string v = text(key);
+    errno = 0;
+    const unsigned long long n = std::strtoull(v.c_str(), nullptr, 10);
+    if (v.empty() || v.find_first_not_of("0123456789") != std::string::npos || errno == ERANGE)
+      fail("bad value " + quoted(v, 40) + " for " + quoted(key) + " (an unsigned integer is expected)");
+    return n;
+  }
+
+  double real(const std::string& key) const
+  {
+    const std::string v = text(key);
+    char* end = nullptr;
+    const double d = v.empty() || std::isspace(static_cast<unsigned char>(v[0])) ? NAN : std::strtod(v.c_str(), &end);
+    if (!std::isfinite(d) || end != v.c_str() + v.size())
+      fail("bad value " + quoted(v, 40) + " for " + quoted(key) + " (a finite number is expected)");
+    return d;
+  }
+
+private:
+  std::string path_;
+  std::map<std::string, std::string> kv_;
+};
 }  // namespace
 
 ModelInfo makeModelInfo(const TopoMap& map, const Mlp& network)
@@ -75,10 +134,10 @@ ModelInfo makeModelInfo(const TopoMap& map, const Mlp& network)
   return info;
 }
 
-void saveModel(const std::string& path, const ModelInfo& info, const Mlp& network)
+std::string serializeModel(const ModelInfo& info, const Mlp& network)
 {
   if (!littleEndian())
-    throw ModelError("model file " + path + ": only little-endian hosts are supported");
+    throw ModelError("model files: only little-endian hosts are supported");
   std::ostringstream h;
   h << kMagic << ' ' << kModelFileVersion << '\n';
   h << "map=" << oneLine(info.map_name) << '\n';
@@ -96,53 +155,55 @@ void saveModel(const std::string& path, const ModelInfo& info, const Mlp& networ
   h << "updates=" << info.updates << '\n';
   h << "test_success_rate=" << info.test_success_rate << '\n';
   h << "params=" << network.numParams() << '\n';
-  const std::string head = h.str();
+  std::string out = h.str();
   const char* payload = reinterpret_cast<const char*>(network.params().data());
   const size_t payload_bytes = network.numParams() * sizeof(float);
-  const uint64_t sum = fnv1a(payload, payload_bytes, fnv1a(head.data(), head.size()));
-  const std::string tail = "checksum=" + hex64(sum) + "\nend\n";
+  // The checksum line is the last header line: it covers every byte before it and the payload.
+  const uint64_t sum = fnv1a(payload, payload_bytes, fnv1a(out.data(), out.size()));
+  out += "checksum=" + hex64(sum) + "\nend\n";
+  out.append(payload, payload_bytes);
+  return out;
+}
 
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f)
-    throw ModelError("cannot write model file " + path + ": " + std::strerror(errno));
-  bool ok = std::fwrite(head.data(), 1, head.size(), f) == head.size() &&
-            std::fwrite(tail.data(), 1, tail.size(), f) == tail.size() &&
-            std::fwrite(payload, 1, payload_bytes, f) == payload_bytes && std::fflush(f) == 0 &&
-            ::fsync(::fileno(f)) == 0;
-  const int err = errno;
-  ok = (std::fclose(f) == 0) && ok;
-  if (!ok || std::rename(tmp.c_str(), path.c_str()) != 0)
+void saveModel(const std::string& path, const ModelInfo& info, const Mlp& network)
+{
+  const std::string bytes = serializeModel(info, network);
+  try
   {
-    const int e = ok ? errno : err;
-    std::remove(tmp.c_str());
-    throw ModelError("cannot write model file " + path + ": " + std::strerror(e));
+    writeFileAtomically(path, bytes, "model file");
+  }
+  catch (const FileError& e)
+  {
+    throw ModelError(e.what());
   }
 }
 
 Model loadModel(const std::string& path)
 {
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
-    throw ModelError("cannot open model file " + path);
-  std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string data = readInputFile<ModelError>(path, "model file", kMaxModelFileBytes);
+  const std::string shown = printable(path, 4096);
+  const auto fail = [&](const std::string& what) -> void { throw ModelError("model file " + shown + what); };
   if (data.empty())
-    throw ModelError("model file " + path + " is empty");
+    fail(" is empty");
   size_t pos = data.find('\n');
   if (pos == std::string::npos || data.compare(0, sizeof kMagic - 1, kMagic) != 0)
-    throw ModelError("model file " + path + " is not a lifelong_nav model (bad magic)");
+    fail(" is not a lifelong_nav model (bad magic)");
   {
-    std::istringstream first(data.substr(sizeof kMagic - 1, pos - (sizeof kMagic - 1)));
-    int version = -1;
-    if (!(first >> version))
-      throw ModelError("model file " + path + ": bad version line");
+    const std::string first = data.substr(sizeof kMagic - 1, pos - (sizeof kMagic - 1));
+    if (first.size() < 2 || first[0] != ' ' || first.find_first_not_of("0123456789", 1) != std::string::npos ||
+        first.size() > 10)
+      fail(": bad version line");
+    const int version = std::atoi(first.c_str() + 1);
     if (version != kModelFileVersion)
-      throw ModelError("model file " + path + " has format version " + std::to_string(version) +
-                       ", this build reads version " + std::to_string(kModelFileVersion));
+      fail(" has format version " + std::to_string(version) + ", this build reads version " +
+           std::to_string(kModelFileVersion));
   }
-  std::map<std::string, std::string> kv;
+  // Header lines up to "checksum=...", which must be the last one before "end": the checksum then covers the
+  // whole header (docs/cli.md).
+  Header header(shown);
   size_t line_start = pos + 1;
   size_t checksum_line = std::string::npos;
+  std::string checksum;
   bool ended = false;
   while (line_start < data.size())
   {
@@ -156,54 +217,57 @@ Model loadModel(const std::string& path)
       ended = true;
       break;
     }
+    if (checksum_line != std::string::npos)
+      fail(": header line " + quoted(line, 80) + " after the checksum (corrupted header; the checksum is the last line)");
     const size_t eq = line.find('=');
     if (eq == std::string::npos || line.size() > 4096)
-      throw ModelError("model file " + path + ": corrupted header line '" + line.substr(0, 80) + "'");
-    if (line.compare(0, eq, "checksum") == 0)
+      fail(": corrupted header line " + quoted(line, 80));
+    const std::string key = line.substr(0, eq);
+    if (key == "checksum")
+    {
       checksum_line = line_start;
-    kv[line.substr(0, eq)] = line.substr(eq + 1);
+      checksum = line.substr(eq + 1);
+    }
+    else
+      header.add(key, line.substr(eq + 1));
     line_start = nl + 1;
   }
   if (!ended || checksum_line == std::string::npos)
-    throw ModelError("model file " + path + " is truncated (header incomplete)");
+    fail(" is truncated (header incomplete)");
 
   Model model{ModelInfo(), Mlp(MlpShape{1, 1, 1})};
   ModelInfo& info = model.info;
-  info.map_name = kv["map"];
-  info.fingerprint = kv["fingerprint"];
-  info.profile = kv["profile"];
-  info.num_states = parseNumber<int>(kv, "states", path);
-  info.num_goals = parseNumber<int>(kv, "goals", path);
-  info.shape.inputs = parseNumber<int>(kv, "inputs", path);
-  info.shape.hidden = parseNumber<int>(kv, "hidden", path);
-  info.shape.outputs = parseNumber<int>(kv, "outputs", path);
-  info.fixed_goal = parseNumber<int>(kv, "fixed_goal", path);
-  info.seed = parseNumber<uint64_t>(kv, "seed", path);
-  info.episodes = parseNumber<int64_t>(kv, "episodes", path);
-  info.env_steps = parseNumber<int64_t>(kv, "env_steps", path);
-  info.updates = parseNumber<int64_t>(kv, "updates", path);
-  info.test_success_rate = parseNumber<double>(kv, "test_success_rate", path);
-  const size_t params = parseNumber<size_t>(kv, "params", path);
-  if (info.shape.inputs <= 0 || info.shape.hidden <= 0 || info.shape.outputs <= 0 || info.shape.inputs > 1000000 ||
-      info.shape.hidden > 100000 || info.shape.outputs > 64)
-    throw ModelError("model file " + path + ": implausible network shape (corrupted header)");
+  info.map_name = header.text("map");
+  info.fingerprint = header.text("fingerprint");
+  info.profile = header.text("profile");
+  info.num_states = static_cast<int>(header.integer("states", 2, static_cast<long long>(kMaxMapNodes) + 1));
+  info.num_goals = static_cast<int>(header.integer("goals", 1, info.num_states - 1));
+  info.shape.inputs = static_cast<int>(header.integer("inputs", 1, 1000000));
+  info.shape.hidden = static_cast<int>(header.integer("hidden", 1, 100000));
+  info.shape.outputs = static_cast<int>(header.integer("outputs", 1, 64));
+  info.fixed_goal = static_cast<int>(header.integer("fixed_goal", -1, info.num_states - 1));
+  info.seed = header.unsignedInteger("seed");
+  info.episodes = header.integer("episodes", 0, INT64_MAX);
+  info.env_steps = header.integer("env_steps", 0, INT64_MAX);
+  info.updates = header.integer("updates", 0, INT64_MAX);
+  info.test_success_rate = header.real("test_success_rate");
+  if (info.test_success_rate != -1.0 && !(info.test_success_rate >= 0.0 && info.test_success_rate <= 1.0))
+    fail(": bad value for 'test_success_rate' (-1 or a rate in [0, 1] is expected)");
+  const size_t params = static_cast<size_t>(header.integer("params", 1, INT64_MAX));
   const MlpLayout layout(info.shape);
   if (layout.total != params)
-    throw ModelError("model file " + path + ": parameter count " + std::to_string(params) +
-                     " does not match the network shape (corrupted header)");
+    fail(": parameter count " + std::to_string(params) + " does not match the network shape (corrupted header)");
   const size_t payload_bytes = params * sizeof(float);
   const size_t have = data.size() - line_start;
   if (have < payload_bytes)
-    throw ModelError("model file " + path + " is truncated: " + std::to_string(have) + " of " +
-                     std::to_string(payload_bytes) + " parameter bytes");
+    fail(" is truncated: " + std::to_string(have) + " of " + std::to_string(payload_bytes) + " parameter bytes");
   if (have > payload_bytes)
-    throw ModelError("model file " + path + " is corrupted: " + std::to_string(have - payload_bytes) +
-                     " unexpected trailing bytes");
+    fail(" is corrupted: " + std::to_string(have - payload_bytes) + " unexpected trailing bytes");
   const uint64_t sum = fnv1a(data.data() + line_start, payload_bytes, fnv1a(data.data(), checksum_line));
-  if (hex64(sum) != kv["checksum"])
-    throw ModelError("model file " + path + " is corrupted (checksum mismatch)");
+  if (hex64(sum) != checksum)
+    fail(" is corrupted (checksum mismatch)");
   if (!littleEndian())
-    throw ModelError("model file " + path + ": only little-endian hosts are supported");
+    fail(": only little-endian hosts are supported");
   Mlp net(info.shape);
   std::memcpy(net.params().data(), data.data() + line_start, payload_bytes);
   model.network = std::move(net);
