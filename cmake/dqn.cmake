@@ -16,7 +16,8 @@ add_library(lifelong_nav_dqn
   src/core/replay_buffer.cpp
   src/core/dqn.cpp
   src/core/profiles.cpp
-  src/core/model_file.cpp)
+  src/core/model_file.cpp
+  src/core/training_memory.cpp)
 target_link_libraries(lifelong_nav_dqn PUBLIC lifelong_nav_core)
 target_include_directories(lifelong_nav_dqn PUBLIC include)
 set(LN_DQN_FLAGS -O3 -ffp-contract=off -fno-math-errno -DEIGEN_NO_DEBUG -Wno-maybe-uninitialized)  # GCC 12 false positives in AVX-512 intrinsics
@@ -42,6 +43,7 @@ ln_add_gtest(adam_test SOURCES test/adam_test.cpp LIBRARIES lifelong_nav_dqn)
 ln_add_gtest(replay_buffer_test SOURCES test/replay_buffer_test.cpp LIBRARIES lifelong_nav_dqn)
 ln_add_gtest(dqn_test SOURCES test/dqn_test.cpp LIBRARIES lifelong_nav_dqn)
 ln_add_gtest(model_file_test SOURCES test/model_file_test.cpp LIBRARIES lifelong_nav_dqn)
+ln_add_gtest(training_memory_test SOURCES test/training_memory_test.cpp LIBRARIES lifelong_nav_dqn)
 ln_add_gtest(cli_test SOURCES test/cli_test.cpp LIBRARIES lifelong_nav_dqn)
 add_dependencies(lifelong_nav_cli_test lifelong_nav_train lifelong_nav_evaluate)
 target_compile_definitions(lifelong_nav_cli_test PRIVATE LN_TRAIN_BIN="$<TARGET_FILE:lifelong_nav_train>" LN_EVALUATE_BIN="$<TARGET_FILE:lifelong_nav_evaluate>")
