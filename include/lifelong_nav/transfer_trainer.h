@@ -151,8 +151,8 @@ private:
   std::function<void(const EvalRecord&)> on_eval_;
 };
 
-/// CSV writers for the formats of docs/transfer.md, atomic (temporary file + rename); throw ArgumentError naming
-/// the path on I/O failure.
-void writeTrainingCsv(const std::string& path, const std::vector<TransferEpisodeRecord>& log);
-void writeEvaluationCsv(const std::string& path, const std::vector<EvalRecord>& evals);
+/// The CSV files of docs/transfer.md (per-episode log, evaluation curve) as text; the tool writes them with the
+/// other outputs through file_io.h's AtomicFile.
+std::string trainingCsv(const std::vector<TransferEpisodeRecord>& log);
+std::string evaluationCsv(const std::vector<EvalRecord>& evals);
 }  // namespace lifelong_nav

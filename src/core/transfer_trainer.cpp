@@ -1,10 +1,7 @@
 #include "lifelong_nav/transfer_trainer.h"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <cstdio>
-#include <fstream>
 #include <memory>
 #include <sstream>
 #include <utility>
@@ -211,28 +208,6 @@ TransferResult TransferTrainer::run()
 
 namespace
 {
-void writeAtomically(const std::string& path, const std::string& text)
-{
-  const std::string tmp = path + ".tmp" + std::to_string(static_cast<long>(::getpid()));
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f)
-      throw ArgumentError("cannot write '" + path + "' (cannot create " + tmp + ")");
-    f << text;
-    f.flush();
-    if (!f)
-    {
-      std::remove(tmp.c_str());
-      throw ArgumentError("cannot write '" + path + "'");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-  {
-    std::remove(tmp.c_str());
-    throw ArgumentError("cannot write '" + path + "' (rename failed)");
-  }
-}
-
 std::string fmt(double v)
 {
   char buf[32];
@@ -241,7 +216,7 @@ std::string fmt(double v)
 }
 }  // namespace
 
-void writeTrainingCsv(const std::string& path, const std::vector<TransferEpisodeRecord>& log)
+std::string trainingCsv(const std::vector<TransferEpisodeRecord>& log)
 {
   std::ostringstream out;
   out << "episode,epsilon,beta,reward,success,steps,choice_experience,choice_explore,choice_exploit\n";
@@ -249,15 +224,15 @@ void writeTrainingCsv(const std::string& path, const std::vector<TransferEpisode
     out << r.episode.episode << ',' << fmt(r.episode.epsilon) << ',' << fmt(r.beta) << ',' << fmt(r.episode.reward)
         << ',' << (r.episode.success ? 1 : 0) << ',' << r.episode.steps << ',' << r.choices.experience << ','
         << r.choices.exploration << ',' << r.choices.exploitation << '\n';
-  writeAtomically(path, out.str());
+  return out.str();
 }
 
-void writeEvaluationCsv(const std::string& path, const std::vector<EvalRecord>& evals)
+std::string evaluationCsv(const std::vector<EvalRecord>& evals)
 {
   std::ostringstream out;
   out << "episode,test_success_rate,optimal_path_rate\n";
   for (const EvalRecord& e : evals)
     out << e.episode << ',' << fmt(e.test_success_rate) << ',' << fmt(e.optimal_path_rate) << '\n';
-  writeAtomically(path, out.str());
+  return out.str();
 }
 }  // namespace lifelong_nav

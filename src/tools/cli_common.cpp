@@ -2,12 +2,15 @@
 
 #include <cerrno>
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
+#include <new>
 
 #include <iostream>
 
 #include "lifelong_nav/exceptions.h"
 #include "lifelong_nav/json.h"
+#include "lifelong_nav/text.h"
 
 namespace lifelong_nav
 {
@@ -158,27 +161,55 @@ void applyExplorationOptions(const Args& args, DqnConfig& c)
     throw UsageError("--double-dqn 1 needs a target network (--target-period > 0)");
 }
 
+void checkOutputs(const Args& args, const std::vector<std::string>& output_options,
+                  const std::vector<NamedPath>& inputs)
+{
+  std::vector<NamedPath> outputs;
+  for (const std::string& option : output_options)
+    if (args.has(option))
+      outputs.push_back({"--" + option, args.str(option)});
+  checkOutputPaths(outputs, inputs);
+}
+
+std::vector<NamedPath> mapInputs(const std::string& option, const TopoMap& map)
+{
+  return {{option, map.source()}, {"the world file of " + option, map.worldPath()}};
+}
+
 int runTool(const char* tool, const std::function<int()>& body)
 {
+  std::signal(SIGPIPE, SIG_IGN);
+  std::signal(SIGXFSZ, SIG_IGN);
+  const auto report = [&](const std::string& message) {
+    std::cerr << tool << ": " << printable(message, 8192) << std::endl;
+    return 2;
+  };
+  int code = 0;
   try
   {
-    return body();
+    code = body();
   }
   catch (const UsageError& e)
   {
-    std::cerr << tool << ": " << e.what() << " (see " << tool << " --help)" << std::endl;
-    return 2;
+    return report(std::string(e.what()) + " (see " + tool + " --help)");
   }
   catch (const LifelongNavError& e)
   {
-    std::cerr << tool << ": " << e.what() << std::endl;
-    return 2;
+    return report(e.what());
+  }
+  catch (const std::bad_alloc&)
+  {
+    return report("out of memory (the map or the options ask for more than this machine has)");
   }
   catch (const std::exception& e)
   {
-    std::cerr << tool << ": internal error: " << e.what() << std::endl;
+    std::cerr << tool << ": internal error: " << printable(e.what(), 8192) << std::endl;
     return 1;
   }
+  std::cout.flush();
+  if (!std::cout)
+    return report("cannot write the result to standard output");
+  return code;
 }
 }  // namespace cli
 }  // namespace lifelong_nav

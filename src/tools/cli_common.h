@@ -12,6 +12,7 @@
 
 #include "lifelong_nav/dqn.h"
 #include "lifelong_nav/evaluation.h"
+#include "lifelong_nav/file_io.h"
 #include "lifelong_nav/topo_map.h"
 
 namespace lifelong_nav
@@ -48,8 +49,19 @@ private:
 };
 
 /// Runs a tool's body and maps what escapes it to the exit codes of docs/cli.md: a UsageError or a core error
-/// (bad file, bad model, bad argument) → one message on stderr and 2; anything else → "internal error" and 1.
+/// (bad file, bad model, bad argument, a write error) → one message on stderr and 2, also when memory runs out or
+/// stdout cannot be written; anything else → "internal error" and 1. SIGPIPE and SIGXFSZ are ignored, so a
+/// closed pipe or a file-size limit is a write error with a message, not a signal. Messages are printable().
 int runTool(const char* tool, const std::function<int()>& body);
+
+/// Checks the output options a tool was given (those of `output_options` that are present, e.g. {"out", "log"})
+/// before any work, against each other and `inputs` (file_io.h checkOutputPaths: not an input, regular or absent,
+/// in an existing folder). Throws FileError naming the option. Inputs with an empty path are skipped.
+void checkOutputs(const Args& args, const std::vector<std::string>& output_options,
+                  const std::vector<NamedPath>& inputs);
+
+/// The input files behind a loaded map, for checkOutputs: the map file (as `option`) and its world file.
+std::vector<NamedPath> mapInputs(const std::string& option, const TopoMap& map);
 
 /// The options train and transfer share: --epsilon-init, --epsilon-min, --epsilon-episodes (eq. 5 schedule),
 /// --target-period and --double-dqn; checks that they are consistent. Throws UsageError.

@@ -2,15 +2,17 @@
 #include <cmath>
 #include <cstdio>
 #include <deque>
-#include <fstream>
 #include <iostream>
+#include <memory>
 #include <string>
 
 #include "cli_common.h"
 #include "lifelong_nav/dqn.h"
+#include "lifelong_nav/file_io.h"
 #include "lifelong_nav/json.h"
 #include "lifelong_nav/model_file.h"
 #include "lifelong_nav/profiles.h"
+#include "lifelong_nav/training_memory.h"
 
 namespace
 {
@@ -76,6 +78,7 @@ int main(int argc, char** argv)
     const std::string map_path = args.required("map");
     const std::string out_path = args.required("out");
     const TopoMap map = TopoMap::load(map_path);
+    cli::checkOutputs(args, {"out", "log", "curve"}, cli::mapInputs("--map", map));
     const NavMdp mdp(map);
     DqnConfig c = profileByName(args.str("profile", "paper"), map);
     const uint64_t seed = static_cast<uint64_t>(args.integer("seed", 0, 0, (1LL << 62)));
@@ -109,29 +112,19 @@ int main(int argc, char** argv)
     }
     const bool quiet = args.flag("quiet");
 
-    std::ofstream log, curve;
+    checkTrainingFits(map, c);
+
+    // Outputs are written to temporaries and renamed together at the end (file_io.h): a failed run leaves none.
+    std::unique_ptr<AtomicFile> log, curve;
     if (args.has("log"))
     {
-      log.open(args.str("log"));
-      if (!log)
-        throw cli::UsageError("cannot write --log file " + args.str("log"));
-      log << "episode,epsilon,reward,success,steps,start,goal\n";
+      log = std::make_unique<AtomicFile>(args.str("log"), "--log");
+      log->write("episode,epsilon,reward,success,steps,start,goal\n");
     }
     if (args.has("curve"))
     {
-      curve.open(args.str("curve"));
-      if (!curve)
-        throw cli::UsageError("cannot write --curve file " + args.str("curve"));
-      curve << "episode,test_success_rate,optimal_path_rate,wall_s\n";
-    }
-    // Fail on an unwritable model path before training, not after.
-    {
-      const std::string probe = out_path + ".probe";
-      std::ofstream p(probe);
-      if (!p)
-        throw cli::UsageError("cannot write --out " + out_path);
-      p.close();
-      std::remove(probe.c_str());
+      curve = std::make_unique<AtomicFile>(args.str("curve"), "--curve");
+      curve->write("episode,test_success_rate,optimal_path_rate,wall_s\n");
     }
 
     DqnAgent agent(mdp, c, seed);
@@ -148,8 +141,9 @@ int main(int argc, char** argv)
         window.pop_front();
       }
       if (log)
-        log << r.episode << ',' << csvNumber(r.epsilon) << ',' << csvNumber(r.reward) << ',' << (r.success ? 1 : 0)
-            << ',' << r.steps << ',' << map.stateName(r.start) << ',' << map.stateName(r.goal) << '\n';
+        log->write(std::to_string(r.episode) + ',' + csvNumber(r.epsilon) + ',' + csvNumber(r.reward) + ',' +
+                   (r.success ? "1" : "0") + ',' + std::to_string(r.steps) + ',' + map.stateName(r.start) + ',' +
+                   map.stateName(r.goal) + '\n');
       if (!quiet && progress.due(r.episode == c.episodes))
       {
         const double t = progress.elapsed();
@@ -160,8 +154,8 @@ int main(int argc, char** argv)
     });
     trainer.setEvalCallback([&](const EvalRecord& e, const EvaluationResult&) {
       if (curve)
-        curve << e.episode << ',' << csvNumber(e.test_success_rate) << ',' << csvNumber(e.optimal_path_rate) << ','
-              << csvNumber(progress.elapsed()) << '\n';
+        curve->write(std::to_string(e.episode) + ',' + csvNumber(e.test_success_rate) + ',' +
+                     csvNumber(e.optimal_path_rate) + ',' + csvNumber(progress.elapsed()) + '\n');
       if (!quiet)
         std::fprintf(stderr, "train: episode %d  test success %.4f  optimal %.4f\n", e.episode, e.test_success_rate,
                      e.optimal_path_rate);
@@ -190,7 +184,9 @@ int main(int argc, char** argv)
     info.env_steps = res.env_steps;
     info.updates = res.updates;
     info.test_success_rate = success;
-    saveModel(out_path, info, agent.network());
+    AtomicFile model(out_path, "--out");
+    model.write(serializeModel(info, agent.network()));
+    commitAll({&model, log.get(), curve.get()});
 
     double train_success = 0.0;
     for (const EpisodeRecord& r : res.episodes_log)

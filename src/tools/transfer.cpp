@@ -2,14 +2,16 @@
 // trained on the old map, and write the new model.
 #include <cstdio>
 #include <deque>
-#include <fstream>
 #include <iostream>
+#include <memory>
 #include <string>
 
 #include "cli_common.h"
+#include "lifelong_nav/file_io.h"
 #include "lifelong_nav/json.h"
 #include "lifelong_nav/model_file.h"
 #include "lifelong_nav/profiles.h"
+#include "lifelong_nav/training_memory.h"
 #include "lifelong_nav/transfer_trainer.h"
 
 namespace
@@ -53,15 +55,6 @@ std::string orNull(int v)
   return v < 0 ? "null" : std::to_string(v);
 }
 
-void probeWritable(const std::string& path, const std::string& option)
-{
-  const std::string probe = path + ".probe";
-  std::ofstream p(probe);
-  if (!p)
-    throw lifelong_nav::cli::UsageError("cannot write " + option + " " + path);
-  p.close();
-  std::remove(probe.c_str());
-}
 }  // namespace
 
 int main(int argc, char** argv)
@@ -106,6 +99,11 @@ int main(int argc, char** argv)
     const TopoMap source_map = TopoMap::load(source_map_path);
     const TopoMap map = TopoMap::load(map_path);
     const Model source = loadModel(source_model_path);
+    std::vector<NamedPath> inputs = cli::mapInputs("--source-map", source_map);
+    for (const NamedPath& p : cli::mapInputs("--map", map))
+      inputs.push_back(p);
+    inputs.push_back({"--source-model", source_model_path});
+    cli::checkOutputs(args, {"out", "log", "curve"}, inputs);
     checkModelMatchesMap(source.info, source_map, source_model_path);
     if (source.info.fixed_goal >= 0)
       throw ModelError(source_model_path + ": a single-goal model (fixed goal) cannot guide a transfer");
@@ -117,11 +115,14 @@ int main(int argc, char** argv)
       c.epsilon_decay_episodes = c.episodes;
     cli::applyExplorationOptions(args, c);
 
-    probeWritable(out_path, "--out");
+    checkTrainingFits(map, c, 1);
+    // All outputs are written to temporaries first and renamed together once complete (file_io.h).
+    AtomicFile out(out_path, "--out");
+    std::unique_ptr<AtomicFile> log, curve_file;
     if (args.has("log"))
-      probeWritable(args.str("log"), "--log");
+      log = std::make_unique<AtomicFile>(args.str("log"), "--log");
     if (args.has("curve"))
-      probeWritable(args.str("curve"), "--curve");
+      curve_file = std::make_unique<AtomicFile>(args.str("curve"), "--curve");
 
     TransferTrainer trainer(source_map, source.network, map, c, tc, seed);
     const DqnConfig& tcfg = trainer.targetConfig();
@@ -160,10 +161,10 @@ int main(int argc, char** argv)
 
     const TransferResult res = trainer.run();
 
-    if (args.has("log"))
-      writeTrainingCsv(args.str("log"), res.log);
-    if (args.has("curve"))
-      writeEvaluationCsv(args.str("curve"), res.evals);
+    if (log)
+      log->write(trainingCsv(res.log));
+    if (curve_file)
+      curve_file->write(evaluationCsv(res.evals));
     ModelInfo info = makeModelInfo(map, trainer.agent().network());
     info.profile = tcfg.profile;
     info.seed = seed;
@@ -171,7 +172,8 @@ int main(int argc, char** argv)
     info.env_steps = res.train.env_steps;
     info.updates = res.train.updates;
     info.test_success_rate = res.final_evaluation.testSuccessRate();
-    saveModel(out_path, info, trainer.agent().network());
+    out.write(serializeModel(info, trainer.agent().network()));
+    commitAll({&out, log.get(), curve_file.get()});
 
     std::string curve = "[";
     for (size_t i = 0; i < res.evals.size(); ++i)
