@@ -120,3 +120,34 @@ TEST(FollowerController, RefusesNonFinitePathsAndParameters)
   EXPECT_NEAR(wrapAngle(3.0 * M_PI), M_PI, 1e-12);
   EXPECT_NEAR(wrapAngle(-0.5), -0.5, 1e-12);
 }
+
+TEST(FollowerController, HugeFiniteCoordinatesCannotDefeatTheBlockedCheck)
+{
+  // A path whose length overflows a double although every point is finite: refused, not followed.
+  FollowerController follower;
+  EXPECT_FALSE(follower.setPath({{0, 0, 0}, {1e308, 0, 0}, {-1e308, 0, 0}}, 0.0));
+  EXPECT_EQ(follower.state(), FollowerState::Idle);
+  EXPECT_NE(follower.message().find("not finite"), std::string::npos) << follower.message();
+
+  // A finite path, but the robot so far from it that the remaining distance is infinite: that never counts as
+  // progress, so the follower reports Blocked after blocked_timeout (it used to follow forever).
+  FollowerParams params;
+  params.blocked_timeout = 3.0;
+  FollowerController far(params);
+  ASSERT_TRUE(far.setPath({{1.7e308, 0, 0}}, 0.0));
+  double t = 0.0;
+  for (; t < 60.0 && far.state() == FollowerState::Following; t += 0.05)
+    far.update({-1.7e308, 0, 0}, t);
+  EXPECT_EQ(far.state(), FollowerState::Blocked) << far.message();
+  EXPECT_LT(t, params.blocked_timeout + 0.2);
+
+  // Huge but representable lengths: progress of 5 cm cannot show at 1e200 m, so this one is Blocked too.
+  FollowerController huge(params);
+  ASSERT_TRUE(huge.setPath({{0, 0, 0}, {1e200, 0, 0}}, 0.0));
+  for (t = 0.0; t < 60.0 && huge.state() == FollowerState::Following; t += 0.05)
+  {
+    const BodyVelocity v = huge.update({0.01 * t, 0, 0}, t);
+    EXPECT_TRUE(std::isfinite(v.linear) && std::isfinite(v.angular));
+  }
+  EXPECT_EQ(huge.state(), FollowerState::Blocked) << huge.message();
+}

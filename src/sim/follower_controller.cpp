@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 #include "lifelong_nav/exceptions.h"
 
@@ -64,15 +63,24 @@ bool FollowerController::setPath(const std::vector<Pose2D>& points, double now)
     clear("empty path: stopped");
     return true;
   }
+  std::vector<double> tail(points.size(), 0.0);
+  for (size_t i = points.size() - 1; i-- > 0;)
+    tail[i] = tail[i + 1] + std::hypot(points[i + 1].x - points[i].x, points[i + 1].y - points[i].y);
+  // Finite coordinates can still be too far apart for a double (1e308 to -1e308): such a path has no length to
+  // make progress along, so it is refused rather than followed with a progress check that can never fire.
+  if (!std::isfinite(tail[0]))
+  {
+    clear("path refused: its length is not finite (points too far apart)");
+    return false;
+  }
   path_ = points;
-  tail_length_.assign(path_.size(), 0.0);
-  for (size_t i = path_.size() - 1; i-- > 0;)
-    tail_length_[i] = tail_length_[i + 1] + std::hypot(path_[i + 1].x - path_[i].x, path_[i + 1].y - path_[i].y);
+  tail_length_ = std::move(tail);
   target_ = 0;
   state_ = FollowerState::Following;
   message_ = "following a path of " + std::to_string(path_.size()) + " poses";
   remaining_ = tail_length_[0];
-  best_remaining_ = std::numeric_limits<double>::infinity();
+  has_best_ = false;
+  best_remaining_ = 0.0;
   last_progress_time_ = now;
   return true;
 }
@@ -128,9 +136,12 @@ BodyVelocity FollowerController::update(const Pose2D& robot, double now)
   if (target_ == last && dist < params_.goal_tolerance)
     return stopAndHold(FollowerState::Arrived, "arrived within " + std::to_string(dist) + " m of the last pose");
 
-  if (remaining_ < best_remaining_ - params_.progress_epsilon ||
-      best_remaining_ == std::numeric_limits<double>::infinity())
+  // Progress is a finite remaining distance that shrank by progress_epsilon. A remaining distance that is not
+  // finite (a robot pose far out of the path's range) never counts as progress, so the blocked timeout still fires.
+  const bool finite = std::isfinite(remaining_);
+  if (finite && (!has_best_ || remaining_ < best_remaining_ - params_.progress_epsilon))
   {
+    has_best_ = true;
     best_remaining_ = remaining_;
     last_progress_time_ = now;
   }

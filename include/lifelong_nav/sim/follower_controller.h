@@ -48,7 +48,8 @@ public:
   explicit FollowerController(const FollowerParams& params = FollowerParams());
 
   /// Replace the path (points in the same frame as the poses given to update()). An empty path stops
-  /// and goes Idle. Non-finite points are refused: returns false and goes Idle with a message.
+  /// and goes Idle. Non-finite points, and finite ones so far apart that the path's length overflows, are
+  /// refused: returns false and goes Idle with a message.
   bool setPath(const std::vector<Pose2D>& points, double now);
   /// Drop the path and go Idle.
   void clear(const std::string& why);
@@ -94,6 +95,7 @@ private:
   FollowerState state_ = FollowerState::Idle;
   std::string message_ = "no path";
   double remaining_ = 0.0;
+  bool has_best_ = false;  ///< best_remaining_ holds a finite distance of this path
   double best_remaining_ = 0.0;
   double last_progress_time_ = 0.0;
   double last_update_time_ = -1.0;
