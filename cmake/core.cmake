@@ -14,6 +14,7 @@ add_executable(lifelong_nav_validate_map src/tools/validate_map.cpp)
 set_target_properties(lifelong_nav_validate_map PROPERTIES OUTPUT_NAME validate_map)
 target_link_libraries(lifelong_nav_validate_map lifelong_nav_core)
 
+ln_add_gtest(file_io_test SOURCES test/file_io_test.cpp LIBRARIES lifelong_nav_core)
 ln_add_gtest(topo_map_test SOURCES test/topo_map_test.cpp LIBRARIES lifelong_nav_core)
 ln_add_gtest(mdp_test SOURCES test/mdp_test.cpp LIBRARIES lifelong_nav_core)
 ln_add_gtest(evaluation_test SOURCES test/evaluation_test.cpp LIBRARIES lifelong_nav_core)
