@@ -52,8 +52,9 @@ private:
   Thrower thrower_;
 };
 
-/// Parses one YAML document. Refuses text that is not UTF-8 (naming the line and byte), YAML syntax errors
-/// (naming the line) and nesting deeper than yaml-cpp's guard. Returns a null node for an empty document.
+/// Parses one YAML document. Refuses text that is not UTF-8 or holds control bytes (naming the line and byte), YAML
+/// syntax errors (naming the line), nesting deeper than yaml-cpp's guard and a second document. Returns a null node
+/// for an empty document.
 YAML::Node parseDocument(const std::string& text, const Where& file);
 
 /// Checks a mapping's keys: each a scalar, none twice, all in `allowed`. `where` names the mapping.

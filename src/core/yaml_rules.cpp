@@ -4,6 +4,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <vector>
+
+#include <yaml-cpp/depthguard.h>
 
 #include "lifelong_nav/text.h"
 
@@ -167,7 +170,15 @@ YAML::Node parseDocument(const std::string& text, const Where& file)
   }
   try
   {
-    return YAML::Load(text);
+    const std::vector<YAML::Node> docs = YAML::LoadAll(text);
+    if (docs.size() > 1)
+      file.fail("holds " + std::to_string(docs.size()) + " YAML documents; the file must be one");
+    return docs.empty() ? YAML::Node() : docs.front();
+  }
+  catch (const YAML::DeepRecursion& e)
+  {
+    file.fail("not valid YAML: nested deeper than " + std::to_string(e.depth() - 1) + " levels (line " +
+              std::to_string(e.mark.line + 1) + ")");
   }
   catch (const YAML::Exception& e)
   {

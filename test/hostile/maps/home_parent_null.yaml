@@ -1,0 +1,4 @@
+name: h
+nodes:
+  - {name: Home, kind: home, x: 0, y: 0, parent: ~}
+  - {name: D1, kind: destination, x: 1, y: 0, parent: Home, branch: forward}

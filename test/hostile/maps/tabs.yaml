@@ -1,0 +1,3 @@
+name: t
+nodes:
+	- {name: Home, kind: home, x: 0, y: 0}

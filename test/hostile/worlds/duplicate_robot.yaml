@@ -1,0 +1,2 @@
+robot: {x: 0, y: 0}
+robot: {x: 5, y: 5}

@@ -1,0 +1,2 @@
+obstacles:
+  - {name: 7, x: 3, y: 0, size_x: 0.2, size_y: 0.2}
