@@ -47,7 +47,8 @@ endfunction()
 #   transfer: beta-decay transfer learning core + transfer tool
 #   sim:      ROS-free Bullet world + tb3_sim_node / path_follower_node
 #   apps:     route planning from a trained model (plan_route) and the demo
-set(LN_AREAS core dqn transfer sim apps CACHE STRING "Areas to build (cmake/<area>.cmake)")
+#   fuzz:     libFuzzer targets of the map, world and model loaders (clang-14; skipped with a warning without it)
+set(LN_AREAS core dqn transfer sim apps fuzz CACHE STRING "Areas to build (cmake/<area>.cmake)")
 foreach(area ${LN_AREAS})
   include(cmake/${area}.cmake)
 endforeach()

@@ -18,7 +18,8 @@ APT_PACKAGES := build-essential cmake catkin ros-base-dev libroscpp-dev python3-
   python3-nav-msgs python3-geometry-msgs python3-sensor-msgs python3-std-msgs python3-std-srvs \
   python3-visualization-msgs python3-rosgraph-msgs \
   libeigen3-dev libbullet-dev libyaml-cpp-dev libgtest-dev \
-  python3-yaml python3-numpy python3-matplotlib python3-pytest
+  python3-yaml python3-numpy python3-matplotlib python3-pytest \
+  clang-14 libclang-rt-14-dev libfuzzer-14-dev
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
@@ -57,7 +58,7 @@ link-package:
 $(BUILD_DIR)/Makefile: CMakeLists.txt package.xml $(wildcard cmake/*.cmake) | link-package
 	@mkdir -p $(BUILD_DIR)
 	cmake -S $(PKG_LINK) -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=Release -DPYTHON_EXECUTABLE=$(PY) \
-	  -DCATKIN_DEVEL_PREFIX=$(BUILD_DIR)/devel -DLN_AREAS="core;dqn;transfer;sim;apps" > $(BUILD_DIR)/cmake.log \
+	  -DCATKIN_DEVEL_PREFIX=$(BUILD_DIR)/devel -DLN_AREAS="core;dqn;transfer;sim;apps;fuzz" > $(BUILD_DIR)/cmake.log \
 	  || { cat $(BUILD_DIR)/cmake.log; exit 1; }
 
 build: deps link-package $(BUILD_DIR)/Makefile

@@ -45,3 +45,5 @@ done
 echo "bench: wrote docs/bench.md" >&2
 # Simulator real-time factor -> docs/bench_sim.md.
 bash "$HERE/run_sim_bench.sh" "$BUILD_DIR"
+# Fuzzing the map, world and model loaders -> docs/bench_fuzz.md (FUZZ_SECONDS per target, default 300).
+bash "$HERE/run_fuzz.sh" "$BUILD_DIR"

@@ -46,6 +46,9 @@ std::string serializeModel(const ModelInfo& info, const Mlp& network);
 void saveModel(const std::string& path, const ModelInfo& info, const Mlp& network);
 /// Read and verify; throws ModelError naming the path and what is wrong.
 Model loadModel(const std::string& path);
+/// Verify and decode the bytes of a model file; `source` names them in messages (loadModel is this after a
+/// bounded read).
+Model modelFromBytes(const std::string& bytes, const std::string& source);
 /// Throws ModelError naming the model's map and `map` when the model was not trained on `map`.
 void checkModelMatchesMap(const ModelInfo& info, const TopoMap& map, const std::string& model_path);
 /// ModelInfo for a network trained on `map`.

@@ -180,8 +180,12 @@ void saveModel(const std::string& path, const ModelInfo& info, const Mlp& networ
 
 Model loadModel(const std::string& path)
 {
-  const std::string data = readInputFile<ModelError>(path, "model file", kMaxModelFileBytes);
-  const std::string shown = printable(path, 4096);
+  return modelFromBytes(readInputFile<ModelError>(path, "model file", kMaxModelFileBytes), path);
+}
+
+Model modelFromBytes(const std::string& data, const std::string& source)
+{
+  const std::string shown = printable(source, 4096);
   const auto fail = [&](const std::string& what) -> void { throw ModelError("model file " + shown + what); };
   if (data.empty())
     fail(" is empty");
@@ -277,14 +281,15 @@ Model loadModel(const std::string& path)
 void checkModelMatchesMap(const ModelInfo& info, const TopoMap& map, const std::string& model_path)
 {
   const std::string fp = map.fingerprint();
+  const std::string model = "model " + printable(model_path, 4096);
   if (info.fingerprint != fp || info.num_states != map.numStates() || info.num_goals != map.numGoals())
-    throw ModelError("model " + model_path + " was trained for map '" + info.map_name + "' (" +
-                     std::to_string(info.num_states) + " states, " + std::to_string(info.num_goals) +
-                     " goals, fingerprint " + info.fingerprint.substr(0, 12) + "), not for map '" + map.name() + "' (" +
-                     map.source() + ", " + std::to_string(map.numStates()) + " states, " +
+    throw ModelError(model + " was trained for map " + quoted(info.map_name) + " (" + std::to_string(info.num_states) +
+                     " states, " + std::to_string(info.num_goals) + " goals, fingerprint " +
+                     printable(info.fingerprint.substr(0, 12)) + "), not for map " + quoted(map.name()) + " (" +
+                     printable(map.source(), 4096) + ", " + std::to_string(map.numStates()) + " states, " +
                      std::to_string(map.numGoals()) + " goals, fingerprint " + fp.substr(0, 12) + ")");
   const int want_inputs = info.fixed_goal >= 0 ? map.numStates() : map.numStates() + map.numGoals();
   if (info.shape.inputs != want_inputs || info.shape.outputs != 4)
-    throw ModelError("model " + model_path + ": network shape does not fit map '" + map.name() + "'");
+    throw ModelError(model + ": network shape does not fit map " + quoted(map.name()));
 }
 }  // namespace lifelong_nav

@@ -4,9 +4,10 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <vector>
+#include <sstream>
 
 #include <yaml-cpp/depthguard.h>
+#include <yaml-cpp/eventhandler.h>
 
 #include "lifelong_nav/text.h"
 
@@ -93,6 +94,53 @@ bool isPrefixedInteger(const std::string& text)
   return false;
 }
 
+/// Receives parser events and keeps none: documentCount() only needs the document boundaries.
+class IgnoreEvents : public YAML::EventHandler
+{
+public:
+  void OnDocumentStart(const YAML::Mark&) override
+  {
+  }
+  void OnDocumentEnd() override
+  {
+  }
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override
+  {
+  }
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override
+  {
+  }
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override
+  {
+  }
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override
+  {
+  }
+  void OnSequenceEnd() override
+  {
+  }
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override
+  {
+  }
+  void OnMapEnd() override
+  {
+  }
+};
+
+/// 0, 1 or 2 (meaning "more than one"). Never asks the parser for a third document: yaml-cpp 0.7's LoadAll loops
+/// forever, allocating, on text such as ", a:" whose next document never advances the parser (found by
+/// test/fuzz/fuzz_world; the input is kept in test/fuzz/regressions/).
+int documentCount(const std::string& text)
+{
+  std::istringstream stream(text);
+  YAML::Parser parser(stream);
+  IgnoreEvents ignore;
+  int n = 0;
+  while (n < 2 && parser.HandleNextDocument(ignore))
+    ++n;
+  return n;
+}
+
 const char* shapeOf(const YAML::Node& n)
 {
   if (n.IsSequence())
@@ -170,10 +218,10 @@ YAML::Node parseDocument(const std::string& text, const Where& file)
   }
   try
   {
-    const std::vector<YAML::Node> docs = YAML::LoadAll(text);
-    if (docs.size() > 1)
-      file.fail("holds " + std::to_string(docs.size()) + " YAML documents; the file must be one");
-    return docs.empty() ? YAML::Node() : docs.front();
+    YAML::Node root = YAML::Load(text);
+    if (documentCount(text) > 1)
+      file.fail("holds more than one YAML document (or text yaml-cpp reads as several); the file must be one");
+    return root;
   }
   catch (const YAML::DeepRecursion& e)
   {
