@@ -256,10 +256,10 @@ TEST(Text, PrintableEscapesWhatWouldCutOrCorruptAMessage)
 {
   EXPECT_EQ(printable(std::string("a\0b", 3)), "a\\x00b");
   EXPECT_EQ(printable("tab\there\n"), "tab\\x09here\\x0a");
-  EXPECT_EQ(printable("caf\xc3\xa9"), "caf\xc3\xa9");        // valid UTF-8 stays
-  EXPECT_EQ(printable("caf\xe9"), "caf\\xe9");               // Latin-1 byte
-  EXPECT_EQ(printable("\xc0\x80"), "\\xc0\\x80");            // overlong NUL
-  EXPECT_EQ(printable("\xed\xa0\x80"), "\\xed\\xa0\\x80");   // surrogate
+  EXPECT_EQ(printable("caf\xc3\xa9"), "caf\xc3\xa9");       // valid UTF-8 stays
+  EXPECT_EQ(printable("caf\xe9"), "caf\\xe9");              // Latin-1 byte
+  EXPECT_EQ(printable("\xc0\x80"), "\\xc0\\x80");           // overlong NUL
+  EXPECT_EQ(printable("\xed\xa0\x80"), "\\xed\\xa0\\x80");  // surrogate
   EXPECT_EQ(printable(std::string(300, 'a'), 10), "aaaaaaaaaa... (300 bytes)");
   EXPECT_EQ(quoted("x"), "'x'");
   EXPECT_EQ(firstInvalidUtf8("ok \xe2\x82\xac"), std::string::npos);
@@ -269,8 +269,8 @@ TEST(Text, PrintableEscapesWhatWouldCutOrCorruptAMessage)
 
 TEST(YamlRules, PlainScalarsThatAreNotStrings)
 {
-  for (const char* s : {"", "~", "null", "NULL", "true", "False", "123", "-7", "+1", "0x1F", "0o17", "1.5", ".5",
-                        "1e3", "-1.5E-3", ".inf", "-.Inf", ".nan"})
+  for (const char* s : {"", "~", "null", "NULL", "true", "False", "123", "-7", "+1", "0x1F", "0o17", "1.5", ".5", "1e3",
+                        "-1.5E-3", ".inf", "-.Inf", ".nan"})
     EXPECT_TRUE(yaml::plainIsNonString(s)) << s;
   for (const char* s : {"D1", "Home", "0x", "1e", "e3", "1.2.3", "inf", "nan", "yes", "on", "1_000", "12ab"})
     EXPECT_FALSE(yaml::plainIsNonString(s)) << s;

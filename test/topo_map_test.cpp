@@ -43,7 +43,7 @@ TEST(TopoMap, SmallMapStructure)
   EXPECT_EQ(map.find("Nowhere"), -1);
   EXPECT_EQ(map.home(), 0);
   ASSERT_EQ(map.numGoals(), 3);
-  EXPECT_EQ(map.goals(), (std::vector<int>{ 2, 4, 5 }));  // file order
+  EXPECT_EQ(map.goals(), (std::vector<int>{2, 4, 5}));  // file order
   EXPECT_EQ(map.goalIndex(4), 1);
   EXPECT_EQ(map.goalIndex(3), -1);
   EXPECT_EQ(map.numWaypoints(), 3);
@@ -62,7 +62,8 @@ TEST(TopoMap, SmallMapStructure)
 TEST(TopoMap, FingerprintFollowsStructureNotPoses)
 {
   const std::string base = "name: t\nnodes:\n  - {name: Home, kind: home, x: 0, y: 0}\n";
-  const TopoMap a = TopoMap::fromYaml(base + "  - {name: D1, kind: destination, x: 1, y: 0, parent: Home, branch: forward}\n", "a");
+  const TopoMap a =
+      TopoMap::fromYaml(base + "  - {name: D1, kind: destination, x: 1, y: 0, parent: Home, branch: forward}\n", "a");
   const TopoMap moved =
       TopoMap::fromYaml(base + "  - {name: D1, kind: destination, x: 7, y: 3, parent: Home, branch: forward}\n", "b");
   const TopoMap other_branch =
@@ -106,9 +107,10 @@ TEST_P(ShippedMaps, LoadWithSpecCounts)
 }
 
 INSTANTIATE_TEST_SUITE_P(Maps, ShippedMaps,
-                         ::testing::Values(ShippedMap{ "house.yaml", 14, 8, 5 }, ShippedMap{ "house_obstacle.yaml", 18, 8, -1 },
-                                           ShippedMap{ "hospital.yaml", 52, 28, 23 },
-                                           ShippedMap{ "maze.yaml", 107, 18, 88 }),
+                         ::testing::Values(ShippedMap{"house.yaml", 14, 8, 5},
+                                           ShippedMap{"house_obstacle.yaml", 18, 8, -1},
+                                           ShippedMap{"hospital.yaml", 52, 28, 23},
+                                           ShippedMap{"maze.yaml", 107, 18, 88}),
                          [](const ::testing::TestParamInfo<ShippedMap>& info) {
                            std::string s = info.param.file;
                            return s.substr(0, s.find('.'));
@@ -140,53 +142,53 @@ TEST_P(MalformedMaps, RefusedWithMessageNamingFileAndNode)
 }
 
 const BadCase kBadCases[] = {
-  { "duplicate_name", "V1", "duplicate name" },
-  { "unknown_parent", "D1", "unknown parent 'Nowhere'" },
-  { "cycle", "VA", "cycle" },
-  { "unreachable", "Orphan", "unreachable from Home" },
-  { "two_children_one_branch", "D2", "already has a left child 'D1'" },
-  { "destination_with_child", "D1", "destination must be a leaf" },
-  { "bad_kind", "D1", "bad kind 'kitchen'" },
-  { "bad_branch", "D1", "bad branch 'up'" },
-  { "bad_name", "Room 1", "bad name" },
-  { "node_named_u", "U", "reserved" },
-  { "non_numeric", "D1", "coordinate 'x' is not a number: 'east'" },
-  { "non_finite", "D1", "coordinate 'y' is not finite" },
-  { "infinite", "D1", "coordinate 'x' is not finite" },
-  { "missing_coordinate", "D1", "missing coordinate 'y'" },
-  { "no_home", "", "no home node" },
-  { "two_homes", "Home2", "second home node" },
-  { "no_destination", "", "no destination node" },
-  { "missing_parent", "D1", "missing 'parent'" },
-  { "unknown_key", "D1", "unknown key 'colour'" },
-  { "home_with_parent", "Home", "must not have a parent" },
-  { "bad_via", "D1", "'via[0]' must be a pair" },
-  { "not_yaml", "", "not valid YAML" },
-  { "empty", "", "empty map file" },
-  { "comment_only", "", "empty map file" },
-  { "no_nodes", "", "'nodes' is empty" },
-  { "not_mapping", "", "must be a YAML mapping" },
-  { "duplicate_key", "D1", "duplicate key 'x'" },
-  { "world_not_string", "", "key 'world' is a list; a string is expected" },
-  { "overflow", "D1", "coordinate 'x' is not finite: '1e999'" },
-  { "unknown_top_key", "", "unknown key 'floors'" },
-  // The strict verdicts of docs/map_format.md "Values": a string where a number is expected, a number where a name
-  // is expected, null where a value or list is expected, an empty frame.
-  { "quoted_number", "D1", "coordinate 'x' is a string, not a number: '0.0'" },
-  { "map_name_number", "", "key 'name' is a number ('123'); a string is expected" },
-  { "node_name_integer", "7", "name is a number ('7'); a name is expected" },
-  { "name_boolean", "true", "name is a boolean ('true'); a name is expected" },
-  { "empty_frame_id", "", "key 'frame_id' is empty" },
-  { "via_null", "D1", "'via' is null; a list of [x, y] points is expected" },
-  { "home_branch_null", "Home", "must not have a branch" },
-  { "parent_null", "D1", "parent is null; a name is expected" },
-  { "parent_number", "D1", "parent is a number ('5'); a name is expected" },
-  { "duplicate_top_key", "", "duplicate key 'name'" },
-  { "name_control_character", "D\\x00x", "name holds a control character: 'D\\x00x'" },
-  { "world_empty", "", "key 'world' is empty" },
-  { "not_utf8", "", "not UTF-8 text: byte 0xe9 at line 5" },
-  { "node_null", "#3 (line 5)", "a node must be a mapping" },
-  { "coordinate_list", "D1", "coordinate 'x' is a list; a number is expected" },
+    {"duplicate_name", "V1", "duplicate name"},
+    {"unknown_parent", "D1", "unknown parent 'Nowhere'"},
+    {"cycle", "VA", "cycle"},
+    {"unreachable", "Orphan", "unreachable from Home"},
+    {"two_children_one_branch", "D2", "already has a left child 'D1'"},
+    {"destination_with_child", "D1", "destination must be a leaf"},
+    {"bad_kind", "D1", "bad kind 'kitchen'"},
+    {"bad_branch", "D1", "bad branch 'up'"},
+    {"bad_name", "Room 1", "bad name"},
+    {"node_named_u", "U", "reserved"},
+    {"non_numeric", "D1", "coordinate 'x' is not a number: 'east'"},
+    {"non_finite", "D1", "coordinate 'y' is not finite"},
+    {"infinite", "D1", "coordinate 'x' is not finite"},
+    {"missing_coordinate", "D1", "missing coordinate 'y'"},
+    {"no_home", "", "no home node"},
+    {"two_homes", "Home2", "second home node"},
+    {"no_destination", "", "no destination node"},
+    {"missing_parent", "D1", "missing 'parent'"},
+    {"unknown_key", "D1", "unknown key 'colour'"},
+    {"home_with_parent", "Home", "must not have a parent"},
+    {"bad_via", "D1", "'via[0]' must be a pair"},
+    {"not_yaml", "", "not valid YAML"},
+    {"empty", "", "empty map file"},
+    {"comment_only", "", "empty map file"},
+    {"no_nodes", "", "'nodes' is empty"},
+    {"not_mapping", "", "must be a YAML mapping"},
+    {"duplicate_key", "D1", "duplicate key 'x'"},
+    {"world_not_string", "", "key 'world' is a list; a string is expected"},
+    {"overflow", "D1", "coordinate 'x' is not finite: '1e999'"},
+    {"unknown_top_key", "", "unknown key 'floors'"},
+    // The strict verdicts of docs/map_format.md "Values": a string where a number is expected, a number where a name
+    // is expected, null where a value or list is expected, an empty frame.
+    {"quoted_number", "D1", "coordinate 'x' is a string, not a number: '0.0'"},
+    {"map_name_number", "", "key 'name' is a number ('123'); a string is expected"},
+    {"node_name_integer", "7", "name is a number ('7'); a name is expected"},
+    {"name_boolean", "true", "name is a boolean ('true'); a name is expected"},
+    {"empty_frame_id", "", "key 'frame_id' is empty"},
+    {"via_null", "D1", "'via' is null; a list of [x, y] points is expected"},
+    {"home_branch_null", "Home", "must not have a branch"},
+    {"parent_null", "D1", "parent is null; a name is expected"},
+    {"parent_number", "D1", "parent is a number ('5'); a name is expected"},
+    {"duplicate_top_key", "", "duplicate key 'name'"},
+    {"name_control_character", "D\\x00x", "name holds a control character: 'D\\x00x'"},
+    {"world_empty", "", "key 'world' is empty"},
+    {"not_utf8", "", "not UTF-8 text: byte 0xe9 at line 5"},
+    {"node_null", "#3 (line 5)", "a node must be a mapping"},
+    {"coordinate_list", "D1", "coordinate 'x' is a list; a number is expected"},
 };
 
 INSTANTIATE_TEST_SUITE_P(Fixtures, MalformedMaps, ::testing::ValuesIn(kBadCases),
@@ -252,7 +254,7 @@ std::string parseError(const std::string& text)
 TEST(TopoMap, AHugeNameIsRefusedWithoutRecursionAndShownCut)
 {
   // std::regex_match recursed once per character and overflowed the stack near 40 000; the check is a loop now.
-  for (size_t n : { size_t(256), size_t(40000), size_t(1000000) })
+  for (size_t n : {size_t(256), size_t(40000), size_t(1000000)})
   {
     const std::string msg = parseError(twoNodeMap(std::string(n, 'A')));
     EXPECT_NE(msg.find("bad name"), std::string::npos) << n;
@@ -274,7 +276,8 @@ TEST(TopoMap, MoreNodesThanTheLimitAreRefused)
     parent = name;
   }
   // kMaxMapNodes + 1 nodes: refused before any per-node work.
-  EXPECT_NE(parseError(text).find("a map may have at most 10000"), std::string::npos) << parseError(text).substr(0, 200);
+  EXPECT_NE(parseError(text).find("a map may have at most 10000"), std::string::npos)
+      << parseError(text).substr(0, 200);
   // Exactly kMaxMapNodes nodes (a 10 000-deep chain): accepted.
   const size_t last = text.rfind("  - {");
   std::string fits = text.substr(0, last);

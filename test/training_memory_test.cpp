@@ -21,8 +21,8 @@ TopoMap comb(int k)
     const std::string w = "W" + std::to_string(i);
     text += "  - {name: " + w + ", kind: waypoint, x: " + std::to_string(i) + ", y: 0, parent: " + parent +
             ", branch: forward}\n";
-    text += "  - {name: D" + std::to_string(i) + ", kind: destination, x: " + std::to_string(i) + ", y: 1, parent: " +
-            w + ", branch: left}\n";
+    text += "  - {name: D" + std::to_string(i) + ", kind: destination, x: " + std::to_string(i) +
+            ", y: 1, parent: " + w + ", branch: left}\n";
     parent = w;
   }
   return TopoMap::fromYaml(text, "comb");

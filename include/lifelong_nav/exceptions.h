@@ -12,8 +12,7 @@ class LifelongNavError : public std::runtime_error
 {
 public:
   explicit LifelongNavError(const std::string& what) : std::runtime_error(what)
-  {
-  }
+  {}
 };
 
 /// A topological map file that is missing, not YAML or violates the map contract (docs/map_format.md).

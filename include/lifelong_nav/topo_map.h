@@ -41,13 +41,13 @@ struct TopoNode
 {
   std::string name;
   NodeKind kind = NodeKind::Waypoint;
-  double x = 0.0;  ///< m, in frame_id
-  double y = 0.0;  ///< m, in frame_id
-  int parent = -1;                    ///< state index of the parent, -1 for Home
-  Branch branch = Branch::Forward;    ///< branch under the parent (meaningless for Home)
-  std::array<int, 3> children{ { -1, -1, -1 } };  ///< child state per Branch, -1 if none
-  std::vector<Point2> via;            ///< corridor corners from the parent to this node
-  int depth = 0;                      ///< edges from Home
+  double x = 0.0;                             ///< m, in frame_id
+  double y = 0.0;                             ///< m, in frame_id
+  int parent = -1;                            ///< state index of the parent, -1 for Home
+  Branch branch = Branch::Forward;            ///< branch under the parent (meaningless for Home)
+  std::array<int, 3> children{{-1, -1, -1}};  ///< child state per Branch, -1 if none
+  std::vector<Point2> via;                    ///< corridor corners from the parent to this node
+  int depth = 0;                              ///< edges from Home
 };
 
 /// Most nodes a map may have (docs/map_format.md): keeps every per-map table (tree distances, |S|^2) bounded.

@@ -33,8 +33,7 @@ class Where
 {
 public:
   Where(std::string prefix, Thrower thrower) : prefix_(std::move(prefix)), thrower_(thrower)
-  {
-  }
+  {}
   /// Throws "<prefix>: <what>" as the loader's error type.
   [[noreturn]] void fail(const std::string& what) const;
   /// A place inside this one.

@@ -59,8 +59,7 @@ class Header
 {
 public:
   explicit Header(std::string path) : path_(std::move(path))
-  {
-  }
+  {}
 
   [[noreturn]] void fail(const std::string& what) const
   {
@@ -222,7 +221,8 @@ Model modelFromBytes(const std::string& data, const std::string& source)
       break;
     }
     if (checksum_line != std::string::npos)
-      fail(": header line " + quoted(line, 80) + " after the checksum (corrupted header; the checksum is the last line)");
+      fail(": header line " + quoted(line, 80) +
+           " after the checksum (corrupted header; the checksum is the last line)");
     const size_t eq = line.find('=');
     if (eq == std::string::npos || line.size() > 4096)
       fail(": corrupted header line " + quoted(line, 80));

@@ -58,8 +58,8 @@ std::string stemOf(const std::string& path)
   return dot == std::string::npos ? base : base.substr(0, dot);
 }
 
-const std::set<std::string> kTopKeys = { "name", "frame_id", "world", "description", "nodes" };
-const std::set<std::string> kNodeKeys = { "name", "kind", "x", "y", "parent", "branch", "via", "description" };
+const std::set<std::string> kTopKeys = {"name", "frame_id", "world", "description", "nodes"};
+const std::set<std::string> kNodeKeys = {"name", "kind", "x", "y", "parent", "branch", "via", "description"};
 }  // namespace
 
 /// Reads a map document in the order of docs/map_format.md: the header keys, each node on its own, then the tree
@@ -68,8 +68,7 @@ const std::set<std::string> kNodeKeys = { "name", "kind", "x", "y", "parent", "b
 class TopoMapBuilder
 {
 public:
-  explicit TopoMapBuilder(const std::string& source)
-    : file_(printable(source, 4096), &yaml::throwAs<MapError>)
+  explicit TopoMapBuilder(const std::string& source) : file_(printable(source, 4096), &yaml::throwAs<MapError>)
   {
     map_.source_ = source;
   }
@@ -186,7 +185,7 @@ private:
   /// The root: no parent, branch or via keys at all (null included), and the only one.
   void readHome(const YAML::Node& yn, size_t i, const yaml::Where& at)
   {
-    for (const char* key : { "parent", "branch", "via" })
+    for (const char* key : {"parent", "branch", "via"})
       if (yn[key])
         at.fail(std::string("the home node is the root and must not have ") +
                 (std::string(key) == "via" ? "via points" : std::string("a ") + key));
@@ -227,7 +226,8 @@ private:
   static std::vector<Point2> readVia(const YAML::Node& via, const yaml::Where& at)
   {
     if (!via.IsSequence())
-      at.fail(std::string("'via' is ") + (via.IsNull() ? "null" : "not a list") + "; a list of [x, y] points is expected");
+      at.fail(std::string("'via' is ") + (via.IsNull() ? "null" : "not a list") +
+              "; a list of [x, y] points is expected");
     std::vector<Point2> points;
     for (size_t k = 0; k < via.size(); ++k)
     {
@@ -235,8 +235,8 @@ private:
       const YAML::Node p = via[k];
       if (!p.IsSequence() || p.size() != 2)
         at.fail("'" + key + "' must be a pair [x, y]");
-      points.push_back({ yaml::number(p[0], "coordinate '" + key + "[0]'", at),
-                         yaml::number(p[1], "coordinate '" + key + "[1]'", at) });
+      points.push_back({yaml::number(p[0], "coordinate '" + key + "[0]'", at),
+                        yaml::number(p[1], "coordinate '" + key + "[1]'", at)});
     }
     return points;
   }
@@ -279,7 +279,7 @@ private:
     const int n = map_.numNodes();
     std::vector<int> depth(n, -1);
     depth[map_.home_] = 0;
-    std::vector<int> stack{ map_.home_ };
+    std::vector<int> stack{map_.home_};
     while (!stack.empty())
     {
       const int s = stack.back();
@@ -422,8 +422,8 @@ std::string TopoMap::fingerprint() const
   // FNV-1a over the structure a model depends on, in state order.
   std::ostringstream desc;
   for (const TopoNode& node : nodes_)
-    desc << node.name << '|' << toString(node.kind) << '|' << (node.parent >= 0 ? nodes_[node.parent].name : "")
-         << '|' << (node.parent >= 0 ? toString(node.branch) : "") << ';';
+    desc << node.name << '|' << toString(node.kind) << '|' << (node.parent >= 0 ? nodes_[node.parent].name : "") << '|'
+         << (node.parent >= 0 ? toString(node.branch) : "") << ';';
   uint64_t h = 0xcbf29ce484222325ULL;
   for (unsigned char c : desc.str())
   {

@@ -81,7 +81,8 @@ void checkTrainingFits(const TopoMap& map, const DqnConfig& c, int extra_network
     throw ArgumentError(what + " would need at least " + need.describe() + ", more than the " + gigabytes(have) +
                         " of memory here; use a smaller --replay or --hidden, or a smaller map");
   if (model_bytes > static_cast<double>(kMaxModelFileBytes))
-    throw ArgumentError(what + " would make a model of " + gigabytes(model_bytes) + ", more than a model file may have (" +
-                        gigabytes(static_cast<double>(kMaxModelFileBytes)) + "); use a smaller --hidden");
+    throw ArgumentError(what + " would make a model of " + gigabytes(model_bytes) +
+                        ", more than a model file may have (" + gigabytes(static_cast<double>(kMaxModelFileBytes)) +
+                        "); use a smaller --hidden");
 }
 }  // namespace lifelong_nav

@@ -99,32 +99,23 @@ class IgnoreEvents : public YAML::EventHandler
 {
 public:
   void OnDocumentStart(const YAML::Mark&) override
-  {
-  }
+  {}
   void OnDocumentEnd() override
-  {
-  }
+  {}
   void OnNull(const YAML::Mark&, YAML::anchor_t) override
-  {
-  }
+  {}
   void OnAlias(const YAML::Mark&, YAML::anchor_t) override
-  {
-  }
+  {}
   void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override
-  {
-  }
+  {}
   void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override
-  {
-  }
+  {}
   void OnSequenceEnd() override
-  {
-  }
+  {}
   void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override
-  {
-  }
+  {}
   void OnMapEnd() override
-  {
-  }
+  {}
 };
 
 /// 0, 1 or 2 (meaning "more than one"). Never asks the parser for a third document: yaml-cpp 0.7's LoadAll loops
@@ -166,7 +157,8 @@ std::string stringText(const YAML::Node& value, const std::string& label, const 
     if (plainIsNonString(text))
     {
       const char* kind = (isDecimal(text) || isPrefixedInteger(text) || isInfOrNan(text)) ? "a number" : "a boolean";
-      where.fail(label + " is " + kind + " (" + quoted(text) + "); " + expected + " is expected (quote it to mean the text)");
+      where.fail(label + " is " + kind + " (" + quoted(text) + "); " + expected +
+                 " is expected (quote it to mean the text)");
     }
   }
   else if (tag != "!" && tag != kStrTag)

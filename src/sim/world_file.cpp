@@ -108,8 +108,9 @@ WorldSpec parse(const YAML::Node& root, const Where& file, const std::string& so
     if (!items)
       continue;
     if (!items.IsSequence())
-      (file / list).fail(std::string("is ") + (items.IsNull() ? "null" : "not a list") +
-                         "; a list is expected (write [] for none)");
+      (file / list)
+          .fail(std::string("is ") + (items.IsNull() ? "null" : "not a list") +
+                "; a list is expected (write [] for none)");
     for (size_t i = 0; i < items.size(); ++i)
     {
       const Where where = file / (std::string(list) + "[" + std::to_string(i) + "]");
@@ -138,8 +139,9 @@ std::string physicsProblem(double v, const std::string& label)
     return "";
   if (!std::isfinite(v))
     return label + " is not finite";
-  return label + " = " + shortNumber(v) + " is beyond what the simulator can hold (|value| <= " +
-         shortNumber(kMaxPhysicsMagnitude) + " m or rad; Bullet computes in single precision)";
+  return label + " = " + shortNumber(v) +
+         " is beyond what the simulator can hold (|value| <= " + shortNumber(kMaxPhysicsMagnitude) +
+         " m or rad; Bullet computes in single precision)";
 }
 
 void validatePose(const Pose2D& pose, const std::string& context)
