@@ -28,7 +28,7 @@ for target in map world model; do
   seeds=()
   for s in ${SEEDS[$target]}; do seeds+=("$ROOT/$s"); done
   echo "fuzz: $target for ${SECONDS_EACH}s" >&2
-  (cd "$work" && nice -n 5 "$bin" -max_total_time="$SECONDS_EACH" -rss_limit_mb=2048 -timeout=20 \
+  (cd "$work" && nice -n 5 "$bin" -max_total_time="$SECONDS_EACH" -max_len=4096 -rss_limit_mb=2048 -timeout=20 \
     -artifact_prefix="$work/" -print_final_stats=1 "$corpus" "${seeds[@]}") > "$work/log.txt" 2>&1
   rc=$?
   findings=$(ls "$work" | grep -cE '^(crash|leak|timeout|oom)-' || true)
@@ -51,6 +51,7 @@ done
   echo "\`bench/run_fuzz.sh\` (the last step of \`make bench\`): each libFuzzer target (test/fuzz/, built by"
   echo "cmake/fuzz.cmake with clang-14, AddressSanitizer and UndefinedBehaviorSanitizer) for ${SECONDS_EACH} s, from the seed"
   echo "corpora (test/hostile/, test/fixtures/, maps/) and what earlier runs kept in \`\$BUILD_DIR/fuzz/corpus/\`."
+  echo "Inputs are mutated up to 4 KiB (\`-max_len=4096\`; the large hostile files run whole in test_hostile_corpus.py)."
   echo "\`make test\` runs each for 8 s and every input kept in test/fuzz/regressions/ (test/python/test_fuzz.py)."
   echo
   echo "Run on $(date -u +%Y-%m-%d), load average before: $LOAD_BEFORE; the machine is shared, so rates are lower bounds."

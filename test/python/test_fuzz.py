@@ -10,6 +10,10 @@ import pytest
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 SECONDS = 8  # per target in make test
+# Mutating inputs of at most 4 KiB runs ~60x more executions per second than the 80 KiB of the largest seeds; the
+# large classes (deep nesting, long names) stay covered: seeds are cut to this length, and the corpus test runs
+# them whole.
+MAX_LEN = 4096
 SEEDS = {
     "map": ["test/hostile/maps", "test/fixtures/maps", "test/fixtures/dqn", "maps", "maps/lifelong"],
     "world": ["test/hostile/worlds", "test/fixtures/worlds", "test/fixtures/worlds/invalid", "maps"],
@@ -47,7 +51,8 @@ def test_fuzz_target_finds_nothing_in_a_short_run(build_dir, tmp_path, target):
     corpus = tmp_path / "corpus"
     corpus.mkdir()
     seeds = [os.path.join(ROOT, s) for s in SEEDS[target]]
-    cmd = [binary(build_dir, target), "-max_total_time=%d" % SECONDS, "-rss_limit_mb=2048", "-timeout=20",
+    cmd = [binary(build_dir, target), "-max_total_time=%d" % SECONDS, "-max_len=%d" % MAX_LEN, "-rss_limit_mb=2048",
+           "-timeout=20",
            "-artifact_prefix=%s/" % tmp_path, "-print_final_stats=1", str(corpus)] + seeds
     rc, log = run(cmd, str(tmp_path), SECONDS + 240)
     found = [f for f in os.listdir(str(tmp_path)) if f.startswith(("crash-", "leak-", "timeout-", "oom-"))]
