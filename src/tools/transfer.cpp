@@ -54,7 +54,6 @@ std::string orNull(int v)
 {
   return v < 0 ? "null" : std::to_string(v);
 }
-
 }  // namespace
 
 int main(int argc, char** argv)
