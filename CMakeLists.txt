@@ -48,7 +48,8 @@ endfunction()
 #   sim:      ROS-free Bullet world + tb3_sim_node / path_follower_node
 #   apps:     route planning from a trained model (plan_route) and the demo
 #   python:   the Python binding of the core, lifelong_nav._core (needs core, dqn, transfer and sim)
-set(LN_AREAS core dqn transfer sim apps python CACHE STRING "Areas to build (cmake/<area>.cmake)")
+#   fuzz:     libFuzzer targets of the map, world and model loaders (clang-14; skipped with a warning without it)
+set(LN_AREAS core dqn transfer sim apps python fuzz CACHE STRING "Areas to build (cmake/<area>.cmake)")
 foreach(area ${LN_AREAS})
   include(cmake/${area}.cmake)
 endforeach()

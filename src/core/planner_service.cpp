@@ -11,6 +11,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "lifelong_nav/exceptions.h"
+#include "lifelong_nav/file_io.h"
 #include "lifelong_nav/route.h"
 #include "lifelong_nav/training.h"
 #include "lifelong_nav/training_log.h"
@@ -228,9 +229,12 @@ TrainJobResult runTrainJob(const TrainJob& job, const std::shared_ptr<const Rout
     out.model_path = job.output_dir + "/model.model";
     out.episodes_csv = job.output_dir + "/episodes.csv";
     out.evaluations_csv = job.output_dir + "/evaluations.csv";
-    writeEpisodeCsv(out.episodes_csv, *map, log);
-    writeEvaluationCsv(out.evaluations_csv, evals);
-    saveModel(out.model_path, model.info, model.network);
+    AtomicFile episodes_file(out.episodes_csv, "episode log"), evals_file(out.evaluations_csv, "evaluation log"),
+        model_file(out.model_path, "model");
+    episodes_file.write(episodeCsv(*map, log));
+    evals_file.write(evaluationCsv(evals));
+    model_file.write(serializeModel(model.info, model.network));
+    commitAll({ &episodes_file, &evals_file, &model_file });
     out.test_success_rate = evaluation.testSuccessRate();
     out.optimal_path_rate = evaluation.optimalPathRate();
     out.served_success_rate = served ? successOnMap(*served, *map) : 0.0;
@@ -300,7 +304,8 @@ void writeServedRecord(const std::string& path, const ServedRecord& record)
   e << YAML::BeginMap << YAML::Key << "run" << YAML::Value << record.run << YAML::Key << "map" << YAML::Value
     << record.map_path << YAML::Key << "model" << YAML::Value << record.model_path << YAML::EndMap;
   writeFileAtomically(path, std::string("# what dqn_planner serves (written before each swap is announced)\n") +
-                                e.c_str() + "\n");
+                                e.c_str() + "\n",
+                      "served record");
 }
 
 bool readServedRecord(const std::string& path, ServedRecord& record)

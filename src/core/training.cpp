@@ -1,11 +1,13 @@
 #include "lifelong_nav/training.h"
 
 #include "lifelong_nav/profiles.h"
+#include "lifelong_nav/training_memory.h"
 
 namespace lifelong_nav
 {
 TrainedModel trainModel(const TopoMap& map, const DqnConfig& config, uint64_t seed, const TrainingCallbacks& callbacks)
 {
+  checkTrainingFits(map, config);  // refuse up front what could not be allocated
   const NavMdp mdp(map);
   DqnAgent agent(mdp, config, seed);
   Trainer trainer(mdp, agent, seed);

@@ -1,17 +1,15 @@
 #include "lifelong_nav/transfer_trainer.h"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <functional>
 #include <cstdio>
-#include <fstream>
 #include <memory>
 #include <sstream>
 #include <utility>
 
 #include "lifelong_nav/evaluation.h"
 #include "lifelong_nav/exceptions.h"
+#include "lifelong_nav/training_memory.h"
 
 namespace lifelong_nav
 {
@@ -102,6 +100,7 @@ TransferTrainer::TransferTrainer(const TopoMap& source_map, const Mlp& source_ne
                                              : matching_.beta0();
   if (target_config.episodes <= 0)
     throw ArgumentError("transfer: episodes must be > 0, got " + std::to_string(target_config.episodes));
+  checkTrainingFits(target_map, target_config, 1);  // the source network is held beside the trained one
   if (config_.epsilon_from_beta)
   {
     target_config.epsilon_initial = std::max(0.05, 1.0 - beta0_);

@@ -2,7 +2,9 @@
 
 #include <cerrno>
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
+#include <new>
 
 #include <cstdio>
 #include <fstream>
@@ -11,6 +13,7 @@
 #include "lifelong_nav/exceptions.h"
 #include "lifelong_nav/json.h"
 #include "lifelong_nav/route.h"
+#include "lifelong_nav/text.h"
 
 namespace lifelong_nav
 {
@@ -146,16 +149,6 @@ bool Progress::due(bool force)
   }
   return false;
 }
-void requireWritable(const std::string& path, const std::string& option)
-{
-  const std::string probe = path + ".probe";
-  std::ofstream p(probe);
-  if (!p)
-    throw UsageError("cannot write " + option + " " + path);
-  p.close();
-  std::remove(probe.c_str());
-}
-
 std::set<std::string> withOptions(std::set<std::string> own, const std::vector<ConfigOption>& options)
 {
   for (const ConfigOption& o : options)
@@ -184,27 +177,80 @@ std::string optionsUsage(const std::vector<ConfigOption>& options)
   return s;
 }
 
+void checkOutputs(const Args& args, const std::vector<std::string>& output_options,
+                  const std::vector<NamedPath>& inputs)
+{
+  std::vector<NamedPath> outputs;
+  for (const std::string& option : output_options)
+    if (args.has(option))
+      outputs.push_back({"--" + option, args.str(option)});
+  checkOutputPaths(outputs, inputs);
+}
+
+OutputFiles::OutputFiles(const Args& args, const std::vector<std::string>& output_options,
+                         const std::vector<NamedPath>& inputs)
+{
+  checkOutputs(args, output_options, inputs);
+  for (const std::string& o : output_options)
+    if (args.has(o))
+      files_[o] = std::make_unique<AtomicFile>(args.str(o), "--" + o);
+}
+
+void OutputFiles::write(const std::string& option, const std::string& contents)
+{
+  const auto it = files_.find(option);
+  if (it == files_.end())
+    throw UsageError("no output --" + option + " was given");
+  it->second->write(contents);
+}
+
+void OutputFiles::commit()
+{
+  std::vector<AtomicFile*> all;
+  for (auto& kv : files_)
+    all.push_back(kv.second.get());
+  commitAll(all);
+}
+
+std::vector<NamedPath> mapInputs(const std::string& option, const TopoMap& map)
+{
+  return {{option, map.source()}, {"the world file of " + option, map.worldPath()}};
+}
+
 int runTool(const char* tool, const std::function<int()>& body)
 {
+  std::signal(SIGPIPE, SIG_IGN);
+  std::signal(SIGXFSZ, SIG_IGN);
+  const auto report = [&](const std::string& message) {
+    std::cerr << tool << ": " << printable(message, 8192) << std::endl;
+    return 2;
+  };
+  int code = 0;
   try
   {
-    return body();
+    code = body();
   }
   catch (const UsageError& e)
   {
-    std::cerr << tool << ": " << e.what() << " (see " << tool << " --help)" << std::endl;
-    return 2;
+    return report(std::string(e.what()) + " (see " + tool + " --help)");
   }
   catch (const LifelongNavError& e)
   {
-    std::cerr << tool << ": " << e.what() << std::endl;
-    return 2;
+    return report(e.what());
+  }
+  catch (const std::bad_alloc&)
+  {
+    return report("out of memory (the map or the options ask for more than this machine has)");
   }
   catch (const std::exception& e)
   {
-    std::cerr << tool << ": internal error: " << e.what() << std::endl;
+    std::cerr << tool << ": internal error: " << printable(e.what(), 8192) << std::endl;
     return 1;
   }
+  std::cout.flush();
+  if (!std::cout)
+    return report("cannot write the result to standard output");
+  return code;
 }
 }  // namespace cli
 }  // namespace lifelong_nav

@@ -1,6 +1,7 @@
 // train — train a DQN planner on a topological map and write the model file (docs/profiles.md, docs/cli.md).
 #include <cstdio>
 #include <iostream>
+#include <memory>
 #include <string>
 
 #include "cli_common.h"
@@ -101,23 +102,21 @@ int main(int argc, char** argv)
       return 0;
     }
     const TopoMap map = TopoMap::load(args.required("map"));
-    const std::string out_path = args.required("out");
+    args.required("out");
+    cli::OutputFiles out(args, { "out", "log", "curve" }, cli::mapInputs("--map", map));
     const DqnConfig c = resolveConfig(args.str("profile", "paper"), map, cli::optionValues(args));
     const uint64_t seed = static_cast<uint64_t>(args.integer("seed", 0, 0, (1LL << 62)));
-    cli::requireWritable(out_path, "--out");
-    for (const char* key : { "log", "curve" })
-      if (args.has(key))
-        cli::requireWritable(args.str(key), std::string("--") + key);
 
     MovingSuccess window(100);
     cli::Progress progress(1.0);
     const TrainedModel t = trainModel(map, c, seed, progressLines(c, window, progress, args.flag("quiet")));
 
-    if (args.has("log"))
-      writeEpisodeCsv(args.str("log"), map, t.result.episodes_log);
-    if (args.has("curve"))
-      writeEvaluationCsv(args.str("curve"), t.result.evals);
-    saveModel(out_path, t.model.info, t.model.network);
+    if (out.has("log"))
+      out.write("log", episodeCsv(map, t.result.episodes_log));
+    if (out.has("curve"))
+      out.write("curve", evaluationCsv(t.result.evals));
+    out.write("out", serializeModel(t.model.info, t.model.network));
+    out.commit();
     std::cout << report(map, args, c, seed, t, window).str() << std::endl;
     return 0;
   });

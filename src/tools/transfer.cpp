@@ -6,6 +6,7 @@
 #include <string>
 
 #include "cli_common.h"
+#include "lifelong_nav/file_io.h"
 #include "lifelong_nav/json.h"
 #include "lifelong_nav/model_file.h"
 #include "lifelong_nav/profiles.h"
@@ -160,17 +161,19 @@ int main(int argc, char** argv)
     const TransferConfig tc = resolveTransferConfig(args.required("variant"), options);
     const TopoMap source_map = TopoMap::load(args.required("source-map"));
     const TopoMap map = TopoMap::load(args.required("map"));
-    const std::string source_model_path = args.required("source-model"), out_path = args.required("out");
+    const std::string source_model_path = args.required("source-model");
+    args.required("out");
+    std::vector<NamedPath> inputs = cli::mapInputs("--source-map", source_map);
+    for (const NamedPath& p : cli::mapInputs("--map", map))
+      inputs.push_back(p);
+    inputs.push_back({ "--source-model", source_model_path });
+    cli::OutputFiles out(args, { "out", "log", "curve" }, inputs);
     const Model source = loadModel(source_model_path);
     checkModelMatchesMap(source.info, source_map, source_model_path);
     if (source.info.fixed_goal >= 0)
       throw ModelError(source_model_path + ": a single-goal model (fixed goal) cannot guide a transfer");
     const DqnConfig c = resolveConfig(args.str("profile", "paper"), map, trainingOptions(options));
     const uint64_t seed = static_cast<uint64_t>(args.integer("seed", 0, 0, (1LL << 62)));
-    cli::requireWritable(out_path, "--out");
-    for (const char* key : { "log", "curve" })
-      if (args.has(key))
-        cli::requireWritable(args.str(key), std::string("--") + key);
 
     TransferTrainer trainer(source_map, source.network, map, c, tc, seed);
     if (!args.flag("quiet"))
@@ -182,13 +185,14 @@ int main(int argc, char** argv)
     reportProgress(trainer, tc.window, args.flag("quiet"));
     const TransferResult res = trainer.run();
 
-    if (args.has("log"))
-      writeEpisodeCsv(args.str("log"), map, res.log);
-    if (args.has("curve"))
-      writeEvaluationCsv(args.str("curve"), res.evals);
+    if (out.has("log"))
+      out.write("log", episodeCsv(map, res.log));
+    if (out.has("curve"))
+      out.write("curve", evaluationCsv(res.evals));
     const ModelInfo info = trainedModelInfo(map, trainer.agent().network(), trainer.targetConfig(), seed, res.train,
                                             res.final_evaluation.testSuccessRate());
-    saveModel(out_path, info, trainer.agent().network());
+    out.write("out", serializeModel(info, trainer.agent().network()));
+    out.commit();
     std::cout << report(args, source_map, map, trainer, seed, res).str() << std::endl;
     return 0;
   });
