@@ -114,11 +114,19 @@ bool Tb3SimRos::init()
   wall_stamps_ = !use_sim_time;
   // A simulator restarted under running nodes (respawn) continues the clock where the last one left it
   // (~clock_resume, kept on the parameter server): time never jumps back under the nodes' tf buffers and timers.
-  double resume = 0.0;
+  // It is kept twice a second of wall time with the pace of that moment, so the new clock starts past anything the
+  // old one can have reached since: saved time + pace x wall time since the save (doubled), + 1 s.
+  double resume = 0.0, resume_wall = 0.0, resume_pace = 0.0;
   if (!wall_stamps_ && pnh_.getParam("clock_resume", resume) && std::isfinite(resume) && resume > 0.0)
   {
-    clock_offset_ns_ = std::llround(resume * 1e9);
-    ROS_WARN("tb3_sim_node: continuing the clock of a previous simulator at %.3f s (the robot respawns)", resume);
+    pnh_.getParam("clock_resume_wall", resume_wall);
+    pnh_.getParam("clock_resume_pace", resume_pace);
+    const double since = std::max(0.0, ros::WallTime::now().toSec() - resume_wall);
+    const double start = resume + 2.0 * std::min(since, 60.0) * std::max(0.0, std::min(resume_pace, 1e5)) + 1.0;
+    if (std::isfinite(start))
+      clock_offset_ns_ = std::llround(start * 1e9);
+    ROS_WARN("tb3_sim_node: continuing the clock of a previous simulator (%.3f s at its last save) at %.3f s; the "
+             "robot respawns", resume, start);
   }
   if (wall_stamps_ && real_time_factor_ != 1.0)
   {
@@ -440,8 +448,19 @@ void Tb3SimRos::waitForControllers(int64_t step_ns, ros::CallbackQueue* queue)
   // Lockstep (real_time_factor 0): the next step may not take sim time more than ~lockstep_period past the last
   // command of any controller that commands the robot (a publisher of cmd_vel that has sent one). A controller
   // that stays quiet for ~lockstep_timeout of wall time (idle, or gone) is not waited for until it commands again.
-  if (cmd_sub_.getNumPublishers() == 0)
+  const int publishers = static_cast<int>(cmd_sub_.getNumPublishers());
+  if (publishers == 0)
     controllers_.clear();
+  if (publishers > static_cast<int>(controllers_.size()) && publishers != waited_for_publishers_)
+  {
+    // A publisher connected but has not commanded yet (a controller starting, or reconnecting to a restarted
+    // simulator): give it lockstep_timeout of wall time to send its first command before running without it.
+    waited_for_publishers_ = publishers;
+    publishClock(simNow());
+    const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(lockstep_timeout_);
+    while (ros::ok() && static_cast<int>(controllers_.size()) < publishers && ros::WallTime::now() < until)
+      queue->callAvailable(ros::WallDuration(0.0002));
+  }
   const int64_t period_ns = std::llround(lockstep_period_ * 1e9);
   auto lagging = [&] {
     const int64_t next = world_->timeNanoseconds() + step_ns;
@@ -494,8 +513,16 @@ void Tb3SimRos::run()
   ros::WallTime anchor_wall = ros::WallTime::now();
   int64_t anchor_sim = world_->timeNanoseconds();
   ros::WallTime last_clock_wall = anchor_wall, last_resume_wall = anchor_wall;
+  double last_resume_sim = simNow().toSec();
 
   const bool lockstep = lockstep_ && real_time_factor_ == 0.0 && !wall_stamps_;
+  if (lockstep && clock_offset_ns_ > 0)
+  {
+    // Restarted under running nodes: let their cmd_vel publishers reconnect before the clock moves.
+    const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(lockstep_timeout_);
+    while (ros::ok() && cmd_sub_.getNumPublishers() == 0 && ros::WallTime::now() < until)
+      queue->callAvailable(ros::WallDuration(0.001));
+  }
   while (ros::ok())
   {
     queue->callAvailable();
@@ -534,8 +561,12 @@ void Tb3SimRos::run()
     publishCounters();
     if (!wall_stamps_ && (wall - last_resume_wall).toSec() >= 0.5)
     {
-      pnh_.setParam("clock_resume", stampOf(t).toSec());
+      const double sim_s = stampOf(t).toSec();
+      pnh_.setParam("clock_resume_pace", (sim_s - last_resume_sim) / (wall - last_resume_wall).toSec());
+      pnh_.setParam("clock_resume_wall", wall.toSec());
+      pnh_.setParam("clock_resume", sim_s);
       last_resume_wall = wall;
+      last_resume_sim = sim_s;
     }
 
     if (real_time_factor_ > 0.0)
