@@ -112,5 +112,22 @@ class PlannerNavigate(unittest.TestCase):
         self.assertEqual(pairs, 64)  # (1 + 8 destinations) x 8 goals, minus start == goal
 
 
+    def test_5_a_pose_clicked_in_rviz_goes_to_the_nearest_destination(self):
+        from geometry_msgs.msg import PoseStamped
+        pub = rospy.Publisher("/move_base_simple/goal", PoseStamped, queue_size=1, latch=True)
+        wait_until(lambda: pub.get_num_connections() > 0, 30, "dqn_planner to subscribe to move_base_simple/goal")
+        contacts = self.stack.collisions
+        click = PoseStamped()
+        click.header.frame_id = "map"
+        click.pose.position.x = self.nodes["D5"]["x"] + 0.4  # near D5, not on it
+        click.pose.position.y = self.nodes["D5"]["y"] - 0.3
+        click.pose.orientation.w = 1.0
+        pub.publish(click)
+        wait_until(lambda: self.stack.current_node == "D5", what="the robot at D5")
+        x, y = self.stack.position()
+        self.assertLess(math.hypot(x - self.nodes["D5"]["x"], y - self.nodes["D5"]["y"]), ARRIVAL_TOLERANCE)
+        self.assertEqual(self.stack.collisions, contacts)
+
+
 if __name__ == "__main__":
     rostest.rosrun("lifelong_nav", "planner_navigate_rostest", PlannerNavigate, sys.argv)

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <limits>
 
+#include "ros_params.h"
+
 namespace lifelong_nav
 {
 namespace
@@ -23,25 +25,28 @@ PathFollowerRos::PathFollowerRos(const ros::NodeHandle& nh, const ros::NodeHandl
 bool PathFollowerRos::init()
 {
   sim::FollowerParams p;
-  pnh_.param<std::string>("global_frame", global_frame_, global_frame_);
-  pnh_.param<std::string>("base_frame", base_frame_, base_frame_);
-  pnh_.param("control_rate", control_rate_, control_rate_);
-  pnh_.param("transform_tolerance", transform_tolerance_, transform_tolerance_);
-  pnh_.param("max_linear_speed", p.max_linear_speed, p.max_linear_speed);
-  pnh_.param("max_angular_speed", p.max_angular_speed, p.max_angular_speed);
-  pnh_.param("max_linear_acceleration", p.max_linear_acceleration, p.max_linear_acceleration);
-  pnh_.param("max_angular_acceleration", p.max_angular_acceleration, p.max_angular_acceleration);
-  pnh_.param("waypoint_tolerance", p.waypoint_tolerance, p.waypoint_tolerance);
-  pnh_.param("goal_tolerance", p.goal_tolerance, p.goal_tolerance);
-  pnh_.param("heading_gain", p.heading_gain, p.heading_gain);
-  pnh_.param("linear_gain", p.linear_gain, p.linear_gain);
-  pnh_.param("rotate_in_place_angle", p.rotate_in_place_angle, p.rotate_in_place_angle);
-  pnh_.param("corner_angle", p.corner_angle, p.corner_angle);
-  pnh_.param("blocked_timeout", p.blocked_timeout, p.blocked_timeout);
-  pnh_.param("progress_epsilon", p.progress_epsilon, p.progress_epsilon);
-  pnh_.param("obstacle_stop_distance", obstacle_stop_distance_, obstacle_stop_distance_);
-  pnh_.param("obstacle_cone", obstacle_cone_, obstacle_cone_);
-  pnh_.param("command_when_idle", command_when_idle_, command_when_idle_);
+  const char* node = "path_follower";
+  // Strictly typed (ros_params.h): a value of the wrong type is an error naming it, never the default.
+  const bool ok =
+      readParam(pnh_, "global_frame", global_frame_, node) && readParam(pnh_, "base_frame", base_frame_, node) &&
+      readNumber(pnh_, "control_rate", control_rate_, node, 0.0, false, 1000.0) &&
+      readNumber(pnh_, "transform_tolerance", transform_tolerance_, node, 0.0, true, 3600.0) &&
+      readParam(pnh_, "max_linear_speed", p.max_linear_speed, node) &&
+      readParam(pnh_, "max_angular_speed", p.max_angular_speed, node) &&
+      readParam(pnh_, "max_linear_acceleration", p.max_linear_acceleration, node) &&
+      readParam(pnh_, "max_angular_acceleration", p.max_angular_acceleration, node) &&
+      readParam(pnh_, "waypoint_tolerance", p.waypoint_tolerance, node) &&
+      readParam(pnh_, "goal_tolerance", p.goal_tolerance, node) && readParam(pnh_, "heading_gain", p.heading_gain, node) &&
+      readParam(pnh_, "linear_gain", p.linear_gain, node) &&
+      readParam(pnh_, "rotate_in_place_angle", p.rotate_in_place_angle, node) &&
+      readParam(pnh_, "corner_angle", p.corner_angle, node) &&
+      readParam(pnh_, "blocked_timeout", p.blocked_timeout, node) &&
+      readParam(pnh_, "progress_epsilon", p.progress_epsilon, node) &&
+      readNumber(pnh_, "obstacle_stop_distance", obstacle_stop_distance_, node, 0.0, true, 10.0) &&
+      readNumber(pnh_, "obstacle_cone", obstacle_cone_, node, 0.0, true, M_PI) &&
+      readParam(pnh_, "command_when_idle", command_when_idle_, node);
+  if (!ok)
+    return false;
   obstacle_ahead_ = std::numeric_limits<double>::infinity();
   // TurtleBot3 Burger limits: the follower never asks for more than the base can do.
   if (p.max_linear_speed > 0.22 || p.max_angular_speed > 2.84)
@@ -49,12 +54,6 @@ bool PathFollowerRos::init()
     ROS_WARN("path_follower_node: speed limits above the TurtleBot3's (0.22 m/s, 2.84 rad/s) are capped to them");
     p.max_linear_speed = std::min(p.max_linear_speed, 0.22);
     p.max_angular_speed = std::min(p.max_angular_speed, 2.84);
-  }
-  if (!std::isfinite(control_rate_) || control_rate_ <= 0.0 || !std::isfinite(transform_tolerance_) ||
-      transform_tolerance_ < 0.0)
-  {
-    ROS_FATAL("path_follower_node: ~control_rate must be > 0 and ~transform_tolerance >= 0");
-    return false;
   }
   try
   {

@@ -1,0 +1,73 @@
+#!/usr/bin/python3
+"""rostest of the nodes on hostile parameters (test/node_params.test): a missing, unreadable, device or FIFO file, a
+value of the wrong type, a rate that would make a step of 0 ns: each node exits with a message naming the culprit,
+never with a signal, and never falls back to a default silently."""
+import os
+import subprocess
+import sys
+import tempfile
+import unittest
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import stack_testing  # noqa: E402,F401  (the package's msg modules)
+
+import rospy  # noqa: E402
+import rostest  # noqa: E402
+
+
+RUNS = [0]
+
+
+def run_node(node, *params, timeout=60):
+    """Run `node` under a fresh name, so that no private parameter of an earlier run is left in its namespace."""
+    RUNS[0] += 1
+    args = ["rosrun", "lifelong_nav", node, "__name:=hostile_%s_%d" % (node, RUNS[0])] + list(params)
+    p = subprocess.run(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, universal_newlines=True,
+                       timeout=timeout)
+    return p.returncode, p.stdout
+
+
+class NodeParams(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("node_params_rostest")
+        cls.world = rospy.get_param("~world")
+        cls.map = rospy.get_param("~map")
+        cls.tmp = tempfile.mkdtemp()
+        cls.fifo = os.path.join(cls.tmp, "fifo.yaml")
+        os.mkfifo(cls.fifo)
+
+    def refuses(self, node, words, *params):
+        code, out = run_node(node, *params)
+        self.assertGreater(code, 0, "%s %s: exit %d (a signal is negative)\n%s" % (node, params, code, out))
+        for w in words:
+            self.assertIn(w, out, "%s %s" % (node, params))
+
+    def test_simulator(self):
+        w = "_world:=" + self.world
+        self.refuses("tb3_sim_node", ["/dev/zero"], "_world:=/dev/zero")
+        self.refuses("tb3_sim_node", [self.fifo], "_world:=" + self.fifo)
+        self.refuses("tb3_sim_node", ["/nonexistent/w.yaml"], "_world:=/nonexistent/w.yaml")
+        self.refuses("tb3_sim_node", ["physics_rate"], w, "_physics_rate:=1e10")
+        self.refuses("tb3_sim_node", ["real_time_factor", "wrong type"], w, "_real_time_factor:=fast")
+        self.refuses("tb3_sim_node", ["scan_beams", "wrong type"], w, "_scan_beams:=many")
+        self.refuses("tb3_sim_node", ["~world", "~map"])
+
+    def test_follower(self):
+        self.refuses("path_follower_node", ["control_rate"], "_control_rate:=0")
+        self.refuses("path_follower_node", ["goal_tolerance", "wrong type"], "_goal_tolerance:=close")
+
+    def test_planner(self):
+        m = "_map:=" + self.map
+        self.refuses("dqn_planner_node", ["/dev/zero"], "_map:=/dev/zero")
+        self.refuses("dqn_planner_node", ["~map"])
+        self.refuses("dqn_planner_node", ["node_tolerance"], m, "_node_tolerance:=-1")
+        self.refuses("dqn_planner_node", ["seed", "wrong type"], m, "_seed:=zero")
+        bad_model = os.path.join(self.tmp, "bad.model")
+        with open(bad_model, "w") as f:
+            f.write("LNDQN 1\nmap=house\nend\n")
+        self.refuses("dqn_planner_node", ["bad.model"], m, "_model:=" + bad_model, "_train_dir:=" + self.tmp)
+
+
+if __name__ == "__main__":
+    rostest.rosrun("lifelong_nav", "node_params_rostest", NodeParams, sys.argv)
