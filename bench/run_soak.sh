@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# Soak of the planner stack (make bench): bench/soak.py sends SOAK_GOALS navigate goals (default 1000) to stack.launch
+# on the house in lockstep (real_time_factor 0), with invalid goals, cancels and a map update half-way, and samples
+# every node's resident memory. Writes $BUILD_DIR/bench/soak/soak.json and docs/bench_soak.md.
+set -euo pipefail
+HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+ROOT="$(cd "$HERE/.." && pwd)"
+BUILD_DIR="$(cd "${BUILD_DIR:-$ROOT/build}" && pwd)"
+OUT="$BUILD_DIR/bench/soak"
+GOALS="${SOAK_GOALS:-1000}"
+rm -rf "$OUT" && mkdir -p "$OUT"
+export PATH="/usr/bin:/bin:/usr/sbin:/sbin:$PATH"
+set +u
+# shellcheck disable=SC1091
+source "$BUILD_DIR/devel/setup.bash"
+set -u
+export ROS_HOME="$OUT/ros_home" ROS_HOSTNAME=localhost
+port=$(/usr/bin/python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+export ROS_MASTER_URI="http://localhost:$port"
+setsid roslaunch -p "$port" lifelong_nav stack.launch map:="$ROOT/maps/house.yaml" real_time_factor:=0 \
+  state_dir:="$OUT/state" > "$OUT/stack.log" 2>&1 < /dev/null &
+LAUNCH=$!
+trap 'kill -INT -- -$LAUNCH 2> /dev/null || true; sleep 2; kill -KILL -- -$LAUNCH 2> /dev/null || true' EXIT
+for _ in $(seq 600); do rosservice list 2> /dev/null | grep -q '^/transfer_manager/update_map$' && break; sleep 0.2; done
+echo "bench: soak, $GOALS navigate goals through the stack (house, lockstep)" >&2
+status=0
+/usr/bin/python3 "$HERE/soak.py" "$ROOT/maps/house.yaml" "$GOALS" 50 > "$OUT/soak.out" 2> "$OUT/soak.log" || status=$?
+tail -n 1 "$OUT/soak.out" > "$OUT/soak.json"
+/usr/bin/python3 - "$OUT/soak.json" "$ROOT/docs/bench_soak.md" <<'PY'
+import json, os, sys, time
+j = json.load(open(sys.argv[1]))
+c = j["counts"]
+md = ["# Soak of the planner stack", "",
+      "Written by `bench/run_soak.sh` (`make bench`) on %s UTC, %d logical CPUs, load average %.2f at the end: "
+      "%d navigate goals to `stack.launch` on the house in lockstep (real-time factor 0), in %.0f s of wall time; "
+      "half-way, `update_map house_obstacle` runs while goals go on, then the cuboid is added." % (
+          time.strftime("%Y-%m-%d %H:%M", time.gmtime()), os.cpu_count(), os.getloadavg()[0], j["goals"],
+          j["wall_s"]), "",
+      "| goals | count | ended as they should |", "|---|---|---|",
+      "| valid (arrive within 0.1 m, no contact) | %d | %d |" % (c["valid"], c["arrived"]),
+      "| invalid (refused, naming the culprit) | %d | %d |" % (c["invalid"], c["refused_naming"]),
+      "| cancelled mid-route (preempted) | %d | %d |" % (c["cancelled"], c["preempted"]),
+      "", "Map update: swapped %s." % ("yes" if j["update"]["swapped"] else "**no**"), "",
+      "| node | resident memory after warm-up | after the map update | at the end | growth after the update |",
+      "|---|---|---|---|---|"]
+for n, g in sorted(j["growth"].items()):
+    md.append("| `%s` | %.1f MB | %.1f MB | %.1f MB | %+.1f %% |" % (
+        n, g["first_kb"] / 1024.0, g["after_update_kb"] / 1024.0, g["last_kb"] / 1024.0,
+        100.0 * g["growth_after_update"]))
+ok = not j["failures"] and all(g["growth_after_update"] <= 0.10 for g in j["growth"].values())
+md += ["", "Targets (every goal ends as it should; no node grows by more than 10 %%): **%s**." % (
+    "met" if ok else "NOT met"), ""]
+if j["failures"]:
+    md += ["Failures:", ""] + ["- goal %(goal)s: %(what)s" % f + (" — " + f.get("message", "")) for f in j["failures"]]
+open(sys.argv[2] + ".tmp", "w").write("\n".join(md) + "\n")
+os.replace(sys.argv[2] + ".tmp", sys.argv[2])
+PY
+echo "bench: wrote docs/bench_soak.md" >&2
+exit $status
