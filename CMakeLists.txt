@@ -15,7 +15,6 @@ find_package(catkin REQUIRED COMPONENTS
 find_package(Eigen3 REQUIRED)
 find_package(Bullet REQUIRED)
 find_package(yaml-cpp REQUIRED)
-find_package(GTest REQUIRED)
 
 catkin_python_setup()
 
@@ -31,25 +30,56 @@ catkin_package(
                  std_srvs visualization_msgs rosgraph_msgs tf2 tf2_ros roslib message_runtime
   DEPENDS EIGEN3 BULLET)
 
-# Unit tests (gtest, no roscore): every test binary lands in ${LN_GTEST_DIR}; tools/run_tests.py runs them all.
-set(LN_GTEST_DIR ${CMAKE_BINARY_DIR}/gtest)
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+endif()
+
+# Unit tests (gtest, no roscore), registered with catkin (catkin_make run_tests) and built by the `tests` target;
+# every binary lands in ${LN_GTEST_DIR}, where tools/run_tests.py (make test) finds them too.
+set(LN_GTEST_DIR ${PROJECT_BINARY_DIR}/gtest)
 function(ln_add_gtest name)
+  if(NOT CATKIN_ENABLE_TESTING)
+    return()
+  endif()
   cmake_parse_arguments(T "" "" "SOURCES;LIBRARIES" ${ARGN})
-  add_executable(lifelong_nav_${name} ${T_SOURCES})
-  target_link_libraries(lifelong_nav_${name} ${T_LIBRARIES} GTest::gtest GTest::gtest_main pthread)
+  set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${LN_GTEST_DIR})  # read by catkin_add_gtest for the target and its command
+  catkin_add_gtest(lifelong_nav_${name} ${T_SOURCES})
+  target_link_libraries(lifelong_nav_${name} ${T_LIBRARIES} GTest::gtest_main pthread)
   target_compile_definitions(lifelong_nav_${name} PRIVATE LN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  set_target_properties(lifelong_nav_${name} PROPERTIES OUTPUT_NAME ${name} RUNTIME_OUTPUT_DIRECTORY ${LN_GTEST_DIR})
 endfunction()
 
-# One file per area, so the parts can grow independently. LN_AREAS lets a developer configure a subset.
+# Installed executables (tools, nodes) and the exported libraries (catkin_package above).
+function(ln_install_targets)
+  install(TARGETS ${ARGN}
+    ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+    LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+    RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+endfunction()
+
+# One file per area, so the parts can grow independently. LN_AREAS lets a developer configure a subset; an area
+# includes the areas it needs itself (ln_area), so any subset configures.
 #   core:     ROS-free maps, MDP, evaluation, validate_map
-#   dqn:      ROS-free DQN trainer, train/evaluate tools, bench
-#   transfer: beta-decay transfer learning core + transfer tool
-#   sim:      ROS-free Bullet world + tb3_sim_node / path_follower_node
-#   apps:     route planning from a trained model (plan_route) and the demo
-#   python:   the Python binding of the core, lifelong_nav._core (needs core, dqn, transfer and sim)
+#   dqn:      ROS-free DQN trainer, train/evaluate tools, bench (needs core)
+#   transfer: beta-decay transfer learning core + transfer tool (needs dqn)
+#   sim:      ROS-free Bullet world + tb3_sim_node / path_follower_node (needs core)
+#   apps:     plan_route, the planner node, the rostests of the stack (needs transfer and sim)
+#   python:   the Python binding of the core, lifelong_nav._core, and the Python tests (needs transfer and sim)
 #   fuzz:     libFuzzer targets of the map, world and model loaders (clang-14; skipped with a warning without it)
 set(LN_AREAS core dqn transfer sim apps python fuzz CACHE STRING "Areas to build (cmake/<area>.cmake)")
+macro(ln_area area)
+  get_property(_ln_done GLOBAL PROPERTY LN_AREA_${area})
+  if(NOT _ln_done)
+    set_property(GLOBAL PROPERTY LN_AREA_${area} TRUE)
+    include(${PROJECT_SOURCE_DIR}/cmake/${area}.cmake)
+  endif()
+endmacro()
 foreach(area ${LN_AREAS})
-  include(cmake/${area}.cmake)
+  ln_area(${area})
 endforeach()
+
+# What every area shares in the install space: headers, launch files, parameters, maps, data, the robot model,
+# and the Python entry points (the Python package itself is installed by catkin_python_setup, setup.py).
+install(DIRECTORY include/lifelong_nav/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(DIRECTORY launch config maps data urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+file(GLOB LN_SCRIPTS ${PROJECT_SOURCE_DIR}/scripts/*)
+catkin_install_python(PROGRAMS ${LN_SCRIPTS} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

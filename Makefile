@@ -62,7 +62,7 @@ $(BUILD_DIR)/Makefile: CMakeLists.txt package.xml $(wildcard cmake/*.cmake) | li
 	  || { cat $(BUILD_DIR)/cmake.log; exit 1; }
 
 build: deps link-package $(BUILD_DIR)/Makefile
-	cmake --build $(BUILD_DIR) -j$(JOBS)
+	cmake --build $(BUILD_DIR) -j$(JOBS) --target all tests
 	@test -f $(BUILD_DIR)/devel/setup.bash && echo "[build] source $(BUILD_DIR)/devel/setup.bash"
 
 test: build

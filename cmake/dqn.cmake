@@ -8,6 +8,7 @@
 # an AVX2 build round Adam differently. -ffp-contract=off keeps the compiler from fusing anything the source did
 # not; -fno-math-errno lets sqrt vectorise; no -ffast-math. The library itself uses no Eigen (the benchmark's
 # dense reference does); -Bsymbolic keeps the library's native-flag inline code from being interposed.
+ln_area(core)
 option(LN_DQN_NATIVE "Compile the DQN trainer with -march=native" ON)
 
 add_library(lifelong_nav_dqn
@@ -48,8 +49,11 @@ ln_add_gtest(dqn_test SOURCES test/dqn_test.cpp LIBRARIES lifelong_nav_dqn)
 ln_add_gtest(model_file_test SOURCES test/model_file_test.cpp LIBRARIES lifelong_nav_dqn)
 ln_add_gtest(training_memory_test SOURCES test/training_memory_test.cpp LIBRARIES lifelong_nav_dqn)
 ln_add_gtest(cli_test SOURCES test/cli_test.cpp LIBRARIES lifelong_nav_dqn)
-add_dependencies(lifelong_nav_cli_test lifelong_nav_train lifelong_nav_evaluate)
-target_compile_definitions(lifelong_nav_cli_test PRIVATE LN_TRAIN_BIN="$<TARGET_FILE:lifelong_nav_train>" LN_EVALUATE_BIN="$<TARGET_FILE:lifelong_nav_evaluate>")
+if(TARGET lifelong_nav_cli_test)
+  add_dependencies(lifelong_nav_cli_test lifelong_nav_train lifelong_nav_evaluate)
+  target_compile_definitions(lifelong_nav_cli_test PRIVATE LN_TRAIN_BIN="$<TARGET_FILE:lifelong_nav_train>"
+                                                    LN_EVALUATE_BIN="$<TARGET_FILE:lifelong_nav_evaluate>")
+endif()
 
 # Trainer benchmark: bench/run_bench.sh runs it and writes docs/bench.md.
 add_executable(lifelong_nav_dqn_bench bench/dqn_bench.cpp)
@@ -57,4 +61,6 @@ set_target_properties(lifelong_nav_dqn_bench PROPERTIES OUTPUT_NAME dqn_bench)
 target_include_directories(lifelong_nav_dqn_bench SYSTEM PRIVATE ${EIGEN3_INCLUDE_DIRS})
 target_compile_options(lifelong_nav_dqn_bench PRIVATE ${LN_DQN_FLAGS})
 target_link_libraries(lifelong_nav_dqn_bench lifelong_nav_dqn)
-set_target_properties(lifelong_nav_dqn_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+set_target_properties(lifelong_nav_dqn_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+
+ln_install_targets(lifelong_nav_dqn lifelong_nav_train lifelong_nav_evaluate)

@@ -1,6 +1,6 @@
 # libFuzzer targets for the three file loaders (map, world, model), test/fuzz/*.cpp. They are built with Debian's
 # clang-14 (libFuzzer + AddressSanitizer + UndefinedBehaviorSanitizer) beside the GCC build, from the same sources,
-# into ${CMAKE_BINARY_DIR}/fuzz. make test runs each for a few seconds and every kept regression input
+# into ${PROJECT_BINARY_DIR}/fuzz. make test runs each for a few seconds and every kept regression input
 # (test/python/test_fuzz.py); make bench runs them longer (bench/run_fuzz.sh).
 find_program(LN_FUZZ_CXX NAMES clang++-14)
 if(NOT LN_FUZZ_CXX)
@@ -8,7 +8,7 @@ if(NOT LN_FUZZ_CXX)
   return()
 endif()
 
-set(LN_FUZZ_DIR ${CMAKE_BINARY_DIR}/fuzz)
+set(LN_FUZZ_DIR ${PROJECT_BINARY_DIR}/fuzz)
 set(LN_FUZZ_FLAGS -std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
                   -fno-omit-frame-pointer -I${PROJECT_SOURCE_DIR}/include)
 set(LN_FUZZ_CORE src/core/file_io.cpp src/core/text.cpp src/core/yaml_rules.cpp src/core/topo_map.cpp)

@@ -1,4 +1,5 @@
 # Bullet world, tb3_sim_node, path_follower_node, their tests and the simulator benchmark.
+ln_area(core)
 
 # ROS-free: the Bullet world, the drive model and the follower's control law. No catkin include dirs here,
 # so an accidental ros/ include in src/sim fails to compile.
@@ -37,4 +38,6 @@ ln_add_gtest(sim_ros_free_test SOURCES test/sim_ros_free_test.cpp)
 add_executable(lifelong_nav_sim_bench bench/sim_bench.cpp)
 set_target_properties(lifelong_nav_sim_bench PROPERTIES OUTPUT_NAME sim_bench)
 target_link_libraries(lifelong_nav_sim_bench lifelong_nav_sim)
-set_target_properties(lifelong_nav_sim_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+set_target_properties(lifelong_nav_sim_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+
+ln_install_targets(lifelong_nav_sim lifelong_nav_tb3_sim_node lifelong_nav_path_follower_node)

@@ -1,5 +1,6 @@
 # beta-decay transfer learning (ROS-free): state matching, beta schedule, EEE step choice, the transfer run on top
 # of the DQN trainer (lifelong_nav_dqn), the `transfer` tool and their tests.
+ln_area(dqn)
 add_library(lifelong_nav_transfer
   src/core/beta_schedule.cpp
   src/core/transfer.cpp
@@ -15,7 +16,11 @@ target_link_libraries(lifelong_nav_transfer_tool lifelong_nav_transfer lifelong_
 
 ln_add_gtest(transfer_test SOURCES test/transfer_test.cpp LIBRARIES lifelong_nav_transfer)
 ln_add_gtest(transfer_trainer_test SOURCES test/transfer_trainer_test.cpp LIBRARIES lifelong_nav_transfer)
-add_dependencies(lifelong_nav_transfer_trainer_test lifelong_nav_transfer_tool lifelong_nav_train)
-target_compile_definitions(lifelong_nav_transfer_trainer_test PRIVATE LN_TRANSFER_BIN="$<TARGET_FILE:lifelong_nav_transfer_tool>"
-                                                         LN_TRAIN_BIN="$<TARGET_FILE:lifelong_nav_train>")
+if(TARGET lifelong_nav_transfer_trainer_test)
+  add_dependencies(lifelong_nav_transfer_trainer_test lifelong_nav_transfer_tool lifelong_nav_train)
+  target_compile_definitions(lifelong_nav_transfer_trainer_test PRIVATE LN_TRANSFER_BIN="$<TARGET_FILE:lifelong_nav_transfer_tool>"
+                                                                   LN_TRAIN_BIN="$<TARGET_FILE:lifelong_nav_train>")
+endif()
 ln_add_gtest(planner_service_test SOURCES test/planner_service_test.cpp LIBRARIES lifelong_nav_transfer)
+
+ln_install_targets(lifelong_nav_transfer lifelong_nav_transfer_tool)

@@ -6,6 +6,7 @@
 
 #include "cli_common.h"
 #include "lifelong_nav/json.h"
+#include "lifelong_nav/package_paths.h"
 #include "lifelong_nav/planner.h"
 
 namespace
@@ -31,7 +32,7 @@ int main(int argc, char** argv)
       return 0;
     }
     const auto t0 = std::chrono::steady_clock::now();
-    const auto map = std::make_shared<const TopoMap>(TopoMap::load(args.required("map")));
+    const auto map = std::make_shared<const TopoMap>(TopoMap::load(resolveMapArgument(args.required("map"))));
     const auto planner = RoutePlanner::load(map, args.required("model"));
     const EvaluationResult ev = planner->evaluate();
     long long eval_steps = 0;

@@ -8,6 +8,7 @@
 
 #include "cli_common.h"
 #include "lifelong_nav/json.h"
+#include "lifelong_nav/package_paths.h"
 #include "lifelong_nav/planner.h"
 #include "lifelong_nav/route.h"
 
@@ -106,7 +107,7 @@ int main(int argc, char** argv)
       return 0;
     }
     const auto t0 = std::chrono::steady_clock::now();
-    const std::string map_path = args.required("map");
+    const std::string map_path = resolveMapArgument(args.required("map"));
     const bool oracle = args.flag("oracle"), all_pairs = args.flag("all-pairs");
     if (oracle == args.has("model"))
       throw cli::UsageError(oracle ? "--oracle and --model exclude each other" : "give --model MODEL or --oracle");

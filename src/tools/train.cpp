@@ -6,6 +6,7 @@
 
 #include "cli_common.h"
 #include "lifelong_nav/json.h"
+#include "lifelong_nav/package_paths.h"
 #include "lifelong_nav/model_file.h"
 #include "lifelong_nav/profiles.h"
 #include "lifelong_nav/training.h"
@@ -101,7 +102,7 @@ int main(int argc, char** argv)
       usage(std::cout);
       return 0;
     }
-    const TopoMap map = TopoMap::load(args.required("map"));
+    const TopoMap map = TopoMap::load(resolveMapArgument(args.required("map")));
     args.required("out");
     cli::OutputFiles out(args, { "out", "log", "curve" }, cli::mapInputs("--map", map));
     const DqnConfig c = resolveConfig(args.str("profile", "paper"), map, cli::optionValues(args));

@@ -8,6 +8,7 @@
 #include "cli_common.h"
 #include "lifelong_nav/file_io.h"
 #include "lifelong_nav/json.h"
+#include "lifelong_nav/package_paths.h"
 #include "lifelong_nav/model_file.h"
 #include "lifelong_nav/profiles.h"
 #include "lifelong_nav/training.h"
@@ -159,8 +160,8 @@ int main(int argc, char** argv)
     for (const auto& kv : cli::optionValues(args, transferOptions()))
       options.insert(kv);
     const TransferConfig tc = resolveTransferConfig(args.required("variant"), options);
-    const TopoMap source_map = TopoMap::load(args.required("source-map"));
-    const TopoMap map = TopoMap::load(args.required("map"));
+    const TopoMap source_map = TopoMap::load(resolveMapArgument(args.required("source-map")));
+    const TopoMap map = TopoMap::load(resolveMapArgument(args.required("map")));
     const std::string source_model_path = args.required("source-model");
     args.required("out");
     std::vector<NamedPath> inputs = cli::mapInputs("--source-map", source_map);

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "lifelong_nav/json.h"
+#include "lifelong_nav/package_paths.h"
 #include "lifelong_nav/text.h"
 #include "lifelong_nav/topo_map.h"
 
@@ -45,7 +46,7 @@ int main(int argc, char** argv)
   };
   try
   {
-    const TopoMap map = TopoMap::load(argv[1]);
+    const TopoMap map = TopoMap::load(resolveMapArgument(argv[1]));
     std::vector<std::string> goals;
     for (int g : map.goals())
       goals.push_back(map.stateName(g));
