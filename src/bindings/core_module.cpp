@@ -16,6 +16,7 @@
 #include "lifelong_nav/exceptions.h"
 #include "lifelong_nav/mdp.h"
 #include "lifelong_nav/model_file.h"
+#include "lifelong_nav/package_paths.h"
 #include "lifelong_nav/planner.h"
 #include "lifelong_nav/route.h"
 #include "lifelong_nav/sim/world_file.h"
@@ -340,6 +341,8 @@ void bindRoutes(py::module_& m)
       "state_names", [](const TopoMap& map, const std::vector<int>& path) { return texts(stateNames(map, path)); },
       py::arg("map"), py::arg("path"));
   m.def("path_to_home", &pathToHome, py::arg("map"), py::arg("state"));
+  m.def("resolve_map_argument", &resolveMapArgument, py::arg("argument"),
+        "A map argument as the tools take it: a path, or a bare name of a map in the package's maps/.");
 }
 
 void bindModels(py::module_& m)

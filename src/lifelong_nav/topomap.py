@@ -127,7 +127,10 @@ def from_yaml(text, source="<yaml>"):
 
 
 def load_map(path):
-    """Load and validate a map file (the core's TopoMap.load); raises :class:`MapError` naming the file and the node."""
+    """Load and validate a map file (the core's TopoMap.load); raises :class:`MapError` naming the file and the node.
+    A bare name ("house") is a map of the package's maps/, as for the C++ tools (package_paths.h)."""
+    if isinstance(path, str):
+        path = _core.resolve_map_argument(path)
     check_input(path, "map file", MapError)
     return TopoMap(_core.TopoMap.load(path))
 
