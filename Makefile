@@ -54,10 +54,16 @@ link-package:
 	  ln -sfn $$entry $(PKG_LINK)/$$name; \
 	done
 
+# The DQN trainer's flags (cmake/dqn_build.cmake): a plain catkin/CMake build gets the portable x86-64 baseline;
+# this local build opts in to -march=native (AVX-512 kernels here), the build docs/results and `make reproduce`
+# were measured with. DQN_MARCH= (empty) gives the portable build, DQN_MARCH=x86-64-v3 the AVX2 one.
+DQN_MARCH ?= native
+
 $(BUILD_DIR)/Makefile: CMakeLists.txt package.xml $(wildcard cmake/*.cmake) | link-package
 	@mkdir -p $(BUILD_DIR)
 	cmake -S $(PKG_LINK) -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=Release -DPYTHON_EXECUTABLE=$(PY) \
-	  -DCATKIN_DEVEL_PREFIX=$(BUILD_DIR)/devel -DLN_AREAS="core;dqn;transfer;sim;apps" > $(BUILD_DIR)/cmake.log \
+	  -DCATKIN_DEVEL_PREFIX=$(BUILD_DIR)/devel -DLN_AREAS="core;dqn;transfer;sim;apps" \
+	  -DLN_DQN_NATIVE=OFF -DLN_DQN_MARCH=$(DQN_MARCH) > $(BUILD_DIR)/cmake.log \
 	  || { cat $(BUILD_DIR)/cmake.log; exit 1; }
 
 build: deps link-package $(BUILD_DIR)/Makefile

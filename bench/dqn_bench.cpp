@@ -1,19 +1,24 @@
-// dqn_bench — trainer throughput on the maze-size network (126 → 190 → 190 → 4, batch 32), one thread.
-// Prints one JSON line: the DQN update rate of both profiles' update rules, env steps/s of the training loop,
-// and the machine's dense SGEMM rate for the same shapes with a naive dense-input update as the reference.
+// dqn_bench — trainer throughput on the maze-size network (126 → 190 → 190 → 4, batch 32), one thread, in the build
+// it was compiled in (bench/run_bench.sh builds it once per instruction set, docs/bench.md).
+//   dqn_bench [SECONDS] [--rollout MAP MODEL]
+// Prints one JSON line: how the library was built, the update rate of both profiles' update rules (with every
+// hand-written kernel of the build, with the Eigen twins alone, and without each kernel in turn: the margin each
+// kernel earns), Eigen's SGEMM rate for the update's own products, a naive dense Eigen update, this build's packet
+// multiply-add peak, the training loop's env steps/s and, with --rollout, the planner's greedy rollout time.
 #include <Eigen/Core>
 #include <algorithm>
 #include <chrono>
-#if defined(__AVX512F__)
-#include <immintrin.h>
-#endif
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <sstream>
 #include <string>
 
 #include "lifelong_nav/dqn.h"
+#include "lifelong_nav/evaluation.h"
 #include "lifelong_nav/json.h"
+#include "lifelong_nav/kernels.h"
+#include "lifelong_nav/model_file.h"
 #include "lifelong_nav/profiles.h"
 
 namespace
@@ -24,6 +29,27 @@ using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0)
 {
   return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// Best rate (calls/s) of `step` over 0.25-s windows within `seconds`: on a shared machine the best window is the
+// closest to an idle core. `step` runs `per_call` units of work per call.
+template <typename F>
+double bestRate(double seconds, F step, double per_call = 1.0)
+{
+  double best = 0.0;
+  const auto t0 = Clock::now();
+  do
+  {
+    int64_t n = 0;
+    const auto w0 = Clock::now();
+    while (since(w0) < 0.25)
+    {
+      step();
+      ++n;
+    }
+    best = std::max(best, n * per_call / since(w0));
+  } while (since(t0) < seconds);
+  return best;
 }
 
 // A random ternary tree with `nodes` real nodes and `dests` leaf destinations (maze-sized by default).
@@ -60,11 +86,11 @@ std::string syntheticMap(int nodes, int dests, uint64_t seed)
   return y.str();
 }
 
-double updateRate(const NavMdp& mdp, DqnConfig c, double seconds)
+// An agent of `c` with a replay buffer of 50 000 random transitions and 200 warm-up updates.
+std::unique_ptr<DqnAgent> filledAgent(const NavMdp& mdp, DqnConfig c, Rng& rng)
 {
   c.replay_capacity = 100000;
-  DqnAgent agent(mdp, c, 1);
-  Rng rng(7);
+  auto agent = std::make_unique<DqnAgent>(mdp, c, 1);
   const int S = mdp.numStates();
   const std::vector<int>& goals = mdp.map().goals();
   for (int i = 0; i < 50000; ++i)
@@ -76,31 +102,48 @@ double updateRate(const NavMdp& mdp, DqnConfig c, double seconds)
     t.next = mdp.transition(t.state, static_cast<Action>(t.action));
     t.done = t.next == t.goal || t.next == S - 1;
     t.reward = t.next == t.goal ? 100.f : (t.next == S - 1 ? -100.f : -1.f);
-    agent.remember(t);
+    agent->remember(t);
   }
   for (int i = 0; i < 200; ++i)
-    agent.update(rng);
-  // Best 0.25-s window: on a shared machine the best window is the closest to an idle core.
-  double best = 0.0;
-  const auto t0 = Clock::now();
-  while (since(t0) < seconds)
-  {
-    int64_t n = 0;
-    const auto w0 = Clock::now();
-    while (since(w0) < 0.25)
+    agent->update(rng);
+  return agent;
+}
+
+double updateRate(const NavMdp& mdp, const DqnConfig& c, double seconds)
+{
+  Rng rng(7);
+  auto agent = filledAgent(mdp, c, rng);
+  return bestRate(seconds, [&]() {
+    for (int i = 0; i < 50; ++i)
+      agent->update(rng);
+  }, 50);
+}
+
+// Paper-rule updates/s under each kernel setting, measured in interleaved rounds so that a change in the machine's
+// load hits every setting alike. Returns one rate per setting.
+std::vector<double> updateRates(const NavMdp& mdp, const DqnConfig& c, const std::vector<unsigned>& settings,
+                                double seconds)
+{
+  Rng rng(7);
+  auto agent = filledAgent(mdp, c, rng);
+  std::vector<double> best(settings.size(), 0.0);
+  const int rounds = 4;
+  for (int r = 0; r < rounds; ++r)
+    for (size_t i = 0; i < settings.size(); ++i)
     {
-      for (int i = 0; i < 50; ++i)
-        agent.update(rng);
-      n += 50;
+      setHandKernels(settings[i]);
+      best[i] = std::max(best[i], bestRate(seconds / rounds, [&]() {
+                           for (int k = 0; k < 50; ++k)
+                             agent->update(rng);
+                         }, 50));
     }
-    best = std::max(best, n / since(w0));
-  }
+  setHandKernels(compiledHandKernels());
   return best;
 }
 
 // A dense-input update done the obvious way (what the "naive dense Eigen" figure refers to), with the same
 // flags: dense one-hot inputs, dense first layer forward and backward, separate s and s' passes, dense Adam.
-double denseReferenceRate(int n, int h, int B, double seconds, double& gflops)
+double denseReferenceRate(int n, int h, int B, double seconds)
 {
   using M = Eigen::MatrixXf;
   M W1 = M::Random(h, n), W2 = M::Random(h, h), W3 = M::Random(4, h);
@@ -136,83 +179,69 @@ double denseReferenceRate(int n, int h, int B, double seconds, double& gflops)
   };
   for (int i = 0; i < 50; ++i)
     once();
-  double rate = 0.0;
-  auto t0 = Clock::now();
-  while (since(t0) < seconds)
-  {
-    int64_t k = 0;
-    const auto w0 = Clock::now();
-    while (since(w0) < 0.25)
-    {
-      once();
-      ++k;
-    }
-    rate = std::max(rate, k / since(w0));
-  }
-  // Pure SGEMM rate for the hidden layer shape (h×h times h×B), the reference ceiling.
-  M A = M::Random(h, h), Bm = M::Random(h, B), C(h, B);
-  gflops = 0.0;
-  t0 = Clock::now();
-  while (since(t0) < seconds)
-  {
-    int64_t g = 0;
-    const auto w0 = Clock::now();
-    while (since(w0) < 0.25)
-    {
-      for (int i = 0; i < 100; ++i)
-      {
-        C.noalias() = A * Bm;
-        Bm(0, 0) = C(1, 1) * 1e-9f;
-      }
-      g += 100;
-    }
-    gflops = std::max(gflops, 2.0 * h * h * B * g / since(w0) / 1e9);
-  }
-  return rate;
+  return bestRate(seconds, once);
 }
 
-// The core's AVX-512 fused multiply-add rate at this moment, float32 GFLOP/s (12 independent chains); -1 without
-// AVX-512. On a shared virtual machine it varies with the host's load and clock (3.9-6.8 G FMA/s seen on one
-// day), so the report prints it beside the rates it explains.
-__attribute__((noinline)) double fmaPeakGflops(double seconds)
+// Eigen's SGEMM rate, GFLOP/s, for the products of one paper update on the h = 190, batch B network: the forward of
+// 2B columns W2·H1, dW2 = D2·H1ᵀ and D1 = W2ᵀ·D2; and for the single shape h×h · h×B.
+void sgemmRates(int h, int B, double seconds, double& update_shapes, double& square)
 {
-#if defined(__AVX512F__)
+  using M = Eigen::MatrixXf;
+  M W2 = M::Random(h, h), H1 = M::Random(h, 2 * B), H2(h, 2 * B), D2 = M::Random(h, B), G(h, h), D1(h, B);
+  const double flops = 2.0 * h * h * (2 * B + B + B);
+  update_shapes = bestRate(seconds, [&]() {
+    H2.noalias() = W2 * H1;
+    G.noalias() = D2 * H1.leftCols(B).transpose();
+    D1.noalias() = W2.transpose() * D2;
+    W2(0, 0) = H2(1, 1) * 1e-9f + G(2, 2) * 1e-9f + D1(3, 3) * 1e-9f;
+  }, flops / 1e9);
+  M A = M::Random(h, h), Bm = M::Random(h, B), C(h, B);
+  square = bestRate(seconds, [&]() {
+    C.noalias() = A * Bm;
+    Bm(0, 0) = C(1, 1) * 1e-9f;
+  }, 2.0 * h * h * B / 1e9);
+}
+
+// This build's multiply-add peak, float32 GFLOP/s on one core: 12 independent chains of Eigen's widest packet
+// multiply-add (one fused instruction where the build has FMA; a multiply and an add in the x86-64 baseline). In
+// the native build of an AVX-512 machine this is the machine's FMA peak. On a shared virtual machine it moves with
+// the host's load and clock, so the report prints it beside the rates it explains.
+__attribute__((noinline)) double packetPeakGflops(double seconds)
+{
+  using Eigen::internal::pmadd;
+  using Eigen::internal::pset1;
+  using Packet = Eigen::internal::packet_traits<float>::type;
+  constexpr int kLanes = Eigen::internal::packet_traits<float>::size;
   // Named accumulators: an array would be kept in memory and the loop would measure store forwarding instead.
-  __m512 a0 = _mm512_set1_ps(1.000f), a1 = _mm512_set1_ps(1.001f), a2 = _mm512_set1_ps(1.002f),
-         a3 = _mm512_set1_ps(1.003f), a4 = _mm512_set1_ps(1.004f), a5 = _mm512_set1_ps(1.005f),
-         a6 = _mm512_set1_ps(1.006f), a7 = _mm512_set1_ps(1.007f), a8 = _mm512_set1_ps(1.008f),
-         a9 = _mm512_set1_ps(1.009f), a10 = _mm512_set1_ps(1.010f), a11 = _mm512_set1_ps(1.011f);
-  const __m512 x = _mm512_set1_ps(0.9999999f), y = _mm512_set1_ps(1e-9f);
-  double best = 0.0;
-  const auto t0 = Clock::now();
-  while (since(t0) < seconds)
-  {
-    const auto w0 = Clock::now();
-    const int64_t n = 2000000;
+  Packet a0 = pset1<Packet>(1.000f), a1 = pset1<Packet>(1.001f), a2 = pset1<Packet>(1.002f),
+         a3 = pset1<Packet>(1.003f), a4 = pset1<Packet>(1.004f), a5 = pset1<Packet>(1.005f),
+         a6 = pset1<Packet>(1.006f), a7 = pset1<Packet>(1.007f), a8 = pset1<Packet>(1.008f),
+         a9 = pset1<Packet>(1.009f), a10 = pset1<Packet>(1.010f), a11 = pset1<Packet>(1.011f);
+  const Packet x = pset1<Packet>(0.9999999f), y = pset1<Packet>(1e-9f);
+  const int64_t n = 2000000;
+  const double rate = bestRate(seconds, [&]() {
     for (int64_t k = 0; k < n; ++k)
     {
-      a0 = _mm512_fmadd_ps(a0, x, y);
-      a1 = _mm512_fmadd_ps(a1, x, y);
-      a2 = _mm512_fmadd_ps(a2, x, y);
-      a3 = _mm512_fmadd_ps(a3, x, y);
-      a4 = _mm512_fmadd_ps(a4, x, y);
-      a5 = _mm512_fmadd_ps(a5, x, y);
-      a6 = _mm512_fmadd_ps(a6, x, y);
-      a7 = _mm512_fmadd_ps(a7, x, y);
-      a8 = _mm512_fmadd_ps(a8, x, y);
-      a9 = _mm512_fmadd_ps(a9, x, y);
-      a10 = _mm512_fmadd_ps(a10, x, y);
-      a11 = _mm512_fmadd_ps(a11, x, y);
-      asm volatile("" : "+v"(a0), "+v"(a1), "+v"(a2), "+v"(a3), "+v"(a4), "+v"(a5), "+v"(a6), "+v"(a7), "+v"(a8),
-                   "+v"(a9), "+v"(a10), "+v"(a11));
-    }
-    best = std::max(best, 2.0 * 16 * 12 * n / since(w0) / 1e9);
-  }
-  return best;
-#else
-  (void)seconds;
-  return -1.0;
+      a0 = pmadd(a0, x, y);
+      a1 = pmadd(a1, x, y);
+      a2 = pmadd(a2, x, y);
+      a3 = pmadd(a3, x, y);
+      a4 = pmadd(a4, x, y);
+      a5 = pmadd(a5, x, y);
+      a6 = pmadd(a6, x, y);
+      a7 = pmadd(a7, x, y);
+      a8 = pmadd(a8, x, y);
+      a9 = pmadd(a9, x, y);
+      a10 = pmadd(a10, x, y);
+      a11 = pmadd(a11, x, y);
+#if defined(__x86_64__)
+      asm volatile("" : "+x"(a0), "+x"(a1), "+x"(a2), "+x"(a3), "+x"(a4), "+x"(a5), "+x"(a6), "+x"(a7), "+x"(a8),
+                   "+x"(a9), "+x"(a10), "+x"(a11));
 #endif
+    }
+  }, 2.0 * kLanes * 12 * n / 1e9);
+  const float sink = Eigen::internal::predux(a0) + Eigen::internal::predux(a11);
+  return sink == 12345.f ? -rate : rate;  // keeps the chains alive without a barrier
 }
 
 double envStepRate(const NavMdp& mdp, const DqnConfig& base, double& updates_per_s, int episodes)
@@ -225,11 +254,88 @@ double envStepRate(const NavMdp& mdp, const DqnConfig& base, double& updates_per
   updates_per_s = r.updates / r.wall_s;
   return r.env_steps / r.wall_s;
 }
+
+// The planner's greedy rollout (plan_route, evaluate, the planner node): Episode stepping with DqnAgent::greedy,
+// which runs Mlp::predict once per step. Kept to this one function so it can call evaluation.h's rollout() once
+// that exists.
+int greedyRollout(const NavMdp& mdp, const DqnAgent& agent, int start, int goal)
+{
+  Episode ep(mdp, start, goal);
+  while (!ep.done())
+    ep.step(agent.greedy(ep.state(), goal));
+  return ep.reachedGoal() ? ep.steps() : -ep.steps();
+}
+
+// Greedy rollouts of every (start, goal) pair of the map with the model: µs per rollout and per step (one predict
+// each), best window, with the build's kernels and with the Eigen twins alone.
+std::string rolloutJson(const std::string& map_path, const std::string& model_path, double seconds)
+{
+  const TopoMap map = TopoMap::load(map_path);
+  Model model = loadModel(model_path);
+  checkModelMatchesMap(model.info, map, model_path);
+  const NavMdp mdp(map);
+  DqnConfig c = paperProfile(map);
+  c.replay_capacity = 1;  // greedy use only, as plan_route
+  const DqnAgent agent(mdp, c, model.network);
+  std::vector<std::pair<int, int>> pairs;
+  for (int s : mdp.startStates())
+    for (int g : map.goals())
+      if (s != g)
+        pairs.emplace_back(s, g);
+  int64_t steps = 0, successes = 0;
+  for (const auto& p : pairs)
+  {
+    const int r = greedyRollout(mdp, agent, p.first, p.second);
+    steps += r < 0 ? -r : r;
+    successes += r > 0;
+  }
+  auto all = [&]() {
+    for (const auto& p : pairs)
+      greedyRollout(mdp, agent, p.first, p.second);
+  };
+  JsonObject j;
+  j.add("map", map.name())
+      .add("model", model_path)
+      .add("hidden", model.info.shape.hidden)
+      .add("pairs", static_cast<int>(pairs.size()))
+      .add("successes", static_cast<int>(successes))
+      .add("steps_per_rollout", static_cast<double>(steps) / pairs.size());
+  const unsigned compiled = compiledHandKernels();
+  for (unsigned setting : {compiled, 0u})
+  {
+    setHandKernels(setting);
+    const double rollouts_per_s = bestRate(seconds, all, static_cast<double>(pairs.size()));
+    const std::string suffix = setting == compiled ? "" : "_eigen";
+    j.add("us_per_rollout" + suffix, 1e6 / rollouts_per_s)
+        .add("us_per_step" + suffix, 1e6 / rollouts_per_s / (static_cast<double>(steps) / pairs.size()));
+    if (compiled == 0)
+      break;
+  }
+  setHandKernels(compiled);
+  return j.str();
+}
 }  // namespace
 
 int main(int argc, char** argv)
 {
-  const double seconds = argc > 1 ? std::atof(argv[1]) : 2.0;
+  double seconds = 2.0;
+  std::string rollout_map, rollout_model;
+  for (int i = 1; i < argc; ++i)
+  {
+    const std::string a = argv[i];
+    if (a == "--rollout" && i + 2 < argc)
+    {
+      rollout_map = argv[++i];
+      rollout_model = argv[++i];
+    }
+    else if (a.find_first_not_of("0123456789.") == std::string::npos)
+      seconds = std::atof(a.c_str());
+    else
+    {
+      std::cerr << "usage: dqn_bench [SECONDS] [--rollout MAP MODEL]" << std::endl;
+      return 2;
+    }
+  }
   const TopoMap map = TopoMap::fromYaml(syntheticMap(107, 18, 11), "synthetic maze-size map");
   const NavMdp mdp(map);
   DqnConfig paper = paperProfile(map);
@@ -238,33 +344,62 @@ int main(int argc, char** argv)
   fast.hidden = 190;
   DqnConfig fast32 = fast;
   fast32.batch_size = 32;
-  const double paper_rate = updateRate(mdp, paper, seconds);
+
+  // Paper rule: every compiled kernel, none (Eigen), and every kernel but one, in interleaved rounds.
+  const unsigned compiled = compiledHandKernels();
+  std::vector<unsigned> settings{compiled};
+  std::vector<unsigned> single_bits;
+  if (compiled)
+  {
+    settings.push_back(0u);
+    for (unsigned bit = 1; bit <= compiled; bit <<= 1)
+      if (compiled & bit)
+      {
+        single_bits.push_back(bit);
+        settings.push_back(compiled & ~bit);
+      }
+  }
+  const std::vector<double> paper_rates = updateRates(mdp, paper, settings, seconds * (compiled ? 3.0 : 1.0));
+  const double paper_rate = paper_rates[0];
   const double fast32_rate = updateRate(mdp, fast32, seconds);
   const double fast_rate = updateRate(mdp, fast, seconds);
-  double gflops = 0.0;
-  const double dense = denseReferenceRate(mdp.inputSize(), 190, 32, seconds, gflops);
-  const double fma_gflops = fmaPeakGflops(seconds / 2);
+  double sgemm_update = 0.0, sgemm_square = 0.0;
+  sgemmRates(190, 32, seconds, sgemm_update, sgemm_square);
+  const double dense = denseReferenceRate(mdp.inputSize(), 190, 32, seconds);
+  const double peak = packetPeakGflops(seconds / 2);
   double loop_updates = 0.0;
   const double env = envStepRate(mdp, paper, loop_updates, 3000);
-  // Flops of one paper update: 4 GEMMs of h×h×B (forward s and s', backward dW2 and dH1) dominate.
+  // Flops of one paper update: 4 products of h×h×B (forward s and s', backward dW2 and dH1) dominate.
   const double flops_per_update = 4.0 * 2.0 * 190 * 190 * 32;
-  lifelong_nav::JsonObject j;
-  j.add("network", "126-190-190-4")
+
+  JsonObject margins;
+  for (size_t i = 0; i < single_bits.size(); ++i)
+    margins.add(handKernelNames(single_bits[i]), paper_rates[2 + i]);
+  JsonObject j;
+  j.add("build", dqnBuildDescription())
+      .add("hand_kernels", handKernelNames(compiled))
+      .add("eigen_simd", Eigen::SimdInstructionSetsInUse())
+      .add("network", "126-190-190-4")
       .add("states", map.numStates())
       .add("goals", map.numGoals())
       .add("batch", 32)
       .add("paper_updates_per_s", paper_rate)
+      .add("paper_updates_per_s_eigen_only", compiled ? paper_rates[1] : paper_rate)
+      .raw("paper_updates_per_s_without_kernel", margins.str())
       .add("fast_rule_batch32_updates_per_s", fast32_rate)
       .add("fast_updates_per_s", fast_rate)
       .add("fast_batch", fast.batch_size)
       .add("dense_reference_updates_per_s", dense)
-      .add("sgemm_190x190x32_gflops", gflops)
-      .add("fma_peak_gflops", fma_gflops)
+      .add("sgemm_update_shapes_gflops", sgemm_update)
+      .add("sgemm_190x190x32_gflops", sgemm_square)
+      .add("packet_peak_gflops", peak)
       .add("paper_update_gflops", paper_rate * flops_per_update / 1e9)
       .add("training_loop_env_steps_per_s", env)
       .add("training_loop_updates_per_s", loop_updates)
       .add("seconds_per_measurement", seconds)
       .add("rate_statistic", "best 0.25 s window");
+  if (!rollout_map.empty())
+    j.raw("rollout", rolloutJson(rollout_map, rollout_model, seconds));
   std::cout << j.str() << std::endl;
   return 0;
 }

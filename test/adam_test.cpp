@@ -1,17 +1,54 @@
-// Adam against numbers worked out by hand (Kingma & Ba, Algorithm 1, α = 0.001, β = (0.9, 0.999), ε = 1e-7).
+// Adam against numbers worked out by hand (Kingma & Ba, Algorithm 1, α = 0.001, β = (0.9, 0.999), ε = 1e-7) and a
+// double-precision reference, each with this build's hand-written kernel and with its Eigen twin alone; and the two
+// against each other.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <vector>
 
-
 #include "lifelong_nav/adam.h"
+#include "lifelong_nav/kernels.h"
 #include "lifelong_nav/rng.h"
 
 using namespace lifelong_nav;
 
-TEST(Adam, TwoStepsMatchHandComputedValues)
+namespace
+{
+// Random gradients, a quarter exactly zero (as for untouched first-layer columns), magnitudes 1e-4 .. 1.
+void randomGradients(Rng& rng, std::vector<float>& g)
+{
+  for (float& x : g)
+    x = rng.uniform() < 0.25 ? 0.f : static_cast<float>(rng.normal() * std::pow(10.0, -4.0 * rng.uniform()));
+}
+
+// The kernel settings a test runs under: every hand kernel of this build, then none (the Eigen twins alone).
+std::vector<unsigned> kernelSettings()
+{
+  std::vector<unsigned> out{compiledHandKernels()};
+  if (out[0] != 0u)
+    out.push_back(0u);
+  return out;
+}
+}  // namespace
+
+// A test run once per kernel setting.
+class AdamBothWays : public ::testing::TestWithParam<unsigned>
+{
+protected:
+  void SetUp() override
+  {
+    setHandKernels(GetParam());
+  }
+  void TearDown() override
+  {
+    setHandKernels(compiledHandKernels());
+  }
+};
+INSTANTIATE_TEST_SUITE_P(Kernels, AdamBothWays, ::testing::ValuesIn(kernelSettings()),
+                         [](const ::testing::TestParamInfo<unsigned>& p) { return p.param ? "hand" : "eigen"; });
+
+TEST_P(AdamBothWays, TwoStepsMatchHandComputedValues)
 {
   Adam adam(3, AdamConfig());
   std::vector<float> theta = {1.0f, -2.0f, 0.5f};
@@ -36,7 +73,7 @@ TEST(Adam, TwoStepsMatchHandComputedValues)
   EXPECT_NEAR(theta[2], 0.5007441366, 2e-6);
 }
 
-TEST(Adam, SparseStepEqualsDenseOnTouchedColumnsAndLeavesOthers)
+TEST_P(AdamBothWays, SparseStepEqualsDenseOnTouchedColumnsAndLeavesOthers)
 {
   // Layout: 4 columns of 2 rows (the "W1" block), then 3 dense entries.
   const size_t rows = 2, cols = 4, dense_begin = rows * cols, n = dense_begin + 3;
@@ -64,10 +101,11 @@ TEST(Adam, SparseStepEqualsDenseOnTouchedColumnsAndLeavesOthers)
   EXPECT_EQ(dense[n - 1], sparse[n - 1]);
 }
 
-TEST(Adam, ManyStepsTrackADoublePrecisionReference)
+TEST_P(AdamBothWays, ManyStepsTrackADoublePrecisionReference)
 {
-  // Random gradients (a quarter exactly zero, as for untouched first-layer columns) over 200 steps; with AVX-512
-  // the square root and division are refined hardware estimates, so this bounds what that costs.
+  // Random gradients over 200 steps. The AVX-512 kernel takes the square root and the division from refined
+  // hardware estimates, Eigen's twin its fast square root (also a refined estimate) and an IEEE division: this
+  // bounds what either costs.
   const size_t n = 1003;  // not a multiple of the vector width
   Rng rng(11);
   std::vector<float> theta(n);
@@ -79,8 +117,7 @@ TEST(Adam, ManyStepsTrackADoublePrecisionReference)
   std::vector<float> g(n);
   for (int t = 1; t <= 200; ++t)
   {
-    for (size_t i = 0; i < n; ++i)
-      g[i] = rng.uniform() < 0.25 ? 0.f : static_cast<float>(rng.normal() * std::pow(10.0, -4.0 * rng.uniform()));
+    randomGradients(rng, g);
     adam.step(theta.data(), g.data());
     for (size_t i = 0; i < n; ++i)
     {
@@ -96,4 +133,41 @@ TEST(Adam, ManyStepsTrackADoublePrecisionReference)
   // Float rounding of θ ≈ 1 over 200 updates gives ≈ 2e-6 here; unrefined 14-bit estimates would add up to
   // 200 · α · 2⁻¹⁴ ≈ 1.2e-5.
   EXPECT_LT(worst, 5e-6) << "worst " << worst;
+}
+
+TEST(Adam, HandKernelAgreesWithItsEigenTwin)
+{
+  // The same dense and lazy steps through the AVX-512 kernel and through Eigen: within float rounding of each
+  // other, and not identical (the two estimate √v differently), else the switch did not switch.
+  if (!(compiledHandKernels() & kKernelAdam))
+    GTEST_SKIP() << "this build has no Adam kernel (" << dqnBuildDescription() << ")";
+  const size_t rows = 37, cols = 11, dense_begin = rows * cols, n = dense_begin + 1003;
+  auto run = [&](unsigned kernels) {
+    setHandKernels(kernels);
+    Rng rng(21);
+    std::vector<float> theta(n), g(n);
+    for (float& x : theta)
+      x = static_cast<float>(rng.normal());
+    Adam adam(n, AdamConfig());
+    for (int t = 0; t < 50; ++t)
+    {
+      randomGradients(rng, g);
+      if (t % 2)
+        adam.step(theta.data(), g.data());
+      else
+        adam.stepSparse(theta.data(), g.data(), 0, rows, {1, 4, 10}, dense_begin);
+    }
+    setHandKernels(compiledHandKernels());
+    return theta;
+  };
+  const std::vector<float> kernel = run(kKernelAdam), eigen = run(0u);
+  size_t same = 0;
+  double worst = 0.0;
+  for (size_t i = 0; i < n; ++i)
+  {
+    same += kernel[i] == eigen[i];
+    worst = std::max(worst, static_cast<double>(std::fabs(kernel[i] - eigen[i])));
+  }
+  EXPECT_LT(worst, 2e-6) << "worst " << worst;
+  EXPECT_LT(same, n) << "bit-identical: was the kernel run?";
 }

@@ -1,5 +1,6 @@
 // The network: forward matches a dense reference, every gradient matches finite differences, the sparse
-// first-layer gradient touches exactly the hot columns.
+// first-layer gradient touches exactly the hot columns; each with this build's hand-written kernels and with the
+// Eigen twins alone, and every kernel against its twin.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -7,12 +8,22 @@
 #include <vector>
 
 #include "lifelong_nav/exceptions.h"
+#include "lifelong_nav/kernels.h"
 #include "lifelong_nav/mlp.h"
 
 using namespace lifelong_nav;
 
 namespace
 {
+// The kernel settings a test runs under: every hand kernel of this build, then none (the Eigen twins alone).
+std::vector<unsigned> kernelSettings()
+{
+  std::vector<unsigned> out{compiledHandKernels()};
+  if (out[0] != 0u)
+    out.push_back(0u);
+  return out;
+}
+
 // Dense double-precision reference of Q for a two-hot (or one-hot when h1 < 0) input.
 std::vector<double> referenceQ(const Mlp& net, int h0, int h1)
 {
@@ -138,6 +149,22 @@ std::vector<float> runOnce(const Mlp& init, int batch, int backward_batch, std::
 }
 }  // namespace
 
+// A test run once per kernel setting.
+class MlpBothWays : public ::testing::TestWithParam<unsigned>
+{
+protected:
+  void SetUp() override
+  {
+    setHandKernels(GetParam());
+  }
+  void TearDown() override
+  {
+    setHandKernels(compiledHandKernels());
+  }
+};
+INSTANTIATE_TEST_SUITE_P(Kernels, MlpBothWays, ::testing::ValuesIn(kernelSettings()),
+                         [](const ::testing::TestParamInfo<unsigned>& p) { return p.param ? "hand" : "eigen"; });
+
 TEST(Mlp, LayoutCountsEveryParameter)
 {
   const MlpShape s{126, 190, 4};
@@ -148,7 +175,7 @@ TEST(Mlp, LayoutCountsEveryParameter)
   EXPECT_THROW(Mlp(MlpShape{0, 5, 4}), ArgumentError);
 }
 
-TEST(Mlp, PredictAndBatchForwardMatchDenseReference)
+TEST_P(MlpBothWays, PredictAndBatchForwardMatchDenseReference)
 {
   Mlp net(MlpShape{23, 48, 4});
   Rng rng(1);
@@ -174,12 +201,12 @@ TEST(Mlp, PredictAndBatchForwardMatchDenseReference)
     EXPECT_NEAR(one[a], ref[static_cast<size_t>(a)], 1e-4);
 }
 
-TEST(Mlp, TwoHotGradientsMatchFiniteDifferences)
+TEST_P(MlpBothWays, TwoHotGradientsMatchFiniteDifferences)
 {
   gradientCheck(true);
 }
 
-TEST(Mlp, OneHotGradientsMatchFiniteDifferences)
+TEST_P(MlpBothWays, OneHotGradientsMatchFiniteDifferences)
 {
   gradientCheck(false);
 }
@@ -239,7 +266,7 @@ std::vector<double> referenceGradients(const Mlp& net, const std::vector<int>& h
   return g;
 }
 
-TEST(Mlp, GradientsMatchADoublePrecisionReferenceAtOddSizes)
+TEST_P(MlpBothWays, GradientsMatchADoublePrecisionReferenceAtOddSizes)
 {
   // Sizes that leave partial register tiles in rows and columns of every product.
   struct Case
@@ -277,32 +304,80 @@ TEST(Mlp, GradientsMatchADoublePrecisionReferenceAtOddSizes)
     }
 }
 
-TEST(Mlp, VectorAndPortableKernelsAgreeBitForBit)
+TEST(Mlp, EachHandKernelAgreesWithItsEigenTwin)
 {
-  // The products are fixed FMA sequences, so the AVX-512 tiles (where the CPU has them), the portable loop and
-  // single-sample predict() must give identical numbers, not merely close ones.
+  // Each function that has a hand-written kernel in this build runs both ways, every other function on its Eigen
+  // twin: Q, every gradient and predict()'s Q must agree to float rounding (the two sum in different orders).
+  const unsigned compiled = compiledHandKernels();
+  if (compiled == 0)
+    GTEST_SKIP() << "this build has no hand-written kernels (" << dqnBuildDescription() << ")";
+  Mlp net(MlpShape{126, 190, 4});
+  Rng rng(5);
+  initializeWithBiases(net, rng, 0.1);
+  for (unsigned bit : {kKernelAffine, kKernelPredict, kKernelWeightGrad, kKernelInputGrad})
+  {
+    if (!(compiled & bit))
+      continue;
+    for (int batch : {64, 45, 7})
+    {
+      auto run = [&](unsigned kernels) {
+        setHandKernels(kernels);
+        std::vector<float> single;
+        std::vector<float> all = runOnce(net, batch, std::min(batch, 32), &single);
+        all.insert(all.end(), single.begin(), single.end());  // Q, gradients, then predict()'s Q
+        setHandKernels(compiledHandKernels());
+        return all;
+      };
+      const std::vector<float> eigen = run(0u), kernel = run(bit);
+      ASSERT_EQ(eigen.size(), kernel.size());
+      size_t bad = 0, same = 0;
+      for (size_t i = 0; i < eigen.size(); ++i)
+      {
+        same += eigen[i] == kernel[i];
+        if (std::fabs(eigen[i] - kernel[i]) > 1e-6f + 1e-5f * std::fabs(eigen[i]) && ++bad <= 3)
+          ADD_FAILURE() << handKernelNames(bit) << ", batch " << batch << ", entry " << i << ": Eigen " << eigen[i]
+                        << ", kernel " << kernel[i];
+      }
+      EXPECT_EQ(bad, 0u) << handKernelNames(bit) << ", batch " << batch;
+      // The two paths round differently somewhere, else the switch did not switch.
+      EXPECT_LT(same, eigen.size()) << handKernelNames(bit) << ", batch " << batch << ": bit-identical";
+    }
+  }
+}
+
+TEST(Mlp, HandKernelsKeepTheirFixedFmaSequence)
+{
+  // The kernels compute every entry as its initial value followed by fused multiply-adds in ascending k, the
+  // rounding of the models in docs/results: with every kernel on, a single-sample predict() (a one-column loop
+  // that skips zeros) must equal the batch forward (register tiles) bit for bit.
+  if (compiledHandKernels() == 0)
+    GTEST_SKIP() << "this build has no hand-written kernels (" << dqnBuildDescription() << ")";
   Mlp net(MlpShape{126, 190, 4});
   Rng rng(5);
   initializeWithBiases(net, rng, 0.1);
   for (int batch : {64, 45, 7})
   {
-    const int bb = std::min(batch, 32);
     std::vector<float> single;
-    const std::vector<float> fast = runOnce(net, batch, bb, &single);
-    setPortableKernelsForTesting(true);
-    const std::vector<float> portable = runOnce(net, batch, bb);
-    setPortableKernelsForTesting(false);
-    ASSERT_EQ(fast.size(), portable.size());
-    size_t differ = 0;
-    for (size_t i = 0; i < fast.size(); ++i)
-      differ += fast[i] != portable[i];
-    EXPECT_EQ(differ, 0u) << "batch " << batch;
+    const std::vector<float> all = runOnce(net, batch, std::min(batch, 32), &single);
     for (size_t i = 0; i < single.size(); ++i)
-      EXPECT_EQ(single[i], fast[i]) << "batch " << batch << ", Q entry " << i;
+      EXPECT_EQ(single[i], all[i]) << "batch " << batch << ", Q entry " << i;
   }
 }
 
-TEST(Mlp, FirstLayerGradientTouchesOnlyHotColumns)
+TEST_P(MlpBothWays, PredictMatchesTheBatchForward)
+{
+  // With the Eigen twins predict() is a matrix-vector product and the batch forward a matrix product: equal to
+  // rounding (bit for bit with the kernels, above).
+  Mlp net(MlpShape{126, 190, 4});
+  Rng rng(6);
+  initializeWithBiases(net, rng, 0.1);
+  std::vector<float> single;
+  const std::vector<float> all = runOnce(net, 33, 32, &single);
+  for (size_t i = 0; i < single.size(); ++i)
+    EXPECT_NEAR(single[i], all[i], 1e-6f + 1e-5f * std::fabs(all[i])) << "Q entry " << i;
+}
+
+TEST_P(MlpBothWays, FirstLayerGradientTouchesOnlyHotColumns)
 {
   Mlp net(MlpShape{10, 8, 4});
   Rng rng(2);

@@ -3,9 +3,9 @@
 /// The input is given as the indices of its ones ("hot indices"), so the first layer is the sum of one or
 /// two weight columns plus the bias and its gradient touches those columns only.
 /// Parameters live in one flat float buffer (W1, b1, W2, b2, W3, b3; matrices column-major) so an optimiser
-/// can treat them as one vector. The implementation is compiled with its own flags (cmake/dqn.cmake); every
-/// product is a fixed sequence of fused multiply-adds (src/core/mlp.cpp), so a seeded run does not depend on
-/// blocking, alignment or vector width.
+/// can treat them as one vector; the implementation maps each block as an Eigen matrix and computes with Eigen,
+/// or with a hand-written kernel where the build has one (kernels.h, docs/dqn.md). It is compiled with its own
+/// flags (cmake/dqn_build.cmake): a seeded run is a function of the build.
 #pragma once
 
 #include <cstddef>
@@ -31,11 +31,6 @@ struct MlpLayout
   size_t w1 = 0, b1 = 0, w2 = 0, b2 = 0, w3 = 0, b3 = 0, total = 0;
   explicit MlpLayout(const MlpShape& s);
 };
-
-/// Test hook: run the portable kernels even where AVX-512 ones exist. Both compute every entry as the same
-/// sequence of fused multiply-adds (the portable loop skips exact zeros), so they agree bit for bit, which the
-/// tests check. Not thread-safe; nothing outside the tests needs it.
-void setPortableKernelsForTesting(bool on);
 
 class Mlp
 {
