@@ -25,6 +25,9 @@ target_link_libraries(lifelong_nav_evaluate lifelong_nav_cli)
 
 ln_add_gtest(mlp_test SOURCES test/mlp_test.cpp LIBRARIES lifelong_nav_dqn)
 ln_add_gtest(adam_test SOURCES test/adam_test.cpp LIBRARIES lifelong_nav_dqn)
+# They check that LN_DQN_KERNELS=OFF compiled no kernel into the library.
+target_compile_definitions(lifelong_nav_mlp_test PRIVATE LN_DQN_KERNELS=${LN_DQN_KERNELS_01})
+target_compile_definitions(lifelong_nav_adam_test PRIVATE LN_DQN_KERNELS=${LN_DQN_KERNELS_01})
 ln_add_gtest(replay_buffer_test SOURCES test/replay_buffer_test.cpp LIBRARIES lifelong_nav_dqn)
 ln_add_gtest(dqn_test SOURCES test/dqn_test.cpp LIBRARIES lifelong_nav_dqn)
 ln_add_gtest(model_file_test SOURCES test/model_file_test.cpp LIBRARIES lifelong_nav_dqn)
@@ -39,3 +42,26 @@ set_target_properties(lifelong_nav_dqn_bench PROPERTIES OUTPUT_NAME dqn_bench)
 ln_dqn_compile(lifelong_nav_dqn_bench)
 target_link_libraries(lifelong_nav_dqn_bench lifelong_nav_dqn)
 set_target_properties(lifelong_nav_dqn_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
+
+# The Eigen-only build, tested by make test: this package configured again with only the core and the DQN areas,
+# the compiler's baseline target and LN_DQN_KERNELS=OFF (no x86 intrinsics compiled: what an ARM build or a binary
+# package runs); its mlp_test and adam_test land in the gtest directory as *_eigen_only, so tools/run_tests.py runs
+# them with the others. Static libraries, so that the devel space's library on LD_LIBRARY_PATH cannot stand in for
+# the Eigen-only one. About half a minute of compilation the first time, then a no-op.
+option(LN_DQN_EIGEN_ONLY_TESTS "Build the network tests once more with LN_DQN_KERNELS=OFF (make test runs them)" ON)
+if(LN_DQN_EIGEN_ONLY_TESTS)
+  include(ExternalProject)
+  set(LN_EIGEN_ONLY_DIR ${CMAKE_BINARY_DIR}/dqn_eigen_only)
+  ExternalProject_Add(lifelong_nav_dqn_eigen_only
+    SOURCE_DIR ${PROJECT_SOURCE_DIR}
+    BINARY_DIR ${LN_EIGEN_ONLY_DIR}
+    LIST_SEPARATOR |
+    CMAKE_ARGS -DCMAKE_BUILD_TYPE=Release -DPYTHON_EXECUTABLE=${PYTHON_EXECUTABLE}
+               -DCATKIN_DEVEL_PREFIX=${LN_EIGEN_ONLY_DIR}/devel -DLN_AREAS=core|dqn -DLN_DQN_MARCH=
+               -DLN_DQN_NATIVE=OFF -DLN_DQN_KERNELS=OFF -DLN_DQN_EIGEN_ONLY_TESTS=OFF -DBUILD_SHARED_LIBS=OFF
+    BUILD_COMMAND ${CMAKE_COMMAND} --build ${LN_EIGEN_ONLY_DIR} --target lifelong_nav_mlp_test lifelong_nav_adam_test
+    INSTALL_COMMAND ${CMAKE_COMMAND} -E copy ${LN_EIGEN_ONLY_DIR}/gtest/mlp_test ${LN_GTEST_DIR}/mlp_test_eigen_only
+            COMMAND ${CMAKE_COMMAND} -E copy ${LN_EIGEN_ONLY_DIR}/gtest/adam_test ${LN_GTEST_DIR}/adam_test_eigen_only
+    BUILD_ALWAYS ON
+    USES_TERMINAL_BUILD OFF)
+endif()

@@ -171,3 +171,10 @@ TEST(Adam, HandKernelAgreesWithItsEigenTwin)
   EXPECT_LT(worst, 2e-6) << "worst " << worst;
   EXPECT_LT(same, n) << "bit-identical: was the kernel run?";
 }
+
+#if !LN_DQN_KERNELS
+TEST(Adam, KernelsOffCompilesNoHandKernel)
+{
+  EXPECT_EQ(compiledHandKernels() & kKernelAdam, 0u) << dqnBuildDescription();
+}
+#endif

@@ -399,6 +399,15 @@ TEST_P(MlpBothWays, FirstLayerGradientTouchesOnlyHotColumns)
       EXPECT_EQ(net.grads()[L.w1 + static_cast<size_t>(c) * 8 + static_cast<size_t>(r)], 0.f) << "column " << c;
 }
 
+#if !LN_DQN_KERNELS
+TEST(Mlp, KernelsOffCompilesNoHandKernel)
+{
+  // LN_DQN_KERNELS=OFF (cmake/dqn_build.cmake): the library must carry no hand-written kernel, only Eigen.
+  EXPECT_EQ(compiledHandKernels(), 0u) << dqnBuildDescription();
+  EXPECT_EQ(handKernelNames(compiledHandKernels()), "none");
+}
+#endif
+
 TEST(Mlp, CopyKeepsWeightsButNotGradients)
 {
   Mlp net(MlpShape{6, 5, 4});
