@@ -29,12 +29,131 @@ def first_full(curve_path, wall_total, episodes):
     return None, None, False
 
 
+# The builds of dqn_bench that run_bench.sh makes, in the order of the table, with their targets (updates/s of
+# the paper rule, docs/bench.md); the native one must meet its target on an idle machine.
+BUILDS = [("baseline", "x86-64 baseline", 800), ("x86-64-v3", "x86-64-v3 (AVX2 + FMA)", 4000),
+          ("native", "native", 10000)]
+KERNEL_ORDER = ["affine", "weight_grad", "input_grad", "adam"]
+
+
+def fmt(v, spec="%.0f"):
+    return "—" if v is None else spec % v
+
+
+def trainer_section(builds):
+    """The three-build throughput table, what each kernel earns, the greedy rollout (markdown lines)."""
+    cols = [(label, target, builds[name]) for name, label, target in BUILDS if name in builds]
+    native = builds.get("native")
+    machine_peak = native["packet_peak_gflops"] if native else None
+
+    def row(title, f, bold=False):
+        cells = []
+        for _, target, t in cols:
+            v = f(t, target)
+            cells.append(("**%s**" % v) if bold and v != "—" else v)
+        return "| %s | %s |" % (title, " | ".join(cells))
+
+    def met(t, target):
+        return "yes" if t["paper_updates_per_s"] >= target else "no"
+
+    lines = ["## Update throughput in three builds, maze-size network 126-190-190-4, batch 32, one thread", "",
+             "Each column is `dqn_bench` from its own build of this package (only the core and DQN areas, "
+             "`-O3 -ffp-contract=off -fno-math-errno`, cmake/dqn_build.cmake) for one target: the compiler's "
+             "baseline (what a binary package gets), `-march=x86-64-v3` and `-march=native`; they ran one after "
+             "the other in this `make bench`. Every rate is the best 0.25-s window of its measurement, the closest a "
+             "shared machine gets to an idle core; the load average beside each column says how shared it was.", "",
+             "| measurement | %s |" % " | ".join(label for label, _, _ in cols),
+             "|---|" + "---|" * len(cols),
+             row("Eigen's SIMD", lambda t, _: t["eigen_simd"]),
+             row("hand-written kernels", lambda t, _: t["hand_kernels"].replace(",", ", ")),
+             row("`paper` update rule (online-net bootstrap, dense Adam), updates/s",
+                 lambda t, _: fmt(t["paper_updates_per_s"]), bold=True),
+             row("target, updates/s", lambda t, target: "≥ %d" % target),
+             row("met", met),
+             row("`paper` rule on the Eigen twins alone (no kernel), updates/s",
+                 lambda t, _: fmt(t["paper_updates_per_s_eigen_only"])),
+             row("`fast` rule at batch 32 (lazy Adam for W1), updates/s",
+                 lambda t, _: fmt(t["fast_rule_batch32_updates_per_s"])),
+             row("`fast` rule at its batch %d, updates/s" % cols[0][2]["fast_batch"],
+                 lambda t, _: fmt(t["fast_updates_per_s"])),
+             row("naive dense Eigen update (dense one-hot input, separate s / s' passes), updates/s",
+                 lambda t, _: fmt(t["dense_reference_updates_per_s"])),
+             row("Eigen SGEMM on the update's products (W2·H1 of 64 columns, D2·H1ᵀ, W2ᵀ·D2), GFLOP/s",
+                 lambda t, _: fmt(t["sgemm_update_shapes_gflops"], "%.1f")),
+             row("Eigen SGEMM 190×190 · 190×32, GFLOP/s", lambda t, _: fmt(t["sgemm_190x190x32_gflops"], "%.1f")),
+             row("`paper` update, effective GFLOP/s (4 products of 190×190×32)",
+                 lambda t, _: fmt(t["paper_update_gflops"], "%.1f")),
+             row("Eigen-SGEMM bound (those products at Eigen's rate, nothing else), updates/s",
+                 lambda t, _: fmt(t["sgemm_update_shapes_gflops"] * 1e9 / (8.0 * 190 * 190 * 32))),
+             row("this build's multiply-add peak (Eigen's widest packet, 12 chains), GFLOP/s",
+                 lambda t, _: fmt(t["packet_peak_gflops"], "%.0f")),
+             row("`paper` update as a fraction of the machine's FMA peak",
+                 lambda t, _: fmt(100.0 * t["paper_update_gflops"] / machine_peak, "%.0f %%")
+                 if machine_peak else "—"),
+             row("training loop (paper profile, synthetic maze-size map, 3000 episodes), env steps/s",
+                 lambda t, _: fmt(t["training_loop_env_steps_per_s"])),
+             row("greedy rollout on the hospital, µs per rollout (per step)",
+                 lambda t, _: "%.2f (%.2f)" % (t["rollout"]["us_per_rollout"], t["rollout"]["us_per_step"])
+                 if "rollout" in t else "—"),
+             row("load average, start – end of this column", lambda t, _: "%.2f – %.2f" % (
+                 t["load_average_start"], t["load_average_end"])), ""]
+    if machine_peak:
+        lines += ["The machine's FMA peak is the native column's multiply-add peak (%.0f GFLOP/s: AVX-512 FMA on this "
+                  "CPU). It is a virtual machine on a shared host, and this figure has been seen anywhere from ≈ 125 "
+                  "to ≈ 220 GFLOP/s within one day; every rate scales with it. The baseline has no FMA instruction: "
+                  "its peak is a 4-lane multiply and add." % machine_peak, ""]
+
+    if native and native.get("paper_updates_per_s_without_kernel"):
+        w = native["paper_updates_per_s_without_kernel"]
+        allk = native["paper_updates_per_s"]
+        lines += ["## What each hand-written kernel earns (native build)", "",
+                  "A kernel stays only where it beats its Eigen twin in the same build (docs/dqn.md, \"Kernels\"). "
+                  "The `paper` update rate with every kernel, with all but one, and with none, measured in "
+                  "interleaved rounds of the same run; the margin is the rate with every kernel over the rate "
+                  "without that one.", "",
+                  "| kernel | function | without it | margin |", "|---|---|---|---|"]
+        what = {"affine": "batch forward `Y = b·1ᵀ + W·X`", "weight_grad": "`dW = D·Xᵀ`",
+                "input_grad": "`dX = Wᵀ·D`", "adam": "the Adam sweep"}
+        for k in KERNEL_ORDER + [k for k in w if k not in KERNEL_ORDER]:
+            if k in w:
+                margin = 100.0 * (allk / w[k] - 1)
+                lines.append("| %s | %s | %.0f updates/s | %+.0f %% |" % (k, what.get(k, ""), w[k], margin))
+        lines.append("| all of them | | %.0f updates/s (Eigen twins alone) | %+.0f %% |" % (
+            native["paper_updates_per_s_eigen_only"], 100.0 * (allk / native["paper_updates_per_s_eigen_only"] - 1)))
+        r = native.get("rollout")
+        if r and "us_per_rollout_eigen" in r:
+            lines.append("| predict | single-sample forward, `Mlp::predict` | %.2f µs per hospital rollout | %+.0f %% |"
+                         % (r["us_per_rollout_eigen"], 100.0 * (r["us_per_rollout_eigen"] / r["us_per_rollout"] - 1)))
+        lines.append("")
+
+    with_rollout = [(label, t) for label, _, t in cols if "rollout" in t]
+    if with_rollout:
+        r0 = with_rollout[0][1]["rollout"]
+        lines += ["## Planner inference: greedy rollout on the hospital", "",
+                  "What `plan_route`, `evaluate` and the planner node do per route: `Episode` stepping with "
+                  "`DqnAgent::greedy`, one `Mlp::predict` per step, over all %d (start, goal) pairs of the hospital "
+                  "with one model (`train --map maps/hospital.yaml --profile fast --seed 0`, h = %d; %d of %d pairs "
+                  "reach their goal, %.2f steps per rollout on average). Best 0.25-s window." % (
+                      r0["pairs"], r0["hidden"], r0["successes"], r0["pairs"], r0["steps_per_rollout"]), "",
+                  "| build | µs per rollout | µs per step | µs per rollout, Eigen twin (no kernel) |",
+                  "|---|---|---|---|"]
+        for label, t in with_rollout:
+            r = t["rollout"]
+            lines.append("| %s | %.2f | %.2f | %s |" % (label, r["us_per_rollout"], r["us_per_step"],
+                                                        fmt(r.get("us_per_rollout_eigen"), "%.2f")))
+        lines.append("")
+    return lines
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--dir", required=True)
     ap.add_argument("--out", required=True)
     a = ap.parse_args()
-    t = load(os.path.join(a.dir, "throughput.json"))
+    builds = {name: load(os.path.join(a.dir, "throughput_%s.json" % name)) for name, _, _ in BUILDS
+              if os.path.exists(os.path.join(a.dir, "throughput_%s.json" % name))}
+    if not builds:
+        raise SystemExit("bench_report: no throughput_*.json in %s" % a.dir)
     cpu = "unknown CPU"
     try:
         for line in subprocess.run(["lscpu"], capture_output=True, text=True).stdout.splitlines():
@@ -49,53 +168,23 @@ def main():
           "machine, and the timings below are then lower bounds on an idle core). Every run is single-threaded; "
           "wall times to 100 %% come from the runs in `$BUILD_DIR/reproduce` when `make reproduce` made them "
           "first, else from this bench's own runs."
-          % (time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), cpu, os.cpu_count() or 0, load_avg),
-          "", "Build: the DQN library and the bench are compiled with `-O3 -march=native -ffp-contract=off "
-          "-fno-math-errno` (cmake/dqn.cmake, `LN_DQN_NATIVE=ON`), float32; the network's products and Adam use "
-          "AVX-512 kernels where the CPU has them (docs/dqn.md); Eigen %s only for the dense reference below."
-          % "3.4", "",
-          "This machine's AVX-512 FMA rate during the run: **%s** (12 independent FMA chains, best window). It is "
-          "a virtual machine on a shared host and this figure has been seen anywhere from ≈ 125 to ≈ 220 GFLOP/s "
-          "within one day; every rate below scales with it." % (
-              "%.0f GFLOP/s" % t["fma_peak_gflops"] if t.get("fma_peak_gflops", -1) > 0 else "n/a (no AVX-512)"), "",
-          "## Throughput of the train CLI, paper profile, shipped maze (the issue's check)", "",
-          "`train --map maps/maze.yaml --profile paper --episodes 14000 --seed S`, one at a time; env steps/s is "
-          "`env_steps / wall_s` from its JSON (one DQN update per env step once the replay holds a batch).", "",
-          "| seed | env steps | wall s | env steps/s | updates/s |", "|---|---|---|---|---|"]
+          % (time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), cpu, os.cpu_count() or 0, load_avg), ""]
+    md += trainer_section(builds)
+    md += ["## Throughput of the train CLI, paper profile, shipped maze", "",
+           "`train --map maps/maze.yaml --profile paper --episodes 14000 --seed S` of the current build (`make "
+           "build`: `-march=native`), one at a time; env steps/s is `env_steps / wall_s` from its JSON (one DQN "
+           "update per env step once the replay holds a batch).", "",
+           "| seed | env steps | wall s | env steps/s | updates/s |", "|---|---|---|---|---|"]
     cli = [load(p) for p in sorted(glob.glob(os.path.join(a.dir, "cli_paper_maze_s*.json")))]
     for r in cli:
         md.append("| %d | %d | %.2f | **%.0f** | %.0f |"
                   % (r["seed"], r["env_steps"], r["wall_s"], r["env_steps"] / r["wall_s"], r["updates"] / r["wall_s"]))
     cli_rates = sorted(r["env_steps"] / r["wall_s"] for r in cli)
     cli_median = cli_rates[len(cli_rates) // 2] if cli_rates else float("nan")
-    md += ["", "## Update throughput, maze-size network %s, batch %d, one thread" % (t["network"], t["batch"]), "",
-           "| measurement | value |", "|---|---|",
-           "| `paper` update rule (online-net bootstrap, dense Adam), updates/s | **%.0f** |" %
-           t["paper_updates_per_s"],
-           "| `fast` update rule at batch 32 (online bootstrap, lazy Adam for W1), updates/s | %.0f |" %
-           t["fast_rule_batch32_updates_per_s"],
-           "| `fast` update rule at its batch %d, updates/s | %.0f |" % (t["fast_batch"], t["fast_updates_per_s"]),
-           "| naive dense Eigen update (dense one-hot input, separate s / s' passes), same flags, updates/s "
-           "| %.0f |" % t["dense_reference_updates_per_s"],
-           "| Eigen SGEMM 190×190 · 190×32, GFLOP/s (reference) | %.1f |" % t["sgemm_190x190x32_gflops"],
-           "| `paper` update, effective GFLOP/s (4 products of 190×190×32 per update) | %.1f |" %
-           t["paper_update_gflops"],
-           "| Eigen-SGEMM bound (4 such products per update at the SGEMM rate), updates/s | %.0f |" %
-           (t["sgemm_190x190x32_gflops"] * 1e9 / (8.0 * 190 * 190 * 32)),
-           "| training loop (paper profile, synthetic maze-size map, 3000 episodes), env steps/s | %.0f |" %
-           t["training_loop_env_steps_per_s"],
-           "| training loop, updates/s | %.0f |" % t["training_loop_updates_per_s"], "",
-           "Target: ≥ 8000 updates/s. For scale: PyTorch ≈ 700–900/s, naive dense Eigen ≈ 1800/s on this "
-           "machine. Each rate is the best 0.25-s window of its measurement, the closest a shared machine gets to an "
-           "idle core. %s" % (
-               "The update beats the Eigen-SGEMM bound: its products run faster than Eigen's SGEMM at these sizes "
-               "(no packing, docs/dqn.md)." if t["paper_update_gflops"] > t["sgemm_190x190x32_gflops"] else
-               "The update stays below the Eigen-SGEMM bound: Adam and the rest take the difference."), "",
-           "Where an update's time goes (perf on a paper-profile maze run): the products ≈ 60 % (the 32 × 8 "
-           "AVX-512 tiles), dense Adam ≈ 18 % (61 k parameters, seven 244 KB streams: bounded by L2 bandwidth), "
-           "transposes, ReLU masks, bias sums and the W1 scatter ≈ 12 %, action selection (`predict`) ≈ 3 %. The "
-           "history: Eigen GEMM + IEEE-sqrt/div Adam ≈ 7300–7600 updates/s at the best moments of an earlier day; "
-           "before flushing denormals Adam alone was half the update and the rate was ≈ 2000/s.", ""]
+    md += ["", "Where a native update's time goes (perf on a paper-profile maze run, kernels as now): the products "
+           "≈ 60 % (the 32 × 8 AVX-512 tiles), dense Adam ≈ 18 % (61 k parameters, seven 244 KB streams: bounded "
+           "by L2 bandwidth), transposes, ReLU masks, bias sums and the W1 scatter ≈ 12 %, action selection "
+           "(`predict`) ≈ 3 %.", ""]
 
     md += ["## Wall time to 100 % test success", "",
            "| map | profile | seed | episodes run | first 100 % test eval (episode) | wall s to 100 % | "
@@ -118,8 +207,13 @@ def main():
                     r["env_steps_per_s"]))
     md += ["", "(≈): the evaluation log of that run has no time column; time prorated by episodes.", "",
            "## Targets", "", "| target | measured | met |", "|---|---|---|"]
-    md.append("| ≥ 8000 updates/s, 126→190→190→4, batch 32, one core (update rule, best window) | %.0f | %s |" % (
-        t["paper_updates_per_s"], "yes" if t["paper_updates_per_s"] >= 8000 else "no"))
+    for name, label, target in BUILDS:
+        if name in builds:
+            b = builds[name]
+            md.append("| %s build: ≥ %d updates/s, 126→190→190→4, batch 32, one core (paper rule, best window%s) "
+                      "| %.0f | %s |" % (label, target, ", idle machine" if name == "native" else "",
+                                         b["paper_updates_per_s"],
+                                         "yes" if b["paper_updates_per_s"] >= target else "no"))
     if cli_rates:
         verdict = "yes" if cli_median >= 8000 else "no"
         md.append("| ≥ 8000 env steps/s of a paper-profile `train` run on the maze (median of %d; min, max) "

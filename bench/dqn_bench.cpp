@@ -316,8 +316,15 @@ std::string rolloutJson(const std::string& map_path, const std::string& model_pa
 }
 }  // namespace
 
+double loadAverage()
+{
+  double la[1] = {-1.0};
+  return getloadavg(la, 1) == 1 ? la[0] : -1.0;
+}
+
 int main(int argc, char** argv)
 {
+  const double load_start = loadAverage();
   double seconds = 2.0;
   std::string rollout_map, rollout_model;
   for (int i = 1; i < argc; ++i)
@@ -345,7 +352,8 @@ int main(int argc, char** argv)
   DqnConfig fast32 = fast;
   fast32.batch_size = 32;
 
-  // Paper rule: every compiled kernel, none (Eigen), and every kernel but one, in interleaved rounds.
+  // Paper rule: every compiled kernel, none (Eigen), and every kernel an update uses but one, in interleaved rounds
+  // (predict's kernel serves action selection and the planner; the rollout below measures it).
   const unsigned compiled = compiledHandKernels();
   std::vector<unsigned> settings{compiled};
   std::vector<unsigned> single_bits;
@@ -353,7 +361,7 @@ int main(int argc, char** argv)
   {
     settings.push_back(0u);
     for (unsigned bit = 1; bit <= compiled; bit <<= 1)
-      if (compiled & bit)
+      if ((compiled & bit) && bit != kKernelPredict)
       {
         single_bits.push_back(bit);
         settings.push_back(compiled & ~bit);
@@ -372,13 +380,15 @@ int main(int argc, char** argv)
   // Flops of one paper update: 4 products of h×h×B (forward s and s', backward dW2 and dH1) dominate.
   const double flops_per_update = 4.0 * 2.0 * 190 * 190 * 32;
 
+  const std::string rollout = rollout_map.empty() ? "" : rolloutJson(rollout_map, rollout_model, seconds);
+
   JsonObject margins;
   for (size_t i = 0; i < single_bits.size(); ++i)
     margins.add(handKernelNames(single_bits[i]), paper_rates[2 + i]);
   JsonObject j;
   j.add("build", dqnBuildDescription())
       .add("hand_kernels", handKernelNames(compiled))
-      .add("eigen_simd", Eigen::SimdInstructionSetsInUse())
+      .add("eigen_simd", eigenSimd())
       .add("network", "126-190-190-4")
       .add("states", map.numStates())
       .add("goals", map.numGoals())
@@ -396,10 +406,12 @@ int main(int argc, char** argv)
       .add("paper_update_gflops", paper_rate * flops_per_update / 1e9)
       .add("training_loop_env_steps_per_s", env)
       .add("training_loop_updates_per_s", loop_updates)
+      .add("load_average_start", load_start)
+      .add("load_average_end", loadAverage())
       .add("seconds_per_measurement", seconds)
       .add("rate_statistic", "best 0.25 s window");
-  if (!rollout_map.empty())
-    j.raw("rollout", rolloutJson(rollout_map, rollout_model, seconds));
+  if (!rollout.empty())
+    j.raw("rollout", rollout);
   std::cout << j.str() << std::endl;
   return 0;
 }

@@ -1,22 +1,51 @@
 #!/usr/bin/env bash
-# make bench: trainer throughput (dqn_bench) and wall time to 100 % test success per map and profile.
+# make bench: trainer throughput (dqn_bench) in three builds, and wall time to 100 % test success per map and profile.
 # Writes docs/bench.md (and the raw JSON under $BUILD_DIR/bench/dqn/).
-#   BUILD_DIR  build tree (default <repo>/build) with bench/dqn_bench and devel/lib/lifelong_nav/train
+#   BUILD_DIR  build tree (default <repo>/build) with devel/lib/lifelong_nav/train
 #   RUNS_DIR   reproduction runs to reuse for the long paper-profile runs (default $BUILD_DIR/reproduce)
 #   BENCH_SECONDS  seconds per throughput measurement (default 3)
+#   BENCH_BUILDS   which builds of dqn_bench to run (default "baseline x86-64-v3 native")
 set -euo pipefail
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 ROOT="$(cd "$HERE/.." && pwd)"
 BUILD_DIR="${BUILD_DIR:-$ROOT/build}"
 RUNS_DIR="${RUNS_DIR:-$BUILD_DIR/reproduce}"
 TRAIN="$BUILD_DIR/devel/lib/lifelong_nav/train"
-BENCH="$BUILD_DIR/bench/dqn_bench"
 OUT="$BUILD_DIR/bench/dqn"
-for b in "$TRAIN" "$BENCH"; do [ -x "$b" ] || { echo "run_bench.sh: $b not found; build first" >&2; exit 2; }; done
+SECONDS_PER="${BENCH_SECONDS:-3}"
+[ -x "$TRAIN" ] || { echo "run_bench.sh: $TRAIN not found; build first" >&2; exit 2; }
 mkdir -p "$OUT" "$RUNS_DIR"
 
-echo "bench: dqn_bench (throughput)" >&2
-"$BENCH" "${BENCH_SECONDS:-3}" | tail -n 1 > "$OUT/throughput.json"
+# The package as catkin sees it (the Makefile's folder of links, so that the build trees stay out of it).
+SRC="$BUILD_DIR/src/lifelong_nav"
+[ -f "$SRC/CMakeLists.txt" ] || SRC="$ROOT"
+
+# One build of the DQN library and dqn_bench per instruction set, each this package configured with only the core
+# and DQN areas (cmake/dqn_build.cmake): "baseline" is the compiler's default target, what a binary package gets.
+for name in ${BENCH_BUILDS:-baseline x86-64-v3 native}; do
+  case "$name" in baseline) march="";; *) march="$name";; esac
+  dir="$BUILD_DIR/bench/builds/$name"
+  echo "bench: building dqn_bench for $name" >&2
+  cmake -S "$SRC" -B "$dir" -DCMAKE_BUILD_TYPE=Release -DPYTHON_EXECUTABLE=/usr/bin/python3 \
+    -DCATKIN_DEVEL_PREFIX="$dir/devel" -DLN_AREAS="core;dqn" -DLN_DQN_MARCH="$march" -DLN_DQN_NATIVE=OFF \
+    -DLN_DQN_KERNELS=ON -DLN_DQN_EIGEN_ONLY_TESTS=OFF -DBUILD_SHARED_LIBS=OFF > "$dir.cmake.log" 2>&1 \
+    || { cat "$dir.cmake.log" >&2; exit 1; }
+  cmake --build "$dir" --target lifelong_nav_dqn_bench -j"${JOBS:-2}" > "$dir.build.log" 2>&1 \
+    || { tail -n 40 "$dir.build.log" >&2; exit 1; }
+done
+
+# The planner's greedy rollout is timed on a hospital model trained here (fast profile, seed 0), the same file
+# for every build.
+echo "bench: hospital model for the rollout timing" >&2
+"$TRAIN" --map "$ROOT/maps/hospital.yaml" --profile fast --seed 0 --out "$OUT/rollout_hospital.model" --quiet \
+  | tail -n 1 > "$OUT/rollout_hospital.json"
+
+rm -f "$OUT"/throughput*.json
+for name in ${BENCH_BUILDS:-baseline x86-64-v3 native}; do
+  echo "bench: dqn_bench, $name build (throughput)" >&2
+  "$BUILD_DIR/bench/builds/$name/bench/dqn_bench" "$SECONDS_PER" --rollout "$ROOT/maps/hospital.yaml" \
+    "$OUT/rollout_hospital.model" | tail -n 1 > "$OUT/throughput_$name.json"
+done
 
 # The issue's own check: env_steps / wall_s from the JSON of paper-profile training runs on the shipped maze,
 # always run here (never reused), one at a time.

@@ -32,6 +32,9 @@ unsigned handKernels();
 /// Names of the kernels in `mask`, comma-separated ("affine,predict"); "none" for 0.
 std::string handKernelNames(unsigned mask);
 
+/// The SIMD instruction sets Eigen vectorises with in the DQN library ("AVX512 AVX2 FMA", "SSE2", "NEON", …).
+std::string eigenSimd();
+
 /// How the DQN library was compiled: its -march ("default" when none was given: the compiler's baseline, x86-64 on
 /// x86), the SIMD instruction sets Eigen uses, and the compiled kernels.
 std::string dqnBuildDescription();
