@@ -40,18 +40,25 @@ def fmt(v, spec="%.0f"):
     return "—" if v is None else spec % v
 
 
+def cpu_key(key):
+    """The CPU-time twin of a dqn_bench key (paper_updates_per_s: paper_updates_per_cpu_s, x_gflops: x_cpu_gflops)."""
+    return key.replace("_per_s", "_per_cpu_s") if "_per_s" in key else key.replace("_gflops", "_cpu_gflops")
+
+
 def trainer_section(builds):
     """The three-build throughput table, what each kernel earns, the greedy rollout (markdown lines)."""
     cols = [(label, target, builds[name]) for name, label, target in BUILDS if name in builds]
     native = builds.get("native")
     machine_peak = native["packet_peak_gflops"] if native else None
+    machine_peak_cpu = native.get("packet_peak_cpu_gflops") if native else None
 
-    def row(title, f, bold=False):
-        cells = []
-        for _, target, t in cols:
-            v = f(t, target)
-            cells.append(("**%s**" % v) if bold and v != "—" else v)
-        return "| %s | %s |" % (title, " | ".join(cells))
+    def both(t, key, spec="%.0f"):
+        """'wall (cpu)' of one measurement."""
+        wall = fmt(t.get(key), spec)
+        return wall + (" (%s)" % fmt(t[cpu_key(key)], spec) if cpu_key(key) in t else "")
+
+    def row(title, f):
+        return "| %s | %s |" % (title, " | ".join(f(t, target) for _, target, t in cols))
 
     def met(t, target):
         return "yes" if t["paper_updates_per_s"] >= target else "no"
@@ -60,70 +67,86 @@ def trainer_section(builds):
              "Each column is `dqn_bench` from its own build of this package (only the core and DQN areas, "
              "`-O3 -ffp-contract=off -fno-math-errno`, cmake/dqn_build.cmake) for one target: the compiler's "
              "baseline (what a binary package gets), `-march=x86-64-v3` and `-march=native`; they ran one after "
-             "the other in this `make bench`. Every rate is the best 0.25-s window of its measurement, the closest a "
-             "shared machine gets to an idle core; the load average beside each column says how shared it was.", "",
+             "the other in this `make bench`. Every rate is the best 0.25-s window of its measurement by the wall "
+             "clock — the closest a shared machine gets to an idle core, and the figure the targets are judged on "
+             "— and, in parentheses, the best window by the bench thread's CPU time, which leaves out the time "
+             "other processes held the core (not the caches they left cold). The load average beside each column "
+             "says how shared it was: on an idle machine the two agree.", "",
              "| measurement | %s |" % " | ".join(label for label, _, _ in cols),
              "|---|" + "---|" * len(cols),
              row("Eigen's SIMD", lambda t, _: t["eigen_simd"]),
              row("hand-written kernels", lambda t, _: t["hand_kernels"].replace(",", ", ")),
-             row("`paper` update rule (online-net bootstrap, dense Adam), updates/s",
-                 lambda t, _: fmt(t["paper_updates_per_s"]), bold=True),
-             row("target, updates/s", lambda t, target: "≥ %d" % target),
+             row("**`paper` update rule** (online-net bootstrap, dense Adam), updates/s",
+                 lambda t, _: "**%s**" % both(t, "paper_updates_per_s")),
+             row("target, updates/s (wall clock)", lambda t, target: "≥ %d" % target),
              row("met", met),
              row("`paper` rule on the Eigen twins alone (no kernel), updates/s",
-                 lambda t, _: fmt(t["paper_updates_per_s_eigen_only"])),
+                 lambda t, _: both(t, "paper_updates_per_s_eigen_only")),
              row("`fast` rule at batch 32 (lazy Adam for W1), updates/s",
-                 lambda t, _: fmt(t["fast_rule_batch32_updates_per_s"])),
+                 lambda t, _: both(t, "fast_rule_batch32_updates_per_s")),
              row("`fast` rule at its batch %d, updates/s" % cols[0][2]["fast_batch"],
-                 lambda t, _: fmt(t["fast_updates_per_s"])),
+                 lambda t, _: both(t, "fast_updates_per_s")),
              row("naive dense Eigen update (dense one-hot input, separate s / s' passes), updates/s",
-                 lambda t, _: fmt(t["dense_reference_updates_per_s"])),
+                 lambda t, _: both(t, "dense_reference_updates_per_s")),
              row("Eigen SGEMM on the update's products (W2·H1 of 64 columns, D2·H1ᵀ, W2ᵀ·D2), GFLOP/s",
-                 lambda t, _: fmt(t["sgemm_update_shapes_gflops"], "%.1f")),
-             row("Eigen SGEMM 190×190 · 190×32, GFLOP/s", lambda t, _: fmt(t["sgemm_190x190x32_gflops"], "%.1f")),
+                 lambda t, _: both(t, "sgemm_update_shapes_gflops", "%.1f")),
+             row("Eigen SGEMM 190×190 · 190×32, GFLOP/s", lambda t, _: both(t, "sgemm_190x190x32_gflops", "%.1f")),
              row("`paper` update, effective GFLOP/s (4 products of 190×190×32)",
-                 lambda t, _: fmt(t["paper_update_gflops"], "%.1f")),
+                 lambda t, _: both(t, "paper_update_gflops", "%.1f")),
              row("Eigen-SGEMM bound (those products at Eigen's rate, nothing else), updates/s",
                  lambda t, _: fmt(t["sgemm_update_shapes_gflops"] * 1e9 / (8.0 * 190 * 190 * 32))),
              row("this build's multiply-add peak (Eigen's widest packet, 12 chains), GFLOP/s",
-                 lambda t, _: fmt(t["packet_peak_gflops"], "%.0f")),
+                 lambda t, _: both(t, "packet_peak_gflops")),
              row("`paper` update as a fraction of the machine's FMA peak",
-                 lambda t, _: fmt(100.0 * t["paper_update_gflops"] / machine_peak, "%.0f %%")
+                 lambda t, _: (fmt(100.0 * t["paper_update_gflops"] / machine_peak, "%.0f %%") +
+                               (" (%.0f %%)" % (100.0 * t["paper_update_cpu_gflops"] / machine_peak_cpu)
+                                if machine_peak_cpu and "paper_update_cpu_gflops" in t else ""))
                  if machine_peak else "—"),
-             row("training loop (paper profile, synthetic maze-size map, 3000 episodes), env steps/s",
+             row("training loop (paper profile, synthetic maze-size map, 3000 episodes), env steps/s (wall clock)",
                  lambda t, _: fmt(t["training_loop_env_steps_per_s"])),
-             row("greedy rollout on the hospital, µs per rollout (per step)",
-                 lambda t, _: "%.2f (%.2f)" % (t["rollout"]["us_per_rollout"], t["rollout"]["us_per_step"])
+             row("greedy rollout on the hospital, µs per rollout",
+                 lambda t, _: "%.2f (%.2f)" % (t["rollout"]["us_per_rollout"], t["rollout"]["cpu_us_per_rollout"])
                  if "rollout" in t else "—"),
              row("load average, start – end of this column", lambda t, _: "%.2f – %.2f" % (
                  t["load_average_start"], t["load_average_end"])), ""]
     if machine_peak:
-        lines += ["The machine's FMA peak is the native column's multiply-add peak (%.0f GFLOP/s: AVX-512 FMA on this "
+        lines += ["The machine's FMA peak is the native column's multiply-add peak (%s GFLOP/s: AVX-512 FMA on this "
                   "CPU). It is a virtual machine on a shared host, and this figure has been seen anywhere from ≈ 125 "
                   "to ≈ 220 GFLOP/s within one day; every rate scales with it. The baseline has no FMA instruction: "
-                  "its peak is a 4-lane multiply and add." % machine_peak, ""]
+                  "its peak is a 4-lane multiply and add." % both(native, "packet_peak_gflops"), ""]
 
     if native and native.get("paper_updates_per_s_without_kernel"):
         w = native["paper_updates_per_s_without_kernel"]
-        allk = native["paper_updates_per_s"]
+        wc = native.get("paper_updates_per_cpu_s_without_kernel", {})
+        allk, allc = native["paper_updates_per_s"], native.get("paper_updates_per_cpu_s")
         lines += ["## What each hand-written kernel earns (native build)", "",
                   "A kernel stays only where it beats its Eigen twin in the same build (docs/dqn.md, \"Kernels\"). "
-                  "The `paper` update rate with every kernel, with all but one, and with none, measured in "
-                  "interleaved rounds of the same run; the margin is the rate with every kernel over the rate "
-                  "without that one.", "",
-                  "| kernel | function | without it | margin |", "|---|---|---|---|"]
+                  "The `paper` update rate with every kernel (%s updates/s), with all but one, and with none, "
+                  "measured in interleaved rounds of the same run; the margin is the rate with every kernel over "
+                  "the rate without that one, by the wall clock and (in parentheses) by CPU time." % both(
+                      native, "paper_updates_per_s"), "",
+                  "| kernel | function | without it, updates/s | margin |", "|---|---|---|---|"]
         what = {"affine": "batch forward `Y = b·1ᵀ + W·X`", "weight_grad": "`dW = D·Xᵀ`",
                 "input_grad": "`dX = Wᵀ·D`", "adam": "the Adam sweep"}
+
+        def margin(a, b, ac, bc):
+            out = "%+.0f %%" % (100.0 * (a / b - 1))
+            return out + (" (%+.0f %%)" % (100.0 * (ac / bc - 1)) if ac and bc else "")
         for k in KERNEL_ORDER + [k for k in w if k not in KERNEL_ORDER]:
             if k in w:
-                margin = 100.0 * (allk / w[k] - 1)
-                lines.append("| %s | %s | %.0f updates/s | %+.0f %% |" % (k, what.get(k, ""), w[k], margin))
-        lines.append("| all of them | | %.0f updates/s (Eigen twins alone) | %+.0f %% |" % (
-            native["paper_updates_per_s_eigen_only"], 100.0 * (allk / native["paper_updates_per_s_eigen_only"] - 1)))
+                lines.append("| %s | %s | %.0f%s | %s |" % (
+                    k, what.get(k, ""), w[k], " (%.0f)" % wc[k] if k in wc else "",
+                    margin(allk, w[k], allc, wc.get(k))))
+        lines.append("| all of them | | %s, Eigen twins alone | %s |" % (
+            both(native, "paper_updates_per_s_eigen_only"),
+            margin(allk, native["paper_updates_per_s_eigen_only"], allc,
+                   native.get("paper_updates_per_cpu_s_eigen_only"))))
         r = native.get("rollout")
         if r and "us_per_rollout_eigen" in r:
-            lines.append("| predict | single-sample forward, `Mlp::predict` | %.2f µs per hospital rollout | %+.0f %% |"
-                         % (r["us_per_rollout_eigen"], 100.0 * (r["us_per_rollout_eigen"] / r["us_per_rollout"] - 1)))
+            lines.append("| predict | single-sample forward, `Mlp::predict` | %.2f (%.2f) µs per hospital rollout "
+                         "| %s |" % (r["us_per_rollout_eigen"], r["cpu_us_per_rollout_eigen"],
+                                     margin(r["us_per_rollout_eigen"], r["us_per_rollout"],
+                                            r["cpu_us_per_rollout_eigen"], r["cpu_us_per_rollout"])))
         lines.append("")
 
     with_rollout = [(label, t) for label, _, t in cols if "rollout" in t]
@@ -133,14 +156,17 @@ def trainer_section(builds):
                   "What `plan_route`, `evaluate` and the planner node do per route: `Episode` stepping with "
                   "`DqnAgent::greedy`, one `Mlp::predict` per step, over all %d (start, goal) pairs of the hospital "
                   "with one model (`train --map maps/hospital.yaml --profile fast --seed 0`, h = %d; %d of %d pairs "
-                  "reach their goal, %.2f steps per rollout on average). Best 0.25-s window." % (
-                      r0["pairs"], r0["hidden"], r0["successes"], r0["pairs"], r0["steps_per_rollout"]), "",
-                  "| build | µs per rollout | µs per step | µs per rollout, Eigen twin (no kernel) |",
+                  "reach their goal, %.2f steps per rollout on average). Best 0.25-s window by the wall clock (by "
+                  "CPU time)." % (r0["pairs"], r0["hidden"], r0["successes"], r0["pairs"], r0["steps_per_rollout"]),
+                  "", "| build | µs per rollout | µs per step | µs per rollout, Eigen twin (no kernel) |",
                   "|---|---|---|---|"]
         for label, t in with_rollout:
             r = t["rollout"]
-            lines.append("| %s | %.2f | %.2f | %s |" % (label, r["us_per_rollout"], r["us_per_step"],
-                                                        fmt(r.get("us_per_rollout_eigen"), "%.2f")))
+            eig = "—"
+            if "us_per_rollout_eigen" in r:
+                eig = "%.2f (%.2f)" % (r["us_per_rollout_eigen"], r["cpu_us_per_rollout_eigen"])
+            lines.append("| %s | %.2f (%.2f) | %.2f | %s |" % (label, r["us_per_rollout"], r["cpu_us_per_rollout"],
+                                                               r["us_per_step"], eig))
         lines.append("")
     return lines
 
@@ -210,10 +236,11 @@ def main():
     for name, label, target in BUILDS:
         if name in builds:
             b = builds[name]
-            md.append("| %s build: ≥ %d updates/s, 126→190→190→4, batch 32, one core (paper rule, best window%s) "
-                      "| %.0f | %s |" % (label, target, ", idle machine" if name == "native" else "",
-                                         b["paper_updates_per_s"],
-                                         "yes" if b["paper_updates_per_s"] >= target else "no"))
+            md.append("| %s build: ≥ %d updates/s, 126→190→190→4, batch 32, one core (paper rule, best window by "
+                      "the wall clock%s) | %.0f (by CPU time %.0f) | %s |" % (
+                          label, target, ", idle machine" if name == "native" else "", b["paper_updates_per_s"],
+                          b.get("paper_updates_per_cpu_s", float("nan")),
+                          "yes" if b["paper_updates_per_s"] >= target else "no"))
     if cli_rates:
         verdict = "yes" if cli_median >= 8000 else "no"
         md.append("| ≥ 8000 env steps/s of a paper-profile `train` run on the maze (median of %d; min, max) "

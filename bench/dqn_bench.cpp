@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -31,23 +32,40 @@ double since(Clock::time_point t0)
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-// Best rate (calls/s) of `step` over 0.25-s windows within `seconds`: on a shared machine the best window is the
-// closest to an idle core. `step` runs `per_call` units of work per call.
-template <typename F>
-double bestRate(double seconds, F step, double per_call = 1.0)
+double threadCpuSeconds()
 {
-  double best = 0.0;
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+// Rates (units/s) of `step` over 0.25-s windows within `seconds`: `wall` is the best window by the clock, the
+// closest a shared machine gets to an idle core; `cpu` the best window by this thread's CPU time, which leaves out
+// the time other processes held the core (not the caches they left cold). `step` does `per_call` units per call.
+struct Rate
+{
+  double wall = 0.0, cpu = 0.0;
+};
+
+template <typename F>
+Rate bestRate(double seconds, F step, double per_call = 1.0)
+{
+  Rate best;
   const auto t0 = Clock::now();
   do
   {
     int64_t n = 0;
     const auto w0 = Clock::now();
+    const double c0 = threadCpuSeconds();
     while (since(w0) < 0.25)
     {
       step();
       ++n;
     }
-    best = std::max(best, n * per_call / since(w0));
+    const double wall = since(w0), cpu = threadCpuSeconds() - c0;
+    best.wall = std::max(best.wall, n * per_call / wall);
+    if (cpu > 0.0)
+      best.cpu = std::max(best.cpu, n * per_call / cpu);
   } while (since(t0) < seconds);
   return best;
 }
@@ -109,7 +127,7 @@ std::unique_ptr<DqnAgent> filledAgent(const NavMdp& mdp, DqnConfig c, Rng& rng)
   return agent;
 }
 
-double updateRate(const NavMdp& mdp, const DqnConfig& c, double seconds)
+Rate updateRate(const NavMdp& mdp, const DqnConfig& c, double seconds)
 {
   Rng rng(7);
   auto agent = filledAgent(mdp, c, rng);
@@ -121,21 +139,23 @@ double updateRate(const NavMdp& mdp, const DqnConfig& c, double seconds)
 
 // Paper-rule updates/s under each kernel setting, measured in interleaved rounds so that a change in the machine's
 // load hits every setting alike. Returns one rate per setting.
-std::vector<double> updateRates(const NavMdp& mdp, const DqnConfig& c, const std::vector<unsigned>& settings,
-                                double seconds)
+std::vector<Rate> updateRates(const NavMdp& mdp, const DqnConfig& c, const std::vector<unsigned>& settings,
+                              double seconds)
 {
   Rng rng(7);
   auto agent = filledAgent(mdp, c, rng);
-  std::vector<double> best(settings.size(), 0.0);
+  std::vector<Rate> best(settings.size());
   const int rounds = 4;
   for (int r = 0; r < rounds; ++r)
     for (size_t i = 0; i < settings.size(); ++i)
     {
       setHandKernels(settings[i]);
-      best[i] = std::max(best[i], bestRate(seconds / rounds, [&]() {
-                           for (int k = 0; k < 50; ++k)
-                             agent->update(rng);
-                         }, 50));
+      const Rate one = bestRate(seconds / rounds, [&]() {
+        for (int k = 0; k < 50; ++k)
+          agent->update(rng);
+      }, 50);
+      best[i].wall = std::max(best[i].wall, one.wall);
+      best[i].cpu = std::max(best[i].cpu, one.cpu);
     }
   setHandKernels(compiledHandKernels());
   return best;
@@ -143,7 +163,7 @@ std::vector<double> updateRates(const NavMdp& mdp, const DqnConfig& c, const std
 
 // A dense-input update done the obvious way (what the "naive dense Eigen" figure refers to), with the same
 // flags: dense one-hot inputs, dense first layer forward and backward, separate s and s' passes, dense Adam.
-double denseReferenceRate(int n, int h, int B, double seconds)
+Rate denseReferenceRate(int n, int h, int B, double seconds)
 {
   using M = Eigen::MatrixXf;
   M W1 = M::Random(h, n), W2 = M::Random(h, h), W3 = M::Random(4, h);
@@ -184,7 +204,7 @@ double denseReferenceRate(int n, int h, int B, double seconds)
 
 // Eigen's SGEMM rate, GFLOP/s, for the products of one paper update on the h = 190, batch B network: the forward of
 // 2B columns W2·H1, dW2 = D2·H1ᵀ and D1 = W2ᵀ·D2; and for the single shape h×h · h×B.
-void sgemmRates(int h, int B, double seconds, double& update_shapes, double& square)
+void sgemmRates(int h, int B, double seconds, Rate& update_shapes, Rate& square)
 {
   using M = Eigen::MatrixXf;
   M W2 = M::Random(h, h), H1 = M::Random(h, 2 * B), H2(h, 2 * B), D2 = M::Random(h, B), G(h, h), D1(h, B);
@@ -206,7 +226,7 @@ void sgemmRates(int h, int B, double seconds, double& update_shapes, double& squ
 // multiply-add (one fused instruction where the build has FMA; a multiply and an add in the x86-64 baseline). In
 // the native build of an AVX-512 machine this is the machine's FMA peak. On a shared virtual machine it moves with
 // the host's load and clock, so the report prints it beside the rates it explains.
-__attribute__((noinline)) double packetPeakGflops(double seconds)
+__attribute__((noinline)) Rate packetPeakGflops(double seconds)
 {
   using Eigen::internal::pmadd;
   using Eigen::internal::pset1;
@@ -219,7 +239,7 @@ __attribute__((noinline)) double packetPeakGflops(double seconds)
          a9 = pset1<Packet>(1.009f), a10 = pset1<Packet>(1.010f), a11 = pset1<Packet>(1.011f);
   const Packet x = pset1<Packet>(0.9999999f), y = pset1<Packet>(1e-9f);
   const int64_t n = 2000000;
-  const double rate = bestRate(seconds, [&]() {
+  const Rate rate = bestRate(seconds, [&]() {
     for (int64_t k = 0; k < n; ++k)
     {
       a0 = pmadd(a0, x, y);
@@ -241,7 +261,7 @@ __attribute__((noinline)) double packetPeakGflops(double seconds)
     }
   }, 2.0 * kLanes * 12 * n / 1e9);
   const float sink = Eigen::internal::predux(a0) + Eigen::internal::predux(a11);
-  return sink == 12345.f ? -rate : rate;  // keeps the chains alive without a barrier
+  return sink == 12345.f ? Rate{} : rate;  // keeps the chains alive without a barrier
 }
 
 double envStepRate(const NavMdp& mdp, const DqnConfig& base, double& updates_per_s, int episodes)
@@ -304,10 +324,12 @@ std::string rolloutJson(const std::string& map_path, const std::string& model_pa
   for (unsigned setting : {compiled, 0u})
   {
     setHandKernels(setting);
-    const double rollouts_per_s = bestRate(seconds, all, static_cast<double>(pairs.size()));
+    const Rate rollouts_per_s = bestRate(seconds, all, static_cast<double>(pairs.size()));
     const std::string suffix = setting == compiled ? "" : "_eigen";
-    j.add("us_per_rollout" + suffix, 1e6 / rollouts_per_s)
-        .add("us_per_step" + suffix, 1e6 / rollouts_per_s / (static_cast<double>(steps) / pairs.size()));
+    const double steps_per_rollout = static_cast<double>(steps) / pairs.size();
+    j.add("us_per_rollout" + suffix, 1e6 / rollouts_per_s.wall)
+        .add("us_per_step" + suffix, 1e6 / rollouts_per_s.wall / steps_per_rollout)
+        .add("cpu_us_per_rollout" + suffix, 1e6 / rollouts_per_s.cpu);
     if (compiled == 0)
       break;
   }
@@ -345,12 +367,12 @@ int main(int argc, char** argv)
   }
   const TopoMap map = TopoMap::fromYaml(syntheticMap(107, 18, 11), "synthetic maze-size map");
   const NavMdp mdp(map);
-  DqnConfig paper = paperProfile(map);
-  paper.hidden = 190;
-  DqnConfig fast = fastProfile(map);
-  fast.hidden = 190;
-  DqnConfig fast32 = fast;
-  fast32.batch_size = 32;
+  DqnConfig paper_config = paperProfile(map);
+  paper_config.hidden = 190;
+  DqnConfig fast_config = fastProfile(map);
+  fast_config.hidden = 190;
+  DqnConfig fast32_config = fast_config;
+  fast32_config.batch_size = 32;
 
   // Paper rule: every compiled kernel, none (Eigen), and every kernel an update uses but one, in interleaved rounds
   // (predict's kernel serves action selection and the planner; the rollout below measures it).
@@ -367,24 +389,29 @@ int main(int argc, char** argv)
         settings.push_back(compiled & ~bit);
       }
   }
-  const std::vector<double> paper_rates = updateRates(mdp, paper, settings, seconds * (compiled ? 3.0 : 1.0));
-  const double paper_rate = paper_rates[0];
-  const double fast32_rate = updateRate(mdp, fast32, seconds);
-  const double fast_rate = updateRate(mdp, fast, seconds);
-  double sgemm_update = 0.0, sgemm_square = 0.0;
+  const std::vector<Rate> paper = updateRates(mdp, paper_config, settings, seconds * 3.0);
+  const Rate fast32 = updateRate(mdp, fast32_config, seconds);
+  const Rate fast = updateRate(mdp, fast_config, seconds);
+  Rate sgemm_update, sgemm_square;
   sgemmRates(190, 32, seconds, sgemm_update, sgemm_square);
-  const double dense = denseReferenceRate(mdp.inputSize(), 190, 32, seconds);
-  const double peak = packetPeakGflops(seconds / 2);
+  const Rate dense = denseReferenceRate(mdp.inputSize(), 190, 32, seconds);
+  const Rate peak = packetPeakGflops(seconds);
   double loop_updates = 0.0;
-  const double env = envStepRate(mdp, paper, loop_updates, 3000);
+  const double env = envStepRate(mdp, paper_config, loop_updates, 3000);
   // Flops of one paper update: 4 products of h×h×B (forward s and s', backward dW2 and dH1) dominate.
   const double flops_per_update = 4.0 * 2.0 * 190 * 190 * 32;
 
   const std::string rollout = rollout_map.empty() ? "" : rolloutJson(rollout_map, rollout_model, seconds);
 
-  JsonObject margins;
+  JsonObject without_wall, without_cpu;
   for (size_t i = 0; i < single_bits.size(); ++i)
-    margins.add(handKernelNames(single_bits[i]), paper_rates[2 + i]);
+  {
+    without_wall.add(handKernelNames(single_bits[i]), paper[2 + i].wall);
+    without_cpu.add(handKernelNames(single_bits[i]), paper[2 + i].cpu);
+  }
+  const Rate eigen_only = compiled ? paper[1] : paper[0];
+  // Each rate twice: `..._per_s` by the wall clock (the figure the targets are judged on), `..._per_cpu_s` by this
+  // thread's CPU time (robust to other processes sharing the core).
   JsonObject j;
   j.add("build", dqnBuildDescription())
       .add("hand_kernels", handKernelNames(compiled))
@@ -393,17 +420,27 @@ int main(int argc, char** argv)
       .add("states", map.numStates())
       .add("goals", map.numGoals())
       .add("batch", 32)
-      .add("paper_updates_per_s", paper_rate)
-      .add("paper_updates_per_s_eigen_only", compiled ? paper_rates[1] : paper_rate)
-      .raw("paper_updates_per_s_without_kernel", margins.str())
-      .add("fast_rule_batch32_updates_per_s", fast32_rate)
-      .add("fast_updates_per_s", fast_rate)
-      .add("fast_batch", fast.batch_size)
-      .add("dense_reference_updates_per_s", dense)
-      .add("sgemm_update_shapes_gflops", sgemm_update)
-      .add("sgemm_190x190x32_gflops", sgemm_square)
-      .add("packet_peak_gflops", peak)
-      .add("paper_update_gflops", paper_rate * flops_per_update / 1e9)
+      .add("paper_updates_per_s", paper[0].wall)
+      .add("paper_updates_per_cpu_s", paper[0].cpu)
+      .add("paper_updates_per_s_eigen_only", eigen_only.wall)
+      .add("paper_updates_per_cpu_s_eigen_only", eigen_only.cpu)
+      .raw("paper_updates_per_s_without_kernel", without_wall.str())
+      .raw("paper_updates_per_cpu_s_without_kernel", without_cpu.str())
+      .add("fast_rule_batch32_updates_per_s", fast32.wall)
+      .add("fast_rule_batch32_updates_per_cpu_s", fast32.cpu)
+      .add("fast_updates_per_s", fast.wall)
+      .add("fast_updates_per_cpu_s", fast.cpu)
+      .add("fast_batch", fast_config.batch_size)
+      .add("dense_reference_updates_per_s", dense.wall)
+      .add("dense_reference_updates_per_cpu_s", dense.cpu)
+      .add("sgemm_update_shapes_gflops", sgemm_update.wall)
+      .add("sgemm_update_shapes_cpu_gflops", sgemm_update.cpu)
+      .add("sgemm_190x190x32_gflops", sgemm_square.wall)
+      .add("sgemm_190x190x32_cpu_gflops", sgemm_square.cpu)
+      .add("packet_peak_gflops", peak.wall)
+      .add("packet_peak_cpu_gflops", peak.cpu)
+      .add("paper_update_gflops", paper[0].wall * flops_per_update / 1e9)
+      .add("paper_update_cpu_gflops", paper[0].cpu * flops_per_update / 1e9)
       .add("training_loop_env_steps_per_s", env)
       .add("training_loop_updates_per_s", loop_updates)
       .add("load_average_start", load_start)
