@@ -98,9 +98,16 @@ void inputGrad(MatrixMap DX, const ConstMatrixMap& W, const ConstMatrixMap& D, F
 #if LN_HAND_KERNELS
   if (kernel(kKernelInputGrad))
   {
-    // The kernel reads its left operand by columns, so it computes DXᵀ = Dᵀ·W from Dᵀ and transposes the result:
-    // W is read in place (a copy of Wᵀ would cost as much as the product), every entry is the same FMA sequence.
+    // The kernel reads its left operand by columns, so it needs Wᵀ as a matrix, or computes DXᵀ = Dᵀ·W from Dᵀ
+    // and transposes the result; it copies whichever is less (Wᵀ for the 4-row W3, Dᵀ and DXᵀ for W2). Either way
+    // every entry is the same FMA sequence (fma(a, b, c) = fma(b, a, c)).
     const int rows = static_cast<int>(D.rows()), cols = static_cast<int>(D.cols()), n = static_cast<int>(W.cols());
+    if (W.size() <= D.size() + DX.size())
+    {
+      scratch.resize(ld(W.size()));
+      kernels::transpose(W.data(), rows, n, scratch.data());
+      return kernels::gemm(scratch.data(), ld(n), n, nullptr, D.data(), 1, ld(rows), rows, cols, DX.data(), ld(n));
+    }
     scratch.resize(ld(D.size()) + ld(DX.size()));
     float* dt = scratch.data();
     float* dxt = dt + D.size();
@@ -135,7 +142,8 @@ inline void maskInactive(MatrixMap x, const ConstMatrixMap& a)
   x = (a.array() > 0.f).select(x.array(), 0.f).matrix();
 }
 
-// First layer of one sample: out = ReLU((W1[:, hot0] + W1[:, hot1]) + b1), hot1 < 0 for a single one-hot block.
+// First layer of one sample before its ReLU: out = (W1[:, hot0] + W1[:, hot1]) + b1, hot1 < 0 for a single
+// one-hot block. (The ReLU runs once over the whole batch: one pass over contiguous memory, not one per column.)
 template <typename Out>
 inline void firstLayer(const ParamMaps& net, int hot0, int hot1, Out&& out)
 {
@@ -143,7 +151,6 @@ inline void firstLayer(const ParamMaps& net, int hot0, int hot1, Out&& out)
     out = (net.w1.col(hot0) + net.w1.col(hot1)) + net.b1;
   else
     out = net.w1.col(hot0) + net.b1;
-  relu(std::forward<Out>(out));
 }
 }  // namespace
 
@@ -225,6 +232,7 @@ void Mlp::predict(int hot0, int hot1, float* q) const
   ws.p2.resize(static_cast<size_t>(h));
   VectorMap a1(ws.p1.data(), h), a2(ws.p2.data(), h);
   firstLayer(net, hot0, hot1, a1);
+  relu(a1);
   predictAffine(a2, net.w2, net.b2, ConstVectorMap(a1.data(), h));
   relu(a2);
   predictAffine(VectorMap(q, shape_.outputs), net.w3, net.b3, ConstVectorMap(a2.data(), h));
@@ -246,6 +254,7 @@ void Mlp::forward(const int* hot0, const int* hot1, int batch, float* q)
   MatrixMap h1(ws.h1.data(), h, batch), h2(ws.h2.data(), h, batch);
   for (int b = 0; b < batch; ++b)
     firstLayer(net, hot0[b], hot1 ? hot1[b] : -1, h1.col(b));
+  relu(h1);
   affine(h2, net.w2, net.b2, ConstMatrixMap(h1.data(), h, batch));
   relu(h2);
   affine(MatrixMap(q, shape_.outputs, batch), net.w3, net.b3, ConstMatrixMap(h2.data(), h, batch));

@@ -23,17 +23,27 @@ inline __mmask16 laneMask(int n)
                  : n <= 0 ? static_cast<__mmask16>(0) : static_cast<__mmask16>((1u << n) - 1u);
 }
 
+// What gemm() knows at compile time about B's strides, so that the address arithmetic folds (the network calls it
+// with bk = 1 or bn = 1, and with or without an initial column); the FMAs are the same either way.
+enum Unit
+{
+  kNoUnitStride,
+  kUnitBk,  // bk == 1: B is read down its columns
+  kUnitBn,  // bn == 1: B is read transposed
+};
+
 // One register tile: rows [0, 16·NV) (lanes beyond `mk` masked off) × NC columns, NV·NC accumulators. Each loaded
 // vector of A serves NC columns; the operands stay in L1/L2 (A ≤ 190 × 190 floats), so no packing is needed.
-template <int NV, int NC>
-inline void gemmTile(const float* A, size_t lda, const __mmask16* mk, const float* init, const float* B, size_t bk,
-                     size_t bn, int K, float* C, size_t ldc)
+template <int NV, int NC, Unit U, bool HasInit>
+inline void gemmTile(const float* A, size_t lda, const __mmask16* mk, const float* init, const float* B,
+                     size_t bk_runtime, size_t bn_runtime, int K, float* C, size_t ldc)
 {
+  const size_t bk = U == kUnitBk ? 1 : bk_runtime, bn = U == kUnitBn ? 1 : bn_runtime;
   __m512 acc[NC][NV];
 #pragma GCC unroll 4
   for (int v = 0; v < NV; ++v)
   {
-    const __m512 s = init ? _mm512_maskz_loadu_ps(mk[v], init + 16 * v) : _mm512_setzero_ps();
+    const __m512 s = HasInit ? _mm512_maskz_loadu_ps(mk[v], init + 16 * v) : _mm512_setzero_ps();
 #pragma GCC unroll 8
     for (int c = 0; c < NC; ++c)
       acc[c][v] = s;
@@ -64,34 +74,49 @@ inline void gemmTile(const float* A, size_t lda, const __mmask16* mk, const floa
 
 constexpr int kTileCols = 8;
 
-template <int NV>
+template <int NV, Unit U, bool HasInit>
 void gemmRowBlock(const float* A, size_t lda, const __mmask16* mk, const float* init, const float* B, size_t bk,
                   size_t bn, int K, int N, float* C, size_t ldc)
 {
   int n = 0;
   for (; n + kTileCols <= N; n += kTileCols)
-    gemmTile<NV, kTileCols>(A, lda, mk, init, B + static_cast<size_t>(n) * bn, bk, bn, K,
-                            C + static_cast<size_t>(n) * ldc, ldc);
+    gemmTile<NV, kTileCols, U, HasInit>(A, lda, mk, init, B + static_cast<size_t>(n) * bn, bk, bn, K,
+                                        C + static_cast<size_t>(n) * ldc, ldc);
   const float* Bn = B + static_cast<size_t>(n) * bn;
   float* Cn = C + static_cast<size_t>(n) * ldc;
   switch (N - n)
   {
     case 7:
-      return gemmTile<NV, 7>(A, lda, mk, init, Bn, bk, bn, K, Cn, ldc);
+      return gemmTile<NV, 7, U, HasInit>(A, lda, mk, init, Bn, bk, bn, K, Cn, ldc);
     case 6:
-      return gemmTile<NV, 6>(A, lda, mk, init, Bn, bk, bn, K, Cn, ldc);
+      return gemmTile<NV, 6, U, HasInit>(A, lda, mk, init, Bn, bk, bn, K, Cn, ldc);
     case 5:
-      return gemmTile<NV, 5>(A, lda, mk, init, Bn, bk, bn, K, Cn, ldc);
+      return gemmTile<NV, 5, U, HasInit>(A, lda, mk, init, Bn, bk, bn, K, Cn, ldc);
     case 4:
-      return gemmTile<NV, 4>(A, lda, mk, init, Bn, bk, bn, K, Cn, ldc);
+      return gemmTile<NV, 4, U, HasInit>(A, lda, mk, init, Bn, bk, bn, K, Cn, ldc);
     case 3:
-      return gemmTile<NV, 3>(A, lda, mk, init, Bn, bk, bn, K, Cn, ldc);
+      return gemmTile<NV, 3, U, HasInit>(A, lda, mk, init, Bn, bk, bn, K, Cn, ldc);
     case 2:
-      return gemmTile<NV, 2>(A, lda, mk, init, Bn, bk, bn, K, Cn, ldc);
+      return gemmTile<NV, 2, U, HasInit>(A, lda, mk, init, Bn, bk, bn, K, Cn, ldc);
     case 1:
-      return gemmTile<NV, 1>(A, lda, mk, init, Bn, bk, bn, K, Cn, ldc);
+      return gemmTile<NV, 1, U, HasInit>(A, lda, mk, init, Bn, bk, bn, K, Cn, ldc);
     default:
       return;
+  }
+}
+template <Unit U, bool HasInit>
+void gemmRows(const float* A, size_t lda, int M, const float* init, const float* B, size_t bk, size_t bn, int K,
+              int N, float* C, size_t ldc)
+{
+  for (int r0 = 0; r0 < M; r0 += 32)
+  {
+    const int nr = std::min(32, M - r0);
+    const __mmask16 mk[2] = {laneMask(nr), laneMask(nr - 16)};
+    const float* ib = HasInit ? init + r0 : nullptr;
+    if (nr > 16)
+      gemmRowBlock<2, U, HasInit>(A + r0, lda, mk, ib, B, bk, bn, K, N, C + r0, ldc);
+    else
+      gemmRowBlock<1, U, HasInit>(A + r0, lda, mk, ib, B, bk, bn, K, N, C + r0, ldc);
   }
 }
 }  // namespace
@@ -99,16 +124,14 @@ void gemmRowBlock(const float* A, size_t lda, const __mmask16* mk, const float* 
 void gemm(const float* A, size_t lda, int M, const float* init, const float* B, size_t bk, size_t bn, int K, int N,
           float* C, size_t ldc)
 {
-  for (int r0 = 0; r0 < M; r0 += 32)
-  {
-    const int nr = std::min(32, M - r0);
-    const __mmask16 mk[2] = {laneMask(nr), laneMask(nr - 16)};
-    const float* ib = init ? init + r0 : nullptr;
-    if (nr > 16)
-      gemmRowBlock<2>(A + r0, lda, mk, ib, B, bk, bn, K, N, C + r0, ldc);
-    else
-      gemmRowBlock<1>(A + r0, lda, mk, ib, B, bk, bn, K, N, C + r0, ldc);
-  }
+  if (init)
+    return bk == 1 ? gemmRows<kUnitBk, true>(A, lda, M, init, B, bk, bn, K, N, C, ldc)
+                   : gemmRows<kNoUnitStride, true>(A, lda, M, init, B, bk, bn, K, N, C, ldc);
+  if (bk == 1)
+    return gemmRows<kUnitBk, false>(A, lda, M, init, B, bk, bn, K, N, C, ldc);
+  if (bn == 1)
+    return gemmRows<kUnitBn, false>(A, lda, M, init, B, bk, bn, K, N, C, ldc);
+  gemmRows<kNoUnitStride, false>(A, lda, M, init, B, bk, bn, K, N, C, ldc);
 }
 
 namespace
