@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <thread>
 #include <vector>
 
 #include "lifelong_nav/exceptions.h"
@@ -407,6 +408,39 @@ TEST(Mlp, KernelsOffCompilesNoHandKernel)
   EXPECT_EQ(handKernelNames(compiledHandKernels()), "none");
 }
 #endif
+
+TEST_P(MlpBothWays, PredictFromSeveralThreadsAtOnce)
+{
+  // The planner node serves routes while a training thread reads the same model: concurrent predict() calls on
+  // one network must each give the serial answer.
+  Mlp net(MlpShape{126, 190, 4});
+  Rng rng(8);
+  initializeWithBiases(net, rng, 0.1);
+  const int n = 3000;
+  std::vector<int> h0(n), h1(n);
+  for (int i = 0; i < n; ++i)
+  {
+    h0[static_cast<size_t>(i)] = static_cast<int>(rng.below(108));
+    h1[static_cast<size_t>(i)] = 108 + static_cast<int>(rng.below(18));
+  }
+  std::vector<float> serial(4 * static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i)
+    net.predict(h0[static_cast<size_t>(i)], h1[static_cast<size_t>(i)], serial.data() + 4 * i);
+  std::vector<std::vector<float>> out(4, std::vector<float>(serial.size()));
+  std::vector<std::thread> threads;
+  for (size_t t = 0; t < out.size(); ++t)
+    threads.emplace_back([&, t]() {
+      for (int k = 0; k < n; ++k)
+      {
+        const int i = static_cast<int>((static_cast<size_t>(k) * 7 + t * 1001) % static_cast<size_t>(n));
+        net.predict(h0[static_cast<size_t>(i)], h1[static_cast<size_t>(i)], out[t].data() + 4 * i);
+      }
+    });
+  for (std::thread& th : threads)
+    th.join();
+  for (size_t t = 0; t < out.size(); ++t)
+    EXPECT_EQ(out[t], serial) << "thread " << t;
+}
 
 TEST(Mlp, CopyKeepsWeightsButNotGradients)
 {

@@ -79,7 +79,8 @@ public:
     return touched_;
   }
 
-  /// Q-values of one input; hot1 < 0 means a single one-hot block. `q` receives outputs() values.
+  /// Q-values of one input; hot1 < 0 means a single one-hot block. `q` receives outputs() values. Safe to call
+  /// from several threads at once on one network (it writes nothing but `q`).
   void predict(int hot0, int hot1, float* q) const;
 
   /// Forward a batch and keep the activations for backward(). hot1 may be null (single one-hot input).

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "lifelong_nav/exceptions.h"
 #include "lifelong_nav/kernels.h"
@@ -174,7 +175,6 @@ struct Mlp::Workspace
   FloatBuffer d2, d1;  // dL/d(pre-activation) of the second and first hidden layer, hidden × batch
   FloatBuffer scratch;
   int batch = 0;
-  mutable FloatBuffer p1, p2;  // single-sample predict()
 };
 
 Mlp::Mlp(const MlpShape& shape) : shape_(shape), layout_(shape), ws_(new Workspace)
@@ -225,12 +225,20 @@ void Mlp::initialize(Rng& rng)
 
 void Mlp::predict(int hot0, int hot1, float* q) const
 {
+  // Scratch on the stack, not in the workspace, so that threads may share one network for inference (the planner
+  // node serves routes while a training thread reads the same model).
   const int h = shape_.hidden;
+  constexpr int kStackHidden = 512;
+  float stack[2 * kStackHidden];
+  std::vector<float> heap;
+  float* scratch = stack;
+  if (h > kStackHidden)
+  {
+    heap.resize(2 * static_cast<size_t>(h));
+    scratch = heap.data();
+  }
   const ParamMaps net(params_.data(), shape_, layout_);
-  Workspace& ws = *ws_;
-  ws.p1.resize(static_cast<size_t>(h));
-  ws.p2.resize(static_cast<size_t>(h));
-  VectorMap a1(ws.p1.data(), h), a2(ws.p2.data(), h);
+  VectorMap a1(scratch, h), a2(scratch + h, h);
   firstLayer(net, hot0, hot1, a1);
   relu(a1);
   predictAffine(a2, net.w2, net.b2, ConstVectorMap(a1.data(), h));
