@@ -60,7 +60,8 @@ if(LN_DQN_EIGEN_ONLY_TESTS)
                -DCATKIN_DEVEL_PREFIX=${LN_EIGEN_ONLY_DIR}/devel -DLN_AREAS=core|dqn -DLN_DQN_MARCH=
                -DLN_DQN_NATIVE=OFF -DLN_DQN_KERNELS=OFF -DLN_DQN_EIGEN_ONLY_TESTS=OFF -DBUILD_SHARED_LIBS=OFF
     BUILD_COMMAND ${CMAKE_COMMAND} --build ${LN_EIGEN_ONLY_DIR} --target lifelong_nav_mlp_test lifelong_nav_adam_test
-    INSTALL_COMMAND ${CMAKE_COMMAND} -E copy ${LN_EIGEN_ONLY_DIR}/gtest/mlp_test ${LN_GTEST_DIR}/mlp_test_eigen_only
+    INSTALL_COMMAND ${CMAKE_COMMAND} -E make_directory ${LN_GTEST_DIR}
+            COMMAND ${CMAKE_COMMAND} -E copy ${LN_EIGEN_ONLY_DIR}/gtest/mlp_test ${LN_GTEST_DIR}/mlp_test_eigen_only
             COMMAND ${CMAKE_COMMAND} -E copy ${LN_EIGEN_ONLY_DIR}/gtest/adam_test ${LN_GTEST_DIR}/adam_test_eigen_only
     BUILD_ALWAYS ON
     USES_TERMINAL_BUILD OFF)
