@@ -64,5 +64,5 @@ if(LN_DQN_EIGEN_ONLY_TESTS)
             COMMAND ${CMAKE_COMMAND} -E copy ${LN_EIGEN_ONLY_DIR}/gtest/mlp_test ${LN_GTEST_DIR}/mlp_test_eigen_only
             COMMAND ${CMAKE_COMMAND} -E copy ${LN_EIGEN_ONLY_DIR}/gtest/adam_test ${LN_GTEST_DIR}/adam_test_eigen_only
     BUILD_ALWAYS ON
-    USES_TERMINAL_BUILD OFF)
+    LOG_CONFIGURE ON LOG_BUILD ON LOG_INSTALL ON LOG_OUTPUT_ON_FAILURE ON)
 endif()
