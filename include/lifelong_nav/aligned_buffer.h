@@ -1,8 +1,9 @@
 /// @file aligned_buffer.h
 /// A float vector whose storage is 64-byte aligned. The network keeps its parameters and scratch in these: with
-/// malloc's varying alignment, kernels that peel a different number of leading elements per alignment (Eigen's,
-/// used by an earlier version) round differently, so two runs with the same seed could differ. The current
-/// kernels round the same at any alignment; the alignment is kept for speed.
+/// malloc's varying alignment, loops that peel a different number of leading elements per alignment (the Eigen
+/// reductions of an earlier version) round differently, so two runs with the same seed could differ. Neither the
+/// kernels nor the Eigen expressions of the network now depend on alignment (docs/dqn.md, "Determinism"); the
+/// alignment is kept for speed and for fixed offsets of every block.
 #pragma once
 
 #include <cstddef>

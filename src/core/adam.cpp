@@ -17,10 +17,10 @@ Adam::Adam(size_t num_params, const AdamConfig& config) : config_(config), m_(nu
 // two scalars, so the update is a plain element-wise sweep. The rule is the same for every element, so a dense
 // and a lazy step on the same column agree exactly and a seeded run is reproducible.
 //
-// Eigen twin: IEEE square root and division, in blocks of kAdamBlock elements so that the three statements of a
-// block (m, v, θ) find their operands in L1. The AVX-512 kernel (nn_kernels.h) takes both from the hardware
-// estimates refined by one Newton step, within a few ulp: the two IEEE operations share one divider and were a
-// fifth of a paper-profile update.
+// Eigen twin: Eigen's square root (with EIGEN_FAST_MATH, Eigen 3.4's default, a hardware estimate refined by a
+// Newton step) and an IEEE division, in blocks of kAdamBlock elements so that the three statements of a block
+// (m, v, θ) find their operands in L1. The AVX-512 kernel (nn_kernels.h) takes the division from a refined
+// estimate too: IEEE square root and division share one divider and were a fifth of a paper-profile update.
 void Adam::update(float* params, const float* grads, size_t begin, size_t end, float step_size, float inv_sqrt_c2)
 {
   const float b1 = static_cast<float>(config_.beta1), b2 = static_cast<float>(config_.beta2);
