@@ -1,34 +1,16 @@
 # DQN trainer (ROS-free): network, Adam, replay, agent + training loop, profiles, model files;
 # the train/evaluate tools, their tests and the trainer benchmark.
 #
-# Build flags: the trainer's speed is the point of this library, so its own sources are compiled with -O3 and,
-# unless LN_DQN_NATIVE=OFF, -march=native (AVX-512 kernels where the CPU has it, src/core/mlp.cpp and adam.cpp).
-# Results are deterministic for a given seed and build. The network's products are fixed FMA sequences, the same
-# on any CPU with FMA; Adam's AVX-512 path refines hardware estimates of sqrt and 1/x, so an AVX-512 build and
-# an AVX2 build round Adam differently. -ffp-contract=off keeps the compiler from fusing anything the source did
-# not; -fno-math-errno lets sqrt vectorise; no -ffast-math. The library itself uses no Eigen (the benchmark's
-# dense reference does); -Bsymbolic keeps the library's native-flag inline code from being interposed.
+# Build flags and options (LN_DQN_MARCH, LN_DQN_NATIVE, LN_DQN_KERNELS) live in cmake/dqn_build.cmake, shared with
+# the standalone build of cmake/dqn_standalone/. The default is the compiler's baseline (safe to copy to another
+# machine); the Makefile's own build opts in to -march=native. Results are deterministic for a given seed and build.
 ln_area(core)
-option(LN_DQN_NATIVE "Compile the DQN trainer with -march=native" ON)
+include(${CMAKE_CURRENT_LIST_DIR}/dqn_build.cmake)
 
-add_library(lifelong_nav_dqn
-  src/core/mlp.cpp
-  src/core/adam.cpp
-  src/core/replay_buffer.cpp
-  src/core/dqn.cpp
-  src/core/profiles.cpp
-  src/core/model_file.cpp
-  src/core/planner.cpp
-  src/core/training_log.cpp
-  src/core/training.cpp
-  src/core/training_memory.cpp)
+add_library(lifelong_nav_dqn ${LN_DQN_SOURCES})
 target_link_libraries(lifelong_nav_dqn PUBLIC lifelong_nav_core)
 target_include_directories(lifelong_nav_dqn PUBLIC include)
-set(LN_DQN_FLAGS -O3 -ffp-contract=off -fno-math-errno -DEIGEN_NO_DEBUG -Wno-maybe-uninitialized)  # GCC 12 false positives in AVX-512 intrinsics
-if(LN_DQN_NATIVE)
-  list(APPEND LN_DQN_FLAGS -march=native)
-endif()
-target_compile_options(lifelong_nav_dqn PRIVATE ${LN_DQN_FLAGS})
+ln_dqn_compile(lifelong_nav_dqn)
 target_link_options(lifelong_nav_dqn PRIVATE -Wl,-Bsymbolic)
 set_target_properties(lifelong_nav_dqn PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
@@ -44,6 +26,9 @@ target_link_libraries(lifelong_nav_evaluate lifelong_nav_cli)
 
 ln_add_gtest(mlp_test SOURCES test/mlp_test.cpp LIBRARIES lifelong_nav_dqn)
 ln_add_gtest(adam_test SOURCES test/adam_test.cpp LIBRARIES lifelong_nav_dqn)
+# They check that LN_DQN_KERNELS=OFF compiled no kernel into the library.
+target_compile_definitions(lifelong_nav_mlp_test PRIVATE LN_DQN_KERNELS=${LN_DQN_KERNELS_01})
+target_compile_definitions(lifelong_nav_adam_test PRIVATE LN_DQN_KERNELS=${LN_DQN_KERNELS_01})
 ln_add_gtest(replay_buffer_test SOURCES test/replay_buffer_test.cpp LIBRARIES lifelong_nav_dqn)
 ln_add_gtest(dqn_test SOURCES test/dqn_test.cpp LIBRARIES lifelong_nav_dqn)
 ln_add_gtest(model_file_test SOURCES test/model_file_test.cpp LIBRARIES lifelong_nav_dqn)
@@ -55,12 +40,36 @@ if(TARGET lifelong_nav_cli_test)
                                                     LN_EVALUATE_BIN="$<TARGET_FILE:lifelong_nav_evaluate>")
 endif()
 
-# Trainer benchmark: bench/run_bench.sh runs it and writes docs/bench.md.
+# Trainer benchmark: bench/run_bench.sh builds it once per instruction set through cmake/dqn_standalone and runs
+# each; this copy is the one of the current build.
 add_executable(lifelong_nav_dqn_bench bench/dqn_bench.cpp)
 set_target_properties(lifelong_nav_dqn_bench PROPERTIES OUTPUT_NAME dqn_bench)
-target_include_directories(lifelong_nav_dqn_bench SYSTEM PRIVATE ${EIGEN3_INCLUDE_DIRS})
-target_compile_options(lifelong_nav_dqn_bench PRIVATE ${LN_DQN_FLAGS})
+ln_dqn_compile(lifelong_nav_dqn_bench)
 target_link_libraries(lifelong_nav_dqn_bench lifelong_nav_dqn)
 set_target_properties(lifelong_nav_dqn_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
 
 ln_install_targets(lifelong_nav_dqn lifelong_nav_train lifelong_nav_evaluate)
+
+# The Eigen-only build, tested by make test: this package configured again with only the core and the DQN areas,
+# the compiler's baseline target and LN_DQN_KERNELS=OFF (no x86 intrinsics compiled: what an ARM build or a binary
+# package runs); its mlp_test and adam_test land in the gtest directory as *_eigen_only, so tools/run_tests.py runs
+# them with the others. Static libraries, so that the devel space's library on LD_LIBRARY_PATH cannot stand in for
+# the Eigen-only one. About half a minute of compilation the first time, then a no-op.
+option(LN_DQN_EIGEN_ONLY_TESTS "Build the network tests once more with LN_DQN_KERNELS=OFF (make test runs them)" ON)
+if(LN_DQN_EIGEN_ONLY_TESTS)
+  include(ExternalProject)
+  set(LN_EIGEN_ONLY_DIR ${PROJECT_BINARY_DIR}/dqn_eigen_only)
+  ExternalProject_Add(lifelong_nav_dqn_eigen_only
+    SOURCE_DIR ${PROJECT_SOURCE_DIR}
+    BINARY_DIR ${LN_EIGEN_ONLY_DIR}
+    LIST_SEPARATOR |
+    CMAKE_ARGS -DCMAKE_BUILD_TYPE=Release -DPYTHON_EXECUTABLE=${PYTHON_EXECUTABLE}
+               -DCATKIN_DEVEL_PREFIX=${LN_EIGEN_ONLY_DIR}/devel -DLN_AREAS=core|dqn -DLN_DQN_MARCH=
+               -DLN_DQN_NATIVE=OFF -DLN_DQN_KERNELS=OFF -DLN_DQN_EIGEN_ONLY_TESTS=OFF -DBUILD_SHARED_LIBS=OFF
+    BUILD_COMMAND ${CMAKE_COMMAND} --build ${LN_EIGEN_ONLY_DIR} --target lifelong_nav_mlp_test lifelong_nav_adam_test
+    INSTALL_COMMAND ${CMAKE_COMMAND} -E make_directory ${LN_GTEST_DIR}
+            COMMAND ${CMAKE_COMMAND} -E copy ${LN_EIGEN_ONLY_DIR}/gtest/lifelong_nav_mlp_test ${LN_GTEST_DIR}/mlp_test_eigen_only
+            COMMAND ${CMAKE_COMMAND} -E copy ${LN_EIGEN_ONLY_DIR}/gtest/lifelong_nav_adam_test ${LN_GTEST_DIR}/adam_test_eigen_only
+    BUILD_ALWAYS ON
+    LOG_CONFIGURE ON LOG_BUILD ON LOG_INSTALL ON LOG_OUTPUT_ON_FAILURE ON)
+endif()

@@ -35,5 +35,7 @@ ln_add_fuzzer(fuzz_map SOURCES test/fuzz/fuzz_map.cpp ${LN_FUZZ_CORE} LIBS -lyam
 ln_add_fuzzer(fuzz_world
   SOURCES test/fuzz/fuzz_world.cpp src/sim/world_file.cpp src/sim/world.cpp src/sim/diff_drive.cpp ${LN_FUZZ_CORE}
   LIBS -I${BULLET_INCLUDE_DIRS} ${BULLET_LIBRARIES} -lyaml-cpp)
-ln_add_fuzzer(fuzz_model SOURCES test/fuzz/fuzz_model.cpp src/core/model_file.cpp src/core/mlp.cpp ${LN_FUZZ_CORE}
-  LIBS -lyaml-cpp)
+# The network in its Eigen-only form (LN_DQN_KERNELS=0: no intrinsics), as the model loader builds one.
+ln_add_fuzzer(fuzz_model
+  SOURCES test/fuzz/fuzz_model.cpp src/core/model_file.cpp src/core/mlp.cpp src/core/kernels.cpp ${LN_FUZZ_CORE}
+  LIBS -I${EIGEN3_INCLUDE_DIRS} -DLN_DQN_KERNELS=0 -lyaml-cpp)
