@@ -86,9 +86,7 @@ class PlannerNavigate(unittest.TestCase):
         self.assertEqual(state, GoalStatus.SUCCEEDED, result.message)
 
     def test_4_plan_agrees_with_plan_route_on_every_pair(self):
-        tool = os.path.join(os.environ.get("LN_BUILD_DIR", ""), "devel", "lib", "lifelong_nav", "plan_route")
-        if not os.access(tool, os.X_OK):
-            tool = "plan_route"
+        tool = ["rosrun", "lifelong_nav", "plan_route"]  # this workspace's, whatever its layout
         starts = ["Home"] + [n for n, v in self.nodes.items() if v["kind"] == "destination"]
         goals = starts[1:]
         pairs = 0
@@ -97,7 +95,7 @@ class PlannerNavigate(unittest.TestCase):
                 if s == g:
                     continue
                 plan = self.stack.plan(s, g)
-                out = subprocess.run([tool, "--map", self.map_path, "--model", self.model, "--start", s, "--goal", g],
+                out = subprocess.run(tool + ["--map", self.map_path, "--model", self.model, "--start", s, "--goal", g],
                                      stdout=subprocess.PIPE, stderr=subprocess.PIPE, universal_newlines=True)
                 ref = json.loads(out.stdout.strip().splitlines()[-1])
                 self.assertEqual(plan.success, ref["success"], (s, g))
