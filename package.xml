@@ -11,10 +11,11 @@
 
   <buildtool_depend>catkin</buildtool_depend>
   <build_depend>message_generation</build_depend>
-  <build_depend>eigen</build_depend>
-  <build_depend>bullet</build_depend>
-  <build_depend>yaml-cpp</build_depend>
   <build_depend>pybind11-dev</build_depend>
+  <!-- The exported libraries' public headers and links (catkin_package DEPENDS): downstream builds need them. -->
+  <depend>eigen</depend>
+  <depend>bullet</depend>
+  <depend>yaml-cpp</depend>
   <depend>roscpp</depend>
   <depend>rospy</depend>
   <depend>actionlib</depend>
@@ -30,9 +31,15 @@
   <depend>tf2_ros</depend>
   <depend>roslib</depend>
   <exec_depend>message_runtime</exec_depend>
+  <exec_depend>robot_state_publisher</exec_depend>
+  <exec_depend>rviz</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>
+  <test_depend>tf2_msgs</test_depend>
+  <test_depend>rosgraph</test_depend>
+  <test_depend>python3-pytest</test_depend>
+  <test_depend>clang</test_depend>
 </package>
