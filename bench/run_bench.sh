@@ -76,3 +76,7 @@ echo "bench: wrote docs/bench.md" >&2
 bash "$HERE/run_sim_bench.sh" "$BUILD_DIR"
 # Fuzzing the map, world and model loaders -> docs/bench_fuzz.md (FUZZ_SECONDS per target, default 300).
 bash "$HERE/run_fuzz.sh" "$BUILD_DIR"
+# The planner stack: plan round trips, goal-to-command latency (docs/bench_planner.md), and the soak of 1000 goals
+# with invalid goals, cancels and a map update (docs/bench_soak.md).
+BUILD_DIR="$BUILD_DIR" bash "$HERE/run_planner_bench.sh"
+BUILD_DIR="$BUILD_DIR" bash "$HERE/run_soak.sh"

@@ -25,7 +25,7 @@ trap 'kill -INT -- -$LAUNCH 2> /dev/null || true; sleep 2; kill -KILL -- -$LAUNC
 for _ in $(seq 600); do rosservice list 2> /dev/null | grep -q '^/dqn_planner/plan$' && break; sleep 0.2; done
 echo "bench: planner round trips (hospital, stack at real-time factor 1)" >&2
 "$BUILD_DIR/bench/planner_bench" "${PLAN_CALLS:-1000}" "${GOALS:-20}" | tail -n 1 > "$OUT/planner.json"
-rollout="$BUILD_DIR/bench/dqn/throughput.json"
+rollout="$BUILD_DIR/bench/dqn/throughput_native.json"
 /usr/bin/python3 - "$OUT/planner.json" "$rollout" "$ROOT/docs/bench_planner.md" <<'PY'
 import json, os, platform, subprocess, sys, time
 j = json.load(open(sys.argv[1]))
@@ -43,9 +43,10 @@ rows = [
      "%.1f ms" % j["first_cmd_wall_ms_p50"], "max %.1f ms" % j["first_cmd_wall_ms_max"]),
     ("the same in sim time", "%.1f ms" % j["first_cmd_sim_ms_p50"], "max %.1f ms" % j["first_cmd_sim_ms_max"]),
 ]
-for key, label in (("rollout_us_hospital", "greedy rollout alone (RoutePlanner::route, hospital, from dqn_bench)"),):
-    if key in roll:
-        rows.append((label, "%.1f µs" % roll[key], "target ≤ 50 µs: %s" % ("met" if roll[key] <= 50 else "NOT met")))
+r = roll.get("rollout") or {}
+if "us_per_rollout" in r:
+    rows.append(("greedy rollout alone (RoutePlanner::route, hospital, every pair; native build's dqn_bench)",
+                 "%.1f µs" % r["us_per_rollout"], "target ≤ 50 µs: %s" % ("met" if r["us_per_rollout"] <= 50 else "NOT met")))
 md = ["# Planner stack response times", "",
       "Written by `bench/run_planner_bench.sh` (`make bench`) on %s UTC; %s, %d logical CPUs, load average %.2f at "
       "the end. The stack (`stack.launch`) runs on the hospital map (%d states) at real-time factor 1; "
