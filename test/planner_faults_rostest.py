@@ -8,7 +8,7 @@ import unittest
 import xmlrpc.client
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from stack_testing import StackClient, load_nodes, wait_until  # noqa: E402
+from stack_testing import StackClient, load_nodes, result_of, wait_until  # noqa: E402
 
 import rosgraph  # noqa: E402
 import rospy  # noqa: E402
@@ -91,7 +91,7 @@ class PlannerFaults(unittest.TestCase):
         self.assertTrue(suspend(False).success)
         wait_until(lambda: self.stack.nav.get_state() not in (GoalStatus.PENDING, GoalStatus.ACTIVE),
                    what="the goal after tf came back")
-        self.assertEqual(self.stack.nav.get_state(), GoalStatus.SUCCEEDED, self.stack.nav.get_result().message)
+        self.assertEqual(self.stack.nav.get_state(), GoalStatus.SUCCEEDED, result_of(self.stack.nav).message)
         x, y = self.stack.position()
         self.assertLess(math.hypot(x - self.nodes["D7"]["x"], y - self.nodes["D7"]["y"]), ARRIVAL_TOLERANCE)
 

@@ -10,7 +10,7 @@ import sys
 import unittest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from stack_testing import StackClient, load_nodes, state_name, wait_until  # noqa: E402
+from stack_testing import StackClient, load_nodes, result_of, state_name, wait_until  # noqa: E402
 
 import rospy  # noqa: E402
 import rostest  # noqa: E402
@@ -77,7 +77,7 @@ class PlannerNavigate(unittest.TestCase):
         cancel_at = rospy.Time.now().to_sec()
         self.stack.nav.cancel_goal()
         wait_until(lambda: self.stack.nav.get_state() == GoalStatus.PREEMPTED, 30, "the goal to be preempted")
-        self.assertIn("cancel", self.stack.nav.get_result().message)
+        self.assertIn("cancel", result_of(self.stack.nav).message)
         wait_until(lambda: self.stack.odom_log[-1][0] > cancel_at + 2.0, what="2 s of sim time after the cancel")
         moving = [t for (t, _, _, v) in self.stack.odom_log if t > cancel_at + 1.0 and v > 1e-3]
         self.assertEqual(moving, [], "still moving more than 1 s (sim) after the cancel")

@@ -6,7 +6,7 @@ import sys
 import unittest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from stack_testing import StackClient, load_nodes, state_name, wait_until  # noqa: E402
+from stack_testing import StackClient, load_nodes, result_of, state_name, wait_until  # noqa: E402
 
 import rospy  # noqa: E402
 import rostest  # noqa: E402
@@ -50,7 +50,7 @@ class PlannerTrain(unittest.TestCase):
             wait_until(lambda: self.stack.train_client.get_state() == GoalStatus.ACTIVE, what="an active train goal")
         self.stack.train_client.cancel_goal()
         wait_until(lambda: self.stack.train_client.get_state() == GoalStatus.PREEMPTED, what="the cancel")
-        result = self.stack.train_client.get_result()
+        result = result_of(self.stack.train_client)
         self.assertFalse(result.swapped)
         self.assertIn("unchanged", result.message)
         self.assertEqual(self.stack.served_map, served)

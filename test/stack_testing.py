@@ -40,6 +40,12 @@ def load_nodes(map_path):
         return {n["name"]: n for n in yaml.safe_load(f)["nodes"]}
 
 
+def result_of(client):
+    """An action client's result once the goal has ended: the terminal status can arrive before the result."""
+    wait_until(lambda: client.get_result() is not None, 10.0, "the result of the goal")
+    return client.get_result()
+
+
 class StackClient(object):
     """Actions, services and topics of the stack; every wait is bounded in wall time."""
 
@@ -99,9 +105,7 @@ class StackClient(object):
         self.nav.send_goal(NavigateGoal(goal=goal, start=start), feedback_cb=fb)
         wait_until(lambda: self.nav.get_state() not in (GoalStatus.PENDING, GoalStatus.ACTIVE), timeout,
                    "the navigate goal %s" % goal)
-        # The terminal status can arrive before the result message: wait for the result as well.
-        wait_until(lambda: self.nav.get_result() is not None, 10.0, "the result of the navigate goal %s" % goal)
-        return self.nav.get_state(), self.nav.get_result(), feedback
+        return self.nav.get_state(), result_of(self.nav), feedback
 
     def plan(self, start, goal):
         rospy.wait_for_service("/dqn_planner/plan", 30.0)
@@ -120,5 +124,5 @@ class StackClient(object):
         if wait:
             wait_until(lambda: self.train_client.get_state() not in (GoalStatus.PENDING, GoalStatus.ACTIVE),
                        what="the train goal")
-            wait_until(lambda: self.train_client.get_result() is not None, 10.0, "the result of the train goal")
+            result_of(self.train_client)
         return self.train_client.get_state(), self.train_client.get_result()
