@@ -1,6 +1,7 @@
 #!/usr/bin/python3
 """rostest of tb3_sim_node at real_time_factor 0 (test/tb3_sim_time.test): lockstep with an outside controller; the
 latched occupancy grid and the wheel joint states."""
+import math
 import os
 import sys
 import time
@@ -56,6 +57,29 @@ class SimTime(unittest.TestCase):
         self.assertEqual(len(g.data), g.info.width * g.info.height)
         self.assertGreater(sum(1 for v in g.data if v == 100), 0)
         self.assertEqual(set(self.joints.name), {"wheel_left_joint", "wheel_right_joint"})
+
+
+    def test_3_hostile_service_requests_change_nothing(self):
+        from lifelong_nav.srv import AddObstacle, ResetPose
+        rospy.wait_for_service("/tb3_sim/reset_pose", 30)
+        reset = rospy.ServiceProxy("/tb3_sim/reset_pose", ResetPose)
+        add = rospy.ServiceProxy("/tb3_sim/add_obstacle", AddObstacle)
+        nan, inf = float("nan"), float("inf")
+        for x, y, yaw in ((1e39, 0.0, 0.0), (0.0, 0.0, 1e300), (nan, 0.0, 0.0), (0.0, -inf, 0.0), (5e4, 0.0, 0.0)):
+            r = reset(x, y, yaw)
+            self.assertFalse(r.success, (x, y, yaw))
+            self.assertTrue(r.message)
+        here = self.odom[-1].pose.pose.position
+        for box in (("huge", 0.0, 0.0, 1e30, 1.0, 0.0), ("far", 1e39, 0.0, 0.5, 0.5, 0.0), ("flat", 1.0, 1.0, 0.0, 0.5, 0.0),
+                    ("../x", 1.0, 1.0, 0.5, 0.5, 0.0), ("nan", 1.0, 1.0, nan, 0.5, 0.0), ("on_robot", here.x, here.y, 0.5, 0.5, 0.0)):
+            r = add(*box)
+            self.assertFalse(r.success, box)
+            self.assertTrue(r.message)
+        # The simulation goes on with finite odometry.
+        seen = len(self.odom)
+        wait_until(lambda: len(self.odom) > seen + 10, 30, "odometry after the requests")
+        p = self.odom[-1].pose.pose.position
+        self.assertTrue(all(math.isfinite(v) for v in (p.x, p.y, self.odom[-1].twist.twist.linear.x)))
 
 
 if __name__ == "__main__":
