@@ -35,6 +35,33 @@ struct ConfigOption
   const char* name;
   const char* help;
 };
+/// One entry of a table of options (resolveConfig's, resolveTransferConfig's): the option and how it sets its
+/// configuration. `Apply` is the setter's function type.
+template <typename Apply>
+struct OptionRule
+{
+  ConfigOption option;
+  Apply apply;
+};
+/// The options of a table, in its order.
+template <typename Apply>
+std::vector<ConfigOption> optionsOf(const std::vector<OptionRule<Apply>>& rules)
+{
+  std::vector<ConfigOption> out;
+  for (const OptionRule<Apply>& r : rules)
+    out.push_back(r.option);
+  return out;
+}
+/// The entry named `name`, or nullptr.
+template <typename Apply>
+const OptionRule<Apply>* findOption(const std::vector<OptionRule<Apply>>& rules, const std::string& name)
+{
+  for (const OptionRule<Apply>& r : rules)
+    if (name == r.option.name)
+      return &r;
+  return nullptr;
+}
+
 /// Every option resolveConfig() knows, in a stable order.
 const std::vector<ConfigOption>& configOptions();
 /// The entries of `options` that resolveConfig() knows (the others belong to a tool or to a transfer).

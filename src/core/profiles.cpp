@@ -137,20 +137,16 @@ namespace
 {
 constexpr long long kMaxCount = 100000000;
 
-struct OptionRule
-{
-  ConfigOption option;
-  std::function<void(DqnConfig&, const std::string& value, const TopoMap& map)> apply;
-};
+using Rule = OptionRule<std::function<void(DqnConfig&, const std::string& value, const TopoMap& map)>>;
 
 bool flagValue(const std::string& name, const std::string& v)
 {
   return parseIntegerOption(name, v, 0, 1) != 0;
 }
 
-const std::vector<OptionRule>& rules()
+const std::vector<Rule>& rules()
 {
-  static const std::vector<OptionRule> r = {
+  static const std::vector<Rule> r = {
     { { "episodes", "training episodes (an upper bound for profiles that stop at 100 % optimal)" },
       [](DqnConfig& c, const std::string& v, const TopoMap&) {
         c.episodes = static_cast<int>(parseIntegerOption("episodes", v, 1, kMaxCount));
@@ -229,12 +225,7 @@ const std::vector<OptionRule>& rules()
 
 const std::vector<ConfigOption>& configOptions()
 {
-  static const std::vector<ConfigOption> options = [] {
-    std::vector<ConfigOption> o;
-    for (const OptionRule& r : rules())
-      o.push_back(r.option);
-    return o;
-  }();
+  static const std::vector<ConfigOption> options = optionsOf(rules());
   return options;
 }
 
@@ -255,10 +246,8 @@ DqnConfig resolveConfig(const std::string& profile, const TopoMap& map, const Co
   DqnConfig c = profileByName(profile, map);
   for (const auto& kv : overrides)
   {
-    const auto& all = rules();
-    const auto rule = std::find_if(all.begin(), all.end(),
-                                   [&](const OptionRule& r) { return kv.first == r.option.name; });
-    if (rule == all.end())
+    const Rule* rule = findOption(rules(), kv.first);
+    if (!rule)
       throw ArgumentError("unknown training option '--" + kv.first + "'");
     rule->apply(c, kv.second, map);
   }

@@ -180,11 +180,7 @@ TransferResult TransferTrainer::run()
 
 namespace
 {
-struct TransferRule
-{
-  ConfigOption option;
-  std::function<void(TransferConfig&, const std::string&)> apply;
-};
+using TransferRule = OptionRule<std::function<void(TransferConfig&, const std::string&)>>;
 
 bool flagOption(const std::string& name, const std::string& v)
 {
@@ -229,12 +225,7 @@ const std::vector<TransferRule>& transferRules()
 
 const std::vector<ConfigOption>& transferOptions()
 {
-  static const std::vector<ConfigOption> options = [] {
-    std::vector<ConfigOption> o;
-    for (const TransferRule& r : transferRules())
-      o.push_back(r.option);
-    return o;
-  }();
+  static const std::vector<ConfigOption> options = optionsOf(transferRules());
   return options;
 }
 
@@ -245,10 +236,7 @@ TransferConfig resolveTransferConfig(const std::string& variant, const ConfigOve
   const ConfigOverrides training = trainingOptions(options);
   for (const auto& kv : options)
   {
-    const auto& all = transferRules();
-    const auto rule =
-        std::find_if(all.begin(), all.end(), [&](const TransferRule& r) { return kv.first == r.option.name; });
-    if (rule != all.end())
+    if (const TransferRule* rule = findOption(transferRules(), kv.first))
       rule->apply(c, kv.second);
     else if (!training.count(kv.first))
       throw ArgumentError("unknown transfer option '--" + kv.first + "'");

@@ -85,16 +85,14 @@ long long Args::integer(const std::string& key, long long fallback, long long mi
   const auto it = values_.find(key);
   if (it == values_.end())
     return fallback;
-  const std::string& s = it->second;
-  char* end = nullptr;
-  errno = 0;
-  const long long v = std::strtoll(s.c_str(), &end, 10);
-  if (s.empty() || *end != '\0' || errno == ERANGE)
-    throw UsageError("option '--" + key + "' needs an integer, got '" + s + "'");
-  if (v < min || v > max)
-    throw UsageError("option '--" + key + "' must be in [" + std::to_string(min) + ", " + std::to_string(max) +
-                     "], got " + s);
-  return v;
+  try
+  {
+    return parseIntegerOption(key, it->second, min, max);  // the core's rule (profiles.h), a usage error here
+  }
+  catch (const ArgumentError& e)
+  {
+    throw UsageError(e.what());
+  }
 }
 
 double Args::real(const std::string& key, double fallback, double min, double max) const
@@ -102,14 +100,14 @@ double Args::real(const std::string& key, double fallback, double min, double ma
   const auto it = values_.find(key);
   if (it == values_.end())
     return fallback;
-  const std::string& s = it->second;
-  char* end = nullptr;
-  const double v = std::strtod(s.c_str(), &end);
-  if (s.empty() || *end != '\0' || !std::isfinite(v))
-    throw UsageError("option '--" + key + "' needs a number, got '" + s + "'");
-  if (v < min || v > max)
-    throw UsageError("option '--" + key + "' must be in [" + jsonNumber(min) + ", " + jsonNumber(max) + "], got " + s);
-  return v;
+  try
+  {
+    return parseRealOption(key, it->second, min, max);
+  }
+  catch (const ArgumentError& e)
+  {
+    throw UsageError(e.what());
+  }
 }
 
 bool Args::flag(const std::string& key) const
