@@ -1,13 +1,19 @@
 #include "tb3_sim_ros.h"
 
 #include <geometry_msgs/TransformStamped.h>
+#include <nav_msgs/OccupancyGrid.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/callback_queue.h>
 #include <rosgraph_msgs/Clock.h>
+#include <sensor_msgs/JointState.h>
 #include <sensor_msgs/LaserScan.h>
 #include <std_msgs/UInt32.h>
 
 #include <cmath>
+
+#include "lifelong_nav/sim/occupancy.h"
+#include "lifelong_nav/topo_map.h"
+#include "ros_params.h"
 #include <thread>
 
 namespace lifelong_nav
@@ -43,17 +49,12 @@ ros::Time fromNanoseconds(int64_t ns)
   return t;
 }
 
-// A rate parameter: read, checked finite and positive (or >= 0 when zero is allowed).
-bool readRate(const ros::NodeHandle& pnh, const std::string& name, double& value, bool zero_ok)
+const char* kNode = "tb3_sim";
+
+// A rate or duration parameter: strictly typed (ros_params.h), finite, > 0 (>= 0 when zero is allowed), bounded.
+bool readRate(const ros::NodeHandle& pnh, const std::string& name, double& value, bool zero_ok, double max)
 {
-  pnh.param(name, value, value);
-  if (!std::isfinite(value) || value < 0.0 || (!zero_ok && value == 0.0))
-  {
-    ROS_FATAL("tb3_sim_node: parameter ~%s must be finite and %s, got %g", name.c_str(), zero_ok ? ">= 0" : "> 0",
-              value);
-    return false;
-  }
-  return true;
+  return readNumber(pnh, name, value, kNode, 0.0, zero_ok, max);
 }
 }  // namespace
 
@@ -62,37 +63,100 @@ Tb3SimRos::Tb3SimRos(const ros::NodeHandle& nh, const ros::NodeHandle& pnh) : nh
 
 bool Tb3SimRos::init()
 {
-  if (!pnh_.getParam("world", world_path_) || world_path_.empty())
+  pnh_.getParam("world", world_path_);
+  if (world_path_.empty())
   {
-    ROS_FATAL("tb3_sim_node: the parameter ~world (path of a world file, docs/world_format.md) is required");
+    // No world given: the one the topological map names with `world:` (docs/map_format.md).
+    std::string map_path;
+    pnh_.getParam("map", map_path);
+    if (map_path.empty())
+    {
+      ROS_FATAL("tb3_sim_node: give ~world (a world file, docs/world_format.md) or ~map (a map that names one)");
+      return false;
+    }
+    try
+    {
+      world_path_ = TopoMap::load(map_path).worldPath();
+    }
+    catch (const LifelongNavError& e)
+    {
+      ROS_FATAL("tb3_sim_node: %s", e.what());
+      return false;
+    }
+    if (world_path_.empty())
+    {
+      ROS_FATAL("tb3_sim_node: map %s names no world (no `world:` key); give ~world", map_path.c_str());
+      return false;
+    }
+  }
+  // Bounds keep every period at least a microsecond and every count finite (a 1e10 Hz step would be 0 ns).
+  odom_frame_ = "odom";
+  base_frame_ = "base_footprint";
+  scan_frame_ = "base_scan";
+  if (!readRate(pnh_, "real_time_factor", real_time_factor_, true, 1e4) ||
+      !readRate(pnh_, "physics_rate", physics_rate_, false, 1e5) ||
+      !readRate(pnh_, "scan_rate", scan_rate_, false, 1e4) || !readRate(pnh_, "odom_rate", odom_rate_, false, 1e4) ||
+      !readRate(pnh_, "cmd_vel_timeout", cmd_vel_timeout_, false, 3600.0) ||
+      !readRate(pnh_, "clock_max_wall_rate", clock_max_wall_rate_, true, 1e6) ||
+      !readRate(pnh_, "map_resolution", map_resolution_, false, 10.0) ||
+      !readRate(pnh_, "lockstep_period", lockstep_period_, false, 10.0) ||
+      !readRate(pnh_, "lockstep_timeout", lockstep_timeout_, false, 60.0) ||
+      !readParam(pnh_, "lockstep", lockstep_, kNode) ||
+      !readParam(pnh_, "publish_map_to_odom", publish_map_to_odom_, kNode) ||
+      !readParam(pnh_, "publish_body_frames", publish_body_frames_, kNode) ||
+      !readParam(pnh_, "odom_frame", odom_frame_, kNode) || !readParam(pnh_, "base_frame", base_frame_, kNode) ||
+      !readParam(pnh_, "scan_frame", scan_frame_, kNode))
+    return false;
+  // Stamps follow /use_sim_time: sim time on /clock when it is true; wall time (no /clock) when it is false, which
+  // only agrees with the physics at real-time factor 1.
+  bool use_sim_time = false;
+  ros::param::get("/use_sim_time", use_sim_time);
+  wall_stamps_ = !use_sim_time;
+  // A simulator restarted under running nodes (respawn) continues the clock where the last one left it
+  // (~clock_resume, kept on the parameter server): time never jumps back under the nodes' tf buffers and timers.
+  // It is kept twice a second of wall time with the pace of that moment, so the new clock starts past anything the
+  // old one can have reached since: saved time + pace x wall time since the save (doubled), + 1 s.
+  double resume = 0.0, resume_wall = 0.0, resume_pace = 0.0;
+  if (!wall_stamps_ && pnh_.getParam("clock_resume", resume) && std::isfinite(resume) && resume > 0.0)
+  {
+    pnh_.getParam("clock_resume_wall", resume_wall);
+    pnh_.getParam("clock_resume_pace", resume_pace);
+    const double since = std::max(0.0, ros::WallTime::now().toSec() - resume_wall);
+    const double start = resume + 2.0 * std::min(since, 60.0) * std::max(0.0, std::min(resume_pace, 1e5)) + 1.0;
+    if (std::isfinite(start))
+      clock_offset_ns_ = std::llround(start * 1e9);
+    ROS_WARN("tb3_sim_node: continuing the clock of a previous simulator (%.3f s at its last save) at %.3f s; the "
+             "robot respawns", resume, start);
+  }
+  if (wall_stamps_ && real_time_factor_ != 1.0)
+  {
+    ROS_FATAL("tb3_sim_node: /use_sim_time is false, so every stamp is wall time, which needs ~real_time_factor 1 "
+              "(got %g); set /use_sim_time true (sim.launch use_sim_time:=true) to run at another factor",
+              real_time_factor_);
     return false;
   }
-  if (!readRate(pnh_, "real_time_factor", real_time_factor_, true) ||
-      !readRate(pnh_, "physics_rate", physics_rate_, false) || !readRate(pnh_, "scan_rate", scan_rate_, false) ||
-      !readRate(pnh_, "odom_rate", odom_rate_, false) || !readRate(pnh_, "cmd_vel_timeout", cmd_vel_timeout_, false) ||
-      !readRate(pnh_, "clock_max_wall_rate", clock_max_wall_rate_, true))
-    return false;
-  pnh_.param("publish_map_to_odom", publish_map_to_odom_, true);
-  pnh_.param<std::string>("odom_frame", odom_frame_, "odom");
-  pnh_.param<std::string>("base_frame", base_frame_, "base_footprint");
-  pnh_.param<std::string>("scan_frame", scan_frame_, "base_scan");
 
   sim::WorldConfig config;
   auto& drive = config.robot.drive;
-  pnh_.param("wheel_radius", drive.wheel_radius, drive.wheel_radius);
-  pnh_.param("wheel_separation", drive.wheel_separation, drive.wheel_separation);
-  pnh_.param("max_linear_speed", drive.max_linear_speed, drive.max_linear_speed);
-  pnh_.param("max_angular_speed", drive.max_angular_speed, drive.max_angular_speed);
-  pnh_.param("max_linear_acceleration", drive.max_linear_acceleration, drive.max_linear_acceleration);
-  pnh_.param("max_angular_acceleration", drive.max_angular_acceleration, drive.max_angular_acceleration);
-  pnh_.param("robot_radius", config.robot.radius, config.robot.radius);
-  pnh_.param("wheel_noise", config.robot.wheel_noise, config.robot.wheel_noise);
-  pnh_.param("scan_noise_stddev", config.lidar.noise_stddev, config.lidar.noise_stddev);
-  pnh_.param("scan_range_min", config.lidar.range_min, config.lidar.range_min);
-  pnh_.param("scan_range_max", config.lidar.range_max, config.lidar.range_max);
-  pnh_.param("scan_beams", config.lidar.beams, config.lidar.beams);
   int seed = 0;
-  pnh_.param("seed", seed, 0);
+  if (!readParam(pnh_, "wheel_radius", drive.wheel_radius, kNode) ||
+      !readParam(pnh_, "wheel_separation", drive.wheel_separation, kNode) ||
+      !readParam(pnh_, "max_linear_speed", drive.max_linear_speed, kNode) ||
+      !readParam(pnh_, "max_angular_speed", drive.max_angular_speed, kNode) ||
+      !readParam(pnh_, "max_linear_acceleration", drive.max_linear_acceleration, kNode) ||
+      !readParam(pnh_, "max_angular_acceleration", drive.max_angular_acceleration, kNode) ||
+      !readParam(pnh_, "robot_radius", config.robot.radius, kNode) ||
+      !readParam(pnh_, "wheel_noise", config.robot.wheel_noise, kNode) ||
+      !readParam(pnh_, "scan_noise_stddev", config.lidar.noise_stddev, kNode) ||
+      !readParam(pnh_, "scan_range_min", config.lidar.range_min, kNode) ||
+      !readParam(pnh_, "scan_range_max", config.lidar.range_max, kNode) ||
+      !readParam(pnh_, "scan_beams", config.lidar.beams, kNode) || !readParam(pnh_, "seed", seed, kNode))
+    return false;
+  if (seed < 0)
+  {
+    ROS_FATAL("tb3_sim_node: ~seed must be >= 0, got %d", seed);
+    return false;
+  }
   config.seed = static_cast<uint64_t>(seed);
 
   try
@@ -115,8 +179,11 @@ bool Tb3SimRos::init()
   collisions_pub_ = pnh_.advertise<std_msgs::UInt32>("collisions", 1, true);
   dropped_pub_ = pnh_.advertise<std_msgs::UInt32>("dropped_commands", 1, true);
   clamped_pub_ = pnh_.advertise<std_msgs::UInt32>("clamped_commands", 1, true);
+  joints_pub_ = nh_.advertise<sensor_msgs::JointState>("joint_states", 10);
+  map_pub_ = nh_.advertise<nav_msgs::OccupancyGrid>("map", 1, true);
   cmd_sub_ = nh_.subscribe("cmd_vel", 10, &Tb3SimRos::onCmdVel, this, ros::TransportHints().tcpNoDelay());
   reset_srv_ = pnh_.advertiseService("reset_pose", &Tb3SimRos::onResetPose, this);
+  suspend_tf_srv_ = pnh_.advertiseService("suspend_tf", &Tb3SimRos::onSuspendTf, this);
   add_srv_ = pnh_.advertiseService("add_obstacle", &Tb3SimRos::onAddObstacle, this);
   remove_srv_ = pnh_.advertiseService("remove_obstacle", &Tb3SimRos::onRemoveObstacle, this);
 
@@ -124,22 +191,32 @@ bool Tb3SimRos::init()
       "tb3_sim_node: world %s (%zu walls, %zu obstacles), physics %g Hz, scan %g Hz, odom %g Hz, "
       "real-time factor %g%s",
       world_path_.c_str(), world_->spec().walls.size(), world_->spec().obstacles.size(), physics_rate_, scan_rate_,
-      odom_rate_, real_time_factor_, real_time_factor_ == 0.0 ? " (as fast as possible)" : "");
+      odom_rate_, real_time_factor_,
+      real_time_factor_ > 0.0 ? (wall_stamps_ ? " (wall-clock stamps, no /clock)" : "")
+      : lockstep_ ? " (as fast as the cmd_vel publishers allow: lockstep)" : " (as fast as possible)");
   return true;
 }
 
 ros::Time Tb3SimRos::simNow() const
 {
-  return fromNanoseconds(world_->timeNanoseconds());
+  return stampOf(world_->timeNanoseconds());
+}
+
+ros::Time Tb3SimRos::stampOf(int64_t sim_ns) const
+{
+  return wall_stamps_ ? ros::Time::now() : fromNanoseconds(clock_offset_ns_ + sim_ns);
 }
 
 void Tb3SimRos::publishStatic()
 {
   const sim::LidarConfig& lidar = world_->config().lidar;
   std::vector<geometry_msgs::TransformStamped> transforms;
-  transforms.push_back(makeTransform(base_frame_, scan_frame_, lidar.x, lidar.y, lidar.z, 0.0, simNow()));
-  // TurtleBot3's base_link sits 10 mm above base_footprint.
-  transforms.push_back(makeTransform(base_frame_, "base_link", 0.0, 0.0, 0.010, 0.0, simNow()));
+  if (publish_body_frames_)  // else robot_state_publisher publishes them from the URDF
+  {
+    transforms.push_back(makeTransform(base_frame_, scan_frame_, lidar.x, lidar.y, lidar.z, 0.0, simNow()));
+    // TurtleBot3's base_link sits 10 mm above base_footprint.
+    transforms.push_back(makeTransform(base_frame_, "base_link", 0.0, 0.0, 0.010, 0.0, simNow()));
+  }
   if (publish_map_to_odom_)  // ground-truth odometry: the odom frame coincides with the world frame
     transforms.push_back(makeTransform(map_frame_, odom_frame_, 0.0, 0.0, 0.0, 0.0, simNow()));
   static_tf_.sendTransform(transforms);
@@ -147,6 +224,8 @@ void Tb3SimRos::publishStatic()
 
 void Tb3SimRos::publishClock(const ros::Time& now)
 {
+  if (wall_stamps_)
+    return;  // wall time: nobody listens to /clock
   rosgraph_msgs::Clock msg;
   msg.clock = now;
   clock_pub_.publish(msg);
@@ -173,7 +252,8 @@ void Tb3SimRos::publishOdom(const ros::Time& now)
     odom.twist.covariance[i * 6 + i] = planar ? known : unknown;
   }
   odom_pub_.publish(odom);
-  tf_.sendTransform(makeTransform(odom_frame_, base_frame_, s.pose.x, s.pose.y, 0.0, s.pose.yaw, now));
+  if (!tf_suspended_)
+    tf_.sendTransform(makeTransform(odom_frame_, base_frame_, s.pose.x, s.pose.y, 0.0, s.pose.yaw, now));
 }
 
 void Tb3SimRos::publishScan(const ros::Time& now)
@@ -192,6 +272,43 @@ void Tb3SimRos::publishScan(const ros::Time& now)
   scan.range_max = static_cast<float>(lidar.range_max);
   scan.ranges = ranges_;
   scan_pub_.publish(scan);
+}
+
+void Tb3SimRos::publishJointStates(const ros::Time& now, double dt)
+{
+  // Wheel angles integrated from the executed body velocity (v ∓ ω·L/2) / r, for robot_state_publisher.
+  const sim::DiffDriveLimits& d = world_->config().robot.drive;
+  const sim::BodyVelocity v = world_->robot().velocity;
+  const double wl = (v.linear - 0.5 * v.angular * d.wheel_separation) / d.wheel_radius;
+  const double wr = (v.linear + 0.5 * v.angular * d.wheel_separation) / d.wheel_radius;
+  wheel_left_ = std::remainder(wheel_left_ + wl * dt, 2.0 * M_PI);
+  wheel_right_ = std::remainder(wheel_right_ + wr * dt, 2.0 * M_PI);
+  sensor_msgs::JointState js;
+  js.header.stamp = now;
+  js.name = { "wheel_left_joint", "wheel_right_joint" };
+  js.position = { wheel_left_, wheel_right_ };
+  js.velocity = { wl, wr };
+  joints_pub_.publish(js);
+}
+
+void Tb3SimRos::publishOccupancy()
+{
+  std::vector<sim::BoxSpec> boxes = world_->spec().walls;
+  for (const sim::BoxSpec& b : world_->obstacles())
+    boxes.push_back(b);
+  const sim::OccupancyRaster g = sim::rasterizeBoxes(boxes, map_resolution_);
+  nav_msgs::OccupancyGrid grid;
+  grid.header.stamp = simNow();
+  grid.header.frame_id = map_frame_;
+  grid.info.map_load_time = grid.header.stamp;
+  grid.info.resolution = static_cast<float>(g.resolution);
+  grid.info.width = static_cast<uint32_t>(g.width);
+  grid.info.height = static_cast<uint32_t>(g.height);
+  grid.info.origin.position.x = g.origin_x;
+  grid.info.origin.position.y = g.origin_y;
+  grid.info.origin.orientation.w = 1.0;
+  grid.data = g.cells;
+  map_pub_.publish(grid);
 }
 
 void Tb3SimRos::publishCounters()
@@ -221,8 +338,12 @@ void Tb3SimRos::publishCounters()
   }
 }
 
-void Tb3SimRos::onCmdVel(const geometry_msgs::Twist::ConstPtr& msg)
+void Tb3SimRos::onCmdVel(const ros::MessageEvent<const geometry_msgs::Twist>& event)
 {
+  const geometry_msgs::Twist::ConstPtr& msg = event.getMessage();
+  // Lockstep: this controller has answered up to now.
+  controllers_[event.getPublisherName()] = world_->timeNanoseconds();
+  quiet_.erase(event.getPublisherName());
   try
   {
     const sim::CommandResult r = world_->setCommand(msg->linear.x, msg->angular.z);
@@ -248,6 +369,16 @@ void Tb3SimRos::onCmdVel(const geometry_msgs::Twist::ConstPtr& msg)
   {
     ROS_ERROR_THROTTLE(1.0, "tb3_sim_node: cmd_vel ignored: %s", e.what());
   }
+}
+
+bool Tb3SimRos::onSuspendTf(std_srvs::SetBool::Request& req, std_srvs::SetBool::Response& res)
+{
+  // Fault injection for the nodes downstream: without odom -> base_footprint they must stop and recover.
+  tf_suspended_ = req.data;
+  res.success = true;
+  res.message = tf_suspended_ ? "tf odom -> base_footprint suspended" : "tf odom -> base_footprint published again";
+  ROS_WARN("tb3_sim_node: %s", res.message.c_str());
+  return true;
 }
 
 bool Tb3SimRos::onResetPose(ResetPose::Request& req, ResetPose::Response& res)
@@ -281,6 +412,7 @@ bool Tb3SimRos::onAddObstacle(AddObstacle::Request& req, AddObstacle::Response& 
     box.size_y = req.size_y;
     box.yaw = req.yaw;
     const bool replaced = world_->addObstacle(box);
+    publishOccupancy();
     res.success = true;
     res.message = std::string(replaced ? "replaced" : "added") + " obstacle '" + req.name + "'";
     ROS_INFO("tb3_sim_node: %s", res.message.c_str());
@@ -299,6 +431,8 @@ bool Tb3SimRos::onRemoveObstacle(RemoveObstacle::Request& req, RemoveObstacle::R
   try
   {
     res.success = world_->removeObstacle(req.name);
+    if (res.success)
+      publishOccupancy();
     res.message = res.success ? "removed obstacle '" + req.name + "'" : "no obstacle named '" + req.name + "'";
   }
   catch (const std::exception& e)
@@ -307,6 +441,50 @@ bool Tb3SimRos::onRemoveObstacle(RemoveObstacle::Request& req, RemoveObstacle::R
     res.message = e.what();
   }
   return true;
+}
+
+void Tb3SimRos::waitForControllers(int64_t step_ns, ros::CallbackQueue* queue)
+{
+  // Lockstep (real_time_factor 0): the next step may not take sim time more than ~lockstep_period past the last
+  // command of any controller that commands the robot (a publisher of cmd_vel that has sent one). A controller
+  // that stays quiet for ~lockstep_timeout of wall time (idle, or gone) is not waited for until it commands again.
+  const int publishers = static_cast<int>(cmd_sub_.getNumPublishers());
+  if (publishers == 0)
+    controllers_.clear();
+  if (publishers > static_cast<int>(controllers_.size()) && publishers != waited_for_publishers_)
+  {
+    // A publisher connected but has not commanded yet (a controller starting, or reconnecting to a restarted
+    // simulator): give it lockstep_timeout of wall time to send its first command before running without it.
+    waited_for_publishers_ = publishers;
+    publishClock(simNow());
+    const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(lockstep_timeout_);
+    while (ros::ok() && static_cast<int>(controllers_.size()) < publishers && ros::WallTime::now() < until)
+      queue->callAvailable(ros::WallDuration(0.0002));
+  }
+  const int64_t period_ns = std::llround(lockstep_period_ * 1e9);
+  auto lagging = [&] {
+    const int64_t next = world_->timeNanoseconds() + step_ns;
+    for (const auto& kv : controllers_)
+      if (!quiet_.count(kv.first) && next - kv.second > period_ns)
+        return true;
+    return false;
+  };
+  if (!lagging())
+    return;
+  publishClock(simNow());  // the controllers must see the time they are due at, whatever the /clock cap skipped
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(lockstep_timeout_);
+  while (ros::ok() && lagging() && ros::WallTime::now() < deadline)
+    queue->callAvailable(ros::WallDuration(0.0002));
+  if (!lagging())
+    return;
+  const int64_t next = world_->timeNanoseconds() + step_ns;
+  for (const auto& kv : controllers_)
+    if (!quiet_.count(kv.first) && next - kv.second > period_ns)
+    {
+      quiet_.insert(kv.first);
+      ROS_INFO("tb3_sim_node: lockstep: %s sent no cmd_vel for %g s (wall); not waiting for it until it commands "
+               "again", kv.first.c_str(), lockstep_timeout_);
+    }
 }
 
 void Tb3SimRos::run()
@@ -324,20 +502,32 @@ void Tb3SimRos::run()
   ros::CallbackQueue* queue = ros::getGlobalCallbackQueue();
 
   publishStatic();
+  publishOccupancy();
   publishClock(simNow());
   publishOdom(simNow());
   publishScan(simNow());
   publishCounters();
-  int64_t next_scan = scan_ns, next_odom = odom_ns;
+  int64_t next_scan = scan_ns, next_odom = odom_ns, last_joint_ns = world_->timeNanoseconds();
 
   // Pacing anchor: sim time `anchor_sim` should be reached at wall time `anchor_wall`.
   ros::WallTime anchor_wall = ros::WallTime::now();
   int64_t anchor_sim = world_->timeNanoseconds();
-  ros::WallTime last_clock_wall = anchor_wall;
+  ros::WallTime last_clock_wall = anchor_wall, last_resume_wall = anchor_wall;
+  double last_resume_sim = simNow().toSec();
 
+  const bool lockstep = lockstep_ && real_time_factor_ == 0.0 && !wall_stamps_;
+  if (lockstep && clock_offset_ns_ > 0)
+  {
+    // Restarted under running nodes: let their cmd_vel publishers reconnect before the clock moves.
+    const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(lockstep_timeout_);
+    while (ros::ok() && cmd_sub_.getNumPublishers() == 0 && ros::WallTime::now() < until)
+      queue->callAvailable(ros::WallDuration(0.001));
+  }
   while (ros::ok())
   {
     queue->callAvailable();
+    if (lockstep)
+      waitForControllers(step_ns, queue);
     const int64_t now_ns = world_->timeNanoseconds();
     if (last_cmd_ns_ >= 0 && now_ns - last_cmd_ns_ > timeout_ns)
     {
@@ -346,7 +536,7 @@ void Tb3SimRos::run()
     }
     world_->step(dt);
     const int64_t t = world_->timeNanoseconds();
-    const ros::Time stamp = fromNanoseconds(t);
+    const ros::Time stamp = stampOf(t);
     const bool odom_due = t >= next_odom, scan_due = t >= next_scan;
     const ros::WallTime wall = ros::WallTime::now();
     // /clock every step, but never faster than clock_max_wall_rate in wall time (when far faster than
@@ -359,6 +549,8 @@ void Tb3SimRos::run()
     if (odom_due)
     {
       publishOdom(stamp);
+      publishJointStates(stamp, static_cast<double>(t - last_joint_ns) * 1e-9);
+      last_joint_ns = t;
       next_odom += odom_ns * ((t - next_odom) / odom_ns + 1);
     }
     if (scan_due)
@@ -367,6 +559,15 @@ void Tb3SimRos::run()
       next_scan += scan_ns * ((t - next_scan) / scan_ns + 1);
     }
     publishCounters();
+    if (!wall_stamps_ && (wall - last_resume_wall).toSec() >= 0.5)
+    {
+      const double sim_s = stampOf(t).toSec();
+      pnh_.setParam("clock_resume_pace", (sim_s - last_resume_sim) / (wall - last_resume_wall).toSec());
+      pnh_.setParam("clock_resume_wall", wall.toSec());
+      pnh_.setParam("clock_resume", sim_s);
+      last_resume_wall = wall;
+      last_resume_sim = sim_s;
+    }
 
     if (real_time_factor_ > 0.0)
     {

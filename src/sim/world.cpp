@@ -468,8 +468,7 @@ std::vector<std::string> World::obstacleNames() const
 void World::resetRobot(const Pose2D& pose)
 {
   Impl& w = *impl_;
-  if (!std::isfinite(pose.x) || !std::isfinite(pose.y) || !std::isfinite(pose.yaw))
-    throw WorldError("reset pose: pose must be finite");
+  validatePose(pose, "reset pose");  // a pose Bullet's single precision can hold (world_file.h)
   const btTransform old = w.robot->getWorldTransform();
   w.robot->setWorldTransform(w.robotTransform(pose));
   if (w.robotClearance() < -kOverlapTolerance)
@@ -489,6 +488,14 @@ void World::resetRobot(const Pose2D& pose)
                                                                            w.dispatcher.get());
   w.world->updateSingleAabb(w.robot.get());
   w.touching.clear();
+}
+
+std::vector<BoxSpec> World::obstacles() const
+{
+  std::vector<BoxSpec> boxes;
+  for (const auto& kv : impl_->obstacles)
+    boxes.push_back(kv.second->spec);
+  return boxes;
 }
 
 const WorldSpec& World::spec() const

@@ -6,12 +6,16 @@
 #include <chrono>
 #include <functional>
 #include <map>
+#include <memory>
 #include <set>
+#include <vector>
 #include <stdexcept>
 #include <string>
 
 #include "lifelong_nav/dqn.h"
 #include "lifelong_nav/evaluation.h"
+#include "lifelong_nav/profiles.h"
+#include "lifelong_nav/file_io.h"
 #include "lifelong_nav/topo_map.h"
 
 namespace lifelong_nav
@@ -48,12 +52,48 @@ private:
 };
 
 /// Runs a tool's body and maps what escapes it to the exit codes of docs/cli.md: a UsageError or a core error
-/// (bad file, bad model, bad argument) → one message on stderr and 2; anything else → "internal error" and 1.
+/// (bad file, bad model, bad argument, a write error) → one message on stderr and 2, also when memory runs out or
+/// stdout cannot be written; anything else → "internal error" and 1. SIGPIPE and SIGXFSZ are ignored, so a
+/// closed pipe or a file-size limit is a write error with a message, not a signal. Messages are printable().
 int runTool(const char* tool, const std::function<int()>& body);
 
-/// The options train and transfer share: --epsilon-init, --epsilon-min, --epsilon-episodes (eq. 5 schedule),
-/// --target-period and --double-dqn; checks that they are consistent. Throws UsageError.
-void applyExplorationOptions(const Args& args, DqnConfig& c);
+/// Checks the output options a tool was given (those of `output_options` that are present, e.g. {"out", "log"})
+/// before any work, against each other and `inputs` (file_io.h checkOutputPaths: not an input, regular or absent,
+/// in an existing folder). Throws FileError naming the option. Inputs with an empty path are skipped.
+void checkOutputs(const Args& args, const std::vector<std::string>& output_options,
+                  const std::vector<NamedPath>& inputs);
+
+/// The input files behind a loaded map, for checkOutputs: the map file (as `option`) and its world file.
+std::vector<NamedPath> mapInputs(const std::string& option, const TopoMap& map);
+
+/// The output files of one run: checked (checkOutputs) and opened as temporaries (file_io.h AtomicFile) before any
+/// work, written when the results are there, renamed over their targets together by commit(). A run that throws
+/// before commit() leaves every target as it was.
+class OutputFiles
+{
+public:
+  OutputFiles(const Args& args, const std::vector<std::string>& output_options, const std::vector<NamedPath>& inputs);
+  /// Whether the output option was given.
+  bool has(const std::string& option) const
+  {
+    return files_.count(option) > 0;
+  }
+  /// Write the contents of a given output (throws UsageError for one that was not given).
+  void write(const std::string& option, const std::string& contents);
+  void commit();
+
+private:
+  std::map<std::string, std::unique_ptr<AtomicFile>> files_;
+};
+
+/// `own` plus the names of every option in `options` (configOptions() of profiles.h by default), for Args.
+std::set<std::string> withOptions(std::set<std::string> own,
+                                  const std::vector<ConfigOption>& options = configOptions());
+/// The options of `options` given on the command line ("1" for a flag), for resolveConfig() and
+/// resolveTransferConfig().
+ConfigOverrides optionValues(const Args& args, const std::vector<ConfigOption>& options = configOptions());
+/// Usage lines of `options` ("  --name  help").
+std::string optionsUsage(const std::vector<ConfigOption>& options = configOptions());
 
 /// JSON array of the pairs that were not optimal: start, goal, success, steps, tree distance, path.
 std::string failuresJson(const TopoMap& map, const EvaluationResult& ev);
