@@ -25,6 +25,7 @@ SRC="$BUILD_DIR/src/lifelong_nav"
 for name in ${BENCH_BUILDS:-baseline x86-64-v3 native}; do
   case "$name" in baseline) march="";; *) march="$name";; esac
   dir="$BUILD_DIR/bench/builds/$name"
+  mkdir -p "$dir"
   echo "bench: building dqn_bench for $name" >&2
   cmake -S "$SRC" -B "$dir" -DCMAKE_BUILD_TYPE=Release -DPYTHON_EXECUTABLE=/usr/bin/python3 \
     -DCATKIN_DEVEL_PREFIX="$dir/devel" -DLN_AREAS="core;dqn" -DLN_DQN_MARCH="$march" -DLN_DQN_NATIVE=OFF \
