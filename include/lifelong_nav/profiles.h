@@ -34,6 +34,7 @@ struct ConfigOption
 {
   const char* name;
   const char* help;
+  bool flag = false;  ///< takes no value on the command line (`--name` alone means 1)
 };
 /// One entry of a table of options (resolveConfig's, resolveTransferConfig's): the option and how it sets its
 /// configuration. `Apply` is the setter's function type.

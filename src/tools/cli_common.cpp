@@ -1,5 +1,6 @@
 #include "cli_common.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <csignal>
@@ -163,13 +164,21 @@ ConfigOverrides optionValues(const Args& args, const std::vector<ConfigOption>& 
   return out;
 }
 
+std::set<std::string> flagsOf(const std::vector<ConfigOption>& options, std::set<std::string> own)
+{
+  for (const ConfigOption& o : options)
+    if (o.flag)
+      own.insert(o.name);
+  return own;
+}
+
 std::string optionsUsage(const std::vector<ConfigOption>& options)
 {
   std::string s;
   for (const ConfigOption& o : options)
   {
-    std::string name = std::string("  --") + o.name;
-    name.resize(22, ' ');
+    std::string name = o.flag ? std::string("  [--") + o.name + "]" : std::string("  --") + o.name;
+    name.resize(std::max<size_t>(25, name.size() + 2), ' ');
     s += name + o.help + "\n";
   }
   return s;

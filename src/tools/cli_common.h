@@ -92,6 +92,8 @@ std::set<std::string> withOptions(std::set<std::string> own,
 /// The options of `options` given on the command line ("1" for a flag), for resolveConfig() and
 /// resolveTransferConfig().
 ConfigOverrides optionValues(const Args& args, const std::vector<ConfigOption>& options = configOptions());
+/// The names of the flags among `options` (options that take no value), added to `own`.
+std::set<std::string> flagsOf(const std::vector<ConfigOption>& options, std::set<std::string> own = {});
 /// Usage lines of `options` ("  --name  help").
 std::string optionsUsage(const std::vector<ConfigOption>& options = configOptions());
 

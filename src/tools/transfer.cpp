@@ -28,7 +28,7 @@ void usage(std::ostream& os)
         "  --variant        none: from scratch (exactly `train` with the same profile and seed); no-beta: beta = 1;\n"
         "                   constant-beta: beta = beta0; beta-decay: eq. 5\n"
         "  --log / --curve  per-episode and evaluation CSV (docs/cli.md)\n"
-        "Transfer options (docs/transfer.md; --warm-start, --epsilon-from-beta and --match-position take no value):\n"
+        "Transfer options (docs/transfer.md; [--name] takes no value):\n"
      << cli::optionsUsage(transferOptions())
      << "Training options of the target agent (override the profile, docs/profiles.md; --eval-every sets the\n"
         "evaluation period of time_to_converge, evaluated before training too):\n"
@@ -150,7 +150,7 @@ int main(int argc, char** argv)
                          cli::withOptions(cli::withOptions({ "source-map", "source-model", "map", "variant", "seed",
                                                              "out", "profile", "log", "curve" }),
                                           transferOptions()),
-                         { "warm-start", "epsilon-from-beta", "match-position", "quiet" });
+                         cli::flagsOf(transferOptions(), { "quiet" }));
     if (args.helpRequested())
     {
       usage(std::cout);
