@@ -87,20 +87,22 @@ bench: build
 REPRO_DIR ?= $(BUILD_DIR)/reproduce
 RESULTS_DIR ?= $(CURDIR)/docs/results
 SWEEP_ARGS ?=
-SWEEP = $(PY) scripts/sweep --build-dir $(BUILD_DIR) --cache $(REPRO_DIR)/cache --nice 10 $(SWEEP_ARGS)
+# The runner and the reports import lifelong_nav._core from the devel space, hence its environment.
+DEVEL_ENV = . $(BUILD_DIR)/devel/setup.sh &&
+SWEEP = $(DEVEL_ENV) $(PY) scripts/sweep --build-dir $(BUILD_DIR) --cache $(REPRO_DIR)/cache --nice 10 $(SWEEP_ARGS)
 
 .PHONY: reproduce-dqn reproduce-transfer
 reproduce: reproduce-dqn reproduce-transfer
 
 reproduce-dqn: build
 	$(SWEEP) tools/reproduce/dqn.yaml --out $(REPRO_DIR)/dqn
-	$(PY) tools/reproduce/report.py --runs $(REPRO_DIR)/dqn/runs --maps maps --out $(RESULTS_DIR)
+	$(DEVEL_ENV) $(PY) tools/reproduce/report.py --runs $(REPRO_DIR)/dqn/runs --maps maps --out $(RESULTS_DIR)
 
 reproduce-transfer: build
 	$(SWEEP) tools/reproduce/transfer_house.yaml --out $(REPRO_DIR)/transfer_house
-	$(PY) tools/reproduce/transfer_house.py --results $(REPRO_DIR)/transfer_house --out $(RESULTS_DIR)/transfer
+	$(DEVEL_ENV) $(PY) tools/reproduce/transfer_house.py --results $(REPRO_DIR)/transfer_house --out $(RESULTS_DIR)/transfer
 	$(SWEEP) tools/reproduce/transfer_hospital.yaml --out $(REPRO_DIR)/transfer_hospital
-	$(PY) tools/reproduce/transfer_hospital.py --results $(REPRO_DIR)/transfer_hospital --out $(RESULTS_DIR)/transfer
+	$(DEVEL_ENV) $(PY) tools/reproduce/transfer_hospital.py --results $(REPRO_DIR)/transfer_hospital --out $(RESULTS_DIR)/transfer
 
 # rviz under Xvfb beside the stack: docs/img/rviz_house.png (what config/lifelong_nav.rviz shows while driving).
 SCREENSHOT_PACKAGES := rviz xvfb x11-apps imagemagick

@@ -17,6 +17,8 @@ TRAIN="$BUILD_DIR/devel/lib/lifelong_nav/train"
 OUT="$BUILD_DIR/bench/dqn"
 SECONDS_PER="${BENCH_SECONDS:-3}"
 [ -x "$TRAIN" ] || { echo "run_bench.sh: $TRAIN not found; build first" >&2; exit 2; }
+# The experiment runner and the reports import lifelong_nav._core from the devel space.
+set +u; source "$BUILD_DIR/devel/setup.bash"; set -u
 mkdir -p "$OUT"
 
 # The package as catkin sees it (the Makefile's folder of links, so that the build trees stay out of it).
