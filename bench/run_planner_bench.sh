@@ -9,20 +9,13 @@ ROOT="$(cd "$HERE/.." && pwd)"
 BUILD_DIR="$(cd "${BUILD_DIR:-$ROOT/build}" && pwd)"
 OUT="$BUILD_DIR/bench/planner"
 rm -rf "$OUT" && mkdir -p "$OUT"
-export PATH="/usr/bin:/bin:/usr/sbin:/sbin:$PATH"
-set +u
-# shellcheck disable=SC1091
-source "$BUILD_DIR/devel/setup.bash"
-set -u
-export ROS_HOME="$OUT/ros_home" ROS_HOSTNAME=localhost
-port=$(/usr/bin/python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
-export ROS_MASTER_URI="http://localhost:$port"
-setsid roslaunch -p "$port" lifelong_nav stack.launch map:="$ROOT/maps/hospital.yaml" real_time_factor:=1 \
-  state_dir:="$OUT/state" > "$OUT/stack.log" 2>&1 < /dev/null &
-LAUNCH=$!
-trap 'kill -INT -- -$LAUNCH 2> /dev/null || true; sleep 2; kill -KILL -- -$LAUNCH 2> /dev/null || true' EXIT
+# shellcheck source=../tools/stack_env.sh
+source "$ROOT/tools/stack_env.sh"
+stack_env "$BUILD_DIR" "$OUT"
+trap stop_groups EXIT
+start_stack "$OUT/stack.log" map:="$ROOT/maps/hospital.yaml" real_time_factor:=1 state_dir:="$OUT/state"
 # Up (and /use_sim_time set) before the client starts: it reads /use_sim_time once.
-for _ in $(seq 600); do rosservice list 2> /dev/null | grep -q '^/dqn_planner/plan$' && break; sleep 0.2; done
+wait_services 600 /dqn_planner/plan || { tail -n 20 "$OUT/stack.log" >&2; echo "bench: the stack did not come up" >&2; exit 1; }
 echo "bench: planner round trips (hospital, stack at real-time factor 1)" >&2
 "$BUILD_DIR/bench/planner_bench" "${PLAN_CALLS:-1000}" "${GOALS:-20}" | tail -n 1 > "$OUT/planner.json"
 rollout="$BUILD_DIR/bench/dqn/throughput_native.json"

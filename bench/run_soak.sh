@@ -9,19 +9,13 @@ BUILD_DIR="$(cd "${BUILD_DIR:-$ROOT/build}" && pwd)"
 OUT="$BUILD_DIR/bench/soak"
 GOALS="${SOAK_GOALS:-1000}"
 rm -rf "$OUT" && mkdir -p "$OUT"
-export PATH="/usr/bin:/bin:/usr/sbin:/sbin:$PATH"
-set +u
-# shellcheck disable=SC1091
-source "$BUILD_DIR/devel/setup.bash"
-set -u
-export ROS_HOME="$OUT/ros_home" ROS_HOSTNAME=localhost
-port=$(/usr/bin/python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
-export ROS_MASTER_URI="http://localhost:$port"
-setsid roslaunch -p "$port" lifelong_nav stack.launch map:="$ROOT/maps/house.yaml" real_time_factor:=0 \
-  state_dir:="$OUT/state" > "$OUT/stack.log" 2>&1 < /dev/null &
-LAUNCH=$!
-trap 'kill -INT -- -$LAUNCH 2> /dev/null || true; sleep 2; kill -KILL -- -$LAUNCH 2> /dev/null || true' EXIT
-for _ in $(seq 600); do rosservice list 2> /dev/null | grep -q '^/transfer_manager/update_map$' && break; sleep 0.2; done
+# shellcheck source=../tools/stack_env.sh
+source "$ROOT/tools/stack_env.sh"
+stack_env "$BUILD_DIR" "$OUT"
+trap stop_groups EXIT
+start_stack "$OUT/stack.log" map:="$ROOT/maps/house.yaml" real_time_factor:=0 state_dir:="$OUT/state"
+wait_services 600 /transfer_manager/update_map /dqn_planner/plan \
+  || { tail -n 20 "$OUT/stack.log" >&2; echo "bench: the stack did not come up" >&2; exit 1; }
 echo "bench: soak, $GOALS navigate goals through the stack (house, lockstep)" >&2
 status=0
 /usr/bin/python3 "$HERE/soak.py" "$ROOT/maps/house.yaml" "$GOALS" 50 > "$OUT/soak.out" 2> "$OUT/soak.log" || status=$?

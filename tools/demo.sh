@@ -21,20 +21,11 @@ RTF="${DEMO_RTF:-0}"
 PY=/usr/bin/python3
 MAPS="$ROOT/maps"
 
-export PATH="/usr/bin:/bin:/usr/sbin:/sbin:$PATH"  # Debian's python3 (rospy), not a pyenv one
-if [ ! -f "$BUILD_DIR/devel/setup.bash" ]; then
-  echo "[demo] $BUILD_DIR/devel/setup.bash is missing: run make build" >&2
-  exit 1
-fi
-set +u
-# shellcheck disable=SC1091
-source "$BUILD_DIR/devel/setup.bash"
-set -u
-
+# shellcheck source=stack_env.sh
+source "$ROOT/tools/stack_env.sh"
 rm -rf "$OUT"
 mkdir -p "$OUT/logs" "$OUT/maps" "$OUT/runs"
-export ROS_HOME="$OUT/ros_home" ROS_LOG_DIR="$OUT/ros_home/log" ROS_HOSTNAME=localhost
-unset ROS_IP
+stack_env "$BUILD_DIR" "$OUT"
 PYTHONPATH="$ROOT/src:${PYTHONPATH:-}"
 export PYTHONPATH
 
@@ -70,21 +61,10 @@ step() {
 # jget FILE EXPR: evaluate a Python expression over the JSON object `j` of FILE.
 jget() { "$PY" -c 'import json,sys; j=json.load(open(sys.argv[1])); print(eval(sys.argv[2]))' "$1" "$2"; }
 
-# --- the stack, in the background, on a master of our own --------------------------------------------------------
-LAUNCH_PID=""
-stop_stack() {
-  if [ -n "$LAUNCH_PID" ] && kill -0 "$LAUNCH_PID" 2> /dev/null; then
-    # roslaunch was started with setsid: its process group holds the master and the nodes, and nothing else.
-    kill -INT -- "-$LAUNCH_PID" 2> /dev/null || true
-    for _ in $(seq 50); do kill -0 "$LAUNCH_PID" 2> /dev/null || break; sleep 0.2; done
-    kill -KILL -- "-$LAUNCH_PID" 2> /dev/null || true
-    wait "$LAUNCH_PID" 2> /dev/null || true
-  fi
-  LAUNCH_PID=""
-}
+# --- the stack, in the background, on a master of our own (tools/stack_env.sh) ------------------------------------
 cleanup() {
   local rc=$?
-  stop_stack
+  stop_groups
   if [ "$rc" -ne 0 ]; then
     echo "[demo] FAILED (exit $rc); logs in $OUT/logs" >&2
   fi
@@ -93,27 +73,15 @@ cleanup() {
 trap cleanup EXIT
 trap 'exit 130' INT TERM
 
-free_port() { "$PY" -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'; }
-
-# start_stack MAP MODEL: stack.launch (simulator, follower, planner serving MODEL, transfer manager).
-start_stack() {
-  local map="$1" model="$2" port
-  port=$(free_port)
-  export ROS_MASTER_URI="http://localhost:$port"
-  setsid roslaunch -p "$port" lifelong_nav stack.launch map:="$map" model:="$model" real_time_factor:="$RTF" \
-    state_dir:="$OUT/state" > "$OUT/logs/roslaunch.log" 2>&1 < /dev/null &
-  LAUNCH_PID=$!
-  for _ in $(seq 300); do
-    kill -0 "$LAUNCH_PID" 2> /dev/null || { tail -n 20 "$OUT/logs/roslaunch.log" >&2; fail "roslaunch exited"; }
-    if rosservice list 2> /dev/null | grep -q '^/transfer_manager/update_map$' &&
-      rosservice list 2> /dev/null | grep -q '^/dqn_planner/plan$'; then
-      say "  stack up: master $ROS_MASTER_URI, map $(basename "$map"), real-time factor $RTF (pid $LAUNCH_PID)"
-      return 0
-    fi
-    sleep 0.2
-  done
-  tail -n 20 "$OUT/logs/roslaunch.log" >&2
-  fail "the stack did not come up within 60 s"
+# start_stack_on MAP MODEL: stack.launch (simulator, follower, planner serving MODEL, transfer manager).
+start_stack_on() {
+  local map="$1" model="$2"
+  start_stack "$OUT/logs/roslaunch.log" map:="$map" model:="$model" real_time_factor:="$RTF" state_dir:="$OUT/state"
+  if ! wait_services 300 /transfer_manager/update_map /dqn_planner/plan; then
+    tail -n 20 "$OUT/logs/roslaunch.log" >&2
+    fail "the stack did not come up within 60 s"
+  fi
+  say "  stack up: master $ROS_MASTER_URI, map $(basename "$map"), real-time factor $RTF (pid $STACK_PID)"
 }
 
 # drive NAME GOAL: a dqn_planner/navigate goal through stack_client; checks arrival within 0.1 m and zero contacts.
@@ -159,7 +127,7 @@ run eval_house rosrun lifelong_nav evaluate --map "$MAPS/house.yaml" --model "$O
 say "  house: $(jget "$OUT/runs/eval_house.json" '"%d pairs, test success %.1f %%, optimal %.1f %%" % (j["pairs"], 100 * j["test_success_rate"], 100 * j["optimal_path_rate"])')"
 
 step "start the stack: stack.launch map:=house model:=house.model (tb3_sim, path_follower, dqn_planner, transfer_manager)"
-start_stack "$MAPS/house.yaml" "$OUT/house.model"
+start_stack_on "$MAPS/house.yaml" "$OUT/house.model"
 
 step "navigate Home->D5 and Home->D4 (dqn_planner/navigate, back Home in between)"
 drive drive_before_D5 D5
@@ -200,7 +168,7 @@ for g in D5 D4; do
 done
 
 step "stop the stack"
-stop_stack
+stop_groups
 
 # --- 4. the report ------------------------------------------------------------------------------------------------
 step "write the report"

@@ -10,30 +10,18 @@ MAP="${MAP:-house}"
 GOAL="${GOAL:-D5}"
 OUT="${OUT:-$ROOT/docs/img/rviz_$MAP.png}"
 WORK="$BUILD_DIR/screenshot"
-export PATH="/usr/bin:/bin:/usr/sbin:/sbin:$PATH"
-set +u
-# shellcheck disable=SC1091
-source "$BUILD_DIR/devel/setup.bash"
-set -u
 rm -rf "$WORK" && mkdir -p "$WORK"
-export ROS_HOME="$WORK/ros_home" ROS_HOSTNAME=localhost
-port=$(/usr/bin/python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
-export ROS_MASTER_URI="http://localhost:$port"
+# shellcheck source=stack_env.sh
+source "$ROOT/tools/stack_env.sh"
+stack_env "$BUILD_DIR" "$WORK"
+trap stop_groups EXIT
 display=":$((90 + RANDOM % 9))"
-PIDS=()
-cleanup() { for p in "${PIDS[@]}"; do kill -INT -- "-$p" 2> /dev/null || true; done; sleep 2
-  for p in "${PIDS[@]}"; do kill -KILL -- "-$p" 2> /dev/null || true; done; }
-trap cleanup EXIT
-setsid Xvfb "$display" -screen 0 1400x900x24 -nolisten tcp > "$WORK/xvfb.log" 2>&1 &
-PIDS+=($!)
-setsid roslaunch -p "$port" lifelong_nav stack.launch map:="$ROOT/maps/$MAP.yaml" real_time_factor:=2 \
-  state_dir:="$WORK/state" > "$WORK/stack.log" 2>&1 < /dev/null &
-PIDS+=($!)
-for _ in $(seq 300); do rosservice list 2> /dev/null | grep -q '^/dqn_planner/plan$' && break; sleep 0.2; done
-DISPLAY="$display" setsid roslaunch lifelong_nav rviz.launch > "$WORK/rviz.log" 2>&1 < /dev/null &
-PIDS+=($!)
+start_group "$WORK/xvfb.log" Xvfb "$display" -screen 0 1400x900x24 -nolisten tcp
+start_stack "$WORK/stack.log" map:="$ROOT/maps/$MAP.yaml" real_time_factor:=2 state_dir:="$WORK/state"
+wait_services 300 /dqn_planner/plan || { tail -n 20 "$WORK/stack.log" >&2; exit 1; }
+DISPLAY="$display" start_group "$WORK/rviz.log" roslaunch lifelong_nav rviz.launch
 sleep 8
-rosrun lifelong_nav stack_client navigate "$GOAL" > "$WORK/navigate.json" 2> "$WORK/navigate.log" < /dev/null &
+start_group "$WORK/navigate.log" rosrun lifelong_nav stack_client navigate "$GOAL"
 sleep "${DRIVE_SECONDS:-12}"
 DISPLAY="$display" xwd -root -silent > "$WORK/screen.xwd"
 mkdir -p "$(dirname "$OUT")"
