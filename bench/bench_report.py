@@ -5,8 +5,9 @@ import csv
 import glob
 import json
 import os
-import subprocess
 import time
+
+import machine  # bench/machine.py
 
 TARGET_PAPER = {"house": 1.0, "hospital": 0.984, "maze": 0.983}
 
@@ -180,13 +181,7 @@ def main():
               if os.path.exists(os.path.join(a.dir, "throughput_%s.json" % name))}
     if not builds:
         raise SystemExit("bench_report: no throughput_*.json in %s" % a.dir)
-    cpu = "unknown CPU"
-    try:
-        for line in subprocess.run(["lscpu"], capture_output=True, text=True).stdout.splitlines():
-            if line.startswith("Model name:"):
-                cpu = line.split(":", 1)[1].strip()
-    except OSError:
-        pass
+    cpu = machine.cpu_name()
     load_avg = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     md = ["# DQN trainer benchmark", "",
           "Written by `bench/run_bench.sh` (`make bench`) on %s; %s, %d logical CPUs, load average %.2f at the end "

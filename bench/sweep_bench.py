@@ -29,6 +29,7 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(os.path.realpath(__file__)),
 sys.path.insert(0, os.path.join(ROOT, "src"))
 
 from lifelong_nav import experiments as ex  # noqa: E402
+import machine  # noqa: E402  (bench/machine.py)
 
 TINY = os.path.join(ROOT, "test", "fixtures", "dqn", "tiny.yaml")
 TARGET_OVERHEAD_MS = 50.0
@@ -243,13 +244,7 @@ def _loads(v):
 
 
 def markdown(res):
-    cpu = "unknown CPU"
-    try:
-        for line in subprocess.run(["lscpu"], capture_output=True, text=True).stdout.splitlines():
-            if line.startswith("Model name:"):
-                cpu = line.split(":", 1)[1].strip()
-    except OSError:
-        pass
+    cpu = machine.cpu_name()
     L = ["# Experiment runner benchmark", "",
          "Written by `bench/sweep_bench.py` (`make bench`) on %s; %s, %d logical CPUs. Load averages (1, 5, 15 min) "
          "are given beside every figure: above about 2 on this 2-core machine other work shared it, and wall times "

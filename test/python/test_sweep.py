@@ -9,17 +9,8 @@ import sys
 import pytest
 
 from lifelong_nav import experiments as ex
-from test_sweep_helpers import (FIXTURES, assert_same_as_tool, copy_map, read_bytes, results_by_run, results_csv,
-                                run_sweep, run_tool, start, stop, wait_for, write)
-
-
-@pytest.fixture(autouse=True)
-def private_tmp(tmp_path, monkeypatch):
-    """The sweeps' processes keep their temporary files (a killed worker's run, a killed cluster's scratch) here."""
-    d = tmp_path / "tmp"
-    d.mkdir()
-    monkeypatch.setenv("TMPDIR", str(d))
-    return d
+from test_sweep_helpers import (FIXTURES, assert_same_as_tool, copy_map, private_tmp, read_bytes,  # noqa: F401
+                                results_by_run, results_csv, run_sweep, run_tool, start, stop, wait_for, write)
 
 
 @pytest.fixture

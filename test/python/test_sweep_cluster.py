@@ -10,8 +10,8 @@ import psutil
 import pytest
 
 from lifelong_nav import experiments as ex
-from test_sweep_helpers import (assert_same_as_tool, copy_map, results_by_run, run_tool, start, stop, wait_for,
-                                write, SWEEP)
+from test_sweep_helpers import (assert_same_as_tool, copy_map, private_tmp, results_by_run, run_tool,  # noqa: F401
+                                start, stop, wait_for, write, SWEEP)
 
 
 def _loopback_only(pids):
@@ -32,15 +32,6 @@ def _tree(proc):
         return [p] + p.children(recursive=True)
     except psutil.NoSuchProcess:
         return []
-
-
-@pytest.fixture(autouse=True)
-def private_tmp(tmp_path, monkeypatch):
-    """The workers keep their temporary files (the killed worker's run) here."""
-    d = tmp_path / "tmp"
-    d.mkdir()
-    monkeypatch.setenv("TMPDIR", str(d))
-    return d
 
 
 @pytest.fixture

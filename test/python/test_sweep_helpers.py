@@ -8,12 +8,24 @@ import subprocess
 import sys
 import time
 
+import pytest
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 SWEEP = os.path.join(ROOT, "scripts", "sweep")
 FIXTURES = os.path.join(ROOT, "test", "fixtures", "dqn")
 # JSON fields that are timings or paths: they differ between any two runs of the same tool.
 VOLATILE = {"wall_s", "env_steps_per_s", "updates_per_s", "map_file", "source_map_file", "source_model", "model",
             "log", "curve_file"}
+
+
+@pytest.fixture(autouse=True)
+def private_tmp(tmp_path, monkeypatch):
+    """The sweeps' processes keep their temporary files (a killed worker's run, a killed cluster's scratch) in the
+    test's own directory. Imported by the sweep test modules, it applies to each of their tests."""
+    d = tmp_path / "tmp"
+    d.mkdir()
+    monkeypatch.setenv("TMPDIR", str(d))
+    return d
 
 
 def copy_map(src, dst_dir, name):
