@@ -1,5 +1,5 @@
 // scale_diag — why a DQN planner on a large tree gets some pairs wrong, and why its evaluations swing.
-// Trains like `train` (same profiles, a few of its options) and, at every periodic evaluation, looks at every
+// Trains like `train` (same profiles and training options) and, at every periodic evaluation, looks at every
 // decision a test rollout needs: each (state s, goal g) on the shortest path of some test pair, with the action
 // the tree prescribes. Per bin of remaining distance d(s, g) it writes:
 //   decisions, correct   — how many of them the greedy policy gets right
@@ -46,38 +46,20 @@ int binOf(int d)
 int main(int argc, char** argv)
 {
   return cli::runTool("scale_diag", [&]() -> int {
-    const cli::Args args(argc, argv,
-                         {"map", "profile", "seed", "episodes", "eval-every", "out", "hidden", "lr", "gamma", "batch",
-                          "replay", "target-period", "double-dqn", "epsilon-init", "epsilon-min", "epsilon-episodes",
-                          "explore-safe", "her", "updates-per-step", "markov-rewards", "replay-distinct", "dead-end-samples", "lr-decay-episodes"});
+    // Training options come from the core's table (resolveConfig, docs/profiles.md), as in `train`.
+    const cli::Args args(argc, argv, cli::withOptions({ "map", "profile", "seed", "out" }));
     if (args.helpRequested())
     {
-      std::cout << "usage: scale_diag --map FILE [--profile fast] [--seed S] [--episodes N] [--eval-every N] --out "
-                   "DIAG.csv [train's --hidden --lr --gamma --batch --replay --target-period --double-dqn ...]\n";
+      std::cout << "usage: scale_diag --map FILE [--profile paper|fast (default fast)] [--seed S] --out DIAG.csv\n"
+                   "                  [training options]\n"
+                   "Training options (override the profile, docs/profiles.md):\n"
+                << cli::optionsUsage();
       return 0;
     }
     const TopoMap map = TopoMap::load(args.required("map"));
     const NavMdp mdp(map);
-    DqnConfig c = profileByName(args.str("profile", "fast"), map);
+    const DqnConfig c = resolveConfig(args.str("profile", "fast"), map, cli::optionValues(args));
     const uint64_t seed = static_cast<uint64_t>(args.integer("seed", 0, 0, 1LL << 62));
-    c.episodes = static_cast<int>(args.integer("episodes", c.episodes, 1, 100000000));
-    if (args.has("episodes") && !args.has("epsilon-episodes"))
-      c.epsilon_decay_episodes = std::min(c.epsilon_decay_episodes, c.episodes);
-    c.eval_every = static_cast<int>(args.integer("eval-every", c.eval_every, 1, 100000000));
-    c.hidden = static_cast<int>(args.integer("hidden", c.hidden, 1, 100000));
-    c.adam.learning_rate = args.real("lr", c.adam.learning_rate, 1e-9, 10.0);
-    c.gamma = args.real("gamma", c.gamma, 0.0, 1.0);
-    c.batch_size = static_cast<int>(args.integer("batch", c.batch_size, 1, 1000000));
-    c.replay_capacity =
-        static_cast<size_t>(args.integer("replay", static_cast<long long>(c.replay_capacity), 1, 1000000000));
-    cli::applyExplorationOptions(args, c);
-    c.explore_safe = args.integer("explore-safe", c.explore_safe, 0, 1) != 0;
-    c.markov_rewards = args.integer("markov-rewards", c.markov_rewards, 0, 1) != 0;
-    c.replay_distinct = args.integer("replay-distinct", c.replay_distinct, 0, 1) != 0;
-    c.dead_end_samples = static_cast<int>(args.integer("dead-end-samples", c.dead_end_samples, 0, 100000));
-    c.lr_decay_episodes = static_cast<int>(args.integer("lr-decay-episodes", c.lr_decay_episodes, 0, 100000000));
-    c.her_goals = static_cast<int>(args.integer("her", c.her_goals, -1, 100000));
-    c.updates_per_step = static_cast<int>(args.integer("updates-per-step", c.updates_per_step, 0, 1000));
     std::ofstream out(args.required("out"));
     if (!out)
       throw cli::UsageError("cannot write --out " + args.str("out"));
@@ -206,7 +188,7 @@ int main(int argc, char** argv)
       std::fprintf(stderr, "scale_diag: episode %d  optimal %.4f  revisit share parent %.3f child %.3f\n",
                    er.episode, er.optimal_path_rate, share_p, share_c);
     });
-    const TrainResult res = trainer.run();
+    const TrainingRun res = trainer.run();
     JsonObject json;
     json.add("episodes", res.episodes)
         .add("env_steps", static_cast<long long>(res.env_steps))

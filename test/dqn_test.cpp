@@ -4,6 +4,8 @@
 
 #include <cmath>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "lifelong_nav/dqn.h"
 #include "lifelong_nav/exceptions.h"
@@ -36,7 +38,7 @@ TEST(Dqn, EpsilonDecayFollowsEquation5)
   c.updates_per_step = 0;  // schedule only
   DqnAgent agent(mdp, c, 0);
   Trainer trainer(mdp, agent, 0);
-  const TrainResult r = trainer.run();
+  const TrainingRun r = trainer.run();
   ASSERT_EQ(r.episodes_log.size(), 200u);
   EXPECT_DOUBLE_EQ(r.episodes_log.front().epsilon, 1.0);
   EXPECT_NEAR(r.episodes_log.back().epsilon, 0.1 / trainer.epsilonDecay(), 1e-9);
@@ -95,7 +97,7 @@ TEST(Dqn, ActionHookReplacesEpsilonGreedy)
     a = Action::Backward;
     return true;
   });
-  const TrainResult r = trainer.run();
+  const TrainingRun r = trainer.run();
   EXPECT_EQ(calls, r.env_steps);
   for (size_t i = 0; i < agent.replay().size(); ++i)
     EXPECT_EQ(agent.replay()[i].action, static_cast<uint8_t>(Action::Backward));
@@ -110,7 +112,7 @@ TEST(Dqn, HindsightRelabelsWithEveryGoal)
   c.updates_per_step = 0;
   DqnAgent agent(mdp, c, 0);
   Trainer trainer(mdp, agent, 0);
-  const TrainResult r = trainer.run();
+  const TrainingRun r = trainer.run();
   EXPECT_GT(agent.replay().size(), static_cast<size_t>(r.env_steps));
   EXPECT_LE(agent.replay().size(), static_cast<size_t>(r.env_steps * map.numGoals()));
   for (size_t i = 0; i < agent.replay().size(); ++i)
@@ -178,7 +180,7 @@ TEST(Dqn, DistinctReplayKeepsEachExperiencedTransitionOnce)
     taken[static_cast<size_t>(kNumActions * ctx.state + static_cast<int>(a))] = 1;
     return true;
   });
-  const TrainResult r = trainer.run();
+  const TrainingRun r = trainer.run();
   size_t distinct = 0;
   for (char t : taken)
     distinct += t;
@@ -195,7 +197,7 @@ TEST(Dqn, DistinctReplayLearnsTheHouse)
   c.replay_distinct = true;
   DqnAgent agent(mdp, c, 0);
   Trainer trainer(mdp, agent, 0);
-  const TrainResult r = trainer.run();
+  const TrainingRun r = trainer.run();
   const EvaluationResult ev = evaluate(mdp, TreeDistances(map), agent.policy());
   EXPECT_EQ(ev.optimal, ev.pairs);
   EXPECT_GT(r.converged_episode, 0);
@@ -255,6 +257,55 @@ TEST(Dqn, LearningRateDecaysOnceEpsilonHasReachedItsMinimum)
   EXPECT_DOUBLE_EQ(lr[9], c.adam.learning_rate);        // episode 10: ε reaches its minimum
   EXPECT_DOUBLE_EQ(lr[19], c.adam.learning_rate / 2);   // episode 20
   EXPECT_DOUBLE_EQ(lr[30], c.adam.learning_rate / 3.1); // episode 31
+}
+
+TEST(Dqn, ScaleOptionsAreEntriesOfTheOptionTable)
+{
+  const TopoMap map = TopoMap::load(kMaps + "house.yaml");
+  const DqnConfig plain = resolveConfig("fast", map);
+  EXPECT_FALSE(plain.markov_rewards);
+  EXPECT_FALSE(plain.replay_distinct);
+  EXPECT_EQ(plain.dead_end_samples, 0);
+  EXPECT_EQ(plain.lr_decay_episodes, 0);
+  // Off, they leave the description (and so the model files) as it was before they existed.
+  for (const char* key : { "markov_rewards", "replay_distinct", "dead_end_samples", "lr_decay_episodes" })
+    EXPECT_EQ(describeConfig(plain).find(key), std::string::npos) << key;
+
+  const DqnConfig c = resolveConfig("fast", map,
+                                    { { "markov-rewards", "1" },
+                                      { "replay-distinct", "1" },
+                                      { "dead-end-samples", "8" },
+                                      { "lr-decay-episodes", "1000" } });
+  EXPECT_TRUE(c.markov_rewards);
+  EXPECT_TRUE(c.replay_distinct);
+  EXPECT_EQ(c.dead_end_samples, 8);
+  EXPECT_EQ(c.lr_decay_episodes, 1000);
+  EXPECT_NE(describeConfig(c).find(",markov_rewards:1,replay_distinct:1,dead_end_samples:8,lr_decay_episodes:1000"),
+            std::string::npos)
+      << describeConfig(c);
+  for (const char* name : { "markov-rewards", "replay-distinct", "dead-end-samples", "lr-decay-episodes" })
+  {
+    bool listed = false;
+    for (const ConfigOption& o : configOptions())
+      listed = listed || std::string(o.name) == name;
+    EXPECT_TRUE(listed) << name;
+  }
+
+  const std::vector<std::pair<std::string, std::string>> bad_values = {
+    { "dead-end-samples", "-3" }, { "markov-rewards", "2" }, { "replay-distinct", "yes" }, { "lr-decay-episodes", "-1" }
+  };
+  for (const auto& bad : bad_values)
+  {
+    try
+    {
+      resolveConfig("fast", map, { bad });
+      ADD_FAILURE() << bad.first << " " << bad.second << " was accepted";
+    }
+    catch (const ArgumentError& e)
+    {
+      EXPECT_NE(std::string(e.what()).find("--" + bad.first), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(Dqn, ExplorationSkipsActionsSeenToReachUnknown)
@@ -348,7 +399,7 @@ TEST(Dqn, FastProfileReachesOptimalPathsOnTheHouse)
   const DqnConfig c = fastProfile(map);
   DqnAgent agent(mdp, c, 0);
   Trainer trainer(mdp, agent, 0);
-  const TrainResult r = trainer.run();
+  const TrainingRun r = trainer.run();
   const EvaluationResult ev = evaluate(mdp, TreeDistances(map), agent.policy());
   EXPECT_EQ(ev.optimal, ev.pairs);
   EXPECT_LT(r.episodes, paperEpisodes(map));
@@ -364,7 +415,7 @@ TEST(Dqn, SingleGoalNetworkUsesStateOnlyInput)
   DqnAgent agent(mdp, c, 0);
   EXPECT_EQ(agent.network().shape().inputs, map.numStates());
   Trainer trainer(mdp, agent, 0);
-  const TrainResult r = trainer.run();
+  const TrainingRun r = trainer.run();
   for (const EpisodeRecord& e : r.episodes_log)
     EXPECT_EQ(e.goal, map.find("D3"));
 }

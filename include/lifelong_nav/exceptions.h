@@ -12,8 +12,7 @@ class LifelongNavError : public std::runtime_error
 {
 public:
   explicit LifelongNavError(const std::string& what) : std::runtime_error(what)
-  {
-  }
+  {}
 };
 
 /// A topological map file that is missing, not YAML or violates the map contract (docs/map_format.md).
@@ -32,6 +31,14 @@ public:
 
 /// A model file that is missing, truncated, corrupted or trained for another map.
 class ModelError : public LifelongNavError
+{
+public:
+  using LifelongNavError::LifelongNavError;
+};
+
+/// A file that cannot be read or written as asked: missing, a folder, a device or FIFO, too large, the same file as
+/// an input, a write error (docs/cli.md). The message names the file (and the option that gave it, if any).
+class FileError : public LifelongNavError
 {
 public:
   using LifelongNavError::LifelongNavError;

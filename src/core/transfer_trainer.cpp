@@ -1,16 +1,15 @@
 #include "lifelong_nav/transfer_trainer.h"
 
-#include <unistd.h>
-
 #include <algorithm>
+#include <functional>
 #include <cstdio>
-#include <fstream>
 #include <memory>
 #include <sstream>
 #include <utility>
 
 #include "lifelong_nav/evaluation.h"
 #include "lifelong_nav/exceptions.h"
+#include "lifelong_nav/training_memory.h"
 
 namespace lifelong_nav
 {
@@ -48,30 +47,6 @@ int timeToConverge(const std::vector<EvalRecord>& evals)
     if (e.test_success_rate >= 1.0 - 1e-12)
       return e.episode;
   return -1;
-}
-
-Policy sourceGreedyPolicy(const TopoMap& source_map, const Mlp& source_network)
-{
-  const int want = source_map.numStates() + source_map.numGoals();
-  if (source_network.shape().inputs != want || source_network.shape().outputs != kNumActions)
-    throw ModelError("source model has " + std::to_string(source_network.shape().inputs) + " inputs and " +
-                     std::to_string(source_network.shape().outputs) + " outputs; source map '" + source_map.name() +
-                     "' (" + source_map.source() + ") needs " + std::to_string(want) + " inputs (|S| + |G|) and " +
-                     std::to_string(kNumActions));
-  auto net = std::make_shared<const Mlp>(source_network);
-  const int num_states = source_map.numStates();
-  std::vector<int> goal_index(static_cast<size_t>(num_states), -1);
-  for (int s = 0; s < num_states; ++s)
-    goal_index[static_cast<size_t>(s)] = source_map.goalIndex(s);
-  return [net, num_states, goal_index](int s, int g) {
-    float q[kNumActions];
-    net->predict(s, num_states + goal_index.at(static_cast<size_t>(g)), q);
-    int best = 0;
-    for (int a = 1; a < kNumActions; ++a)
-      if (q[a] > q[best])
-        best = a;
-    return static_cast<Action>(best);
-  };
 }
 
 Mlp warmStartNetwork(const TopoMap& source_map, const Mlp& source_network, const TopoMap& target_map,
@@ -120,14 +95,12 @@ TransferTrainer::TransferTrainer(const TopoMap& source_map, const Mlp& source_ne
   , mdp_(target_map)
 {
   requireSharedStates(matching_, source_map, target_map);
-  source_policy_ = sourceGreedyPolicy(source_map, source_network);
+  source_policy_ = greedyPolicy(source_map, source_network);
   beta0_ = config_.beta0_from_source_success ? sourceSuccessOnTarget(target_map, matching_, source_policy_)
                                              : matching_.beta0();
   if (target_config.episodes <= 0)
     throw ArgumentError("transfer: episodes must be > 0, got " + std::to_string(target_config.episodes));
-  if (config_.eval_every < 0)
-    throw ArgumentError("transfer: --eval-every must be >= 0, got " + std::to_string(config_.eval_every));
-  target_config.eval_every = config_.eval_every;
+  checkTrainingFits(target_map, target_config, 1);  // the source network is held beside the trained one
   if (config_.epsilon_from_beta)
   {
     target_config.epsilon_initial = std::max(0.05, 1.0 - beta0_);
@@ -162,7 +135,7 @@ TransferResult TransferTrainer::run()
     if (on_eval_)
       on_eval_(e);
   };
-  if (config_.eval_every > 0)
+  if (agent_->config().eval_every > 0)
   {
     const EvaluationResult ev = evaluate(mdp_, distances, agent_->policy());
     EvalRecord e;
@@ -173,35 +146,31 @@ TransferResult TransferTrainer::run()
   }
 
   Trainer trainer(mdp_, *agent_, seed_);
-  const Policy target_greedy = agent_->policy();
-  StepChoiceCounts current;
   EeeStepChooser* chooser = chooser_.get();
-  trainer.setActionHook([&, chooser](const StepContext& ctx, Rng& rng, Action& a) {
+  // Experience comes from the chooser; every other step is the trainer's own ε-greedy step (with its exploration
+  // options), so that variant `none` is exactly `train` with the same profile and seed.
+  trainer.setActionHook([chooser](const StepContext& ctx, Rng& rng, Action& a) {
     if (ctx.step == 0)
       chooser->beginEpisode(ctx.episode - 1);
-    const StepDecision d = chooser->choose(ctx.state, ctx.goal, ctx.epsilon, rng, target_greedy);
-    current.add(d.choice);
-    res.choices.add(d.choice);
-    a = d.action;
-    return true;
+    return chooser->experience(ctx.state, ctx.goal, rng, &a);
   });
   trainer.setEpisodeCallback([&](const EpisodeRecord& rec) {
-    TransferEpisodeRecord r;
-    r.episode = rec;
+    EpisodeRecord r = rec;
     r.beta = chooser->beta();
-    r.choices = current;
-    current = StepChoiceCounts();
+    res.choices.add(r);
     res.log.push_back(r);
     if (on_episode_)
       on_episode_(r);
   });
   trainer.setEvalCallback([&](const EvalRecord& e, const EvaluationResult&) { record_eval(e); });
+  if (should_stop_)
+    trainer.setStopCondition(should_stop_);
   res.train = trainer.run();
 
   std::vector<int> success;
   success.reserve(res.log.size());
-  for (const TransferEpisodeRecord& r : res.log)
-    success.push_back(r.episode.success ? 1 : 0);
+  for (const EpisodeRecord& r : res.log)
+    success.push_back(r.success ? 1 : 0);
   res.metrics.jumpstart = jumpstart(success, config_.window);
   res.metrics.time_to_threshold = timeToThreshold(success, config_.threshold, config_.window);
   res.metrics.time_to_converge = timeToConverge(res.evals);
@@ -211,53 +180,79 @@ TransferResult TransferTrainer::run()
 
 namespace
 {
-void writeAtomically(const std::string& path, const std::string& text)
+using TransferRule = OptionRule<std::function<void(TransferConfig&, const std::string&)>>;
+
+bool flagOption(const std::string& name, const std::string& v)
 {
-  const std::string tmp = path + ".tmp" + std::to_string(static_cast<long>(::getpid()));
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f)
-      throw ArgumentError("cannot write '" + path + "' (cannot create " + tmp + ")");
-    f << text;
-    f.flush();
-    if (!f)
-    {
-      std::remove(tmp.c_str());
-      throw ArgumentError("cannot write '" + path + "'");
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-  {
-    std::remove(tmp.c_str());
-    throw ArgumentError("cannot write '" + path + "' (rename failed)");
-  }
+  return parseIntegerOption(name, v, 0, 1) != 0;
 }
 
-std::string fmt(double v)
+const std::vector<TransferRule>& transferRules()
 {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.6g", v);
-  return buf;
+  static const std::vector<TransferRule> r = {
+    { { "threshold", "training success threshold of time_to_threshold (default 0.425, the paper's)" },
+      [](TransferConfig& c, const std::string& v) { c.threshold = parseRealOption("threshold", v, 0.0, 1.0); } },
+    { { "window", "episodes of the jumpstart and of the moving training success (default 100)" },
+      [](TransferConfig& c, const std::string& v) {
+        c.window = static_cast<int>(parseIntegerOption("window", v, 1, 100000000));
+      } },
+    { { "beta-episodes", "episodes over which beta decays to beta_min (default: epsilon's)" },
+      [](TransferConfig& c, const std::string& v) {
+        c.beta_decay_episodes = static_cast<int>(parseIntegerOption("beta-episodes", v, 1, 100000000));
+      } },
+    { { "beta-min", "final beta (default 0.1 * beta0)" },
+      [](TransferConfig& c, const std::string& v) { c.beta_min = parseRealOption("beta-min", v, 0.0, 1.0); } },
+    { { "warm-start", "beyond the paper: start from the source weights of shared states and goals", true },
+      [](TransferConfig& c, const std::string& v) { c.warm_start = flagOption("warm-start", v); } },
+    { { "epsilon-from-beta", "beyond the paper: epsilon from max(0.05, 1 - beta0) down to a tenth of that", true },
+      [](TransferConfig& c, const std::string& v) { c.epsilon_from_beta = flagOption("epsilon-from-beta", v); } },
+    { { "match-position", "beyond the paper: also match renamed nodes by position", true },
+      [](TransferConfig& c, const std::string& v) { c.matching.by_position = flagOption("match-position", v); } },
+    { { "position-tolerance", "metres within which --match-position matches (default 0.05)" },
+      [](TransferConfig& c, const std::string& v) {
+        c.matching.position_tolerance = parseRealOption("position-tolerance", v, 0.0, 1e6);
+      } },
+    { { "beta0-from", "names: eq. 7 (default); source-success, beyond the paper: the source's success on the target" },
+      [](TransferConfig& c, const std::string& v) {
+        if (v != "names" && v != "source-success")
+          throw ArgumentError("option '--beta0-from' must be names or source-success, got '" + v + "'");
+        c.beta0_from_source_success = v == "source-success";
+      } },
+  };
+  return r;
 }
 }  // namespace
 
-void writeTrainingCsv(const std::string& path, const std::vector<TransferEpisodeRecord>& log)
+const std::vector<ConfigOption>& transferOptions()
 {
-  std::ostringstream out;
-  out << "episode,epsilon,beta,reward,success,steps,choice_experience,choice_explore,choice_exploit\n";
-  for (const TransferEpisodeRecord& r : log)
-    out << r.episode.episode << ',' << fmt(r.episode.epsilon) << ',' << fmt(r.beta) << ',' << fmt(r.episode.reward)
-        << ',' << (r.episode.success ? 1 : 0) << ',' << r.episode.steps << ',' << r.choices.experience << ','
-        << r.choices.exploration << ',' << r.choices.exploitation << '\n';
-  writeAtomically(path, out.str());
+  static const std::vector<ConfigOption> options = optionsOf(transferRules());
+  return options;
 }
 
-void writeEvaluationCsv(const std::string& path, const std::vector<EvalRecord>& evals)
+TransferConfig resolveTransferConfig(const std::string& variant, const ConfigOverrides& options)
 {
-  std::ostringstream out;
-  out << "episode,test_success_rate,optimal_path_rate\n";
-  for (const EvalRecord& e : evals)
-    out << e.episode << ',' << fmt(e.test_success_rate) << ',' << fmt(e.optimal_path_rate) << '\n';
-  writeAtomically(path, out.str());
+  TransferConfig c;
+  c.variant = transferVariantFromString(variant);
+  const ConfigOverrides training = trainingOptions(options);
+  for (const auto& kv : options)
+  {
+    if (const TransferRule* rule = findOption(transferRules(), kv.first))
+      rule->apply(c, kv.second);
+    else if (!training.count(kv.first))
+      throw ArgumentError("unknown transfer option '--" + kv.first + "'");
+  }
+  if (c.epsilon_from_beta && (training.count("epsilon-init") || training.count("epsilon-min")))
+    throw ArgumentError("option '--epsilon-from-beta' sets epsilon itself; do not combine it with "
+                        "'--epsilon-init'/'--epsilon-min'");
+  if (training.count("fixed-goal"))
+    throw ArgumentError("option '--fixed-goal' trains a single-goal network; a transfer needs a goal-conditioned one");
+  return c;
+}
+
+void StepChoiceCounts::add(const EpisodeRecord& episode)
+{
+  experience += episode.hook_steps;
+  exploration += episode.random_steps;
+  exploitation += episode.steps - episode.hook_steps - episode.random_steps;
 }
 }  // namespace lifelong_nav

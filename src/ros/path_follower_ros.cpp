@@ -4,6 +4,9 @@
 #include <tf2/exceptions.h>
 
 #include <cmath>
+#include <limits>
+
+#include "ros_params.h"
 
 namespace lifelong_nav
 {
@@ -22,34 +25,35 @@ PathFollowerRos::PathFollowerRos(const ros::NodeHandle& nh, const ros::NodeHandl
 bool PathFollowerRos::init()
 {
   sim::FollowerParams p;
-  pnh_.param<std::string>("global_frame", global_frame_, global_frame_);
-  pnh_.param<std::string>("base_frame", base_frame_, base_frame_);
-  pnh_.param("control_rate", control_rate_, control_rate_);
-  pnh_.param("transform_tolerance", transform_tolerance_, transform_tolerance_);
-  pnh_.param("max_linear_speed", p.max_linear_speed, p.max_linear_speed);
-  pnh_.param("max_angular_speed", p.max_angular_speed, p.max_angular_speed);
-  pnh_.param("max_linear_acceleration", p.max_linear_acceleration, p.max_linear_acceleration);
-  pnh_.param("max_angular_acceleration", p.max_angular_acceleration, p.max_angular_acceleration);
-  pnh_.param("waypoint_tolerance", p.waypoint_tolerance, p.waypoint_tolerance);
-  pnh_.param("goal_tolerance", p.goal_tolerance, p.goal_tolerance);
-  pnh_.param("heading_gain", p.heading_gain, p.heading_gain);
-  pnh_.param("linear_gain", p.linear_gain, p.linear_gain);
-  pnh_.param("rotate_in_place_angle", p.rotate_in_place_angle, p.rotate_in_place_angle);
-  pnh_.param("corner_angle", p.corner_angle, p.corner_angle);
-  pnh_.param("blocked_timeout", p.blocked_timeout, p.blocked_timeout);
-  pnh_.param("progress_epsilon", p.progress_epsilon, p.progress_epsilon);
+  const char* node = "path_follower";
+  // Strictly typed (ros_params.h): a value of the wrong type is an error naming it, never the default.
+  const bool ok =
+      readParam(pnh_, "global_frame", global_frame_, node) && readParam(pnh_, "base_frame", base_frame_, node) &&
+      readNumber(pnh_, "control_rate", control_rate_, node, 0.0, false, 1000.0) &&
+      readNumber(pnh_, "transform_tolerance", transform_tolerance_, node, 0.0, true, 3600.0) &&
+      readParam(pnh_, "max_linear_speed", p.max_linear_speed, node) &&
+      readParam(pnh_, "max_angular_speed", p.max_angular_speed, node) &&
+      readParam(pnh_, "max_linear_acceleration", p.max_linear_acceleration, node) &&
+      readParam(pnh_, "max_angular_acceleration", p.max_angular_acceleration, node) &&
+      readParam(pnh_, "waypoint_tolerance", p.waypoint_tolerance, node) &&
+      readParam(pnh_, "goal_tolerance", p.goal_tolerance, node) && readParam(pnh_, "heading_gain", p.heading_gain, node) &&
+      readParam(pnh_, "linear_gain", p.linear_gain, node) &&
+      readParam(pnh_, "rotate_in_place_angle", p.rotate_in_place_angle, node) &&
+      readParam(pnh_, "corner_angle", p.corner_angle, node) &&
+      readParam(pnh_, "blocked_timeout", p.blocked_timeout, node) &&
+      readParam(pnh_, "progress_epsilon", p.progress_epsilon, node) &&
+      readNumber(pnh_, "obstacle_stop_distance", obstacle_stop_distance_, node, 0.0, true, 10.0) &&
+      readNumber(pnh_, "obstacle_cone", obstacle_cone_, node, 0.0, true, M_PI) &&
+      readParam(pnh_, "command_when_idle", command_when_idle_, node);
+  if (!ok)
+    return false;
+  obstacle_ahead_ = std::numeric_limits<double>::infinity();
   // TurtleBot3 Burger limits: the follower never asks for more than the base can do.
   if (p.max_linear_speed > 0.22 || p.max_angular_speed > 2.84)
   {
     ROS_WARN("path_follower_node: speed limits above the TurtleBot3's (0.22 m/s, 2.84 rad/s) are capped to them");
     p.max_linear_speed = std::min(p.max_linear_speed, 0.22);
     p.max_angular_speed = std::min(p.max_angular_speed, 2.84);
-  }
-  if (!std::isfinite(control_rate_) || control_rate_ <= 0.0 || !std::isfinite(transform_tolerance_) ||
-      transform_tolerance_ < 0.0)
-  {
-    ROS_FATAL("path_follower_node: ~control_rate must be > 0 and ~transform_tolerance >= 0");
-    return false;
   }
   try
   {
@@ -63,6 +67,8 @@ bool PathFollowerRos::init()
   cmd_pub_ = nh_.advertise<geometry_msgs::Twist>("cmd_vel", 10);
   status_pub_ = pnh_.advertise<FollowerStatus>("status", 10, true);
   path_sub_ = pnh_.subscribe("path", 1, &PathFollowerRos::onPath, this);
+  if (obstacle_stop_distance_ > 0.0)
+    scan_sub_ = nh_.subscribe("scan", 1, &PathFollowerRos::onScan, this);
   timer_ = nh_.createTimer(ros::Duration(1.0 / control_rate_), &PathFollowerRos::onTimer, this);
   publishStatus();
   ROS_INFO("path_follower_node: following %s in %s (base %s) at %g Hz", path_sub_.getTopic().c_str(),
@@ -79,6 +85,7 @@ void PathFollowerRos::onPath(const nav_msgs::Path::ConstPtr& msg)
     for (const auto& ps : msg->poses)
       points.push_back({ps.pose.position.x, ps.pose.position.y, yawOf(ps.pose.orientation)});
     path_frame_ = msg->header.frame_id.empty() ? global_frame_ : msg->header.frame_id;
+    path_stamp_ = msg->header.stamp;
     const double now = ros::Time::now().toSec();
     if (!controller_->setPath(points, now))
       ROS_WARN("path_follower_node: %s", controller_->message().c_str());
@@ -92,11 +99,29 @@ void PathFollowerRos::onPath(const nav_msgs::Path::ConstPtr& msg)
     else
       stopped_ = false;
     publishStatus();
+    // A new path is driven at once, not at the next tick of the control timer (up to a control period later).
+    if (controller_->state() == sim::FollowerState::Following)
+      onTimer(ros::TimerEvent());
   }
   catch (const std::exception& e)
   {
     ROS_ERROR("path_follower_node: path ignored: %s", e.what());
   }
+}
+
+void PathFollowerRos::onScan(const sensor_msgs::LaserScan::ConstPtr& msg)
+{
+  // Nearest return within the cone around the scanner's +x (the robot's heading); -inf is "closer than range_min".
+  double nearest = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < msg->ranges.size(); ++i)
+  {
+    const double a = sim::wrapAngle(msg->angle_min + static_cast<double>(i) * msg->angle_increment);
+    const float r = msg->ranges[i];
+    if (std::abs(a) <= obstacle_cone_ && !std::isnan(r) && !(r == std::numeric_limits<float>::infinity()))
+      nearest = std::min(nearest, r < 0.0f ? 0.0 : static_cast<double>(r));
+  }
+  obstacle_ahead_ = nearest;
+  obstacle_stamp_ = msg->header.stamp;
 }
 
 bool PathFollowerRos::lookupRobot(sim::Pose2D& pose)
@@ -129,7 +154,7 @@ void PathFollowerRos::onTimer(const ros::TimerEvent&)
   {
     if (controller_->state() != sim::FollowerState::Following)
     {
-      if (!stopped_)
+      if (!stopped_ || command_when_idle_)
         publishStop();
       return;
     }
@@ -137,12 +162,20 @@ void PathFollowerRos::onTimer(const ros::TimerEvent&)
     if (!lookupRobot(robot))
     {
       ROS_WARN_THROTTLE(2.0, "path_follower_node: holding still, no robot pose: %s", tf_problem_.c_str());
-      if (!stopped_)
-        publishStop();
+      // A zero command every cycle while a path is pending: the base keeps still, and a simulator in lockstep
+      // waits for this controller (its tf then catches up) instead of running ahead without it.
+      publishStop();
       publishStatus();
       return;
     }
-    const sim::BodyVelocity v = controller_->update(robot, ros::Time::now().toSec());
+    sim::BodyVelocity v = controller_->update(robot, ros::Time::now().toSec());
+    const bool obstacle = obstacle_stop_distance_ > 0.0 && obstacle_ahead_ < obstacle_stop_distance_;
+    if (obstacle && v.linear > 0.0)
+    {
+      // Hold still rather than touch: without progress the control law reports BLOCKED after its timeout.
+      v.linear = 0.0;
+      ROS_WARN_THROTTLE(2.0, "path_follower_node: obstacle %.2f m ahead: holding", obstacle_ahead_);
+    }
     if (controller_->state() == sim::FollowerState::Following)
     {
       geometry_msgs::Twist cmd;
@@ -179,11 +212,14 @@ void PathFollowerRos::publishStatus()
   FollowerStatus s;
   s.header.stamp = ros::Time::now();
   s.header.frame_id = path_frame_.empty() ? global_frame_ : path_frame_;
+  s.path_stamp = path_stamp_;
   s.state = static_cast<uint8_t>(controller_->state());
   s.target_index = static_cast<uint32_t>(controller_->targetIndex());
   s.num_poses = static_cast<uint32_t>(controller_->numPoints());
   s.distance_remaining = controller_->distanceRemaining();
   s.message = tf_problem_.empty() ? controller_->message() : "waiting for tf: " + tf_problem_;
+  if (controller_->state() == sim::FollowerState::Blocked && obstacle_ahead_ < obstacle_stop_distance_)
+    s.message += " (obstacle " + std::to_string(obstacle_ahead_).substr(0, 4) + " m ahead)";
   status_pub_.publish(s);
   last_state_ = controller_->state();
 }

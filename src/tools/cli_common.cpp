@@ -1,13 +1,20 @@
 #include "cli_common.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
+#include <new>
 
+#include <cstdio>
+#include <fstream>
 #include <iostream>
 
 #include "lifelong_nav/exceptions.h"
 #include "lifelong_nav/json.h"
+#include "lifelong_nav/route.h"
+#include "lifelong_nav/text.h"
 
 namespace lifelong_nav
 {
@@ -79,16 +86,14 @@ long long Args::integer(const std::string& key, long long fallback, long long mi
   const auto it = values_.find(key);
   if (it == values_.end())
     return fallback;
-  const std::string& s = it->second;
-  char* end = nullptr;
-  errno = 0;
-  const long long v = std::strtoll(s.c_str(), &end, 10);
-  if (s.empty() || *end != '\0' || errno == ERANGE)
-    throw UsageError("option '--" + key + "' needs an integer, got '" + s + "'");
-  if (v < min || v > max)
-    throw UsageError("option '--" + key + "' must be in [" + std::to_string(min) + ", " + std::to_string(max) +
-                     "], got " + s);
-  return v;
+  try
+  {
+    return parseIntegerOption(key, it->second, min, max);  // the core's rule (profiles.h), a usage error here
+  }
+  catch (const ArgumentError& e)
+  {
+    throw UsageError(e.what());
+  }
 }
 
 double Args::real(const std::string& key, double fallback, double min, double max) const
@@ -96,14 +101,14 @@ double Args::real(const std::string& key, double fallback, double min, double ma
   const auto it = values_.find(key);
   if (it == values_.end())
     return fallback;
-  const std::string& s = it->second;
-  char* end = nullptr;
-  const double v = std::strtod(s.c_str(), &end);
-  if (s.empty() || *end != '\0' || !std::isfinite(v))
-    throw UsageError("option '--" + key + "' needs a number, got '" + s + "'");
-  if (v < min || v > max)
-    throw UsageError("option '--" + key + "' must be in [" + jsonNumber(min) + ", " + jsonNumber(max) + "], got " + s);
-  return v;
+  try
+  {
+    return parseRealOption(key, it->second, min, max);
+  }
+  catch (const ArgumentError& e)
+  {
+    throw UsageError(e.what());
+  }
 }
 
 bool Args::flag(const std::string& key) const
@@ -119,9 +124,7 @@ std::string failuresJson(const TopoMap& map, const EvaluationResult& ev)
   {
     if (r.optimal)
       continue;
-    std::vector<std::string> path;
-    for (int p : r.path)
-      path.push_back(map.stateName(p));
+    const std::vector<std::string> path = stateNames(map, r.path);
     JsonObject o;
     o.add("start", map.stateName(r.start))
         .add("goal", map.stateName(r.goal))
@@ -145,40 +148,116 @@ bool Progress::due(bool force)
   }
   return false;
 }
-void applyExplorationOptions(const Args& args, DqnConfig& c)
+std::set<std::string> withOptions(std::set<std::string> own, const std::vector<ConfigOption>& options)
 {
-  c.epsilon_initial = args.real("epsilon-init", c.epsilon_initial, 1e-9, 1.0);
-  c.epsilon_min = args.real("epsilon-min", c.epsilon_min, 1e-9, 1.0);
-  if (c.epsilon_min > c.epsilon_initial)
-    throw UsageError("--epsilon-min must not exceed --epsilon-init");
-  c.epsilon_decay_episodes = static_cast<int>(args.integer("epsilon-episodes", c.epsilon_decay_episodes, 0, 100000000));
-  c.target_update_period = static_cast<int>(args.integer("target-period", c.target_update_period, 0, 100000000));
-  c.double_dqn = args.integer("double-dqn", c.double_dqn, 0, 1) != 0;
-  if (c.double_dqn && c.target_update_period == 0)
-    throw UsageError("--double-dqn 1 needs a target network (--target-period > 0)");
+  for (const ConfigOption& o : options)
+    own.insert(o.name);
+  return own;
+}
+
+ConfigOverrides optionValues(const Args& args, const std::vector<ConfigOption>& options)
+{
+  ConfigOverrides out;
+  for (const ConfigOption& o : options)
+    if (args.has(o.name))
+      out[o.name] = args.str(o.name);
+  return out;
+}
+
+std::set<std::string> flagsOf(const std::vector<ConfigOption>& options, std::set<std::string> own)
+{
+  for (const ConfigOption& o : options)
+    if (o.flag)
+      own.insert(o.name);
+  return own;
+}
+
+std::string optionsUsage(const std::vector<ConfigOption>& options)
+{
+  std::string s;
+  for (const ConfigOption& o : options)
+  {
+    std::string name = o.flag ? std::string("  [--") + o.name + "]" : std::string("  --") + o.name;
+    name.resize(std::max<size_t>(25, name.size() + 2), ' ');
+    s += name + o.help + "\n";
+  }
+  return s;
+}
+
+void checkOutputs(const Args& args, const std::vector<std::string>& output_options,
+                  const std::vector<NamedPath>& inputs)
+{
+  std::vector<NamedPath> outputs;
+  for (const std::string& option : output_options)
+    if (args.has(option))
+      outputs.push_back({"--" + option, args.str(option)});
+  checkOutputPaths(outputs, inputs);
+}
+
+OutputFiles::OutputFiles(const Args& args, const std::vector<std::string>& output_options,
+                         const std::vector<NamedPath>& inputs)
+{
+  checkOutputs(args, output_options, inputs);
+  for (const std::string& o : output_options)
+    if (args.has(o))
+      files_[o] = std::make_unique<AtomicFile>(args.str(o), "--" + o);
+}
+
+void OutputFiles::write(const std::string& option, const std::string& contents)
+{
+  const auto it = files_.find(option);
+  if (it == files_.end())
+    throw UsageError("no output --" + option + " was given");
+  it->second->write(contents);
+}
+
+void OutputFiles::commit()
+{
+  std::vector<AtomicFile*> all;
+  for (auto& kv : files_)
+    all.push_back(kv.second.get());
+  commitAll(all);
+}
+
+std::vector<NamedPath> mapInputs(const std::string& option, const TopoMap& map)
+{
+  return {{option, map.source()}, {"the world file of " + option, map.worldPath()}};
 }
 
 int runTool(const char* tool, const std::function<int()>& body)
 {
+  std::signal(SIGPIPE, SIG_IGN);
+  std::signal(SIGXFSZ, SIG_IGN);
+  const auto report = [&](const std::string& message) {
+    std::cerr << tool << ": " << printable(message, 8192) << std::endl;
+    return 2;
+  };
+  int code = 0;
   try
   {
-    return body();
+    code = body();
   }
   catch (const UsageError& e)
   {
-    std::cerr << tool << ": " << e.what() << " (see " << tool << " --help)" << std::endl;
-    return 2;
+    return report(std::string(e.what()) + " (see " + tool + " --help)");
   }
   catch (const LifelongNavError& e)
   {
-    std::cerr << tool << ": " << e.what() << std::endl;
-    return 2;
+    return report(e.what());
+  }
+  catch (const std::bad_alloc&)
+  {
+    return report("out of memory (the map or the options ask for more than this machine has)");
   }
   catch (const std::exception& e)
   {
-    std::cerr << tool << ": internal error: " << e.what() << std::endl;
+    std::cerr << tool << ": internal error: " << printable(e.what(), 8192) << std::endl;
     return 1;
   }
+  std::cout.flush();
+  if (!std::cout)
+    return report("cannot write the result to standard output");
+  return code;
 }
 }  // namespace cli
 }  // namespace lifelong_nav

@@ -10,7 +10,9 @@ import pytest
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 sys.path.insert(0, os.path.join(ROOT, "src"))
 
+from lifelong_nav import _core  # noqa: E402
 from lifelong_nav import transfer_metrics as tm  # noqa: E402
+from lifelong_nav.topomap import MapError, from_yaml  # noqa: E402
 
 SOURCE_MAP = """name: small
 nodes:
@@ -41,6 +43,12 @@ def maps(tmp_path):
     return str(s), str(t)
 
 
+# The trainer's CSV headers (docs/transfer.md), for the synthetic runs below.
+TRAINING_COLUMNS = ("episode", "epsilon", "beta", "reward", "success", "steps",
+                    "choice_experience", "choice_explore", "choice_exploit")
+EVALUATION_COLUMNS = ("episode", "test_success_rate", "optimal_path_rate")
+
+
 def write_csv(path, header, rows):
     with open(path, "w") as f:
         f.write(",".join(header) + "\n")
@@ -49,12 +57,12 @@ def write_csv(path, header, rows):
     return str(path)
 
 
-def test_load_map_states_appends_u_and_lists_goals(maps):
-    m = tm.load_map_states(maps[1])
-    assert m.states == ["Home", "W1", "D1", "X1", "D2", "D3", "U"]
-    assert m.goals == ["D1", "D2", "D3"]
-    assert m.num_states == 7
-    assert m.positions["W1"] == (1.01, 0.0)
+def test_metrics_are_the_cores_with_its_defaults():
+    """One implementation: the Python names are the binding's functions and the transfer run's defaults."""
+    assert (tm.DEFAULT_THRESHOLD, tm.DEFAULT_WINDOW, tm.DEFAULT_POSITION_TOLERANCE) == (0.425, 100, 0.05)
+    s = [0] + [1] * 42 + [0] * 57 + [1]
+    assert tm.time_to_threshold(s) == _core.time_to_threshold(s) == 101
+    assert tm.jumpstart(s) == _core.jumpstart(s)
 
 
 def test_beta0_by_name_counts_u(maps):
@@ -76,9 +84,8 @@ def test_beta0_identical_maps_is_one(maps):
     assert tm.beta0(maps[0], maps[0]) == 1.0
 
 
-def test_beta0_accepts_yaml_text():
-    assert tm.beta0(tm.load_map_states(SOURCE_MAP, "src"), tm.load_map_states(TARGET_MAP, "tgt")) == \
-        pytest.approx(4.0 / 7.0)
+def test_beta0_accepts_loaded_maps():
+    assert tm.beta0(from_yaml(SOURCE_MAP, "src"), from_yaml(TARGET_MAP, "tgt")) == pytest.approx(4.0 / 7.0)
 
 
 def test_beta0_house_obstacle_if_shipped():
@@ -89,22 +96,25 @@ def test_beta0_house_obstacle_if_shipped():
     assert tm.beta0(house, obstacle) == pytest.approx(15.0 / 19.0)
 
 
-def test_bad_map_files_are_refused_with_the_file_name(tmp_path):
+def test_bad_map_files_are_refused_with_the_file_name(tmp_path, maps):
     bad = tmp_path / "bad.yaml"
     bad.write_text("nodes: [\n")
-    with pytest.raises(tm.TransferMetricsError, match="bad.yaml"):
-        tm.load_map_states(str(bad))
+    with pytest.raises(MapError, match="bad.yaml"):
+        tm.beta0(maps[0], str(bad))
     dup = tmp_path / "dup.yaml"
     dup.write_text("nodes:\n  - {name: A, kind: home, x: 0, y: 0}\n  - {name: A, kind: destination, x: 1, y: 0}\n")
-    with pytest.raises(tm.TransferMetricsError, match="duplicate node name 'A'"):
-        tm.load_map_states(str(dup))
-    with pytest.raises(tm.TransferMetricsError, match="no such map file"):
-        tm.load_map_states(str(tmp_path / "missing.yaml"))
+    with pytest.raises(MapError, match="node 'A': duplicate name"):
+        tm.beta0(str(dup), maps[1])
+    with pytest.raises(MapError, match="missing.yaml: cannot open map file"):
+        tm.match_states(maps[0], str(tmp_path / "missing.yaml"))
 
 
 def test_moving_success_partial_then_full_window():
     assert tm.moving_success([1, 0, 1, 1], window=2) == [1.0, 0.5, 0.5, 1.0]
     assert tm.moving_success([0, 1, 1], window=5) == [0.0, 0.5, pytest.approx(2.0 / 3.0)]
+    assert tm.moving_success([1.0, 0.0], window=1) == [1.0, 0.0]  # the CSV reader's floats
+    with pytest.raises(tm.TransferMetricsError, match="episode 2 must be 0 or 1"):
+        tm.moving_success([1, 0.5])
 
 
 def test_jumpstart_is_mean_of_first_window():
@@ -141,8 +151,8 @@ def test_run_metrics_from_csvs(tmp_path):
     success = [1, 1, 0, 0, 1, 1, 1, 1]
     for k, s in enumerate(success, start=1):
         rows.append((k, 0.9, 0.5, 90 if s else -100, s, 3, 1, 1, 1))
-    train = write_csv(tmp_path / "train.csv", tm.TRAINING_COLUMNS, rows)
-    ev = write_csv(tmp_path / "eval.csv", tm.EVALUATION_COLUMNS, [(0, 0.0, 0.0), (4, 0.5, 0.25), (8, 1.0, 1.0)])
+    train = write_csv(tmp_path / "train.csv", TRAINING_COLUMNS, rows)
+    ev = write_csv(tmp_path / "eval.csv", EVALUATION_COLUMNS, [(0, 0.0, 0.0), (4, 0.5, 0.25), (8, 1.0, 1.0)])
     m = tm.run_metrics(train, ev, threshold=0.75, window=4)
     # jumpstart over first 4: 2/4; windows of 4: ep4 .5, ep5 .5, ep6 .5, ep7 .75 -> 7; converge at 8
     assert m == {"episodes": 8, "jumpstart": 0.5, "time_to_threshold": 7, "time_to_converge": 8,
@@ -159,6 +169,12 @@ def test_csv_with_extra_columns_and_missing_required(tmp_path):
     nan = write_csv(tmp_path / "c.csv", ["episode", "success"], [(1, "x")])
     with pytest.raises(tm.TransferMetricsError, match="c.csv:2"):
         tm.read_training_csv(nan)
+    huge = write_csv(tmp_path / "d.csv", ["episode", "success"], [(1, 1), (1e300, 0)])
+    with pytest.raises(tm.TransferMetricsError, match="d.csv:3: 'episode' is not an episode number"):
+        tm.read_training_csv(huge)
+    os.mkfifo(str(tmp_path / "e.csv"))
+    with pytest.raises(tm.TransferMetricsError, match="e.csv: cannot read CSV file: a FIFO"):
+        tm.read_training_csv(str(tmp_path / "e.csv"))
 
 
 def test_mean_ci_by_hand():
@@ -189,7 +205,7 @@ def test_aggregate_runs_and_ratio(tmp_path):
     runs = []
     for i, success in enumerate(([1, 1, 1, 1], [1, 0, 1, 1])):
         rows = [(k, 1, 1, 0, s, 1, 0, 0, 0) for k, s in enumerate(success, start=1)]
-        t = write_csv(tmp_path / ("t%d.csv" % i), tm.TRAINING_COLUMNS, rows)
+        t = write_csv(tmp_path / ("t%d.csv" % i), TRAINING_COLUMNS, rows)
         runs.append((t, None))
     agg = tm.aggregate_runs(runs, threshold=0.75, window=4)
     assert agg["jumpstart"]["mean"] == pytest.approx(0.875)
