@@ -103,6 +103,8 @@ reproduce-transfer: build
 	$(DEVEL_ENV) $(PY) tools/reproduce/transfer_house.py --results $(REPRO_DIR)/transfer_house --out $(RESULTS_DIR)/transfer
 	$(SWEEP) tools/reproduce/transfer_hospital.yaml --out $(REPRO_DIR)/transfer_hospital
 	$(DEVEL_ENV) $(PY) tools/reproduce/transfer_hospital.py --results $(REPRO_DIR)/transfer_hospital --out $(RESULTS_DIR)/transfer
+	$(SWEEP) tools/reproduce/transfer_fast.yaml --out $(REPRO_DIR)/transfer_fast
+	$(DEVEL_ENV) $(PY) tools/reproduce/transfer_fast.py --results $(REPRO_DIR)/transfer_fast --out $(RESULTS_DIR)/transfer
 
 # rviz under Xvfb beside the stack: docs/img/rviz_house.png (what config/lifelong_nav.rviz shows while driving).
 SCREENSHOT_PACKAGES := rviz xvfb x11-apps imagemagick
