@@ -1,13 +1,14 @@
 # transfer_manager defaults (private parameters, read once at start; docs/ros_api.md).
 # maps_dir, map_dir, history_dir are set by stack.launch.
 planner: /dqn_planner            # namespace of the planner whose train action runs the transfer
-# The transfer that docs/results/transfer/fast_profile.md found most even on the fast DQN the planner serves: plain
-# beta-decay (every seed 100 % optimal on the three changes measured, at most 1.7x the episodes of retraining; warm
-# start was quicker on the house and slower on both hospital changes). variant: none retrains from scratch, which on
-# the fast DQN was the quickest on both hospital changes.
+# The transfer the manager runs at every change, on the fast DQN the planner serves: beta-decay with the source's
+# weights as the start (warm start). Over five successive hospital changes (docs/transfer.md, "Lifelong") it kept
+# up with retraining (2500 vs. 2480 episodes, every change at 100 %), where plain beta-decay needed 6140 and left
+# one change short; on single changes it was quicker on the house and about even on the hospital
+# (docs/results/transfer/fast_profile.md). variant: none retrains from scratch, as quick on the hospital changes.
 profile: fast
 variant: beta-decay
-options: []                      # further transfer/training options, "name=value" (docs/transfer.md)
+options: [warm-start=1]          # further transfer/training options, "name=value" (docs/transfer.md)
 episodes: 0                      # 0: the profile's cap for the map (the fast profile stops at 100 % optimal)
 seed: 0
 max_yaml_bytes: 1048576          # bytes, largest yaml_text accepted

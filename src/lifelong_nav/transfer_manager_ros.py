@@ -87,8 +87,8 @@ class TransferManager(object):
         if not source_map:
             raise UpdateRefused("the planner's served map is not known yet (%s/served_map)" % self.planner)
         beta0 = tm.beta0(source_map, path)
-        self.status("%s: beta0 %.3f against %s; transferring (%s, %s)" % (name, beta0, source_map,
-                                                                          self.variant, self.profile))
+        self.status("%s: beta0 %.3f against %s; transferring (%s, %s%s)" % (
+            name, beta0, source_map, self.variant, self.profile, "".join(", " + o for o in self.options)))
         if not self.train.wait_for_server(self.rospy.Duration(30.0)):
             raise UpdateRefused("no planner answers on %s/train" % self.planner)
         goal = TrainGoal(map=path if path.startswith(self.map_dir) else name, profile=self.profile,
