@@ -109,6 +109,26 @@ TEST(FollowerController, ReportsBlockedWhenNoProgressIsMade)
   EXPECT_NE(follower.message().find("blocked"), std::string::npos);
 }
 
+TEST(FollowerController, TimeHeldWithoutAPoseIsNotTimeWithoutProgress)
+{
+  FollowerParams params;
+  params.blocked_timeout = 3.0;
+  FollowerController follower(params);
+  follower.setPath({{0, 0, 0}, {2.0, 0, 0}}, 0.0);
+  follower.update({0, 0, 0}, 0.0);
+  follower.update({0.1, 0, 0}, 0.5);  // progress at 0.5 s
+  for (double t = 0.6; t < 20.0; t += 0.05)
+    follower.hold(t);  // no pose for 19.4 s: held still
+  follower.update({0.1, 0, 0}, 20.0);
+  EXPECT_EQ(follower.state(), FollowerState::Following) << follower.message();
+  // Without progress after the hold, the timeout runs on from where it stood: 0.1 s of it was used before the
+  // first hold (0.5 s to 0.6 s), so it fires 2.9 s after the hold ended.
+  follower.update({0.1, 0, 0}, 22.8);
+  EXPECT_EQ(follower.state(), FollowerState::Following) << follower.message();
+  follower.update({0.1, 0, 0}, 23.0);
+  EXPECT_EQ(follower.state(), FollowerState::Blocked) << follower.message();
+}
+
 TEST(FollowerController, RefusesNonFinitePathsAndParameters)
 {
   FollowerController follower;

@@ -163,7 +163,9 @@ void PathFollowerRos::onTimer(const ros::TimerEvent&)
     {
       ROS_WARN_THROTTLE(2.0, "path_follower_node: holding still, no robot pose: %s", tf_problem_.c_str());
       // A zero command every cycle while a path is pending: the base keeps still, and a simulator in lockstep
-      // waits for this controller (its tf then catches up) instead of running ahead without it.
+      // waits for this controller (its tf then catches up) instead of running ahead without it. The time held
+      // does not count towards the blocked timeout.
+      controller_->hold(ros::Time::now().toSec());
       publishStop();
       publishStatus();
       return;

@@ -82,6 +82,7 @@ bool FollowerController::setPath(const std::vector<Pose2D>& points, double now)
   has_best_ = false;
   best_remaining_ = 0.0;
   last_progress_time_ = now;
+  held_since_ = -1.0;
   return true;
 }
 
@@ -110,8 +111,20 @@ BodyVelocity FollowerController::stopAndHold(FollowerState state, const std::str
   return output_;
 }
 
+void FollowerController::hold(double now)
+{
+  output_ = BodyVelocity();
+  if (held_since_ < 0.0)
+    held_since_ = now;
+}
+
 BodyVelocity FollowerController::update(const Pose2D& robot, double now)
 {
+  if (held_since_ >= 0.0)
+  {
+    last_progress_time_ += std::max(0.0, now - held_since_);  // the held time is not time without progress
+    held_since_ = -1.0;
+  }
   const double dt = last_update_time_ < 0.0 ? 0.0 : std::max(0.0, now - last_update_time_);
   last_update_time_ = now;
   if (state_ != FollowerState::Following)

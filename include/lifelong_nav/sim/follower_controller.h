@@ -56,6 +56,10 @@ public:
 
   /// One control step at time `now` (s) with the robot at `robot`; returns the velocity to command.
   BodyVelocity update(const Pose2D& robot, double now);
+  /// No control step at `now`: the robot's pose is unknown (stale tf), so the caller holds it still. The time from
+  /// the first hold to the next update() does not count towards blocked_timeout: a robot that could not be
+  /// steered has not failed to make progress.
+  void hold(double now);
 
   FollowerState state() const
   {
@@ -99,6 +103,7 @@ private:
   double best_remaining_ = 0.0;
   double last_progress_time_ = 0.0;
   double last_update_time_ = -1.0;
+  double held_since_ = -1.0;  ///< time of the first hold() since the last update(), or -1
   BodyVelocity output_;
 };
 
