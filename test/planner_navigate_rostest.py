@@ -121,10 +121,31 @@ class PlannerNavigate(unittest.TestCase):
         click.pose.position.y = self.nodes["D5"]["y"] - 0.3
         click.pose.orientation.w = 1.0
         pub.publish(click)
+        # current_node turns D5 within the node tolerance (0.3 m), before the robot has stopped at D5.
         wait_until(lambda: self.stack.current_node == "D5", what="the robot at D5")
-        x, y = self.stack.position()
-        self.assertLess(math.hypot(x - self.nodes["D5"]["x"], y - self.nodes["D5"]["y"]), ARRIVAL_TOLERANCE)
+
+        def at_d5():
+            x, y = self.stack.position()
+            return math.hypot(x - self.nodes["D5"]["x"], y - self.nodes["D5"]["y"]) < ARRIVAL_TOLERANCE
+        wait_until(at_d5, 30, "the robot within %.2f m of D5" % ARRIVAL_TOLERANCE)
         self.assertEqual(self.stack.collisions, contacts)
+
+    def test_6_a_goal_of_the_node_just_left_drives_back_to_it(self):
+        state, result, _ = self.stack.navigate("Home")
+        self.assertEqual(state, GoalStatus.SUCCEEDED, result.message)
+        fb = []
+        self.stack.nav.send_goal(NavigateGoal(goal="D1"), feedback_cb=fb.append)
+        # Off Home, on the first leg: Home is still the last node passed.
+        wait_until(lambda: fb and fb[-1].progress > 0.1 and fb[-1].next_node == "V1", what="the robot off Home")
+        self.stack.nav.cancel_goal()
+        wait_until(lambda: self.stack.nav.get_state() == GoalStatus.PREEMPTED, 30, "the goal to be preempted")
+        x, y = self.stack.position()
+        self.assertGreater(math.hypot(x - self.nodes["Home"]["x"], y - self.nodes["Home"]["y"]), 0.3)
+        state, result, _ = self.stack.navigate("Home")
+        self.assertEqual(state, GoalStatus.SUCCEEDED, result.message)
+        self.assertIn("back to Home", result.message)
+        x, y = self.stack.position()
+        self.assertLess(math.hypot(x - self.nodes["Home"]["x"], y - self.nodes["Home"]["y"]), ARRIVAL_TOLERANCE)
 
 
 if __name__ == "__main__":

@@ -129,6 +129,28 @@ TEST_F(PlannerServiceTest, HomeGoesUpTheParentChainAndTheSameNodeIsAlreadyThere)
   EXPECT_EQ(here.poses.size(), 1u);
 }
 
+TEST_F(PlannerServiceTest, ARobotStoppedMidLegRetracesToTheNodeItLastPassed)
+{
+  const TopoMap& map = house_->map();
+  const PlannedRoute r = planRoute(*house_, request("D5", "Home"));
+  ASSERT_TRUE(r.success) << r.message;
+  ASSERT_EQ(r.poses.size(), r.pose_leg.size());
+  EXPECT_TRUE(retraceToLastNode(r, 0).empty());
+  EXPECT_TRUE(retraceToLastNode(r, r.poses.size()).empty());
+  for (size_t t = 1; t < r.poses.size(); ++t)
+  {
+    const std::vector<Point2> back = retraceToLastNode(r, t);
+    ASSERT_FALSE(back.empty());
+    // It starts at the last pose passed and ends at the node before the leg, through the leg's own poses only.
+    EXPECT_EQ(back.front().x, r.poses[t - 1].x);
+    EXPECT_EQ(back.front().y, r.poses[t - 1].y);
+    const int last = r.node_path[r.pose_leg[t] - 1];
+    EXPECT_EQ(back.back().x, map.node(last).x) << "target " << t;
+    EXPECT_EQ(back.back().y, map.node(last).y) << "target " << t;
+    EXPECT_LE(back.size(), t);
+  }
+}
+
 TEST_F(PlannerServiceTest, AnUntrainedModelsBadRouteIsNeverDriven)
 {
   const auto map = house_->mapPtr();

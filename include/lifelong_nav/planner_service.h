@@ -44,6 +44,12 @@ struct PlannedRoute
 /// node, a route that loops, reaches U or runs past |S| steps (never driven). Never throws for a bad request.
 PlannedRoute planRoute(const RoutePlanner& planner, const RouteRequest& request);
 
+/// The way back for a robot stopped on `route` while it headed for pose `target` (a cancel, a preemption, a block):
+/// the poses of that leg it has already passed, in reverse order, ending at the pose of the node it last passed
+/// (node_path[pose_leg[target] - 1]). Driving them retraces what was driven, so it needs no free-space check. Empty
+/// when `target` is 0 or out of range.
+std::vector<Point2> retraceToLastNode(const PlannedRoute& route, size_t target);
+
 /// The node whose pose is nearest to (x, y) when it is within `tolerance` metres, else -1.
 int nearestNode(const TopoMap& map, double x, double y, double tolerance);
 /// The destination nearest to (x, y), at any distance (a goal clicked on a floor plan).

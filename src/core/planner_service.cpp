@@ -131,6 +131,21 @@ int nearestNode(const TopoMap& map, double x, double y, double tolerance)
   return best;
 }
 
+std::vector<Point2> retraceToLastNode(const PlannedRoute& route, size_t target)
+{
+  std::vector<Point2> back;
+  if (target == 0 || target >= route.poses.size() || route.pose_leg.size() != route.poses.size())
+    return back;
+  const size_t leg = route.pose_leg[target];
+  for (size_t i = target; i-- > 0;)
+  {
+    back.push_back(route.poses[i]);
+    if (route.pose_leg[i] < leg)
+      break;  // the pose of the node before the leg
+  }
+  return back;
+}
+
 int nearestDestination(const TopoMap& map, double x, double y)
 {
   int best = -1;

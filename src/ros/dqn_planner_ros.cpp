@@ -331,7 +331,23 @@ void DqnPlannerRos::onNavigateGoal()
   req.start = goal->start;
   req.robot_state = robotNode(planner->map());
   req.from_robot = true;
-  const PlannedRoute route = planRoute(*planner, req);
+  PlannedRoute route = planRoute(*planner, req);
+  bool retracing = false;
+  if (route.success && route.node_path.size() == 1 && !retrace_.empty() &&
+      planner->map().stateName(route.node_path[0]) == last_node_)
+  {
+    // The robot's node is the goal only because it was the last one passed: off it, drive back the way it came.
+    double x, y;
+    const int at = robotPose(x, y) ? nearestNode(planner->map(), x, y, node_tolerance_) : route.node_path[0];
+    if (at != route.node_path[0])
+    {
+      route.node_path.push_back(route.node_path[0]);
+      route.poses = retrace_;
+      route.pose_leg.assign(retrace_.size(), 1);
+      route.message = "back to " + last_node_ + ", which the robot had left, the way it came";
+      retracing = true;
+    }
+  }
   NavigateResult result;
   result.message = route.message;
   if (!route.success)
@@ -357,6 +373,7 @@ void DqnPlannerRos::onNavigateGoal()
     stamp = last_path_stamp_ + ros::Duration(0, 1);
   last_path_stamp_ = stamp;
   drive_.active = true;
+  drive_.retracing = retracing;
   drive_.route = route;
   drive_.planner = planner;
   drive_.path = toPath(planner->map(), route, stamp);
@@ -419,6 +436,11 @@ void DqnPlannerRos::onFollowerStatus(const FollowerStatus::ConstPtr& msg)
   const std::string prev = map.stateName(route.node_path[leg - 1]);
   const std::string next = map.stateName(route.node_path[leg]);
   last_node_ = prev;  // the robot has passed the node before the leg it drives
+  // The way back to it, should the drive end here; on a drive back, the rest of that way.
+  if (drive_.retracing)
+    retrace_.assign(route.poses.begin() + std::min<size_t>(msg->target_index, route.poses.size()), route.poses.end());
+  else
+    retrace_ = retraceToLastNode(route, msg->target_index);
   switch (msg->state)
   {
     case FollowerStatus::FOLLOWING:
@@ -436,6 +458,7 @@ void DqnPlannerRos::onFollowerStatus(const FollowerStatus::ConstPtr& msg)
     }
     case FollowerStatus::ARRIVED:
       last_node_ = map.stateName(route.node_path.back());
+      retrace_.clear();
       endDrive(true, "arrived at " + last_node_ + " (" + route.message + ")");
       break;
     case FollowerStatus::BLOCKED:

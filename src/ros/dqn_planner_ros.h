@@ -51,6 +51,7 @@ private:
     nav_msgs::Path path;
     ros::Time sent;
     bool status_seen = false;
+    bool retracing = false;  ///< the drive back to the node the robot had left (route: that node twice)
   };
 
   /// A train job's outcome or progress, handed from its thread to the callback thread.
@@ -116,6 +117,9 @@ private:
 
   Drive drive_;
   std::string last_node_ = "Home";  ///< the last node the robot was at (Home after start-up)
+  /// The way back to last_node_ along what the robot last drove (retraceToLastNode), kept when a drive ends off a
+  /// node (cancelled, preempted, blocked), so that a goal of that node drives back to it instead of "already at".
+  std::vector<Point2> retrace_;
   std::string published_node_;
   ros::Time last_path_stamp_;
 
