@@ -41,7 +41,11 @@ for n, g in sorted(j["growth"].items()):
     md.append("| `%s` | %.1f MB | %.1f MB | %.1f MB | %+.1f %% |" % (
         n, g["first_kb"] / 1024.0, g["after_update_kb"] / 1024.0, g["last_kb"] / 1024.0,
         100.0 * g["growth_after_update"]))
-ok = not j["failures"] and all(g["growth_after_update"] <= 0.10 for g in j["growth"].values())
+# Memory counts as flat only when it was measured: every node sampled at least twice after the map update.
+measured = set(j["growth"]) == set(j["nodes"])
+ok = not j["failures"] and measured and all(g["growth_after_update"] <= 0.10 for g in j["growth"].values())
+if not measured:
+    md.append("Memory was not measured for every node (too few goals after the map update for two samples).")
 md += ["", "Targets (every goal ends as it should; no node grows by more than 10 %%): **%s**." % (
     "met" if ok else "NOT met"), ""]
 if j["failures"]:

@@ -123,11 +123,11 @@ def main():
         # From the first sample after the warm-up (and after the map update, which loads a second model) to the end.
         series = [m["rss_kb"][n] for m in memory if m["rss_kb"][n]]
         after = [m["rss_kb"][n] for m in memory if m["rss_kb"][n] and m["goal"] >= goals_total // 2 + sample_every]
-        if series and after:
+        if series and len(after) >= 2:
             growth[n] = {"first_kb": series[1] if len(series) > 1 else series[0], "after_update_kb": after[0],
                          "last_kb": series[-1], "growth_after_update": after[-1] / after[0] - 1.0}
-    print(json.dumps({"goals": goals_total, "counts": counts, "failures": failures, "memory": memory,
-                      "growth": growth, "wall_s": time.time() - t0,
+    print(json.dumps({"goals": goals_total, "nodes": list(NODES), "counts": counts, "failures": failures,
+                      "memory": memory, "growth": growth, "wall_s": time.time() - t0,
                       "update": {"swapped": bool(update.get("response") and update["response"].swapped)}}))
     return 0 if not failures else 1
 
