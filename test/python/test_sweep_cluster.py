@@ -83,7 +83,14 @@ def test_loopback_cluster_with_a_worker_killed_mid_run(tmp_path, cluster, tool):
                                for p in _tree(c)]) == []
         os.killpg(victim.pid, signal.SIGKILL)
         victim.wait()
-        assert not any(p.is_running() and p.status() != psutil.STATUS_ZOMBIE for p in running)
+        # Its tools die with it (the kernel delivers the parent-death signal a moment after the worker is gone).
+
+        def alive(p):
+            try:
+                return p.is_running() and p.status() != psutil.STATUS_ZOMBIE
+            except psutil.NoSuchProcess:
+                return False
+        wait_for(lambda: not any(alive(p) for p in running), 10, "the killed worker's tools to end")
         proc.wait(timeout=240)
     finally:
         stop(proc)
