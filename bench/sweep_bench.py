@@ -49,6 +49,19 @@ def cpu_self_and_children():
     return t
 
 
+def cpu_of_processes(processes):
+    """CPU seconds of these psutil processes and of what each has reaped; those already gone count nothing."""
+    import psutil
+    t = 0.0
+    for q in processes:
+        try:
+            c = q.cpu_times()
+            t += c.user + c.system + c.children_user + c.children_system
+        except psutil.NoSuchProcess:
+            pass
+    return t
+
+
 def cpu_of_trees(procs):
     """CPU seconds of these processes, their live descendants and what they reaped (read before killing them)."""
     import psutil
@@ -59,12 +72,7 @@ def cpu_of_trees(procs):
             tree += tree[0].children(recursive=True)
         except psutil.NoSuchProcess:
             continue
-        for q in tree:
-            try:
-                c = q.cpu_times()
-                t += c.user + c.system + c.children_user + c.children_system
-            except psutil.NoSuchProcess:
-                pass
+        t += cpu_of_processes(tree)
     return t
 
 
@@ -162,14 +170,7 @@ def cpu_now():
     """CPU seconds so far of this process, of the descendants it reaped and of its live descendants (with what
     they reaped): a local cluster's workers, a loopback cluster started here, the tools."""
     import psutil
-    t = cpu_self_and_children()
-    for q in psutil.Process().children(recursive=True):
-        try:
-            c = q.cpu_times()
-            t += c.user + c.system + c.children_user + c.children_system
-        except psutil.NoSuchProcess:
-            pass
-    return t
+    return cpu_self_and_children() + cpu_of_processes(psutil.Process().children(recursive=True))
 
 
 def _sweep_file(work, name, seeds):

@@ -145,17 +145,22 @@ class ToolInfo(object):
 # Worker side: runs on a Dask worker (or in this process); standard library only
 # ---------------------------------------------------------------------------------------------------------------
 
-def _neutral(value, replacements):
-    """value with every temporary path replaced by its placeholder (recursively in lists and dicts)."""
+def _substitute(value, pairs):
+    """value with every `old` replaced by `new`, for (old, new) in pairs, in order (recursively in lists and dicts)."""
     if isinstance(value, str):
-        for path, token in replacements:
-            value = value.replace(path, token)
+        for old, new in pairs:
+            value = value.replace(old, new)
         return value
     if isinstance(value, list):
-        return [_neutral(v, replacements) for v in value]
+        return [_substitute(v, pairs) for v in value]
     if isinstance(value, dict):
-        return {k: _neutral(v, replacements) for k, v in value.items()}
+        return {k: _substitute(v, pairs) for k, v in value.items()}
     return value
+
+
+def _neutral(value, replacements):
+    """value with every temporary path replaced by its placeholder: replacements are (path, placeholder) pairs."""
+    return _substitute(value, replacements)
 
 
 def _announce(topic, key):
@@ -694,16 +699,8 @@ class RunCache(object):
 
 
 def _render(value, paths):
-    """Placeholders (<input:role>, <output:role>) replaced by this sweep's paths."""
-    if isinstance(value, str):
-        for token, p in paths.items():
-            value = value.replace(token, p)
-        return value
-    if isinstance(value, list):
-        return [_render(v, paths) for v in value]
-    if isinstance(value, dict):
-        return {k: _render(v, paths) for k, v in value.items()}
-    return value
+    """Placeholders (<input:role>, <output:role>) replaced by this sweep's paths ({placeholder: path})."""
+    return _substitute(value, list(paths.items()))
 
 
 # ---------------------------------------------------------------------------------------------------------------
