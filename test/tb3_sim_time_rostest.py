@@ -81,6 +81,31 @@ class SimTime(unittest.TestCase):
         p = self.odom[-1].pose.pose.position
         self.assertTrue(all(math.isfinite(v) for v in (p.x, p.y, self.odom[-1].twist.twist.linear.x)))
 
+    def test_4_a_controller_that_stops_answering_does_not_drive_the_robot_on(self):
+        # It commands 0.2 m/s, then falls silent without a stop (starved on a loaded machine, or killed). The
+        # simulator waits lockstep_timeout (0.5 s wall) for it and then stops the robot: it moves at most the
+        # lockstep_period (0.12 s sim) past the last command, not on until the watchdog (0.5 s sim, 0.1 m).
+        pub = rospy.Publisher("/cmd_vel", Twist, queue_size=1)
+        wait_until(lambda: pub.get_num_connections() > 0, 30, "the simulator to subscribe to cmd_vel")
+        cmd = Twist()
+        cmd.linear.x = 0.2
+        t0 = self.odom[-1].header.stamp.to_sec()
+        wall0 = time.time()
+        while self.odom[-1].header.stamp.to_sec() - t0 < 1.0 and time.time() - wall0 < 30.0:
+            pub.publish(cmd)
+            time.sleep(0.1)
+        x_last = self.odom[-1].pose.pose.position.x
+        pub.publish(cmd)  # the last command, never followed by another
+        time.sleep(3.0)
+        seen = len(self.odom)
+        wait_until(lambda: len(self.odom) > seen + 5, 30, "odometry after the controller fell silent")
+        after = self.odom[-1]
+        moved = after.pose.pose.position.x - x_last
+        self.assertLess(abs(after.twist.twist.linear.x), 1e-3, "still driving at %.3f m/s" % after.twist.twist.linear.x)
+        # At most 0.2 m/s for twice the lockstep period (the odometry read lags by up to one period) and the ramp.
+        self.assertLess(moved, 0.06, "moved %.3f m after the controller's last command" % moved)
+        self.assertGreater(moved, 0.0)
+
 
 if __name__ == "__main__":
     rostest.rosrun("lifelong_nav", "tb3_sim_time_rostest", SimTime, sys.argv)

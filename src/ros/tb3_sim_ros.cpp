@@ -364,6 +364,10 @@ void Tb3SimRos::onCmdVel(const ros::MessageEvent<const geometry_msgs::Twist>& ev
                         world_->config().robot.drive.max_angular_speed, clamped_commands_);
     }
     last_cmd_ns_ = world_->timeNanoseconds();
+    if (msg->linear.x != 0.0 || msg->angular.z != 0.0)
+      commander_ = event.getPublisherName();
+    else
+      commander_.clear();
   }
   catch (const std::exception& e)
   {
@@ -484,6 +488,15 @@ void Tb3SimRos::waitForControllers(int64_t step_ns, ros::CallbackQueue* queue)
       quiet_.insert(kv.first);
       ROS_INFO("tb3_sim_node: lockstep: %s sent no cmd_vel for %g s (wall); not waiting for it until it commands "
                "again", kv.first.c_str(), lockstep_timeout_);
+      if (kv.first == commander_)
+      {
+        // Its last command would otherwise drive the robot on, unwatched, while the clock runs without it (a
+        // starved controller on a loaded machine overshot its goal that way): stop until it commands again.
+        world_->stop();
+        last_cmd_ns_ = -1;
+        commander_.clear();
+        ROS_INFO("tb3_sim_node: lockstep: stopped the robot, whose last command came from %s", kv.first.c_str());
+      }
     }
 }
 
@@ -533,6 +546,7 @@ void Tb3SimRos::run()
     {
       world_->stop();  // cmd_vel watchdog: no command for cmd_vel_timeout (sim time) → stop
       last_cmd_ns_ = -1;
+      commander_.clear();
     }
     world_->step(dt);
     const int64_t t = world_->timeNanoseconds();

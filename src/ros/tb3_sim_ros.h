@@ -78,6 +78,7 @@ private:
   double lockstep_timeout_ = 0.5;    ///< s (wall), after which a quiet controller is not waited for
   std::map<std::string, int64_t> controllers_;  ///< cmd_vel publisher -> sim ns of its last command
   std::set<std::string> quiet_;                 ///< controllers not waited for until they command again
+  std::string commander_;  ///< cmd_vel publisher whose command is moving the robot (empty: none, or stopped)
   int waited_for_publishers_ = 0;  ///< cmd_vel publisher count whose silent newcomers were last waited for
   std::string map_frame_, odom_frame_, base_frame_, scan_frame_;
 
