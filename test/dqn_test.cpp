@@ -366,6 +366,11 @@ TEST(Dqn, FastReplayHoldsSixtyFourLongEpisodesOnLargeMaps)
   ASSERT_EQ(comb.numStates(), 302);
   EXPECT_EQ(fastProfile(comb).replay_capacity, 64u * 302u * 151u);
   EXPECT_EQ(paperProfile(comb).replay_capacity, 50000u);
+  // Its paper-derived episode count (about 300 000 episodes) is capped, and ε's schedule with it; the paper's maze is not.
+  EXPECT_GT(paperEpisodes(comb), 4 * kFastEpisodeCap);
+  EXPECT_EQ(fastProfile(comb).episodes, kFastEpisodeCap);
+  EXPECT_EQ(fastProfile(comb).epsilon_decay_episodes, kFastEpisodeCap / 10);
+  EXPECT_EQ(fastProfile(TopoMap::load(kMaps + "maze.yaml")).episodes, 14000);
 }
 
 TEST(Dqn, PaperProfileSizesFollowTable4)

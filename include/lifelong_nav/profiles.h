@@ -18,6 +18,10 @@ int paperHiddenSize(const TopoMap& map);
 /// as 2200 · (|S| / 15)^1.64 (the power law through the paper's house and maze), rounded up to 100, at least 2200.
 int paperEpisodes(const TopoMap& map);
 
+/// The fast profile's largest default episode cap (max(1000, paperEpisodes / 4) below it): on a 1000-state maze
+/// about an hour on one core (docs/dqn.md); pass --episodes for more.
+constexpr int kFastEpisodeCap = 15000;
+
 /// The paper's profile for a map.
 DqnConfig paperProfile(const TopoMap& map);
 /// Our profile: hindsight relabelling with every goal, lazy sparse Adam for W1, α = 0.002, batch 64, a short ε

@@ -85,8 +85,10 @@ DqnConfig fastProfile(const TopoMap& map)
   const size_t per_step = static_cast<size_t>(map.numGoals()) + 1;
   c.replay_capacity = std::max<size_t>(200000, 64 * static_cast<size_t>(map.numStates()) * per_step);
   c.learning_starts = 256;
-  // An upper bound; the run stops at the first evaluation with every test pair optimal.
-  c.episodes = std::max(1000, c.episodes / 4);
+  // An upper bound; the run stops at the first evaluation with every test pair optimal. The paper-derived count
+  // grows as |S|^1.64 (paperEpisodes): beyond the paper's maze it would be days of training on a 1000-state map
+  // (and would stretch ε's schedule with it), so it stops at kFastEpisodeCap, about an hour there (docs/dqn.md).
+  c.episodes = std::min(kFastEpisodeCap, std::max(1000, c.episodes / 4));
   c.epsilon_decay_episodes = std::max(200, c.episodes / 10);
   c.eval_every = std::max(20, map.numStates());
   c.stop_when_optimal = true;
