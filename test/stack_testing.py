@@ -56,6 +56,7 @@ class StackClient(object):
         self.collisions = None
         self.current_node = None
         self.served_map = None
+        self.ended_at = 0.0  # sim time at which the planner ended the last navigate goal
         rospy.Subscriber("/odom", Odometry, self._on_odom, queue_size=5)
         rospy.Subscriber("/tb3_sim/collisions", UInt32, self._on_collisions, queue_size=1)
         rospy.Subscriber("/dqn_planner/current_node", String, self._on_node, queue_size=1)
@@ -86,9 +87,12 @@ class StackClient(object):
         self.served_map = msg.data
 
     def position(self):
-        """The robot's position from an odom message stamped after now (the subscriber may lag behind the sim)."""
-        now = rospy.Time.now().to_sec()
-        wait_until(lambda: self.odom_log[-1][0] >= now, what="odometry newer than %.2f s" % now)
+        """The robot's position from an odom message stamped after now and after the end of the last navigate goal.
+        This client's subscribers may lag seconds behind the simulator on a loaded machine (a socket's buffers hold
+        that much odometry), and so may its clock, which comes through a subscriber too: the result's stamp, set
+        by the planner when the goal ended, is what the odometry must have reached."""
+        since = max(rospy.Time.now().to_sec(), self.ended_at)
+        wait_until(lambda: self.odom_log[-1][0] >= since, what="odometry newer than %.2f s" % since)
         with self.lock:
             p = self.odom.pose.pose.position
             return p.x, p.y
@@ -105,7 +109,9 @@ class StackClient(object):
         self.nav.send_goal(NavigateGoal(goal=goal, start=start), feedback_cb=fb)
         wait_until(lambda: self.nav.get_state() not in (GoalStatus.PENDING, GoalStatus.ACTIVE), timeout,
                    "the navigate goal %s" % goal)
-        return self.nav.get_state(), result_of(self.nav), feedback
+        result = result_of(self.nav)
+        self.ended_at = max(self.ended_at, self.nav.gh.comm_state_machine.latest_result.header.stamp.to_sec())
+        return self.nav.get_state(), result, feedback
 
     def plan(self, start, goal):
         rospy.wait_for_service("/dqn_planner/plan", 30.0)
