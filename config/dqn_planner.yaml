@@ -12,7 +12,7 @@ global_frame: map                # frame of the robot pose looked up in tf2
 base_frame: base_footprint       # robot frame
 node_tolerance: 0.3              # m, the robot is at a node within this distance of its pose
 follower_status_topic: path_follower/status   # the path follower's ~status (lifelong_nav/FollowerStatus)
-follower_timeout: 5.0            # s (sim time), no follower status for a new path within this -> goal aborted
+follower_timeout: 5.0            # s (of both sim and wall time), no follower status for a new path within this -> goal aborted
 train_feedback_every: 50         # episodes between train feedback messages
 train_nice: 10                   # nice value of the training thread (0-19), so that driving keeps its CPU
 timer_rate: 10.0                 # Hz (wall time): follower watchdog, current node, train progress

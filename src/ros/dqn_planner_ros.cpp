@@ -378,6 +378,7 @@ void DqnPlannerRos::onNavigateGoal()
   drive_.planner = planner;
   drive_.path = toPath(planner->map(), route, stamp);
   drive_.sent = ros::Time::now();
+  drive_.sent_wall = ros::WallTime::now();
   publishPath(drive_.path);
   ROS_INFO("%s: navigate to %s: %s", kNode, goal->goal.c_str(), route.message.c_str());
   NavigateFeedback fb;
@@ -692,8 +693,11 @@ void DqnPlannerRos::finishTrainJob()
 void DqnPlannerRos::onTimer()
 {
   finishTrainJob();
+  // Silence for follower_timeout of sim time *and* of wall time: in lockstep at a high real-time factor, 5 s of sim
+  // time can pass while a busy machine delivers the path (a fraction of a wall second), which is no silence.
   if (drive_.active && !drive_.status_seen && nav_server_->isActive() &&
-      (ros::Time::now() - drive_.sent).toSec() > follower_timeout_)
+      (ros::Time::now() - drive_.sent).toSec() > follower_timeout_ &&
+      (ros::WallTime::now() - drive_.sent_wall).toSec() > follower_timeout_)
     endDrive(false, "no path follower answered on " + status_sub_.getTopic() + " within " +
                         std::to_string(follower_timeout_) + " s");
   updateCurrentNode();

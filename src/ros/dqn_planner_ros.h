@@ -50,6 +50,7 @@ private:
     std::shared_ptr<const RoutePlanner> planner;  ///< the model (and map) the route came from
     nav_msgs::Path path;
     ros::Time sent;
+    ros::WallTime sent_wall;  ///< the follower timeout counts both clocks (sim time can run far ahead of wall time)
     bool status_seen = false;
     bool retracing = false;  ///< the drive back to the node the robot had left (route: that node twice)
   };
