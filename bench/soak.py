@@ -51,8 +51,17 @@ def main():
     stack = StackClient()
     rng = random.Random(7)
     counts = {"valid": 0, "arrived": 0, "invalid": 0, "refused_naming": 0, "cancelled": 0, "preempted": 0}
-    failures, memory = [], []
+    memory = []
     update = {}
+
+    class Failures(list):
+        """Each failure also goes to stderr as it happens: a long soak shows what went wrong without waiting."""
+
+        def append(self, f):
+            sys.stderr.write("soak: FAILED %s\n" % json.dumps(f))
+            list.append(self, f)
+
+    failures = Failures()
     t0 = time.time()
 
     def do_update():
