@@ -12,6 +12,7 @@ import unittest
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from stack_testing import StackClient, load_nodes, result_of, state_name, wait_until  # noqa: E402
 
+import roslib.packages  # noqa: E402
 import rospy  # noqa: E402
 import rostest  # noqa: E402
 from actionlib_msgs.msg import GoalStatus  # noqa: E402
@@ -86,7 +87,9 @@ class PlannerNavigate(unittest.TestCase):
         self.assertEqual(state, GoalStatus.SUCCEEDED, result.message)
 
     def test_4_plan_agrees_with_plan_route_on_every_pair(self):
-        tool = ["rosrun", "lifelong_nav", "plan_route"]  # this workspace's, whatever its layout
+        # This workspace's, whatever its layout; found once (rosrun would crawl the packages on each of 64 calls).
+        tool = roslib.packages.find_node("lifelong_nav", "plan_route")[:1]
+        self.assertTrue(tool, "plan_route not found in the lifelong_nav package")
         starts = ["Home"] + [n for n, v in self.nodes.items() if v["kind"] == "destination"]
         goals = starts[1:]
         pairs = 0
@@ -97,6 +100,7 @@ class PlannerNavigate(unittest.TestCase):
                 plan = self.stack.plan(s, g)
                 out = subprocess.run(tool + ["--map", self.map_path, "--model", self.model, "--start", s, "--goal", g],
                                      stdout=subprocess.PIPE, stderr=subprocess.PIPE, universal_newlines=True)
+                self.assertTrue(out.stdout.strip(), "plan_route %s %s exited %d: %s" % (s, g, out.returncode, out.stderr))
                 ref = json.loads(out.stdout.strip().splitlines()[-1])
                 self.assertEqual(plan.success, ref["success"], (s, g))
                 self.assertEqual(list(plan.node_path), ref["node_path"] if ref["success"] else [], (s, g))
