@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # make bench: trainer throughput (dqn_bench) in three builds, wall time to 100 % test success per map and profile,
 # the experiment runner's own figures, the simulator's real-time factor, fuzzing and the planner stack.
-# Writes docs/bench.md, docs/bench_sweep.md, docs/bench_sim.md, docs/bench_fuzz.md, docs/bench_planner.md and
-# docs/bench_soak.md (raw JSON under $BUILD_DIR/bench/).
+# Writes docs/bench.md, docs/bench_scale.md, docs/bench_sweep.md, docs/bench_sim.md, docs/bench_fuzz.md,
+# docs/bench_planner.md and docs/bench_soak.md (raw JSON under $BUILD_DIR/bench/).
 #   BUILD_DIR      build tree (default <repo>/build) with devel/lib/lifelong_nav/train
 #   BENCH_SECONDS  seconds per throughput measurement (default 3)
 #   BENCH_BUILDS   which builds of dqn_bench to run (default "baseline x86-64-v3 native")
@@ -61,6 +61,10 @@ echo "bench: train runs (bench/dqn.yaml, one worker)" >&2
 cp "$OUT"/sweep/runs/*.json "$OUT"/sweep/runs/*_eval.csv "$OUT"/
 /usr/bin/python3 "$HERE/bench_report.py" --dir "$OUT" --out "$ROOT/docs/bench.md"
 echo "bench: wrote docs/bench.md" >&2
+
+# How training cost grows with |S|, six maps from 15 to 1097 states (bench/scale.yaml, one worker; the 1097-state
+# runs take up to an hour each) -> docs/bench_scale.md. SCALE_ONLY restricts it (bench/run_scale_bench.sh).
+bash "$HERE/run_scale_bench.sh" "$BUILD_DIR"
 
 # The experiment runner: overhead per run on loopback, and the 2-worker speed-up (docs/sweeps.md).
 SPEEDUP=(--only "stage=paper_hospital,safe_paper_hospital,f9,abl,fast,t3,t1,paper_house,safe_paper_house"
