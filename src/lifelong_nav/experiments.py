@@ -26,6 +26,8 @@ import threading
 import time
 import uuid
 
+from lifelong_nav import files
+
 ROOT = os.path.abspath(os.path.join(os.path.dirname(os.path.realpath(__file__)), "..", ".."))
 MAPS = os.path.join(ROOT, "maps")
 
@@ -635,18 +637,9 @@ def run_key(tool, build, options, input_digests):
 
 
 def write_atomic(path, data):
-    """Write bytes (or text) to path through a temporary file in the same directory and a rename."""
-    d = os.path.dirname(os.path.abspath(path))
-    os.makedirs(d, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=".tmp_", dir=d)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data.encode() if isinstance(data, str) else data)
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
+    """Write bytes (or text) to path atomically (lifelong_nav.files.write_atomic), making its folder first."""
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    files.write_atomic([(path, data)])
 
 
 def _link_atomic(src, dst):
