@@ -136,7 +136,7 @@ def plot(path, per_seed, means, fits):
         ax.set_yscale("log")
         sizes = sorted({x for x, _ in per_seed[m]} | ({x for x, _ in PAPER} if m == "episodes" else set()))
         ax.set_xticks(sizes)
-        ax.set_xticklabels([str(x) for x in sizes])
+        ax.set_xticklabels([str(x) for x in sizes], rotation=45, fontsize=8)
         ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.set_xlabel("|S| (states)")
         ax.set_ylabel(label + " to 100 % optimal")
