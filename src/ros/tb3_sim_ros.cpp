@@ -490,8 +490,8 @@ void Tb3SimRos::waitForControllers(int64_t step_ns, ros::CallbackQueue* queue)
                "again", kv.first.c_str(), lockstep_timeout_);
       if (kv.first == commander_)
       {
-        // Its last command would otherwise drive the robot on, unwatched, while the clock runs without it (a
-        // starved controller on a loaded machine overshot its goal that way): stop until it commands again.
+        // Its last command would otherwise drive the robot on, unwatched, until the cmd_vel watchdog while the clock
+        // runs without it (a controller starved on a loaded machine, or killed): stop until it commands again.
         world_->stop();
         last_cmd_ns_ = -1;
         commander_.clear();
