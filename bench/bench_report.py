@@ -254,7 +254,8 @@ def main():
             md.append("| paper: %s ≥ %.1f %% after %d episodes (seeds %s) | %s | %s |" % (
                 m, 100 * TARGET_PAPER[m], pr[0]["episodes"], ",".join(str(r["seed"]) for r in pr),
                 ", ".join("%.2f %%" % (100 * r["test_success_rate"]) for r in pr), "yes" if ok else "no"))
-    md += ["", "The simulator's real-time factor is in [bench_sim.md](bench_sim.md); the planner stack's response times "
+    md += ["", "How training cost grows with the map is in [bench_scale.md](bench_scale.md); the simulator's "
+           "real-time factor in [bench_sim.md](bench_sim.md); the planner stack's response times "
            "in [bench_planner.md](bench_planner.md) and its soak in [bench_soak.md](bench_soak.md); the experiment "
            "runner's overhead and speed-up in [bench_sweep.md](bench_sweep.md); the loaders' fuzzing in "
            "[bench_fuzz.md](bench_fuzz.md).", ""]
