@@ -492,12 +492,17 @@ void Tb3SimRos::waitForControllers(int64_t step_ns, ros::CallbackQueue* queue)
       {
         // Its last command would otherwise drive the robot on, unwatched, until the cmd_vel watchdog while the clock
         // runs without it (a controller starved on a loaded machine, or killed): stop until it commands again.
-        world_->stop();
-        last_cmd_ns_ = -1;
-        commander_.clear();
+        stopCommanded();
         ROS_INFO("tb3_sim_node: lockstep: stopped the robot, whose last command came from %s", kv.first.c_str());
       }
     }
+}
+
+void Tb3SimRos::stopCommanded()
+{
+  world_->stop();
+  last_cmd_ns_ = -1;
+  commander_.clear();
 }
 
 void Tb3SimRos::run()
@@ -544,9 +549,7 @@ void Tb3SimRos::run()
     const int64_t now_ns = world_->timeNanoseconds();
     if (last_cmd_ns_ >= 0 && now_ns - last_cmd_ns_ > timeout_ns)
     {
-      world_->stop();  // cmd_vel watchdog: no command for cmd_vel_timeout (sim time) → stop
-      last_cmd_ns_ = -1;
-      commander_.clear();
+      stopCommanded();  // cmd_vel watchdog: no command for cmd_vel_timeout (sim time) → stop
     }
     world_->step(dt);
     const int64_t t = world_->timeNanoseconds();

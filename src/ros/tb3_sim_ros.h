@@ -40,6 +40,8 @@ public:
 private:
   void onCmdVel(const ros::MessageEvent<const geometry_msgs::Twist>& event);
   void waitForControllers(int64_t step_ns, ros::CallbackQueue* queue);
+  /// Stop the robot and forget the command that was moving it (the watchdog, a quiet controller in lockstep).
+  void stopCommanded();
   bool onResetPose(ResetPose::Request& req, ResetPose::Response& res);
   bool onAddObstacle(AddObstacle::Request& req, AddObstacle::Response& res);
   bool onRemoveObstacle(RemoveObstacle::Request& req, RemoveObstacle::Response& res);
