@@ -259,6 +259,90 @@ TEST(Dqn, LearningRateDecaysOnceEpsilonHasReachedItsMinimum)
   EXPECT_DOUBLE_EQ(lr[30], c.adam.learning_rate / 3.1); // episode 31
 }
 
+TEST(Dqn, ReturnBoundHorizonsAreTheStepsTheEpisodeTookToEachGoal)
+{
+  // Random walks that avoid U (the hook) on the house; after each episode the replay must hold its moves in order,
+  // each with every goal, and a move's horizon for goal g is the number of steps to the first arrival at g (0: never).
+  const TopoMap map = TopoMap::load(kMaps + "house.yaml");
+  const NavMdp mdp(map);
+  DqnConfig c = tinyConfig(1);
+  c.updates_per_step = 0;
+  c.her_goals = -1;
+  c.markov_rewards = true;
+  c.return_bound = true;
+  c.replay_capacity = 1 << 20;
+  DqnAgent agent(mdp, c, 2);
+  Trainer trainer(mdp, agent, 2);
+  std::vector<std::pair<int, int>> walk;  // (s, a)
+  trainer.setActionHook([&](const StepContext& ctx, Rng& rng, Action& a) {
+    do
+      a = static_cast<Action>(rng.below(kNumActions));
+    while (mdp.transition(ctx.state, a) == map.unknownState());
+    walk.emplace_back(ctx.state, static_cast<int>(a));
+    return true;
+  });
+  size_t offset = 0;
+  int long_horizons = 0;
+  for (int e = 0; e < 60; ++e)
+  {
+    walk.clear();
+    const EpisodeRecord rec = trainer.runEpisode();
+    ASSERT_EQ(static_cast<int>(walk.size()), rec.steps);
+    std::vector<int> next;
+    for (const auto& sa : walk)
+      next.push_back(mdp.transition(sa.first, static_cast<Action>(sa.second)));
+    for (size_t t = 0; t < walk.size(); ++t)
+    {
+      std::vector<int> goals = { rec.goal };
+      for (int g : map.goals())
+        if (g != rec.goal && g != walk[t].first)
+          goals.push_back(g);
+      for (int g : goals)
+      {
+        int want = 0;
+        for (size_t k = t; k < next.size() && want == 0; ++k)
+          if (next[k] == g)
+            want = static_cast<int>(k - t + 1);
+        ASSERT_LT(offset, agent.replay().size());
+        const Transition& x = agent.replay()[offset++];
+        ASSERT_EQ(x.state, walk[t].first);
+        ASSERT_EQ(x.goal, g);
+        ASSERT_EQ(x.next, next[t]);
+        EXPECT_EQ(x.horizon, want) << "episode " << rec.episode << " step " << t << " goal " << g;
+        long_horizons += want >= 2;
+      }
+    }
+  }
+  EXPECT_EQ(offset, agent.replay().size());
+  EXPECT_GT(long_horizons, 50) << "the walks should reach goals several steps on";
+}
+
+TEST(Dqn, ReturnBoundNeedsMarkovRewardsAndLearnsTheHouse)
+{
+  const TopoMap map = TopoMap::load(kMaps + "house.yaml");
+  const NavMdp mdp(map);
+  DqnConfig c = resolveConfig("fast", map, { { "return-bound", "1" } });
+  EXPECT_TRUE(c.return_bound);
+  EXPECT_NE(describeConfig(c).find(",return_bound:1"), std::string::npos) << describeConfig(c);
+  EXPECT_EQ(describeConfig(resolveConfig("fast", map)).find("return_bound"), std::string::npos);
+  try
+  {
+    DqnAgent bad(mdp, c, 0);
+    ADD_FAILURE() << "a return bound without markov rewards was accepted";
+  }
+  catch (const ArgumentError& e)
+  {
+    EXPECT_NE(std::string(e.what()).find("--markov-rewards"), std::string::npos) << e.what();
+  }
+  c.markov_rewards = true;
+  DqnAgent agent(mdp, c, 0);
+  Trainer trainer(mdp, agent, 0);
+  const TrainingRun r = trainer.run();
+  const EvaluationResult ev = evaluate(mdp, TreeDistances(map), agent.policy());
+  EXPECT_EQ(ev.optimal, ev.pairs);
+  EXPECT_GT(r.converged_episode, 0);
+}
+
 TEST(Dqn, ScaleOptionsAreEntriesOfTheOptionTable)
 {
   const TopoMap map = TopoMap::load(kMaps + "house.yaml");

@@ -66,6 +66,12 @@ struct DqnConfig
   /// Learning-rate decay (`--lr-decay-episodes T`): once ε has reached its minimum (episode E),
   /// α = α0 / (1 + (episode − E) / T). 0: α stays α0.
   int lr_decay_episodes = 0;
+  /// Return bound (`--return-bound`): the target of a stored move is at least the discounted return the episode
+  /// itself got from that move to the move's goal, when it reached that goal later (Transition::horizon). Moves are
+  /// deterministic and, with markov_rewards, every step pays the same, so that return is a lower bound of Q*: far
+  /// goals get a value from one walk instead of one TD step per update (docs/dqn.md, "Scale"). An episode's moves
+  /// enter the replay when it ends. Needs markov_rewards and the time-ordered replay.
+  bool return_bound = false;
 
   /// Single-goal network of Table 1 (input one-hot(s) only, n = |S|, every episode heads for this state). -1: off.
   int fixed_goal = -1;
@@ -185,6 +191,7 @@ private:
   std::vector<int> hot0_, hot1_, thot0_, thot1_;
   FloatBuffer q_, tq_, dq_, y_;  // batch scratch, 64-byte aligned
   std::vector<int> boot_;
+  std::vector<float> bound_;  ///< bound_[n]: return of reaching the goal n steps on (return_bound)
 };
 
 /// One training episode as logged.
@@ -291,7 +298,10 @@ public:
   }
 
 private:
-  void storeWithHindsight(const Transition& t, bool revisit);
+  /// `step` >= 0: the episode's step t is, and its copies get their horizons from hit_ (return_bound).
+  void storeWithHindsight(const Transition& t, bool revisit, int step = -1);
+  void storeEpisodeWithHorizons();
+  uint16_t horizon(int step, int goal_state) const;
   const NavMdp* mdp_;
   DqnAgent* agent_;
   TreeDistances distances_;
@@ -305,6 +315,8 @@ private:
   int episode_ = 0;
   int64_t env_steps_ = 0;
   std::vector<int> single_starts_;
+  std::vector<Transition> walk_;  ///< this episode's moves, until it ends (return_bound)
+  std::vector<int32_t> hit_;      ///< steps x |G|: first step k >= t whose s' is goal j, -1 if none
 };
 
 /// Per-episode ε factor of eq. 5.

@@ -18,6 +18,9 @@ struct Transition
   float reward = 0.f;  ///< r
   uint8_t action = 0;  ///< a
   uint8_t done = 0;    ///< 1 when s' is terminal (goal or U): no bootstrap. Truncation is not done.
+  /// Return bound (DqnConfig::return_bound): the episode reached `goal` this many steps after s, counting this
+  /// step; 0 when it did not (or the bound is off). Fills the struct's padding, so sizeof stays 20.
+  uint16_t horizon = 0;
 };
 
 /// A fixed-capacity ring buffer; the oldest transition is overwritten when full.

@@ -49,6 +49,9 @@ void checkConfig(const NavMdp& mdp, const DqnConfig& c)
     throw ArgumentError("DQN: dead-end samples and learning-rate decay episodes must be >= 0");
   if (c.fixed_goal >= mdp.numStates())
     throw ArgumentError("DQN: fixed goal " + std::to_string(c.fixed_goal) + " is not a state");
+  if (c.return_bound && (!c.markov_rewards || c.replay_distinct))
+    throw ArgumentError("DQN: the return bound (--return-bound) needs --markov-rewards 1 and the time-ordered replay "
+                        "(--replay-distinct 0): with the revisit penalty in the targets a walk's return is no bound");
 }
 
 // Adam's first moment of a W1 column decays by β1 every step the column is not sampled and reaches the denormal
@@ -172,6 +175,18 @@ DqnAgent::DqnAgent(const NavMdp& mdp, const DqnConfig& config, const Mlp& networ
   if (config_.replay_distinct)
     edge_next_.assign(static_cast<size_t>(kNumActions * mdp.numStates()), -1);
   dead_end_seen_.assign(static_cast<size_t>(kNumActions * mdp.numStates()), 0);
+  if (config_.return_bound)
+  {
+    // bound_[1] = R_goal, bound_[n] = R_step + γ bound_[n - 1]: every step of the walk pays the step reward.
+    const Rewards& R = mdp.rewards();
+    bound_.assign(static_cast<size_t>(mdp.maxSteps()) + 1, 0.f);
+    double b = R.goal;
+    for (size_t n = 1; n < bound_.size(); ++n)
+    {
+      bound_[n] = static_cast<float>(b);
+      b = R.step + config_.gamma * b;
+    }
+  }
 }
 
 void DqnAgent::remember(const Transition& t)
@@ -276,6 +291,7 @@ double DqnAgent::update(Rng& rng)
     t.state = static_cast<int32_t>(key / kNumActions);
     t.action = static_cast<uint8_t>(key % kNumActions);
     t.next = next;
+    t.horizon = 0;
     int goal = config_.fixed_goal;
     if (!single)
     {
@@ -375,6 +391,13 @@ double DqnAgent::update(Rng& rng)
       }
       y_[static_cast<size_t>(boot_[static_cast<size_t>(k)])] += gamma * next;
     }
+    if (!bound_.empty())
+      for (int b : boot_)
+      {
+        const size_t n = std::min<size_t>(batch_[static_cast<size_t>(b)].horizon, bound_.size() - 1);
+        if (n >= 2)
+          y_[static_cast<size_t>(b)] = std::max(y_[static_cast<size_t>(b)], bound_[n]);
+      }
   }
 
   // Eq. 4 averaged over the batch: L = 1/B Σ (Q(s,a) − y)²; dL/dQ(s,a) = 2 (Q − y) / B, zero elsewhere.
@@ -419,7 +442,7 @@ Trainer::Trainer(const NavMdp& mdp, DqnAgent& agent, uint64_t seed)
         single_starts_.push_back(s);
 }
 
-void Trainer::storeWithHindsight(const Transition& t, bool revisit)
+void Trainer::storeWithHindsight(const Transition& t, bool revisit, int step)
 {
   agent_->remember(t);
   const DqnConfig& c = agent_->config();
@@ -431,7 +454,9 @@ void Trainer::storeWithHindsight(const Transition& t, bool revisit)
   auto relabel = [&](int g) {
     if (g == t.goal || g == t.state)
       return;
-    agent_->remember(relabelled(t, g, R, unknown, revisit));
+    Transition h = relabelled(t, g, R, unknown, revisit);
+    h.horizon = step >= 0 ? horizon(step, g) : 0;
+    agent_->remember(h);
   };
   if (c.her_goals < 0)
   {
@@ -443,6 +468,39 @@ void Trainer::storeWithHindsight(const Transition& t, bool revisit)
     for (int k = 0; k < c.her_goals; ++k)
       relabel(goals[rng_.below(static_cast<uint32_t>(goals.size()))]);
   }
+}
+
+uint16_t Trainer::horizon(int step, int goal_state) const
+{
+  const TopoMap& map = mdp_->map();
+  const int j = map.goalIndex(goal_state);
+  if (j < 0)
+    return 0;
+  const int k = hit_[static_cast<size_t>(step) * map.goals().size() + static_cast<size_t>(j)];
+  return k < 0 ? 0 : static_cast<uint16_t>(std::min(k - step + 1, 65535));
+}
+
+void Trainer::storeEpisodeWithHorizons()
+{
+  // Backwards over the episode: the first step at or after t whose s' is each goal.
+  const TopoMap& map = mdp_->map();
+  const size_t T = walk_.size(), G = map.goals().size();
+  hit_.assign(T * G, -1);
+  std::vector<int32_t> next_hit(G, -1);
+  for (size_t t = T; t-- > 0;)
+  {
+    const int j = map.goalIndex(walk_[t].next);
+    if (j >= 0)
+      next_hit[static_cast<size_t>(j)] = static_cast<int32_t>(t);
+    std::copy(next_hit.begin(), next_hit.end(), hit_.begin() + static_cast<std::ptrdiff_t>(t * G));
+  }
+  for (size_t t = 0; t < T; ++t)
+  {
+    Transition x = walk_[t];
+    x.horizon = horizon(static_cast<int>(t), x.goal);
+    storeWithHindsight(x, false, static_cast<int>(t));
+  }
+  walk_.clear();
 }
 
 EpisodeRecord Trainer::runEpisode()
@@ -504,11 +562,16 @@ EpisodeRecord Trainer::runEpisode()
       t.reward = static_cast<float>(mdp_->rewards().step);
       revisit = false;
     }
-    storeWithHindsight(t, revisit);
+    if (c.return_bound)
+      walk_.push_back(t);  // stored when the episode ends, with its horizons
+    else
+      storeWithHindsight(t, revisit);
     if (agent_->ready())
       for (int k = 0; k < c.updates_per_step; ++k)
         agent_->update(rng_);
   }
+  if (c.return_bound)
+    storeEpisodeWithHorizons();
   EpisodeRecord rec;
   rec.episode = episode_;
   rec.epsilon = epsilon_;

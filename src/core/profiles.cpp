@@ -227,6 +227,8 @@ const std::vector<Rule>& rules()
       [](DqnConfig& c, const std::string& v, const TopoMap&) {
         c.lr_decay_episodes = static_cast<int>(parseIntegerOption("lr-decay-episodes", v, 0, kMaxCount));
       } },
+    { { "return-bound", "0|1: learn no lower than the return the episode got to each goal it reached later" },
+      [](DqnConfig& c, const std::string& v, const TopoMap&) { c.return_bound = flagValue("return-bound", v); } },
     { { "fixed-goal", "NODE: the single-goal network of Table 1, every episode heads for this destination" },
       [](DqnConfig& c, const std::string& v, const TopoMap& map) {
         const int g = map.find(v);
@@ -306,6 +308,8 @@ std::string describeConfig(const DqnConfig& c)
     o << ",dead_end_samples:" << c.dead_end_samples;
   if (c.lr_decay_episodes != 0)
     o << ",lr_decay_episodes:" << c.lr_decay_episodes;
+  if (c.return_bound)
+    o << ",return_bound:" << c.return_bound;
   return o.str();
 }
 }  // namespace lifelong_nav

@@ -4,6 +4,8 @@
 
 namespace lifelong_nav
 {
+static_assert(sizeof(Transition) == 20, "the replay's memory estimate (training_memory) and its size assume 20 bytes");
+
 ReplayBuffer::ReplayBuffer(size_t capacity)
 {
   if (capacity == 0)
