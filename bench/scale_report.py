@@ -90,9 +90,9 @@ def main():
         lines.append("| %s | %d | %s | %d of %d | %s | %s |" % (name, states, stage, len(ok), len(rows),
                                                                " | ".join(cells), missed))
     lines += ["", "Cells: mean [95 % Student-t interval] (min–max) over the seeds that reached 100 % optimal. "
-              "Profile `fast` is the shipped profile; `large` is the fast profile with the options listed in "
-              "`bench/scale.yaml` (docs/dqn.md, \"Scale\"). The paper's points are its training budgets, not "
-              "episodes to convergence.", ""]
+              "Profile `fast` is the shipped profile; on maps of 200 states or more it turns on its large-map options "
+              "(docs/dqn.md, \"Scale\"). The paper's points are its training budgets, not episodes to convergence.",
+              ""]
     fits = {}
     for m, label in METRICS:
         pts = means[m]

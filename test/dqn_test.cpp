@@ -455,6 +455,21 @@ TEST(Dqn, FastReplayHoldsSixtyFourLongEpisodesOnLargeMaps)
   EXPECT_EQ(fastProfile(comb).episodes, kFastEpisodeCap);
   EXPECT_EQ(fastProfile(comb).epsilon_decay_episodes, kFastEpisodeCap / 10);
   EXPECT_EQ(fastProfile(TopoMap::load(kMaps + "maze.yaml")).episodes, 14000);
+  // Its 302 states get the large-map options; every shipped map keeps the profile as it was.
+  const DqnConfig large = fastProfile(comb);
+  EXPECT_TRUE(large.markov_rewards && large.return_bound);
+  EXPECT_EQ(large.dead_end_samples, 8);
+  EXPECT_EQ(large.hidden, 256);
+  EXPECT_EQ(large.gamma, 0.98);
+  EXPECT_EQ(large.lr_decay_episodes, 1000);
+  for (const char* name : { "house", "house_obstacle", "hospital", "hospital_blocked", "hospital_wing", "maze" })
+  {
+    const TopoMap shipped = TopoMap::load(kMaps + name + ".yaml");
+    const DqnConfig c = fastProfile(shipped);
+    EXPECT_LT(shipped.numStates(), kFastLargeMapStates) << name;
+    EXPECT_FALSE(c.markov_rewards || c.return_bound || c.dead_end_samples != 0 || c.lr_decay_episodes != 0) << name;
+    EXPECT_EQ(c.hidden, paperHiddenSize(shipped)) << name;
+  }
 }
 
 TEST(Dqn, PaperProfileSizesFollowTable4)

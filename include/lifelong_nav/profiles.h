@@ -22,10 +22,16 @@ int paperEpisodes(const TopoMap& map);
 /// about an hour on one core (docs/dqn.md); pass --episodes for more.
 constexpr int kFastEpisodeCap = 15000;
 
+/// Maps with at least this many states get the fast profile's large-map options (fastProfile): markov rewards,
+/// dead-end samples, the return bound, h = 256, γ = 0.98 and a learning-rate decay. The paper's maps (at most 108
+/// states) and every shipped map are below it; sizes between 108 and 333 states are untried (docs/dqn.md).
+constexpr int kFastLargeMapStates = 200;
+
 /// The paper's profile for a map.
 DqnConfig paperProfile(const TopoMap& map);
 /// Our profile: hindsight relabelling with every goal, lazy sparse Adam for W1, α = 0.002, batch 64, a short ε
-/// schedule, periodic evaluation and stop at 100 % optimal paths (docs/dqn.md).
+/// schedule, periodic evaluation and stop at 100 % optimal paths (docs/dqn.md); on maps of kFastLargeMapStates
+/// states or more also the large-map options.
 DqnConfig fastProfile(const TopoMap& map);
 /// "paper" or "fast"; throws ArgumentError naming the profile otherwise.
 DqnConfig profileByName(const std::string& name, const TopoMap& map);

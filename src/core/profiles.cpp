@@ -92,6 +92,19 @@ DqnConfig fastProfile(const TopoMap& map)
   c.epsilon_decay_episodes = std::max(200, c.episodes / 10);
   c.eval_every = std::max(20, map.numStates());
   c.stop_when_optimal = true;
+  // Large maps (docs/dqn.md, "Scale"): on the 333-state maze the options above alone peak at 77 % optimal and
+  // swing. Step rewards in the replay instead of the revisit penalty the (s, g) input cannot see, the known dead
+  // ends replayed in every batch, the return the walk itself got to each goal it reached as a lower bound of the
+  // target, narrower layers than 1.5 n, γ 0.98 and α decaying once ε is at its minimum.
+  if (map.numStates() >= kFastLargeMapStates)
+  {
+    c.markov_rewards = true;
+    c.dead_end_samples = 8;
+    c.return_bound = true;
+    c.hidden = 256;
+    c.gamma = 0.98;
+    c.lr_decay_episodes = 1000;
+  }
   return c;
 }
 
