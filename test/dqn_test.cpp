@@ -25,6 +25,17 @@ DqnConfig tinyConfig(int episodes)
   c.episodes = episodes;
   return c;
 }
+
+// Trains `agent` from seed 0 and checks that its policy is optimal on every test pair and that the run saw that.
+TrainingRun trainExpectingOptimalPaths(const NavMdp& mdp, DqnAgent& agent)
+{
+  Trainer trainer(mdp, agent, 0);
+  const TrainingRun r = trainer.run();
+  const EvaluationResult ev = evaluate(mdp, TreeDistances(mdp.map()), agent.policy());
+  EXPECT_EQ(ev.optimal, ev.pairs);
+  EXPECT_GT(r.converged_episode, 0);
+  return r;
+}
 }  // namespace
 
 TEST(Dqn, EpsilonDecayFollowsEquation5)
@@ -196,11 +207,7 @@ TEST(Dqn, DistinctReplayLearnsTheHouse)
   DqnConfig c = fastProfile(map);
   c.replay_distinct = true;
   DqnAgent agent(mdp, c, 0);
-  Trainer trainer(mdp, agent, 0);
-  const TrainingRun r = trainer.run();
-  const EvaluationResult ev = evaluate(mdp, TreeDistances(map), agent.policy());
-  EXPECT_EQ(ev.optimal, ev.pairs);
-  EXPECT_GT(r.converged_episode, 0);
+  trainExpectingOptimalPaths(mdp, agent);
   EXPECT_LE(agent.distinctTransitions(), static_cast<size_t>(kNumActions * (mdp.numStates() - 1)));
 }
 
@@ -336,11 +343,7 @@ TEST(Dqn, ReturnBoundNeedsMarkovRewardsAndLearnsTheHouse)
   }
   c.markov_rewards = true;
   DqnAgent agent(mdp, c, 0);
-  Trainer trainer(mdp, agent, 0);
-  const TrainingRun r = trainer.run();
-  const EvaluationResult ev = evaluate(mdp, TreeDistances(map), agent.policy());
-  EXPECT_EQ(ev.optimal, ev.pairs);
-  EXPECT_GT(r.converged_episode, 0);
+  trainExpectingOptimalPaths(mdp, agent);
 }
 
 TEST(Dqn, ScaleOptionsAreEntriesOfTheOptionTable)
@@ -502,12 +505,7 @@ TEST(Dqn, FastProfileReachesOptimalPathsOnTheHouse)
   const NavMdp mdp(map);
   const DqnConfig c = fastProfile(map);
   DqnAgent agent(mdp, c, 0);
-  Trainer trainer(mdp, agent, 0);
-  const TrainingRun r = trainer.run();
-  const EvaluationResult ev = evaluate(mdp, TreeDistances(map), agent.policy());
-  EXPECT_EQ(ev.optimal, ev.pairs);
-  EXPECT_LT(r.episodes, paperEpisodes(map));
-  EXPECT_GT(r.converged_episode, 0);
+  EXPECT_LT(trainExpectingOptimalPaths(mdp, agent).episodes, paperEpisodes(map));
 }
 
 TEST(Dqn, SingleGoalNetworkUsesStateOnlyInput)
