@@ -298,7 +298,7 @@ public:
   }
 
 private:
-  /// `step` >= 0: the episode's step t is, and its copies get their horizons from hit_ (return_bound).
+  /// `step` >= 0: `t` is the episode's move number `step`, and its relabelled copies take their horizons from hit_.
   void storeWithHindsight(const Transition& t, bool revisit, int step = -1);
   void storeEpisodeWithHorizons();
   uint16_t horizon(int step, int goal_state) const;

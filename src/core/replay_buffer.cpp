@@ -4,7 +4,7 @@
 
 namespace lifelong_nav
 {
-static_assert(sizeof(Transition) == 20, "the replay's memory estimate (training_memory) and its size assume 20 bytes");
+static_assert(sizeof(Transition) == 20, "Transition::horizon is meant to fill padding, not to grow the replay");
 
 ReplayBuffer::ReplayBuffer(size_t capacity)
 {
