@@ -298,7 +298,7 @@ public:
   }
 
 private:
-  /// `step` >= 0: `t` is the episode's move number `step`, and its relabelled copies take their horizons from hit_.
+  /// `step` >= 0: `t` is the episode's move number `step`; it and its relabelled copies take their horizons from hit_.
   void storeWithHindsight(const Transition& t, bool revisit, int step = -1);
   void storeEpisodeWithHorizons();
   uint16_t horizon(int step, int goal_state) const;

@@ -389,15 +389,15 @@ double DqnAgent::update(Rng& rng)
         const float* q = &tq_[static_cast<size_t>(kNumActions * k)];
         next = q[argmax4(q)];
       }
-      y_[static_cast<size_t>(boot_[static_cast<size_t>(k)])] += gamma * next;
-    }
-    if (!bound_.empty())
-      for (int b : boot_)
+      const size_t b = static_cast<size_t>(boot_[static_cast<size_t>(k)]);
+      y_[b] += gamma * next;
+      if (!bound_.empty())  // return_bound: no lower than the walk's own return to the goal
       {
-        const size_t n = std::min<size_t>(batch_[static_cast<size_t>(b)].horizon, bound_.size() - 1);
+        const size_t n = std::min<size_t>(batch_[b].horizon, bound_.size() - 1);
         if (n >= 2)
-          y_[static_cast<size_t>(b)] = std::max(y_[static_cast<size_t>(b)], bound_[n]);
+          y_[b] = std::max(y_[b], bound_[n]);
       }
+    }
   }
 
   // Eq. 4 averaged over the batch: L = 1/B Σ (Q(s,a) − y)²; dL/dQ(s,a) = 2 (Q − y) / B, zero elsewhere.
@@ -444,7 +444,14 @@ Trainer::Trainer(const NavMdp& mdp, DqnAgent& agent, uint64_t seed)
 
 void Trainer::storeWithHindsight(const Transition& t, bool revisit, int step)
 {
-  agent_->remember(t);
+  if (step >= 0)
+  {
+    Transition own = t;
+    own.horizon = horizon(step, t.goal);
+    agent_->remember(own);
+  }
+  else
+    agent_->remember(t);
   const DqnConfig& c = agent_->config();
   if (c.her_goals == 0 || c.fixed_goal >= 0 || c.replay_distinct)
     return;
@@ -495,11 +502,7 @@ void Trainer::storeEpisodeWithHorizons()
     std::copy(next_hit.begin(), next_hit.end(), hit_.begin() + static_cast<std::ptrdiff_t>(t * G));
   }
   for (size_t t = 0; t < T; ++t)
-  {
-    Transition x = walk_[t];
-    x.horizon = horizon(static_cast<int>(t), x.goal);
-    storeWithHindsight(x, false, static_cast<int>(t));
-  }
+    storeWithHindsight(walk_[t], false, static_cast<int>(t));
   walk_.clear();
 }
 
