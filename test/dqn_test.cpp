@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -324,6 +325,98 @@ TEST(Dqn, ReturnBoundHorizonsAreTheStepsTheEpisodeTookToEachGoal)
   EXPECT_GT(long_horizons, 50) << "the walks should reach goals several steps on";
 }
 
+TEST(Dqn, ShortcutHorizonsAreTheFewestStepsThroughTheEpisodesLaterMoves)
+{
+  // The random walks of the test above, with shortcuts: a move's horizon for goal g is 1 + the fewest steps from
+  // its s' to g using only moves the episode made after it (a BFS over those moves here), 0 if none reaches g. On
+  // the house, a tree, that is 1 + the tree distance from s' whenever the walk reached g later.
+  const TopoMap map = TopoMap::load(kMaps + "house.yaml");
+  const NavMdp mdp(map);
+  const TreeDistances tree(map);
+  DqnConfig c = tinyConfig(1);
+  c.updates_per_step = 0;
+  c.her_goals = -1;
+  c.markov_rewards = true;
+  c.return_bound = true;
+  c.bound_shortcuts = true;
+  c.replay_capacity = 1 << 20;
+  DqnAgent agent(mdp, c, 2);
+  Trainer trainer(mdp, agent, 2);
+  std::vector<std::pair<int, int>> walk;  // (s, a)
+  trainer.setActionHook([&](const StepContext& ctx, Rng& rng, Action& a) {
+    do
+      a = static_cast<Action>(rng.below(kNumActions));
+    while (mdp.transition(ctx.state, a) == map.unknownState());
+    walk.emplace_back(ctx.state, static_cast<int>(a));
+    return true;
+  });
+  size_t offset = 0;
+  int shortened = 0;
+  for (int e = 0; e < 60; ++e)
+  {
+    walk.clear();
+    const EpisodeRecord rec = trainer.runEpisode();
+    std::vector<int> next;
+    for (const auto& sa : walk)
+      next.push_back(mdp.transition(sa.first, static_cast<Action>(sa.second)));
+    for (size_t t = 0; t < walk.size(); ++t)
+    {
+      std::vector<int> goals = { rec.goal };
+      for (int g : map.goals())
+        if (g != rec.goal && g != walk[t].first)
+          goals.push_back(g);
+      for (int g : goals)
+      {
+        // Fewest steps from next[t] to g over the moves t+1.., by Bellman-Ford over that move list.
+        std::vector<int> dist(static_cast<size_t>(mdp.numStates()), -1);
+        dist[static_cast<size_t>(g)] = 0;
+        for (bool changed = true; changed;)
+        {
+          changed = false;
+          for (size_t k = t + 1; k < walk.size(); ++k)
+          {
+            const int from = walk[k].first, d = dist[static_cast<size_t>(next[k])];
+            if (d >= 0 && (dist[static_cast<size_t>(from)] < 0 || d + 1 < dist[static_cast<size_t>(from)]))
+            {
+              dist[static_cast<size_t>(from)] = d + 1;
+              changed = true;
+            }
+          }
+        }
+        const int via = dist[static_cast<size_t>(next[t])];
+        const int want = via < 0 ? 0 : via + 1;
+        int walked = 0;  // the steps the walk itself took
+        for (size_t k = t; k < next.size() && walked == 0; ++k)
+          if (next[k] == g)
+            walked = static_cast<int>(k - t + 1);
+        ASSERT_LT(offset, agent.replay().size());
+        const Transition& x = agent.replay()[offset++];
+        ASSERT_EQ(x.goal, g);
+        EXPECT_EQ(x.horizon, want) << "episode " << rec.episode << " step " << t << " goal " << g;
+        if (want > 0)
+          EXPECT_EQ(x.horizon, 1 + tree.distance(next[t], g)) << "on a tree the shortcut is the shortest way";
+        EXPECT_EQ(want == 0, walked == 0);
+        shortened += want < walked;
+      }
+    }
+  }
+  EXPECT_EQ(offset, agent.replay().size());
+  EXPECT_GT(shortened, 50) << "the walks should come back to states, so shortcuts should exist";
+  try
+  {
+    DqnConfig bad = c;
+    bad.return_bound = false;
+    DqnAgent refused(mdp, bad, 0);
+    ADD_FAILURE() << "shortcuts without the return bound were accepted";
+  }
+  catch (const ArgumentError& e)
+  {
+    EXPECT_NE(std::string(e.what()).find("--return-bound"), std::string::npos) << e.what();
+  }
+  const DqnConfig on = resolveConfig("fast", map, { { "bound-shortcuts", "1" } });
+  EXPECT_NE(describeConfig(on).find(",bound_shortcuts:1"), std::string::npos) << describeConfig(on);
+}
+
 TEST(Dqn, ReturnBoundNeedsMarkovRewardsAndLearnsTheHouse)
 {
   const TopoMap map = TopoMap::load(kMaps + "house.yaml");
@@ -428,6 +521,100 @@ TEST(Dqn, ExplorationSkipsActionsSeenToReachUnknown)
   EXPECT_GT(steps_avoid, 2 * steps_plain) << "episodes that avoid known dead ends last longer";
 }
 
+TEST(Dqn, ValueCapBootstrapsNoHigherThanTheGoalReward)
+{
+  // A network that answers Q = 1000 for every input (output weights 0, biases 1000) and a replay of one step move
+  // (s' not the goal): the target is R_step + γ min(1000, R_goal) with the cap, R_step + γ 1000 without it.
+  const TopoMap map = TopoMap::load(kMaps + "house.yaml");
+  const NavMdp mdp(map);
+  const int home = map.find("Home"), goal = map.goals()[0];
+  int a = 0;
+  while (mdp.transition(home, static_cast<Action>(a)) == map.unknownState() ||
+         mdp.transition(home, static_cast<Action>(a)) == goal)
+    ++a;
+  auto loss = [&](bool cap) {
+    DqnConfig c = tinyConfig(1);
+    c.batch_size = 8;
+    c.learning_starts = 1;
+    c.value_cap = cap;
+    DqnAgent agent(mdp, c, 0);
+    float* p = agent.network().params().data();
+    const MlpLayout& L = agent.network().layout();
+    std::fill(p + L.w3, p + L.b3, 0.f);
+    std::fill(p + L.b3, p + L.total, 1000.f);
+    Transition t;
+    t.state = home;
+    t.goal = goal;
+    t.action = static_cast<uint8_t>(a);
+    t.next = mdp.transition(home, static_cast<Action>(a));
+    t.reward = static_cast<float>(mdp.rewards().step);
+    t.done = 0;
+    agent.remember(t);
+    Rng rng(0);
+    return agent.update(rng);
+  };
+  const double gamma = DqnConfig().gamma, R_step = mdp.rewards().step, R_goal = mdp.rewards().goal;
+  EXPECT_NEAR(loss(true), std::pow(1000.0 - (R_step + gamma * R_goal), 2), 1.0);
+  EXPECT_NEAR(loss(false), std::pow(1000.0 - (R_step + gamma * 1000.0), 2), 1.0);
+
+  const DqnConfig c = resolveConfig("fast", map, { { "value-cap", "1" } });
+  EXPECT_TRUE(c.value_cap);
+  EXPECT_NE(describeConfig(c).find(",value_cap:1"), std::string::npos) << describeConfig(c);
+  EXPECT_EQ(describeConfig(resolveConfig("fast", map)).find("value_cap"), std::string::npos);
+  Rewards paid_steps;
+  paid_steps.step = 1.0;
+  const NavMdp odd(map, paid_steps);
+  EXPECT_THROW(DqnAgent(odd, c, 0), ArgumentError) << "with a positive step reward R_goal is no ceiling";
+}
+
+TEST(Dqn, EpisodesTowardsAGoalNoMoveHasReachedExploreThroughout)
+{
+  // Before each episode, the goals some stored move has reached (s' = g; no relabelling, nothing forgotten). An
+  // episode for any other goal must run with ε = 1 and take only random actions; the others follow the schedule.
+  const TopoMap map = TopoMap::load(kMaps + "hospital.yaml");
+  const NavMdp mdp(map);
+  DqnConfig c = tinyConfig(300);
+  c.epsilon_decay_episodes = 20;
+  c.epsilon_min = 0.05;
+  c.updates_per_step = 0;
+  c.explore_safe = true;
+  c.explore_unreached = true;
+  c.replay_capacity = 1 << 20;
+  DqnAgent agent(mdp, c, 1);
+  Trainer trainer(mdp, agent, 1);
+  std::set<int> reached;
+  size_t scanned = 0;
+  int unreached_episodes = 0, scheduled_episodes = 0;
+  for (int e = 0; e < c.episodes; ++e)
+  {
+    const double scheduled = trainer.epsilon();
+    const EpisodeRecord rec = trainer.runEpisode();
+    if (reached.count(rec.goal))
+    {
+      EXPECT_EQ(rec.epsilon, scheduled) << "episode " << rec.episode;
+      ++scheduled_episodes;
+    }
+    else
+    {
+      EXPECT_EQ(rec.epsilon, 1.0) << "episode " << rec.episode;
+      EXPECT_EQ(rec.random_steps, rec.steps) << "episode " << rec.episode;
+      ++unreached_episodes;
+    }
+    for (; scanned < agent.replay().size(); ++scanned)
+      if (map.goalIndex(agent.replay()[scanned].next) >= 0)
+        reached.insert(agent.replay()[scanned].next);
+  }
+  EXPECT_GT(unreached_episodes, 0);
+  EXPECT_GT(scheduled_episodes, 150);
+  EXPECT_LT(trainer.epsilon(), 0.1) << "the schedule itself went on";
+  EXPECT_EQ(trainer.goalsReached(), static_cast<int>(reached.size()));
+
+  const DqnConfig on = resolveConfig("fast", map, { { "explore-unreached", "1" } });
+  EXPECT_TRUE(on.explore_unreached);
+  EXPECT_NE(describeConfig(on).find(",explore_unreached:1"), std::string::npos) << describeConfig(on);
+  EXPECT_EQ(describeConfig(resolveConfig("fast", map)).find("explore_unreached"), std::string::npos);
+}
+
 TEST(Dqn, FastProfileExploresAroundKnownDeadEndsAndThePaperDoesNot)
 {
   const TopoMap map = TopoMap::load(kMaps + "house.yaml");
@@ -470,7 +657,9 @@ TEST(Dqn, FastReplayHoldsSixtyFourLongEpisodesOnLargeMaps)
     const TopoMap shipped = TopoMap::load(kMaps + name + ".yaml");
     const DqnConfig c = fastProfile(shipped);
     EXPECT_LT(shipped.numStates(), kFastLargeMapStates) << name;
-    EXPECT_FALSE(c.markov_rewards || c.return_bound || c.dead_end_samples != 0 || c.lr_decay_episodes != 0) << name;
+    EXPECT_FALSE(c.markov_rewards || c.return_bound || c.bound_shortcuts || c.value_cap || c.explore_unreached ||
+                 c.dead_end_samples != 0 || c.lr_decay_episodes != 0)
+        << name;
     EXPECT_EQ(c.hidden, paperHiddenSize(shipped)) << name;
   }
 }

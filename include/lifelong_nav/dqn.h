@@ -72,6 +72,21 @@ struct DqnConfig
   /// goals get a value from one walk instead of one TD step per update (docs/dqn.md, "Scale"). An episode's moves
   /// enter the replay when it ends. Needs markov_rewards and the time-ordered replay.
   bool return_bound = false;
+  /// Shortcut bound (`--bound-shortcuts`, with return_bound): a move's horizon is the fewest steps from it to the
+  /// goal through the moves its episode made later, not the steps the walk took: where the walk came back to a
+  /// state, its loop is cut. Every later move is an experienced deterministic transition, so the shorter way
+  /// exists and its return is still a lower bound of Q*; on a tree it is the exact distance (docs/dqn.md,
+  /// "Large maps").
+  bool bound_shortcuts = false;
+  /// Value cap (`--value-cap`): the bootstrap value max Q(s′, ·) is taken no higher than R_goal, the largest return
+  /// any move can have (every other reward of eq. 8 is negative). With the online network bootstrapping itself
+  /// over a long horizon its positive errors feed back through the max: on the 1097-state maze the values beside a
+  /// goal rose above 100 and the last move into it lost to a move away (docs/dqn.md, "Large maps").
+  bool value_cap = false;
+  /// Unreached-goal exploration (`--explore-unreached`): an episode whose goal no move of this run has reached yet
+  /// explores at every step (ε = 1): the network has never been told where that goal is, so its greedy walk
+  /// carries no information (docs/dqn.md, "Large maps").
+  bool explore_unreached = false;
 
   /// Single-goal network of Table 1 (input one-hot(s) only, n = |S|, every episode heads for this state). -1: off.
   int fixed_goal = -1;
@@ -216,6 +231,7 @@ struct EvalRecord
   double test_success_rate = 0.0;
   double optimal_path_rate = 0.0;
   double wall_s = 0.0;  ///< seconds since the run started
+  int goals_reached = 0;  ///< destinations some move of this run has reached so far (its experience, not the map)
 };
 
 /// What an action hook sees before each step.
@@ -292,6 +308,11 @@ public:
   {
     return env_steps_;
   }
+  /// Destinations that some move of this run has reached (as s').
+  int goalsReached() const
+  {
+    return goals_reached_;
+  }
   Rng& rng()
   {
     return rng_;
@@ -316,7 +337,11 @@ private:
   int64_t env_steps_ = 0;
   std::vector<int> single_starts_;
   std::vector<Transition> walk_;  ///< this episode's moves, until it ends (return_bound)
-  std::vector<int32_t> hit_;      ///< steps x |G|: first step k >= t whose s' is goal j, -1 if none
+  std::vector<int32_t> hit_;      ///< steps x |G|: horizon of move t for goal j, 0 if the episode never got there
+  std::vector<int32_t> best_;     ///< |S| x |G|: fewest steps from a state to goal j through later moves (shortcuts)
+  std::vector<int32_t> touched_;  ///< states whose best_ row is set
+  std::vector<uint8_t> reached_;  ///< |G|: whether a move of this run has reached goal j
+  int goals_reached_ = 0;
 };
 
 /// Per-episode ε factor of eq. 5.

@@ -19,7 +19,8 @@ struct Transition
   uint8_t action = 0;  ///< a
   uint8_t done = 0;    ///< 1 when s' is terminal (goal or U): no bootstrap. Truncation is not done.
   /// Return bound (DqnConfig::return_bound): the episode reached `goal` this many steps after s, counting this
-  /// step; 0 when it did not (or the bound is off). Fills the struct's padding, so sizeof stays 20.
+  /// step (with bound_shortcuts: the fewest steps through its later moves); 0 when it did not (or the bound is
+  /// off). Fills the struct's padding, so sizeof stays 20.
   uint16_t horizon = 0;
 };
 

@@ -49,6 +49,11 @@ void checkConfig(const NavMdp& mdp, const DqnConfig& c)
     throw ArgumentError("DQN: dead-end samples and learning-rate decay episodes must be >= 0");
   if (c.fixed_goal >= mdp.numStates())
     throw ArgumentError("DQN: fixed goal " + std::to_string(c.fixed_goal) + " is not a state");
+  const Rewards& R = mdp.rewards();
+  if (c.value_cap && (R.step > 0.0 || R.revisit > 0.0 || R.unknown > 0.0))
+    throw ArgumentError("DQN: the value cap (--value-cap) needs every reward but the goal's to be <= 0");
+  if (c.bound_shortcuts && !c.return_bound)
+    throw ArgumentError("DQN: --bound-shortcuts shortens the return bound's horizons and needs --return-bound 1");
   if (c.return_bound && (!c.markov_rewards || c.replay_distinct))
     throw ArgumentError("DQN: the return bound (--return-bound) needs --markov-rewards 1 and the time-ordered replay "
                         "(--replay-distinct 0): with the revisit penalty in the targets a walk's return is no bound");
@@ -366,6 +371,7 @@ double DqnAgent::update(Rng& rng)
   if (K > 0)
   {
     const float gamma = static_cast<float>(config_.gamma);
+    const float ceiling = static_cast<float>(mdp_->rewards().goal);
     if (target_)
     {
       tq_.resize(static_cast<size_t>(kNumActions * K));
@@ -389,6 +395,8 @@ double DqnAgent::update(Rng& rng)
         const float* q = &tq_[static_cast<size_t>(kNumActions * k)];
         next = q[argmax4(q)];
       }
+      if (config_.value_cap)
+        next = std::min(next, ceiling);
       const size_t b = static_cast<size_t>(boot_[static_cast<size_t>(k)]);
       y_[b] += gamma * next;
       if (!bound_.empty())  // return_bound: no lower than the walk's own return to the goal
@@ -440,6 +448,7 @@ Trainer::Trainer(const NavMdp& mdp, DqnAgent& agent, uint64_t seed)
     for (int s : mdp.startStates())
       if (s != c.fixed_goal)
         single_starts_.push_back(s);
+  reached_.assign(mdp.map().goals().size(), 0);
 }
 
 void Trainer::storeWithHindsight(const Transition& t, bool revisit, int step)
@@ -483,26 +492,55 @@ uint16_t Trainer::horizon(int step, int goal_state) const
   const int j = map.goalIndex(goal_state);
   if (j < 0)
     return 0;
-  const int k = hit_[static_cast<size_t>(step) * map.goals().size() + static_cast<size_t>(j)];
-  return k < 0 ? 0 : static_cast<uint16_t>(std::min(k - step + 1, 65535));
+  const int h = hit_[static_cast<size_t>(step) * map.goals().size() + static_cast<size_t>(j)];
+  return static_cast<uint16_t>(std::min(h, 65535));
 }
 
 void Trainer::storeEpisodeWithHorizons()
 {
-  // Backwards over the episode: the first step at or after t whose s' is each goal.
+  // Backwards over the episode, for every goal j, the horizon of move t: 1 when its s' is g_j, else 1 + the
+  // horizon from s' — the steps the walk took (next_hit: 1 + the horizon of move t + 1), or with shortcuts the
+  // fewest over every later move out of s' (best_).
   const TopoMap& map = mdp_->map();
+  const bool shortcuts = agent_->config().bound_shortcuts;
   const size_t T = walk_.size(), G = map.goals().size();
-  hit_.assign(T * G, -1);
-  std::vector<int32_t> next_hit(G, -1);
+  constexpr int32_t kNever = 0;
+  hit_.assign(T * G, kNever);
+  if (shortcuts && best_.empty())
+    best_.assign(static_cast<size_t>(mdp_->numStates()) * G, kNever);
   for (size_t t = T; t-- > 0;)
   {
-    const int j = map.goalIndex(walk_[t].next);
-    if (j >= 0)
-      next_hit[static_cast<size_t>(j)] = static_cast<int32_t>(t);
-    std::copy(next_hit.begin(), next_hit.end(), hit_.begin() + static_cast<std::ptrdiff_t>(t * G));
+    const Transition& m = walk_[t];
+    int32_t* h = &hit_[t * G];
+    const int arrived = map.goalIndex(m.next);
+    for (size_t j = 0; j < G; ++j)
+    {
+      int32_t from_next = kNever;  // steps from s' to g_j through the moves after t
+      if (shortcuts)
+        from_next = best_[static_cast<size_t>(m.next) * G + j];
+      else if (t + 1 < T && walk_[t + 1].state == m.next)
+        from_next = hit_[(t + 1) * G + j];
+      h[j] = static_cast<int>(j) == arrived ? 1 : (from_next == kNever ? kNever : from_next + 1);
+    }
+    if (shortcuts)
+    {
+      int32_t* best = &best_[static_cast<size_t>(m.state) * G];
+      bool first = true;
+      for (size_t j = 0; j < G; ++j)
+      {
+        first = first && best[j] == kNever;
+        if (h[j] != kNever && (best[j] == kNever || h[j] < best[j]))
+          best[j] = h[j];
+      }
+      if (first)
+        touched_.push_back(m.state);
+    }
   }
   for (size_t t = 0; t < T; ++t)
     storeWithHindsight(walk_[t], false, static_cast<int>(t));
+  for (int s : touched_)
+    std::fill_n(best_.begin() + static_cast<std::ptrdiff_t>(static_cast<size_t>(s) * G), G, kNever);
+  touched_.clear();
   walk_.clear();
 }
 
@@ -530,11 +568,14 @@ EpisodeRecord Trainer::runEpisode()
   }
   Episode ep(*mdp_, start, goal);
   const float revisit_reward = static_cast<float>(mdp_->rewards().revisit);
+  const TopoMap& map = mdp_->map();
+  // explore_unreached: no move has reached this goal yet, so its greedy walk knows nothing; explore throughout.
+  const double epsilon = c.explore_unreached && !reached_[static_cast<size_t>(map.goalIndex(goal))] ? 1.0 : epsilon_;
   int hook_steps = 0, random_steps = 0;
   StepContext ctx;
   ctx.episode = episode_;
   ctx.goal = goal;
-  ctx.epsilon = epsilon_;
+  ctx.epsilon = epsilon;
   while (!ep.done())
   {
     const int s = ep.state();
@@ -547,11 +588,17 @@ EpisodeRecord Trainer::runEpisode()
     {
       const uint8_t* known_bad = c.explore_safe ? agent_->knownDeadEnds(s) : nullptr;
       bool explored = false;
-      a = agent_->epsilonGreedy(s, goal, epsilon_, rng_, known_bad, &explored);
+      a = agent_->epsilonGreedy(s, goal, epsilon, rng_, known_bad, &explored);
       random_steps += explored;
     }
     const StepResult r = ep.step(a);
     ++env_steps_;
+    const int reached = map.goalIndex(r.next);
+    if (reached >= 0 && !reached_[static_cast<size_t>(reached)])
+    {
+      reached_[static_cast<size_t>(reached)] = 1;
+      ++goals_reached_;
+    }
     Transition t;
     t.state = s;
     t.goal = goal;
@@ -577,7 +624,7 @@ EpisodeRecord Trainer::runEpisode()
     storeEpisodeWithHorizons();
   EpisodeRecord rec;
   rec.episode = episode_;
-  rec.epsilon = epsilon_;
+  rec.epsilon = epsilon;
   rec.reward = ep.totalReward();
   rec.success = ep.reachedGoal();
   rec.steps = ep.steps();
@@ -609,6 +656,7 @@ TrainingRun Trainer::run()
       er.test_success_rate = ev.testSuccessRate();
       er.optimal_path_rate = ev.optimalPathRate();
       er.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      er.goals_reached = goals_reached_;
       res.evals.push_back(er);
       if (on_eval_)
         on_eval_(er, ev);

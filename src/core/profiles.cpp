@@ -242,6 +242,16 @@ const std::vector<Rule>& rules()
       } },
     { { "return-bound", "0|1: learn no lower than the return the episode got to each goal it reached later" },
       [](DqnConfig& c, const std::string& v, const TopoMap&) { c.return_bound = flagValue("return-bound", v); } },
+    { { "bound-shortcuts", "0|1: the return bound takes the fewest steps through the episode's later moves" },
+      [](DqnConfig& c, const std::string& v, const TopoMap&) {
+        c.bound_shortcuts = flagValue("bound-shortcuts", v);
+      } },
+    { { "value-cap", "0|1: bootstrap values no higher than the goal reward, the largest return of any move" },
+      [](DqnConfig& c, const std::string& v, const TopoMap&) { c.value_cap = flagValue("value-cap", v); } },
+    { { "explore-unreached", "0|1: an episode whose goal no move has reached yet explores at every step" },
+      [](DqnConfig& c, const std::string& v, const TopoMap&) {
+        c.explore_unreached = flagValue("explore-unreached", v);
+      } },
     { { "fixed-goal", "NODE: the single-goal network of Table 1, every episode heads for this destination" },
       [](DqnConfig& c, const std::string& v, const TopoMap& map) {
         const int g = map.find(v);
@@ -323,6 +333,12 @@ std::string describeConfig(const DqnConfig& c)
     o << ",lr_decay_episodes:" << c.lr_decay_episodes;
   if (c.return_bound)
     o << ",return_bound:" << c.return_bound;
+  if (c.bound_shortcuts)
+    o << ",bound_shortcuts:" << c.bound_shortcuts;
+  if (c.value_cap)
+    o << ",value_cap:" << c.value_cap;
+  if (c.explore_unreached)
+    o << ",explore_unreached:" << c.explore_unreached;
   return o.str();
 }
 }  // namespace lifelong_nav

@@ -28,7 +28,8 @@ void usage(std::ostream& os)
 }
 
 /// Progress on stderr: at most one episode line a second, every evaluation.
-TrainingCallbacks progressLines(const DqnConfig& c, MovingSuccess& window, cli::Progress& progress, bool quiet)
+TrainingCallbacks progressLines(const DqnConfig& c, int map_goals, MovingSuccess& window, cli::Progress& progress,
+                                bool quiet)
 {
   TrainingCallbacks cb;
   cb.on_episode = [&, quiet, episodes = c.episodes](const EpisodeRecord& r) {
@@ -40,10 +41,10 @@ TrainingCallbacks progressLines(const DqnConfig& c, MovingSuccess& window, cli::
                    r.episode, episodes, r.epsilon, window.window(), window.rate(), t > 0 ? r.episode / t : 0.0, t);
     }
   };
-  cb.on_eval = [quiet](const EvalRecord& e) {
+  cb.on_eval = [quiet, goals = map_goals](const EvalRecord& e) {
     if (!quiet)
-      std::fprintf(stderr, "train: episode %d  test success %.4f  optimal %.4f  %.1f s\n", e.episode,
-                   e.test_success_rate, e.optimal_path_rate, e.wall_s);
+      std::fprintf(stderr, "train: episode %d  test success %.4f  optimal %.4f  %.1f s  destinations reached %d/%d\n",
+                   e.episode, e.test_success_rate, e.optimal_path_rate, e.wall_s, e.goals_reached, goals);
   };
   return cb;
 }
@@ -110,7 +111,7 @@ int main(int argc, char** argv)
 
     MovingSuccess window(100);
     cli::Progress progress(1.0);
-    const TrainedModel t = trainModel(map, c, seed, progressLines(c, window, progress, args.flag("quiet")));
+    const TrainedModel t = trainModel(map, c, seed, progressLines(c, map.numGoals(), window, progress, args.flag("quiet")));
 
     if (out.has("log"))
       out.write("log", episodeCsv(map, t.result.episodes_log));
