@@ -642,12 +642,16 @@ TEST(Dqn, FastReplayHoldsSixtyFourLongEpisodesOnLargeMaps)
   EXPECT_EQ(paperProfile(comb).replay_capacity, 50000u);
   // Its paper-derived episode count (about 300 000 episodes) is capped, and ε's schedule with it; the paper's maze is not.
   EXPECT_GT(paperEpisodes(comb), 4 * kFastEpisodeCap);
-  EXPECT_EQ(fastProfile(comb).episodes, kFastEpisodeCap);
+  EXPECT_EQ(fastProfile(comb).episodes, kFastLargeMapEpisodeCap);
   EXPECT_EQ(fastProfile(comb).epsilon_decay_episodes, kFastEpisodeCap / 10);
+  // An explicit --episodes of the large cap trains as the profile does (same ε schedule).
+  EXPECT_EQ(describeConfig(resolveConfig("fast", comb, { { "episodes", std::to_string(kFastLargeMapEpisodeCap) } })),
+            describeConfig(fastProfile(comb)));
   EXPECT_EQ(fastProfile(TopoMap::load(kMaps + "maze.yaml")).episodes, 14000);
   // Its 302 states get the large-map options; every shipped map keeps the profile as it was.
   const DqnConfig large = fastProfile(comb);
-  EXPECT_TRUE(large.markov_rewards && large.return_bound);
+  EXPECT_TRUE(large.markov_rewards && large.return_bound && large.bound_shortcuts && large.value_cap &&
+              large.explore_unreached);
   EXPECT_EQ(large.dead_end_samples, 8);
   EXPECT_EQ(large.hidden, 256);
   EXPECT_EQ(large.gamma, 0.98);

@@ -18,13 +18,17 @@ int paperHiddenSize(const TopoMap& map);
 /// as 2200 · (|S| / 15)^1.64 (the power law through the paper's house and maze), rounded up to 100, at least 2200.
 int paperEpisodes(const TopoMap& map);
 
-/// The fast profile's largest default episode cap (max(1000, paperEpisodes / 4) below it): on a 1000-state maze
-/// about an hour on one core (docs/dqn.md); pass --episodes for more.
+/// The fast profile's largest default episode cap below kFastLargeMapStates (max(1000, paperEpisodes / 4) up to
+/// it); ε decays over a tenth of it. Pass --episodes for more.
 constexpr int kFastEpisodeCap = 15000;
+/// The fast profile's episode cap on maps of kFastLargeMapStates or more, ε still over kFastEpisodeCap / 10: on the
+/// 1097-state maze about 35 min on one core (docs/dqn.md, "Large maps").
+constexpr int kFastLargeMapEpisodeCap = 30000;
 
 /// Maps with at least this many states get the fast profile's large-map options (fastProfile): markov rewards,
-/// dead-end samples, the return bound, h = 256, γ = 0.98 and a learning-rate decay. The paper's maps (at most 108
-/// states) and every shipped map are below it; sizes between 108 and 333 states are untried (docs/dqn.md).
+/// dead-end samples, the return bound with shortcuts, the value cap, exploration towards unreached goals, h = 256,
+/// γ = 0.98, a learning-rate decay and kFastLargeMapEpisodeCap. The paper's maps (at most 108 states) and every
+/// shipped map are below it; sizes between 108 and 333 states are untried (docs/dqn.md).
 constexpr int kFastLargeMapStates = 200;
 
 /// The paper's profile for a map.

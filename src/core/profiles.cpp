@@ -87,23 +87,30 @@ DqnConfig fastProfile(const TopoMap& map)
   c.learning_starts = 256;
   // An upper bound; the run stops at the first evaluation with every test pair optimal. The paper-derived count
   // grows as |S|^1.64 (paperEpisodes): beyond the paper's maze it would be days of training on a 1000-state map
-  // (and would stretch ε's schedule with it), so it stops at kFastEpisodeCap, about an hour there (docs/dqn.md).
+  // (and would stretch ε's schedule with it), so it stops at kFastEpisodeCap (docs/dqn.md).
   c.episodes = std::min(kFastEpisodeCap, std::max(1000, c.episodes / 4));
   c.epsilon_decay_episodes = std::max(200, c.episodes / 10);
   c.eval_every = std::max(20, map.numStates());
   c.stop_when_optimal = true;
-  // Large maps (docs/dqn.md, "Scale"): on the 333-state maze the options above alone peak at 77 % optimal and
+  // Large maps (docs/dqn.md, "Large maps"): on the 333-state maze the options above alone peak at 77 % optimal and
   // swing. Step rewards in the replay instead of the revisit penalty the (s, g) input cannot see, the known dead
-  // ends replayed in every batch, the return the walk itself got to each goal it reached as a lower bound of the
-  // target, narrower layers than 1.5 n, γ 0.98 and α decaying once ε is at its minimum.
+  // ends replayed in every batch, the return the walk itself got to each goal it reached (its loops cut) as a
+  // lower bound of the target and R_goal as the ceiling of the bootstrap, exploring throughout while a goal has
+  // never been reached, narrower layers than 1.5 n, γ 0.98 and α decaying once ε is at its minimum.
   if (map.numStates() >= kFastLargeMapStates)
   {
     c.markov_rewards = true;
     c.dead_end_samples = 8;
     c.return_bound = true;
+    c.bound_shortcuts = true;
+    c.value_cap = true;
+    c.explore_unreached = true;
     c.hidden = 256;
     c.gamma = 0.98;
     c.lr_decay_episodes = 1000;
+    // The last far pairs of the 1097-state maze flip late: seed 2 reached 100 % at episode 16 455. ε keeps the
+    // schedule set above from the smaller cap.
+    c.episodes = std::max(c.episodes, kFastLargeMapEpisodeCap);
   }
   return c;
 }
