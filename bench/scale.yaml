@@ -5,7 +5,7 @@
 # bench/scale_report.py reads the runs by their stage and the `states` of their JSON.
 stages:
   # The fast profile as shipped; on the two large mazes (200 states or more) it turns on its large-map options
-  # (docs/dqn.md, "Scale"). The 1097-state runs can take up to the profile's cap of 15 000 episodes.
+  # (docs/dqn.md, "Large maps"). The 1097-state runs can take up to the profile's cap there of 30 000 episodes.
   fast:
     tool: train
     name: "fast_{map}_s{seed}"
