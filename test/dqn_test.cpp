@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <set>
 #include <string>
 #include <utility>
@@ -36,6 +37,61 @@ TrainingRun trainExpectingOptimalPaths(const NavMdp& mdp, DqnAgent& agent)
   EXPECT_EQ(ev.optimal, ev.pairs);
   EXPECT_GT(r.converged_episode, 0);
   return r;
+}
+struct WalkStep
+{
+  int state, action, next;
+};
+
+// 60 random walks that avoid U (an action hook) on the house, learning off, every goal relabelled, the return bound
+// on (with or without shortcuts). After each episode the replay must hold its moves in order, each with its own
+// goal first and then every other goal; `check` gets the episode's walk, the move, the goal and the stored horizon.
+void walkTheHouseWithTheReturnBound(bool shortcuts,
+                                    const std::function<void(const std::vector<WalkStep>&, size_t, int, int)>& check)
+{
+  const TopoMap map = TopoMap::load(kMaps + "house.yaml");
+  const NavMdp mdp(map);
+  DqnConfig c = tinyConfig(1);
+  c.updates_per_step = 0;
+  c.her_goals = -1;
+  c.markov_rewards = true;
+  c.return_bound = true;
+  c.bound_shortcuts = shortcuts;
+  c.replay_capacity = 1 << 20;
+  DqnAgent agent(mdp, c, 2);
+  Trainer trainer(mdp, agent, 2);
+  std::vector<WalkStep> walk;
+  trainer.setActionHook([&](const StepContext& ctx, Rng& rng, Action& a) {
+    do
+      a = static_cast<Action>(rng.below(kNumActions));
+    while (mdp.transition(ctx.state, a) == map.unknownState());
+    walk.push_back({ ctx.state, static_cast<int>(a), mdp.transition(ctx.state, a) });
+    return true;
+  });
+  size_t offset = 0;
+  for (int e = 0; e < 60; ++e)
+  {
+    walk.clear();
+    const EpisodeRecord rec = trainer.runEpisode();
+    ASSERT_EQ(static_cast<int>(walk.size()), rec.steps);
+    for (size_t t = 0; t < walk.size(); ++t)
+    {
+      std::vector<int> goals = { rec.goal };
+      for (int g : map.goals())
+        if (g != rec.goal && g != walk[t].state)
+          goals.push_back(g);
+      for (int g : goals)
+      {
+        ASSERT_LT(offset, agent.replay().size());
+        const Transition& x = agent.replay()[offset++];
+        ASSERT_EQ(x.state, walk[t].state);
+        ASSERT_EQ(x.goal, g);
+        ASSERT_EQ(x.next, walk[t].next);
+        check(walk, t, g, x.horizon);
+      }
+    }
+  }
+  EXPECT_EQ(offset, agent.replay().size());
 }
 }  // namespace
 
@@ -269,143 +325,64 @@ TEST(Dqn, LearningRateDecaysOnceEpsilonHasReachedItsMinimum)
 
 TEST(Dqn, ReturnBoundHorizonsAreTheStepsTheEpisodeTookToEachGoal)
 {
-  // Random walks that avoid U (the hook) on the house; after each episode the replay must hold its moves in order,
-  // each with every goal, and a move's horizon for goal g is the number of steps to the first arrival at g (0: never).
-  const TopoMap map = TopoMap::load(kMaps + "house.yaml");
-  const NavMdp mdp(map);
-  DqnConfig c = tinyConfig(1);
-  c.updates_per_step = 0;
-  c.her_goals = -1;
-  c.markov_rewards = true;
-  c.return_bound = true;
-  c.replay_capacity = 1 << 20;
-  DqnAgent agent(mdp, c, 2);
-  Trainer trainer(mdp, agent, 2);
-  std::vector<std::pair<int, int>> walk;  // (s, a)
-  trainer.setActionHook([&](const StepContext& ctx, Rng& rng, Action& a) {
-    do
-      a = static_cast<Action>(rng.below(kNumActions));
-    while (mdp.transition(ctx.state, a) == map.unknownState());
-    walk.emplace_back(ctx.state, static_cast<int>(a));
-    return true;
-  });
-  size_t offset = 0;
+  // A move's horizon for goal g is the number of steps to the walk's first arrival at g (0: never).
   int long_horizons = 0;
-  for (int e = 0; e < 60; ++e)
-  {
-    walk.clear();
-    const EpisodeRecord rec = trainer.runEpisode();
-    ASSERT_EQ(static_cast<int>(walk.size()), rec.steps);
-    std::vector<int> next;
-    for (const auto& sa : walk)
-      next.push_back(mdp.transition(sa.first, static_cast<Action>(sa.second)));
-    for (size_t t = 0; t < walk.size(); ++t)
-    {
-      std::vector<int> goals = { rec.goal };
-      for (int g : map.goals())
-        if (g != rec.goal && g != walk[t].first)
-          goals.push_back(g);
-      for (int g : goals)
-      {
-        int want = 0;
-        for (size_t k = t; k < next.size() && want == 0; ++k)
-          if (next[k] == g)
-            want = static_cast<int>(k - t + 1);
-        ASSERT_LT(offset, agent.replay().size());
-        const Transition& x = agent.replay()[offset++];
-        ASSERT_EQ(x.state, walk[t].first);
-        ASSERT_EQ(x.goal, g);
-        ASSERT_EQ(x.next, next[t]);
-        EXPECT_EQ(x.horizon, want) << "episode " << rec.episode << " step " << t << " goal " << g;
-        long_horizons += want >= 2;
-      }
-    }
-  }
-  EXPECT_EQ(offset, agent.replay().size());
+  walkTheHouseWithTheReturnBound(false, [&](const std::vector<WalkStep>& walk, size_t t, int g, int horizon) {
+    int want = 0;
+    for (size_t k = t; k < walk.size() && want == 0; ++k)
+      if (walk[k].next == g)
+        want = static_cast<int>(k - t + 1);
+    EXPECT_EQ(horizon, want) << "step " << t << " goal " << g;
+    long_horizons += want >= 2;
+  });
   EXPECT_GT(long_horizons, 50) << "the walks should reach goals several steps on";
 }
 
 TEST(Dqn, ShortcutHorizonsAreTheFewestStepsThroughTheEpisodesLaterMoves)
 {
-  // The random walks of the test above, with shortcuts: a move's horizon for goal g is 1 + the fewest steps from
-  // its s' to g using only moves the episode made after it (a BFS over those moves here), 0 if none reaches g. On
-  // the house, a tree, that is 1 + the tree distance from s' whenever the walk reached g later.
+  // With shortcuts, a move's horizon for goal g is 1 + the fewest steps from its s' to g using only moves the
+  // episode made after it (Bellman-Ford over those moves here), 0 if none reaches g. On the house, a tree, that is
+  // 1 + the tree distance from s' whenever the walk reached g later.
   const TopoMap map = TopoMap::load(kMaps + "house.yaml");
-  const NavMdp mdp(map);
   const TreeDistances tree(map);
-  DqnConfig c = tinyConfig(1);
-  c.updates_per_step = 0;
-  c.her_goals = -1;
-  c.markov_rewards = true;
-  c.return_bound = true;
-  c.bound_shortcuts = true;
-  c.replay_capacity = 1 << 20;
-  DqnAgent agent(mdp, c, 2);
-  Trainer trainer(mdp, agent, 2);
-  std::vector<std::pair<int, int>> walk;  // (s, a)
-  trainer.setActionHook([&](const StepContext& ctx, Rng& rng, Action& a) {
-    do
-      a = static_cast<Action>(rng.below(kNumActions));
-    while (mdp.transition(ctx.state, a) == map.unknownState());
-    walk.emplace_back(ctx.state, static_cast<int>(a));
-    return true;
-  });
-  size_t offset = 0;
   int shortened = 0;
-  for (int e = 0; e < 60; ++e)
-  {
-    walk.clear();
-    const EpisodeRecord rec = trainer.runEpisode();
-    std::vector<int> next;
-    for (const auto& sa : walk)
-      next.push_back(mdp.transition(sa.first, static_cast<Action>(sa.second)));
-    for (size_t t = 0; t < walk.size(); ++t)
+  walkTheHouseWithTheReturnBound(true, [&](const std::vector<WalkStep>& walk, size_t t, int g, int horizon) {
+    std::vector<int> dist(static_cast<size_t>(map.numStates()), -1);
+    dist[static_cast<size_t>(g)] = 0;
+    for (bool changed = true; changed;)
     {
-      std::vector<int> goals = { rec.goal };
-      for (int g : map.goals())
-        if (g != rec.goal && g != walk[t].first)
-          goals.push_back(g);
-      for (int g : goals)
+      changed = false;
+      for (size_t k = t + 1; k < walk.size(); ++k)
       {
-        // Fewest steps from next[t] to g over the moves t+1.., by Bellman-Ford over that move list.
-        std::vector<int> dist(static_cast<size_t>(mdp.numStates()), -1);
-        dist[static_cast<size_t>(g)] = 0;
-        for (bool changed = true; changed;)
+        const int d = dist[static_cast<size_t>(walk[k].next)];
+        int& from = dist[static_cast<size_t>(walk[k].state)];
+        if (d >= 0 && (from < 0 || d + 1 < from))
         {
-          changed = false;
-          for (size_t k = t + 1; k < walk.size(); ++k)
-          {
-            const int from = walk[k].first, d = dist[static_cast<size_t>(next[k])];
-            if (d >= 0 && (dist[static_cast<size_t>(from)] < 0 || d + 1 < dist[static_cast<size_t>(from)]))
-            {
-              dist[static_cast<size_t>(from)] = d + 1;
-              changed = true;
-            }
-          }
+          from = d + 1;
+          changed = true;
         }
-        const int via = dist[static_cast<size_t>(next[t])];
-        const int want = via < 0 ? 0 : via + 1;
-        int walked = 0;  // the steps the walk itself took
-        for (size_t k = t; k < next.size() && walked == 0; ++k)
-          if (next[k] == g)
-            walked = static_cast<int>(k - t + 1);
-        ASSERT_LT(offset, agent.replay().size());
-        const Transition& x = agent.replay()[offset++];
-        ASSERT_EQ(x.goal, g);
-        EXPECT_EQ(x.horizon, want) << "episode " << rec.episode << " step " << t << " goal " << g;
-        if (want > 0)
-          EXPECT_EQ(x.horizon, 1 + tree.distance(next[t], g)) << "on a tree the shortcut is the shortest way";
-        EXPECT_EQ(want == 0, walked == 0);
-        shortened += want < walked;
       }
     }
-  }
-  EXPECT_EQ(offset, agent.replay().size());
+    const int via = dist[static_cast<size_t>(walk[t].next)];
+    const int want = via < 0 ? 0 : via + 1;
+    int walked = 0;  // the steps the walk itself took
+    for (size_t k = t; k < walk.size() && walked == 0; ++k)
+      if (walk[k].next == g)
+        walked = static_cast<int>(k - t + 1);
+    EXPECT_EQ(horizon, want) << "step " << t << " goal " << g;
+    if (want > 0)
+      EXPECT_EQ(horizon, 1 + tree.distance(walk[t].next, g)) << "on a tree the shortcut is the shortest way";
+    EXPECT_EQ(want == 0, walked == 0);
+    shortened += want < walked;
+  });
   EXPECT_GT(shortened, 50) << "the walks should come back to states, so shortcuts should exist";
+
+  const NavMdp mdp(map);
+  DqnConfig bad = tinyConfig(1);
+  bad.markov_rewards = true;
+  bad.bound_shortcuts = true;
   try
   {
-    DqnConfig bad = c;
-    bad.return_bound = false;
     DqnAgent refused(mdp, bad, 0);
     ADD_FAILURE() << "shortcuts without the return bound were accepted";
   }
