@@ -213,7 +213,7 @@ private:
 struct EpisodeRecord
 {
   int episode = 0;  ///< 1-based
-  double epsilon = 0.0;
+  double epsilon = 0.0;  ///< the ε this episode used (1 for a goal not yet reached, with explore_unreached)
   double reward = 0.0;
   bool success = false;
   int steps = 0;

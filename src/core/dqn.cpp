@@ -499,8 +499,8 @@ uint16_t Trainer::horizon(int step, int goal_state) const
 void Trainer::storeEpisodeWithHorizons()
 {
   // Backwards over the episode, for every goal j, the horizon of move t: 1 when its s' is g_j, else 1 + the
-  // horizon from s' — the steps the walk took (next_hit: 1 + the horizon of move t + 1), or with shortcuts the
-  // fewest over every later move out of s' (best_).
+  // horizon from s': the walk's own (that of move t + 1) or, with shortcuts, the fewest over every later move out
+  // of s' (best_). 0 (kNever) when no later move reached g_j.
   const TopoMap& map = mdp_->map();
   const bool shortcuts = agent_->config().bound_shortcuts;
   const size_t T = walk_.size(), G = map.goals().size();

@@ -111,7 +111,8 @@ int main(int argc, char** argv)
 
     MovingSuccess window(100);
     cli::Progress progress(1.0);
-    const TrainedModel t = trainModel(map, c, seed, progressLines(c, map.numGoals(), window, progress, args.flag("quiet")));
+    const TrainedModel t =
+        trainModel(map, c, seed, progressLines(c, map.numGoals(), window, progress, args.flag("quiet")));
 
     if (out.has("log"))
       out.write("log", episodeCsv(map, t.result.episodes_log));
