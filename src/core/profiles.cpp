@@ -108,8 +108,8 @@ DqnConfig fastProfile(const TopoMap& map)
     c.hidden = 256;
     c.gamma = 0.98;
     c.lr_decay_episodes = 1000;
-    // The last far pairs of the 1097-state maze flip late: seed 2 reached 100 % at episode 16 455. ε keeps the
-    // schedule set above from the smaller cap.
+    // The last far pairs of the 1097-state maze flip late: seeds 0-2 reached 100 % at episodes 21 940, 18 649 and
+    // 16 455. ε keeps the schedule set above from the smaller cap.
     c.episodes = std::max(c.episodes, kFastLargeMapEpisodeCap);
   }
   return c;
