@@ -2,6 +2,7 @@
 // hooks, hindsight relabelling, and that both profiles actually learn small maps.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <set>
@@ -38,6 +39,18 @@ TrainingRun trainExpectingOptimalPaths(const NavMdp& mdp, DqnAgent& agent)
   EXPECT_GT(r.converged_episode, 0);
   return r;
 }
+// The fast profile with `--<option> 1`. Checks that the description names the option (",option_key:1") and that
+// the profile's own does not, so that configurations without it are described as before it existed.
+DqnConfig fastWithFlagOn(const TopoMap& map, const std::string& option)
+{
+  std::string key = option;
+  std::replace(key.begin(), key.end(), '-', '_');
+  const DqnConfig c = resolveConfig("fast", map, { { option, "1" } });
+  EXPECT_NE(describeConfig(c).find("," + key + ":1"), std::string::npos) << describeConfig(c);
+  EXPECT_EQ(describeConfig(resolveConfig("fast", map)).find(key), std::string::npos) << key;
+  return c;
+}
+
 struct WalkStep
 {
   int state, action, next;
@@ -390,18 +403,15 @@ TEST(Dqn, ShortcutHorizonsAreTheFewestStepsThroughTheEpisodesLaterMoves)
   {
     EXPECT_NE(std::string(e.what()).find("--return-bound"), std::string::npos) << e.what();
   }
-  const DqnConfig on = resolveConfig("fast", map, { { "bound-shortcuts", "1" } });
-  EXPECT_NE(describeConfig(on).find(",bound_shortcuts:1"), std::string::npos) << describeConfig(on);
+  EXPECT_TRUE(fastWithFlagOn(map, "bound-shortcuts").bound_shortcuts);
 }
 
 TEST(Dqn, ReturnBoundNeedsMarkovRewardsAndLearnsTheHouse)
 {
   const TopoMap map = TopoMap::load(kMaps + "house.yaml");
   const NavMdp mdp(map);
-  DqnConfig c = resolveConfig("fast", map, { { "return-bound", "1" } });
+  DqnConfig c = fastWithFlagOn(map, "return-bound");
   EXPECT_TRUE(c.return_bound);
-  EXPECT_NE(describeConfig(c).find(",return_bound:1"), std::string::npos) << describeConfig(c);
-  EXPECT_EQ(describeConfig(resolveConfig("fast", map)).find("return_bound"), std::string::npos);
   try
   {
     DqnAgent bad(mdp, c, 0);
@@ -534,10 +544,8 @@ TEST(Dqn, ValueCapBootstrapsNoHigherThanTheGoalReward)
   EXPECT_NEAR(loss(true), std::pow(1000.0 - (R_step + gamma * R_goal), 2), 1.0);
   EXPECT_NEAR(loss(false), std::pow(1000.0 - (R_step + gamma * 1000.0), 2), 1.0);
 
-  const DqnConfig c = resolveConfig("fast", map, { { "value-cap", "1" } });
+  const DqnConfig c = fastWithFlagOn(map, "value-cap");
   EXPECT_TRUE(c.value_cap);
-  EXPECT_NE(describeConfig(c).find(",value_cap:1"), std::string::npos) << describeConfig(c);
-  EXPECT_EQ(describeConfig(resolveConfig("fast", map)).find("value_cap"), std::string::npos);
   Rewards paid_steps;
   paid_steps.step = 1.0;
   const NavMdp odd(map, paid_steps);
@@ -586,10 +594,7 @@ TEST(Dqn, EpisodesTowardsAGoalNoMoveHasReachedExploreThroughout)
   EXPECT_LT(trainer.epsilon(), 0.1) << "the schedule itself went on";
   EXPECT_EQ(trainer.goalsReached(), static_cast<int>(reached.size()));
 
-  const DqnConfig on = resolveConfig("fast", map, { { "explore-unreached", "1" } });
-  EXPECT_TRUE(on.explore_unreached);
-  EXPECT_NE(describeConfig(on).find(",explore_unreached:1"), std::string::npos) << describeConfig(on);
-  EXPECT_EQ(describeConfig(resolveConfig("fast", map)).find("explore_unreached"), std::string::npos);
+  EXPECT_TRUE(fastWithFlagOn(map, "explore-unreached").explore_unreached);
 }
 
 TEST(Dqn, FastProfileExploresAroundKnownDeadEndsAndThePaperDoesNot)

@@ -319,7 +319,7 @@ public:
   }
 
 private:
-  /// `step` >= 0: `t` is the episode's move number `step`; it and its relabelled copies take their horizons from hit_.
+  /// `step` >= 0: `t` is the episode's move number `step`; it and its relabelled copies take their horizons from horizons_.
   void storeWithHindsight(const Transition& t, bool revisit, int step = -1);
   void storeEpisodeWithHorizons();
   uint16_t horizon(int step, int goal_state) const;
@@ -336,11 +336,10 @@ private:
   int episode_ = 0;
   int64_t env_steps_ = 0;
   std::vector<int> single_starts_;
-  std::vector<Transition> walk_;  ///< this episode's moves, until it ends (return_bound)
-  std::vector<int32_t> hit_;      ///< steps x |G|: horizon of move t for goal j, 0 if the episode never got there
-  std::vector<int32_t> best_;     ///< |S| x |G|: fewest steps from a state to goal j through later moves (shortcuts)
-  std::vector<int32_t> touched_;  ///< states whose best_ row is set
-  std::vector<uint8_t> reached_;  ///< |G|: whether a move of this run has reached goal j
+  std::vector<Transition> walk_;   ///< this episode's moves, until it ends (return_bound)
+  std::vector<int32_t> horizons_;  ///< steps x |G|: horizon of move t for goal j, 0 if the episode never got there
+  std::vector<int32_t> best_;      ///< |S| x |G|: fewest steps from a state to goal j through later moves (shortcuts)
+  std::vector<uint8_t> reached_;   ///< |G|: whether a move of this run has reached goal j
   int goals_reached_ = 0;
 };
 

@@ -492,7 +492,7 @@ uint16_t Trainer::horizon(int step, int goal_state) const
   const int j = map.goalIndex(goal_state);
   if (j < 0)
     return 0;
-  const int h = hit_[static_cast<size_t>(step) * map.goals().size() + static_cast<size_t>(j)];
+  const int h = horizons_[static_cast<size_t>(step) * map.goals().size() + static_cast<size_t>(j)];
   return static_cast<uint16_t>(std::min(h, 65535));
 }
 
@@ -505,42 +505,36 @@ void Trainer::storeEpisodeWithHorizons()
   const bool shortcuts = agent_->config().bound_shortcuts;
   const size_t T = walk_.size(), G = map.goals().size();
   constexpr int32_t kNever = 0;
-  hit_.assign(T * G, kNever);
+  horizons_.assign(T * G, kNever);
   if (shortcuts && best_.empty())
     best_.assign(static_cast<size_t>(mdp_->numStates()) * G, kNever);
   for (size_t t = T; t-- > 0;)
   {
     const Transition& m = walk_[t];
-    int32_t* h = &hit_[t * G];
+    int32_t* h = &horizons_[t * G];
     const int arrived = map.goalIndex(m.next);
     for (size_t j = 0; j < G; ++j)
     {
       int32_t from_next = kNever;  // steps from s' to g_j through the moves after t
       if (shortcuts)
         from_next = best_[static_cast<size_t>(m.next) * G + j];
-      else if (t + 1 < T && walk_[t + 1].state == m.next)
-        from_next = hit_[(t + 1) * G + j];
+      else if (t + 1 < T)  // move t + 1 leaves s'
+        from_next = horizons_[(t + 1) * G + j];
       h[j] = static_cast<int>(j) == arrived ? 1 : (from_next == kNever ? kNever : from_next + 1);
     }
     if (shortcuts)
     {
       int32_t* best = &best_[static_cast<size_t>(m.state) * G];
-      bool first = true;
       for (size_t j = 0; j < G; ++j)
-      {
-        first = first && best[j] == kNever;
         if (h[j] != kNever && (best[j] == kNever || h[j] < best[j]))
           best[j] = h[j];
-      }
-      if (first)
-        touched_.push_back(m.state);
     }
   }
   for (size_t t = 0; t < T; ++t)
     storeWithHindsight(walk_[t], false, static_cast<int>(t));
-  for (int s : touched_)
-    std::fill_n(best_.begin() + static_cast<std::ptrdiff_t>(static_cast<size_t>(s) * G), G, kNever);
-  touched_.clear();
+  if (shortcuts)  // only the rows of states the walk left were set
+    for (const Transition& m : walk_)
+      std::fill_n(best_.begin() + static_cast<std::ptrdiff_t>(static_cast<size_t>(m.state) * G), G, kNever);
   walk_.clear();
 }
 
