@@ -1,0 +1,88 @@
+#!/usr/bin/python3
+"""gen_maze.py --corridor W --seed S [--size N] [--newest P] --out FILE.map
+
+A perfect maze (a tree of cells) in the layout of the Moving AI maze512-W-* grids (docs/maps.md): an N x N grid
+of '@' walls and '.' floor, a wall row and column 0, square cells of W pixels at a pitch of W + 1 (one-pixel walls),
+the last row and column of cells clipped by the grid's edge. It serves as a held-out maze for the large-map
+recipe (docs/dqn.md, "Held-out mazes"): the repository carries only maze512-{32,16,8}-0, and a recipe tuned on
+them must also hold on mazes it has never seen.
+
+Carved by the growing-tree algorithm: from a random cell, repeatedly take a cell of the active list, the newest
+with probability P and a random one otherwise, and open the wall to a random unvisited neighbour, or drop the
+cell from the list when it has none. P = 1 is a depth-first maze (long corridors, about 20 % of the cells are
+junctions or dead ends), P = 0 a Prim-like one (about 50 %). The default 0.62 gives the 34-35 % of the Moving AI
+grids (maze512-16-0: 332 of 961 cells; maze512-8-0: 1096 of 3249). Deterministic for a seed. One JSON object on
+the last stdout line; exit 2 with one message on bad arguments.
+"""
+import argparse
+import json
+import os
+import random
+import sys
+
+
+def generate(corridor, seed, size=512, newest=0.62):
+    """The grid as a list of strings (row 0 first) and the number of cells per side."""
+    pitch = corridor + 1
+    n = (size - 1 + pitch - 1) // pitch  # cells per side, the last one possibly clipped
+    g = [bytearray(b"@" * size) for _ in range(size)]
+
+    def carve(r0, c0, r1, c1):
+        for r in range(max(r0, 1), min(r1, size)):
+            g[r][max(c0, 1):min(c1, size)] = b"." * (min(c1, size) - max(c0, 1))
+
+    for i in range(n):
+        for j in range(n):
+            carve(1 + i * pitch, 1 + j * pitch, 1 + i * pitch + corridor, 1 + j * pitch + corridor)
+    rng = random.Random(seed)
+    seen = [[False] * n for _ in range(n)]
+    start = (rng.randrange(n), rng.randrange(n))
+    seen[start[0]][start[1]] = True
+    active = [start]
+    while active:
+        k = len(active) - 1 if rng.random() < newest else rng.randrange(len(active))
+        i, j = active[k]
+        free = [(i + di, j + dj) for di, dj in ((1, 0), (-1, 0), (0, 1), (0, -1))
+                if 0 <= i + di < n and 0 <= j + dj < n and not seen[i + di][j + dj]]
+        if not free:
+            active.pop(k)
+            continue
+        a, b = rng.choice(free)
+        seen[a][b] = True
+        active.append((a, b))
+        if a != i:  # the wall row between two cells of one column
+            r = 1 + min(i, a) * pitch + corridor
+            carve(r, 1 + j * pitch, r + 1, 1 + j * pitch + corridor)
+        else:  # the wall column between two cells of one row
+            c = 1 + min(j, b) * pitch + corridor
+            carve(1 + i * pitch, c, 1 + i * pitch + corridor, c + 1)
+    return [row.decode("ascii") for row in g], n
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="gen_maze.py", description="A perfect maze in the Moving AI maze512 layout.")
+    ap.add_argument("--corridor", type=int, required=True, help="corridor width W in pixels (Moving AI: 1-32)")
+    ap.add_argument("--seed", type=int, required=True, help="seed of the carving")
+    ap.add_argument("--size", type=int, default=512, help="grid side in pixels (default 512)")
+    ap.add_argument("--newest", type=float, default=0.62,
+                    help="growing tree: probability of taking the newest active cell (default 0.62)")
+    ap.add_argument("--out", required=True, help="output .map file")
+    args = ap.parse_args(argv)
+    if args.corridor < 1 or args.size < args.corridor + 3:
+        ap.error("--corridor must be >= 1 and --size at least corridor + 3 (got %d, %d)" % (args.corridor, args.size))
+    if not 0.0 <= args.newest <= 1.0:
+        ap.error("--newest must be in [0, 1], got %g" % args.newest)
+    rows, n = generate(args.corridor, args.seed, args.size, args.newest)
+    text = "type octile\nheight %d\nwidth %d\nmap\n%s\n" % (args.size, args.size, "\n".join(rows))
+    out = os.path.abspath(args.out)
+    tmp = out + ".tmp%d" % os.getpid()
+    with open(tmp, "w") as f:
+        f.write(text)
+    os.replace(tmp, out)  # never a partial grid under the final name
+    print(json.dumps({"out": out, "corridor": args.corridor, "seed": args.seed, "size": args.size,
+                      "newest": args.newest, "cells": n * n}))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
