@@ -384,7 +384,9 @@ TEST(Dqn, ShortcutHorizonsAreTheFewestStepsThroughTheEpisodesLaterMoves)
         walked = static_cast<int>(k - t + 1);
     EXPECT_EQ(horizon, want) << "step " << t << " goal " << g;
     if (want > 0)
+    {
       EXPECT_EQ(horizon, 1 + tree.distance(walk[t].next, g)) << "on a tree the shortcut is the shortest way";
+    }
     EXPECT_EQ(want == 0, walked == 0);
     shortened += want < walked;
   });
@@ -597,6 +599,70 @@ TEST(Dqn, EpisodesTowardsAGoalNoMoveHasReachedExploreThroughout)
   EXPECT_TRUE(fastWithFlagOn(map, "explore-unreached").explore_unreached);
 }
 
+TEST(Dqn, BrokenLoopsLeaveAGreedyMoveKnownToLeadBackOnlyWhenEveryMoveIsKnownTo)
+{
+  // Greedy walks (ε = 1e-9) of an untrained network, learning off: its argmax sends walks back and forth. The
+  // replay holds every move in order (no relabelling, no bound), so the test rebuilds what the trainer knew before
+  // each move: where each (s, a) led when the run made it, and what this walk had visited.
+  const TopoMap map = TopoMap::load(kMaps + "hospital.yaml");
+  const NavMdp mdp(map);
+  const int u = map.unknownState();
+  int revisits[2] = { 0, 0 };  // moves into a state the walk had visited
+  for (bool on : { false, true })
+  {
+    DqnConfig c = tinyConfig(60);
+    c.updates_per_step = 0;
+    c.epsilon_initial = c.epsilon_min = 1e-9;  // greedy: the schedule needs ε > 0
+    c.her_goals = 0;
+    c.replay_capacity = 1 << 20;
+    c.break_loops = on;
+    DqnAgent agent(mdp, c, 4);
+    Trainer trainer(mdp, agent, 4);
+    std::vector<int> seen(static_cast<size_t>(mdp.numStates()) * kNumActions, -1);
+    size_t scanned = 0;
+    int broken = 0, kept = 0;
+    for (int e = 0; e < c.episodes; ++e)
+    {
+      const EpisodeRecord rec = trainer.runEpisode();
+      std::set<int> visited{ rec.start };
+      for (; scanned < agent.replay().size(); ++scanned)
+      {
+        const Transition& t = agent.replay()[scanned];
+        auto closes = [&](int a) {
+          const int n = seen[static_cast<size_t>(t.state) * kNumActions + static_cast<size_t>(a)];
+          return n >= 0 && (n == u || visited.count(n) > 0);
+        };
+        const bool greedy_closes = closes(static_cast<int>(agent.greedy(t.state, t.goal)));
+        if (on && closes(t.action))
+        {
+          for (int a = 0; a < kNumActions; ++a)
+            EXPECT_TRUE(closes(a)) << "episode " << rec.episode << ": move " << a << " from " << t.state
+                                   << " was open but the walk took " << int(t.action);
+          ++kept;
+        }
+        if (on && greedy_closes && !closes(t.action))
+          ++broken;
+        if (!on)
+        {
+          EXPECT_EQ(t.action, static_cast<uint8_t>(agent.greedy(t.state, t.goal)));
+        }
+        seen[static_cast<size_t>(t.state) * kNumActions + t.action] = t.next;
+        revisits[on] += visited.count(t.next) > 0;
+        visited.insert(t.next);
+      }
+    }
+    if (on)
+    {
+      EXPECT_GT(broken, 20) << "the untrained argmax closed loops that had a way out";
+      EXPECT_GT(kept, 0) << "and walks met states where every move leads back";
+    }
+  }
+  // Plain greedy swings between two states until truncation; broken loops walk on to new states.
+  EXPECT_GT(revisits[0], 300);
+  EXPECT_LT(revisits[1], revisits[0] / 4) << revisits[1] << " of " << revisits[0];
+  EXPECT_TRUE(fastWithFlagOn(map, "break-loops").break_loops);
+}
+
 TEST(Dqn, FastProfileExploresAroundKnownDeadEndsAndThePaperDoesNot)
 {
   const TopoMap map = TopoMap::load(kMaps + "house.yaml");
@@ -633,7 +699,7 @@ TEST(Dqn, FastReplayHoldsSixtyFourLongEpisodesOnLargeMaps)
   // Its 302 states get the large-map options; every shipped map keeps the profile as it was.
   const DqnConfig large = fastProfile(comb);
   EXPECT_TRUE(large.markov_rewards && large.return_bound && large.bound_shortcuts && large.value_cap &&
-              large.explore_unreached);
+              large.explore_unreached && large.break_loops);
   EXPECT_EQ(large.dead_end_samples, 8);
   EXPECT_EQ(large.hidden, 256);
   EXPECT_EQ(large.gamma, 0.98);
@@ -644,7 +710,7 @@ TEST(Dqn, FastReplayHoldsSixtyFourLongEpisodesOnLargeMaps)
     const DqnConfig c = fastProfile(shipped);
     EXPECT_LT(shipped.numStates(), kFastLargeMapStates) << name;
     EXPECT_FALSE(c.markov_rewards || c.return_bound || c.bound_shortcuts || c.value_cap || c.explore_unreached ||
-                 c.dead_end_samples != 0 || c.lr_decay_episodes != 0)
+                 c.break_loops || c.dead_end_samples != 0 || c.lr_decay_episodes != 0)
         << name;
     EXPECT_EQ(c.hidden, paperHiddenSize(shipped)) << name;
   }

@@ -87,6 +87,11 @@ struct DqnConfig
   /// explores at every step (ε = 1): the network has never been told where that goal is, so its greedy walk
   /// carries no information (docs/dqn.md, "Large maps").
   bool explore_unreached = false;
+  /// Loop breaking (`--break-loops`): where the greedy move of a training walk is one this run has seen lead to a
+  /// state the walk has already visited (moves are deterministic), the walk takes the best-valued move not known
+  /// to, if there is one. Flat values towards a rarely reached goal otherwise make its walks swing between two
+  /// states until truncation and teach nothing (docs/dqn.md, "Large maps"). Evaluation stays plain greedy.
+  bool break_loops = false;
 
   /// Single-goal network of Table 1 (input one-hot(s) only, n = |S|, every episode heads for this state). -1: off.
   int fixed_goal = -1;
@@ -322,6 +327,8 @@ private:
   /// `step` >= 0: `t` is the episode's move number `step`; it and its relabelled copies take their horizons from horizons_.
   void storeWithHindsight(const Transition& t, bool revisit, int step = -1);
   void storeEpisodeWithHorizons();
+  /// break_loops: `greedy_action`, or the best-valued move from ep's state not known to close a loop (or end in U).
+  Action breakLoop(const Episode& ep, int goal, Action greedy_action) const;
   uint16_t horizon(int step, int goal_state) const;
   const NavMdp* mdp_;
   DqnAgent* agent_;
@@ -340,6 +347,7 @@ private:
   std::vector<int32_t> horizons_;  ///< steps x |G|: horizon of move t for goal j, 0 if the episode never got there
   std::vector<int32_t> best_;      ///< |S| x |G|: fewest steps from a state to goal j through later moves (shortcuts)
   std::vector<uint8_t> reached_;   ///< |G|: whether a move of this run has reached goal j
+  std::vector<int32_t> seen_next_; ///< |S| x 4: where each move led when this run made it, -1 never made (break_loops)
   int goals_reached_ = 0;
 };
 

@@ -142,6 +142,11 @@ public:
   {
     return total_reward_;
   }
+  /// Whether this episode has been at state `s` (the start counts).
+  bool visited(int s) const
+  {
+    return visited_[static_cast<size_t>(s)] != 0;
+  }
   /// States visited in order, the start first.
   const std::vector<int>& path() const
   {

@@ -449,6 +449,8 @@ Trainer::Trainer(const NavMdp& mdp, DqnAgent& agent, uint64_t seed)
       if (s != c.fixed_goal)
         single_starts_.push_back(s);
   reached_.assign(mdp.map().goals().size(), 0);
+  if (c.break_loops)
+    seen_next_.assign(static_cast<size_t>(mdp.numStates()) * kNumActions, -1);
 }
 
 void Trainer::storeWithHindsight(const Transition& t, bool revisit, int step)
@@ -538,6 +540,24 @@ void Trainer::storeEpisodeWithHorizons()
   walk_.clear();
 }
 
+Action Trainer::breakLoop(const Episode& ep, int goal, Action greedy_action) const
+{
+  const int s = ep.state();
+  const int32_t* seen = &seen_next_[static_cast<size_t>(s) * kNumActions];
+  const int unknown = mdp_->map().unknownState();
+  // A move is known to close a loop (or to end in U) when this run has made it and it led there.
+  auto closesLoop = [&](int a) { return seen[a] >= 0 && (seen[a] == unknown || ep.visited(seen[a])); };
+  if (!closesLoop(static_cast<int>(greedy_action)))
+    return greedy_action;
+  float q[kNumActions];
+  agent_->qValues(s, goal, q);
+  int best = -1;
+  for (int a = 0; a < kNumActions; ++a)  // ties to the lowest index, as greedy()
+    if (!closesLoop(a) && (best < 0 || q[a] > q[best]))
+      best = a;
+  return best < 0 ? greedy_action : static_cast<Action>(best);
+}
+
 EpisodeRecord Trainer::runEpisode()
 {
   const DqnConfig& c = agent_->config();
@@ -584,9 +604,13 @@ EpisodeRecord Trainer::runEpisode()
       bool explored = false;
       a = agent_->epsilonGreedy(s, goal, epsilon, rng_, known_bad, &explored);
       random_steps += explored;
+      if (c.break_loops && !explored)
+        a = breakLoop(ep, goal, a);
     }
     const StepResult r = ep.step(a);
     ++env_steps_;
+    if (c.break_loops)
+      seen_next_[static_cast<size_t>(s) * kNumActions + static_cast<size_t>(a)] = r.next;
     const int reached = map.goalIndex(r.next);
     if (reached >= 0 && !reached_[static_cast<size_t>(reached)])
     {

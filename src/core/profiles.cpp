@@ -96,7 +96,8 @@ DqnConfig fastProfile(const TopoMap& map)
   // swing. Step rewards in the replay instead of the revisit penalty the (s, g) input cannot see, the known dead
   // ends replayed in every batch, the return the walk itself got to each goal it reached (its loops cut) as a
   // lower bound of the target and R_goal as the ceiling of the bootstrap, exploring throughout while a goal has
-  // never been reached, narrower layers than 1.5 n, γ 0.98 and α decaying once ε is at its minimum.
+  // never been reached, training walks that do not take a move known to lead back, narrower layers than 1.5 n,
+  // γ 0.98 and α decaying once ε is at its minimum.
   if (map.numStates() >= kFastLargeMapStates)
   {
     c.markov_rewards = true;
@@ -105,6 +106,7 @@ DqnConfig fastProfile(const TopoMap& map)
     c.bound_shortcuts = true;
     c.value_cap = true;
     c.explore_unreached = true;
+    c.break_loops = true;
     c.hidden = 256;
     c.gamma = 0.98;
     c.lr_decay_episodes = 1000;
@@ -259,6 +261,8 @@ const std::vector<Rule>& rules()
       [](DqnConfig& c, const std::string& v, const TopoMap&) {
         c.explore_unreached = flagValue("explore-unreached", v);
       } },
+    { { "break-loops", "0|1: a training walk's greedy move known to lead back to a visited state gives way to the next best" },
+      [](DqnConfig& c, const std::string& v, const TopoMap&) { c.break_loops = flagValue("break-loops", v); } },
     { { "fixed-goal", "NODE: the single-goal network of Table 1, every episode heads for this destination" },
       [](DqnConfig& c, const std::string& v, const TopoMap& map) {
         const int g = map.find(v);
@@ -346,6 +350,8 @@ std::string describeConfig(const DqnConfig& c)
     o << ",value_cap:" << c.value_cap;
   if (c.explore_unreached)
     o << ",explore_unreached:" << c.explore_unreached;
+  if (c.break_loops)
+    o << ",break_loops:" << c.break_loops;
   return o.str();
 }
 }  // namespace lifelong_nav
