@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # How training cost grows with the map (make bench): converts the Moving AI grids of data/movingai into topological
 # maps, runs the sweep bench/scale.yaml on one worker and writes docs/bench_scale.md and docs/results/scale.png
-# (bench/scale_report.py). The 1097-state runs take up to an hour each; SCALE_ONLY (--only arguments of the sweep,
+# (bench/scale_report.py). The 1097-state runs take about 11 min each; SCALE_ONLY (--only arguments of the sweep,
 # e.g. "map=house,hospital,maze512-32-0,maze,maze512-16-0") runs a subset.
 #   usage: run_scale_bench.sh [BUILD_DIR]
 set -euo pipefail

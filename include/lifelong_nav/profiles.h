@@ -22,12 +22,12 @@ int paperEpisodes(const TopoMap& map);
 /// it); ε decays over a tenth of it. Pass --episodes for more.
 constexpr int kFastEpisodeCap = 15000;
 /// The fast profile's episode cap on maps of kFastLargeMapStates or more, ε still over kFastEpisodeCap / 10: on the
-/// 1097-state maze about 35 min on one core (docs/dqn.md, "Large maps").
+/// 1097-state maze 20-55 min on one core, were a run to reach it (docs/dqn.md, "Scale" under "Limits").
 constexpr int kFastLargeMapEpisodeCap = 30000;
 
 /// Maps with at least this many states get the fast profile's large-map options (fastProfile): markov rewards,
-/// dead-end samples, the return bound with shortcuts, the value cap, exploration towards unreached goals, h = 256,
-/// γ = 0.98, a learning-rate decay and kFastLargeMapEpisodeCap. The paper's maps (at most 108 states) and every
+/// dead-end samples, the return bound with shortcuts, the value cap, exploration towards unreached goals, loop
+/// breaking, h = 256, γ = 0.98, a learning-rate decay and kFastLargeMapEpisodeCap. The paper's maps (at most 108 states) and every
 /// shipped map are below it; sizes between 108 and 333 states are untried (docs/dqn.md).
 constexpr int kFastLargeMapStates = 200;
 

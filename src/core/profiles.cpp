@@ -110,8 +110,8 @@ DqnConfig fastProfile(const TopoMap& map)
     c.hidden = 256;
     c.gamma = 0.98;
     c.lr_decay_episodes = 1000;
-    // The last far pairs of the 1097-state maze flip late: seeds 0-2 reached 100 % at episodes 21 940, 18 649 and
-    // 16 455. ε keeps the schedule set above from the smaller cap.
+    // Room for harder mazes than ours: seeds 0-2 of the 1097-state maze reach 100 % at episode 6582, and needed up
+    // to 21 940 before loop breaking. ε keeps the schedule set above from the smaller cap.
     c.episodes = std::max(c.episodes, kFastLargeMapEpisodeCap);
   }
   return c;
@@ -261,7 +261,7 @@ const std::vector<Rule>& rules()
       [](DqnConfig& c, const std::string& v, const TopoMap&) {
         c.explore_unreached = flagValue("explore-unreached", v);
       } },
-    { { "break-loops", "0|1: a training walk's greedy move known to lead back to a visited state gives way to the next best" },
+    { { "break-loops", "0|1: a training walk's greedy move known to lead back to where it was yields to the next" },
       [](DqnConfig& c, const std::string& v, const TopoMap&) { c.break_loops = flagValue("break-loops", v); } },
     { { "fixed-goal", "NODE: the single-goal network of Table 1, every episode heads for this destination" },
       [](DqnConfig& c, const std::string& v, const TopoMap& map) {
