@@ -641,7 +641,18 @@ TEST(Dqn, BrokenLoopsLeaveAGreedyMoveKnownToLeadBackOnlyWhenEveryMoveIsKnownTo)
           ++kept;
         }
         if (on && greedy_closes && !closes(t.action))
+        {
+          float q[kNumActions];  // it gave way to the best-valued move that stays open
+          agent.qValues(t.state, t.goal, q);
+          for (int a = 0; a < kNumActions; ++a)
+          {
+            if (!closes(a))
+            {
+              EXPECT_LE(q[a], q[t.action]) << "episode " << rec.episode << ": move " << a << " from " << t.state;
+            }
+          }
           ++broken;
+        }
         if (!on)
         {
           EXPECT_EQ(t.action, static_cast<uint8_t>(agent.greedy(t.state, t.goal)));
