@@ -12,13 +12,18 @@ with probability P and a random one otherwise, and open the wall to a random unv
 cell from the list when it has none. P = 1 is a depth-first maze (long corridors, about 20 % of the cells are
 junctions or dead ends), P = 0 a Prim-like one (about 50 %). The default 0.62 gives the 34-35 % of the Moving AI
 grids (maze512-16-0: 332 of 961 cells; maze512-8-0: 1096 of 3249). Deterministic for a seed. One JSON object on
-the last stdout line; exit 2 with one message on bad arguments.
+the last stdout line; exit 2 with one message on bad arguments or an output it cannot write.
 """
-import argparse
 import json
 import os
 import random
 import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.realpath(__file__)), "..", "src"))
+
+from lifelong_nav.cli import ArgumentParser, run  # noqa: E402
+
+PROG = "gen_maze.py"
 
 
 def generate(corridor, seed, size=512, newest=0.62):
@@ -60,7 +65,8 @@ def generate(corridor, seed, size=512, newest=0.62):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="gen_maze.py", description="A perfect maze in the Moving AI maze512 layout.")
+    from lifelong_nav.files import write_atomic
+    ap = ArgumentParser(prog=PROG, description="A perfect maze in the Moving AI maze512 layout.")
     ap.add_argument("--corridor", type=int, required=True, help="corridor width W in pixels (Moving AI: 1-32)")
     ap.add_argument("--seed", type=int, required=True, help="seed of the carving")
     ap.add_argument("--size", type=int, default=512, help="grid side in pixels (default 512)")
@@ -75,14 +81,11 @@ def main(argv=None):
     rows, n = generate(args.corridor, args.seed, args.size, args.newest)
     text = "type octile\nheight %d\nwidth %d\nmap\n%s\n" % (args.size, args.size, "\n".join(rows))
     out = os.path.abspath(args.out)
-    tmp = out + ".tmp%d" % os.getpid()
-    with open(tmp, "w") as f:
-        f.write(text)
-    os.replace(tmp, out)  # never a partial grid under the final name
+    write_atomic([(out, text)])  # never a partial grid under the final name
     print(json.dumps({"out": out, "corridor": args.corridor, "seed": args.seed, "size": args.size,
                       "newest": args.newest, "cells": n * n}))
     return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(run(PROG, main))
