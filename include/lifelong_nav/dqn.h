@@ -324,7 +324,8 @@ public:
   }
 
 private:
-  /// `step` >= 0: `t` is the episode's move number `step`; it and its relabelled copies take their horizons from horizons_.
+  /// `step` >= 0: `t` is the episode's move number `step`; it and its relabelled copies take their horizons from
+  /// horizons_.
   void storeWithHindsight(const Transition& t, bool revisit, int step = -1);
   void storeEpisodeWithHorizons();
   /// break_loops: `greedy_action`, or the best-valued move from ep's state not known to close a loop (or end in U).
@@ -347,7 +348,9 @@ private:
   std::vector<int32_t> horizons_;  ///< steps x |G|: horizon of move t for goal j, 0 if the episode never got there
   std::vector<int32_t> best_;      ///< |S| x |G|: fewest steps from a state to goal j through later moves (shortcuts)
   std::vector<uint8_t> reached_;   ///< |G|: whether a move of this run has reached goal j
-  std::vector<int32_t> seen_next_; ///< |S| x 4: where each move led when this run made it, -1 never made (break_loops)
+  /// |S| x 4: where each move led when this run made it, -1 never made (break_loops). Not DqnAgent's edge_next_:
+  /// that one learns a move when the replay stores it, which with the return bound is at the end of its episode.
+  std::vector<int32_t> seen_next_;
   int goals_reached_ = 0;
 };
 

@@ -27,8 +27,8 @@ constexpr int kFastLargeMapEpisodeCap = 30000;
 
 /// Maps with at least this many states get the fast profile's large-map options (fastProfile): markov rewards,
 /// dead-end samples, the return bound with shortcuts, the value cap, exploration towards unreached goals, loop
-/// breaking, h = 256, γ = 0.98, a learning-rate decay and kFastLargeMapEpisodeCap. The paper's maps (at most 108 states) and every
-/// shipped map are below it; sizes between 108 and 333 states are untried (docs/dqn.md).
+/// breaking, h = 256, γ = 0.98, a learning-rate decay and kFastLargeMapEpisodeCap. The paper's maps (at most 108
+/// states) and every shipped map are below it; sizes between 108 and 333 states are untried (docs/dqn.md).
 constexpr int kFastLargeMapStates = 200;
 
 /// The paper's profile for a map.
