@@ -15,8 +15,11 @@ rotate_in_place_angle: 0.6       # rad, turn on the spot when the heading error 
 corner_angle: 0.3                # rad, slow down for poses where the path turns more than this
 blocked_timeout: 10.0            # s without progress -> stop and report BLOCKED
 progress_epsilon: 0.05           # m, the distance remaining must shrink by this to count as progress
+max_control_gap: 1.0             # s; a longer gap between control steps (the clock jumped: a restarted simulator
+                                 # continues the old one's clock) counts only this long towards blocked_timeout
 obstacle_stop_distance: 0.27     # m from the scanner (~0.13 m from the Burger's front): no forward motion while the scan
-                                 # sees something closer within obstacle_cone of the heading (0 = off); then BLOCKED
+                                 # sees something closer within obstacle_cone of the heading (0 = off); then BLOCKED.
+                                 # Between scans the last one is carried forward by odometry (docs/ros_api.md)
 obstacle_cone: 0.6               # rad, half-angle of that cone
 command_when_idle: false         # publish a zero cmd_vel every cycle while idle (set with a lockstep simulator, so that
                                  # sim time waits for this loop even between paths; leave off on a shared robot)

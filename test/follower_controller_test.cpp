@@ -1,8 +1,10 @@
 // The follower's control law, closed around the Bullet world (no ROS): it reaches the last point, turns
-// corners, stops on an empty path, lets a new path replace the old one and reports a blocked robot.
+// corners, stops on an empty path, lets a new path replace the old one and reports a blocked robot; and the safety
+// stop of path_follower_node (nearestAhead, rangeFrom) keeps it off a wall however slow its scans.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "lifelong_nav/sim/follower_controller.h"
@@ -123,10 +125,38 @@ TEST(FollowerController, TimeHeldWithoutAPoseIsNotTimeWithoutProgress)
   EXPECT_EQ(follower.state(), FollowerState::Following) << follower.message();
   // Without progress after the hold, the timeout runs on from where it stood: 0.1 s of it was used before the
   // first hold (0.5 s to 0.6 s), so it fires 2.9 s after the hold ended.
-  follower.update({0.1, 0, 0}, 22.8);
+  for (int i = 1; i <= 56; ++i)  // 20.05 s ... 22.8 s at 20 Hz
+    follower.update({0.1, 0, 0}, 20.0 + 0.05 * i);
   EXPECT_EQ(follower.state(), FollowerState::Following) << follower.message();
   follower.update({0.1, 0, 0}, 23.0);
   EXPECT_EQ(follower.state(), FollowerState::Blocked) << follower.message();
+}
+
+TEST(FollowerController, AJumpOfTheClockIsNotTimeWithoutProgress)
+{
+  // A simulator restarted under a running follower continues the old clock from where it extrapolates it, here
+  // 29.95 s later; the control loop did not run in between, so only max_control_gap (1 s) of it counts.
+  FollowerParams params;
+  params.blocked_timeout = 3.0;
+  FollowerController follower(params);
+  follower.setPath({{0, 0, 0}, {2.0, 0, 0}}, 0.0);
+  follower.update({0, 0, 0}, 0.0);  // progress at 0 s
+  follower.update({0, 0, 0}, 0.05);
+  follower.update({0, 0, 0}, 30.0);
+  EXPECT_EQ(follower.state(), FollowerState::Following) << follower.message();
+  // 0.05 s + 1 s of the timeout used: it fires 1.95 s after the jump.
+  for (int i = 1; i <= 38; ++i)  // 30.05 s ... 31.9 s
+    follower.update({0, 0, 0}, 30.0 + 0.05 * i);
+  EXPECT_EQ(follower.state(), FollowerState::Following) << follower.message();
+  follower.update({0, 0, 0}, 32.0);
+  EXPECT_EQ(follower.state(), FollowerState::Blocked) << follower.message();
+  // Without the allowance the same jump blocks at once.
+  params.max_control_gap = 100.0;
+  FollowerController strict(params);
+  strict.setPath({{0, 0, 0}, {2.0, 0, 0}}, 0.0);
+  strict.update({0, 0, 0}, 0.0);
+  strict.update({0, 0, 0}, 30.0);
+  EXPECT_EQ(strict.state(), FollowerState::Blocked) << strict.message();
 }
 
 TEST(FollowerController, RefusesNonFinitePathsAndParameters)
@@ -136,6 +166,9 @@ TEST(FollowerController, RefusesNonFinitePathsAndParameters)
   EXPECT_EQ(follower.state(), FollowerState::Idle);
   FollowerParams bad;
   bad.max_linear_speed = -1.0;
+  EXPECT_THROW(FollowerController{bad}, lifelong_nav::ArgumentError);
+  bad = FollowerParams();
+  bad.max_control_gap = 0.0;
   EXPECT_THROW(FollowerController{bad}, lifelong_nav::ArgumentError);
   EXPECT_NEAR(wrapAngle(3.0 * M_PI), M_PI, 1e-12);
   EXPECT_NEAR(wrapAngle(-0.5), -0.5, 1e-12);
@@ -170,4 +203,79 @@ TEST(FollowerController, HugeFiniteCoordinatesCannotDefeatTheBlockedCheck)
     EXPECT_TRUE(std::isfinite(v.linear) && std::isfinite(v.angular));
   }
   EXPECT_EQ(huge.state(), FollowerState::Blocked) << huge.message();
+}
+
+TEST(ObstacleStop, NearestAheadKeepsToTheConeAndReadsTheSpecialRanges)
+{
+  const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();
+  // Four beams a quarter turn apart from -pi: behind, right, ahead, left.
+  const double q = M_PI / 2.0;
+  EXPECT_EQ(nearestAhead({0.5f, 0.6f, 2.0f, 0.7f}, -M_PI, q, 0.6), 2.0);
+  EXPECT_EQ(nearestAhead({0.5f, 0.6f, 2.0f, 0.7f}, -M_PI, q, q + 1e-9), 0.6f);  // right and left in the cone
+  EXPECT_EQ(nearestAhead({0.5f, 0.6f, inf, 0.7f}, -M_PI, q, 0.6), inf);         // no return
+  EXPECT_EQ(nearestAhead({0.5f, 0.6f, nan, 0.7f}, -M_PI, q, 0.6), inf);         // no reading
+  EXPECT_EQ(nearestAhead({0.5f, 0.6f, -inf, 0.7f}, -M_PI, q, 0.6), 0.0);        // closer than range_min
+  EXPECT_EQ(nearestAhead({3.0f, 1.0f}, 0.0, 2.0 * M_PI - 0.1, 0.2), 1.0);    // at -0.1 rad, wrapped
+}
+
+TEST(ObstacleStop, RangeFromCarriesAScanForwardAlongItsHeading)
+{
+  const Pose2D at{1.0, 2.0, M_PI / 2.0};
+  EXPECT_NEAR(rangeFrom(1.5, at, {1.0, 2.4, M_PI / 2.0}), 1.1, 1e-12);  // 0.4 m towards it
+  EXPECT_NEAR(rangeFrom(1.5, at, {1.3, 1.9, 0.0}), 1.6, 1e-12);          // sideways does not count; backing off does
+  EXPECT_EQ(rangeFrom(std::numeric_limits<double>::infinity(), at, {9, 9, 0}), std::numeric_limits<double>::infinity());
+}
+
+namespace
+{
+// Drive at the wall of wall_ahead.yaml with the safety stop of path_follower_node and a scan every `scan_period`
+// (s); returns the contacts made. `carry` carries each scan forward by odometry (rangeFrom), else it is taken as is.
+uint32_t approachWithSlowScans(double scan_period, bool carry, double* final_range)
+{
+  World world(loadWorldFile(fixture("wall_ahead.yaml")));  // wall face at x = 1.0
+  FollowerController follower;
+  follower.setPath({{0, 0, 0}, {3.0, 0, 0}}, world.time());
+  const double stop_distance = 0.27, cone = 0.6;  // config/path_follower.yaml
+  const int beams = world.config().lidar.beams;
+  std::vector<float> ranges;
+  double range = std::numeric_limits<double>::infinity(), next_scan = 0.0;
+  Pose2D at_scan;
+  for (int i = 0; i < static_cast<int>(8.0 / kDt); ++i)
+  {
+    if (world.time() >= next_scan - 1e-9)
+    {
+      world.scan(ranges);
+      range = nearestAhead(ranges, 0.0, 2.0 * M_PI / beams, cone);
+      at_scan = world.robot().pose;
+      next_scan += scan_period;
+    }
+    if (i % kStepsPerControl == 0)
+    {
+      const Pose2D robot = world.robot().pose;
+      BodyVelocity v = follower.update(robot, world.time());
+      if ((carry ? rangeFrom(range, at_scan, robot) : range) < stop_distance && v.linear > 0.0)
+        v.linear = 0.0;
+      world.setCommand(v.linear, v.angular);
+    }
+    world.step(kDt);
+  }
+  world.scan(ranges);
+  *final_range = nearestAhead(ranges, 0.0, 2.0 * M_PI / beams, cone);
+  return world.contactCount();
+}
+}  // namespace
+
+TEST(ObstacleStop, AScanCarriedForwardStopsShortOfTheWallThoughTheScannerIsSlow)
+{
+  // 1.5 s between scans is 0.33 m of travel at 0.22 m/s, more than the 0.13 m between the stop distance and contact
+  // (the scanner sits 0.137 m from the wall when the Burger's 0.105 m radius touches it).
+  double range = 0.0;
+  EXPECT_EQ(approachWithSlowScans(1.5, true, &range), 0u);
+  EXPECT_LT(range, 0.27);
+  EXPECT_GT(range, 0.22);  // stopped within a control step or two of the stop distance, not short of it
+  // Taken at face value the same scans let the robot drive into the wall: what the carrying forward is for.
+  EXPECT_GT(approachWithSlowScans(1.5, false, &range), 0u);
+  // At the simulator's 5 Hz it stops in the same place.
+  EXPECT_EQ(approachWithSlowScans(0.2, true, &range), 0u);
+  EXPECT_GT(range, 0.22);
 }

@@ -205,6 +205,7 @@ class PathFollowerTest(unittest.TestCase):
         self.assertIn("blocked", self.status.message)
         rospy.sleep(1.0)
         self.assertAlmostEqual(self.odom.twist.twist.linear.x, 0.0, delta=1e-3)
+        self.assertEqual(self.collisions, 0, "the blocked robot touched the obstacle")
         self.assertTrue(self.remove_obstacle("blocker").success)
 
 

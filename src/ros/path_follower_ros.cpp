@@ -42,12 +42,13 @@ bool PathFollowerRos::init()
       readParam(pnh_, "corner_angle", p.corner_angle, node) &&
       readParam(pnh_, "blocked_timeout", p.blocked_timeout, node) &&
       readParam(pnh_, "progress_epsilon", p.progress_epsilon, node) &&
+      readParam(pnh_, "max_control_gap", p.max_control_gap, node) &&
       readNumber(pnh_, "obstacle_stop_distance", obstacle_stop_distance_, node, 0.0, true, 10.0) &&
       readNumber(pnh_, "obstacle_cone", obstacle_cone_, node, 0.0, true, M_PI) &&
       readParam(pnh_, "command_when_idle", command_when_idle_, node);
   if (!ok)
     return false;
-  obstacle_ahead_ = std::numeric_limits<double>::infinity();
+  obstacle_range_ = obstacle_ahead_ = std::numeric_limits<double>::infinity();
   // TurtleBot3 Burger limits: the follower never asks for more than the base can do.
   if (p.max_linear_speed > 0.22 || p.max_angular_speed > 2.84)
   {
@@ -111,17 +112,26 @@ void PathFollowerRos::onPath(const nav_msgs::Path::ConstPtr& msg)
 
 void PathFollowerRos::onScan(const sensor_msgs::LaserScan::ConstPtr& msg)
 {
-  // Nearest return within the cone around the scanner's +x (the robot's heading); -inf is "closer than range_min".
-  double nearest = std::numeric_limits<double>::infinity();
-  for (size_t i = 0; i < msg->ranges.size(); ++i)
-  {
-    const double a = sim::wrapAngle(msg->angle_min + static_cast<double>(i) * msg->angle_increment);
-    const float r = msg->ranges[i];
-    if (std::abs(a) <= obstacle_cone_ && !std::isnan(r) && !(r == std::numeric_limits<float>::infinity()))
-      nearest = std::min(nearest, r < 0.0f ? 0.0 : static_cast<double>(r));
-  }
-  obstacle_ahead_ = nearest;
+  obstacle_range_ = sim::nearestAhead(msg->ranges, msg->angle_min, msg->angle_increment, obstacle_cone_);
   obstacle_stamp_ = msg->header.stamp;
+}
+
+double PathFollowerRos::obstacleAhead(const sim::Pose2D& robot)
+{
+  if (!std::isfinite(obstacle_range_))
+    return obstacle_range_;
+  // Where the robot was when the scan was taken; a scan newer than the robot's newest transform has nothing to be
+  // carried forward by.
+  sim::Pose2D at_scan = robot;
+  try
+  {
+    const geometry_msgs::TransformStamped t = tf_buffer_.lookupTransform(path_frame_, base_frame_, obstacle_stamp_);
+    at_scan = {t.transform.translation.x, t.transform.translation.y, yawOf(t.transform.rotation)};
+  }
+  catch (const tf2::TransformException&)
+  {
+  }
+  return sim::rangeFrom(obstacle_range_, at_scan, robot);
 }
 
 bool PathFollowerRos::lookupRobot(sim::Pose2D& pose)
@@ -171,6 +181,7 @@ void PathFollowerRos::onTimer(const ros::TimerEvent&)
       return;
     }
     sim::BodyVelocity v = controller_->update(robot, ros::Time::now().toSec());
+    obstacle_ahead_ = obstacleAhead(robot);
     const bool obstacle = obstacle_stop_distance_ > 0.0 && obstacle_ahead_ < obstacle_stop_distance_;
     if (obstacle && v.linear > 0.0)
     {

@@ -32,6 +32,8 @@ private:
   void onScan(const sensor_msgs::LaserScan::ConstPtr& msg);
   void onTimer(const ros::TimerEvent& event);
   bool lookupRobot(sim::Pose2D& pose);
+  /// The last scan's nearest return in the cone, carried forward to the robot at `robot` (sim::rangeFrom).
+  double obstacleAhead(const sim::Pose2D& robot);
   void publishStatus();
   void publishStop();
 
@@ -60,7 +62,8 @@ private:
   bool command_when_idle_ = false;
   double obstacle_stop_distance_ = 0.27;  ///< m from the scanner, 0 = off
   double obstacle_cone_ = 0.6;            ///< rad, half-angle around the robot's heading
-  double obstacle_ahead_ = 0.0;           ///< m, nearest return in the cone of the last scan (inf: none)
-  ros::Time obstacle_stamp_;
+  double obstacle_range_ = 0.0;           ///< m, nearest return in the cone of the last scan (inf: none)
+  ros::Time obstacle_stamp_;              ///< that scan's stamp
+  double obstacle_ahead_ = 0.0;           ///< m, that return as seen from the robot at the last control step
 };
 }  // namespace lifelong_nav

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "lifelong_nav/exceptions.h"
 
@@ -17,6 +18,26 @@ double wrapAngle(double a)
   return a - M_PI;
 }
 
+double nearestAhead(const std::vector<float>& ranges, double angle_min, double angle_increment, double cone)
+{
+  double nearest = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < ranges.size(); ++i)
+  {
+    const float r = ranges[i];
+    if (std::isnan(r) || r == std::numeric_limits<float>::infinity())
+      continue;
+    if (std::fabs(wrapAngle(angle_min + static_cast<double>(i) * angle_increment)) <= cone)
+      nearest = std::min(nearest, r < 0.0f ? 0.0 : static_cast<double>(r));
+  }
+  return nearest;
+}
+
+double rangeFrom(double range, const Pose2D& at_scan, const Pose2D& now)
+{
+  const double travel = (now.x - at_scan.x) * std::cos(at_scan.yaw) + (now.y - at_scan.y) * std::sin(at_scan.yaw);
+  return range - travel;
+}
+
 void FollowerParams::validate() const
 {
   const std::pair<const char*, double> positive[] = {
@@ -30,6 +51,7 @@ void FollowerParams::validate() const
       {"blocked_timeout", blocked_timeout},
       {"max_linear_acceleration", max_linear_acceleration},
       {"max_angular_acceleration", max_angular_acceleration},
+      {"max_control_gap", max_control_gap},
   };
   for (const auto& [name, v] : positive)
     if (!std::isfinite(v) || v <= 0.0)
@@ -120,13 +142,16 @@ void FollowerController::hold(double now)
 
 BodyVelocity FollowerController::update(const Pose2D& robot, double now)
 {
-  if (held_since_ >= 0.0)
-  {
-    last_progress_time_ += std::max(0.0, now - held_since_);  // the held time is not time without progress
-    held_since_ = -1.0;
-  }
   const double dt = last_update_time_ < 0.0 ? 0.0 : std::max(0.0, now - last_update_time_);
   last_update_time_ = now;
+  // Neither the time held without a pose nor a jump of the clock beyond max_control_gap is time without progress.
+  double not_failing = std::max(0.0, dt - params_.max_control_gap);
+  if (held_since_ >= 0.0)
+  {
+    not_failing = std::max(not_failing, now - held_since_);
+    held_since_ = -1.0;
+  }
+  last_progress_time_ += not_failing;
   if (state_ != FollowerState::Following)
   {
     output_ = BodyVelocity();

@@ -29,6 +29,9 @@ struct FollowerParams
   double corner_angle = 0.3;              ///< rad, slow down for a point whose turn is sharper
   double blocked_timeout = 10.0;          ///< s without progress before giving up
   double progress_epsilon = 0.05;         ///< m, distance remaining must shrink by this to count as progress
+  /// s; a longer gap between two control steps counts only this long towards blocked_timeout: the loop did not
+  /// run (the clock jumped, as when a restarted simulator continues the old one's clock), the robot was not failing
+  double max_control_gap = 1.0;
 
   /// Throws ArgumentError when a value is non-finite or out of range.
   void validate() const;
@@ -109,5 +112,16 @@ private:
 
 /// Angle wrapped to (-π, π].
 double wrapAngle(double a);
+
+/// The follower's safety stop looks at the nearest return within `cone` (rad) either side of the scanner's heading:
+/// ranges[i] lies at angle_min + i · angle_increment. NaN beams are ignored, +inf is no return and -inf (closer than
+/// the scanner's range_min) counts as 0. Returns +inf when the cone holds no return.
+double nearestAhead(const std::vector<float>& ranges, double angle_min, double angle_increment, double cone);
+
+/// A range measured with the robot at `at_scan`, seen from `now`: less the robot's travel along the scan's heading
+/// since (more when it backed away). A scan is used until the next one arrives, 4.4 cm of travel later at 5 Hz and
+/// 0.22 m/s, and later still when it is delivered late; carried forward by odometry it stays a bound on how close a
+/// static obstacle is (docs/ros_api.md, path_follower_node).
+double rangeFrom(double range, const Pose2D& at_scan, const Pose2D& now);
 }  // namespace sim
 }  // namespace lifelong_nav
