@@ -16,6 +16,7 @@ import rostest  # noqa: E402
 from actionlib_msgs.msg import GoalStatus  # noqa: E402
 from lifelong_nav.msg import NavigateGoal  # noqa: E402
 from std_srvs.srv import SetBool  # noqa: E402
+from tf2_msgs.msg import TFMessage  # noqa: E402
 
 ARRIVAL_TOLERANCE = 0.1  # m
 
@@ -65,11 +66,13 @@ class PlannerFaults(unittest.TestCase):
     def test_2_goals_arrive_after_the_simulator_restarts(self):
         pid = pid_of("/tb3_sim")
         self.assertIsNotNone(pid)
-        killed_at = self.stack.odom_log[-1][0]
         seen = len(self.stack.odom_log)
         os.kill(pid, signal.SIGKILL)
         wait_until(lambda: pid_of("/tb3_sim") not in (None, pid), 60, "the respawned simulator")
-        wait_until(lambda: self.stack.odom_log[-1][0] > killed_at + 1.0, 60, "odometry of the new simulator")
+        # By now the killed simulator's last odometry has been read (the respawn takes a second of wall time): a
+        # second of sim time past the newest stamp is the new simulator's.
+        respawned_at = self.stack.odom_log[-1][0]
+        wait_until(lambda: self.stack.odom_log[-1][0] > respawned_at + 1.0, 60, "odometry of the new simulator")
         stamps = [t for (t, _, _, _) in self.stack.odom_log[seen - 1:]]
         self.assertEqual(stamps, sorted(stamps), "sim time jumped back when the simulator restarted")
         self.arrive("D4")
@@ -82,11 +85,22 @@ class PlannerFaults(unittest.TestCase):
         progress = []
         self.stack.nav.send_goal(NavigateGoal(goal="D7"), feedback_cb=lambda f: progress.append(f.progress))
         wait_until(lambda: progress and progress[-1] > 0.2, what="the drive to be under way")
+        robot_tf = []  # stamps of odom -> base_footprint, what the follower steers by
+        sub = rospy.Subscriber("/tf", TFMessage, lambda m: robot_tf.extend(
+            t.header.stamp.to_sec() for t in m.transforms if t.child_frame_id == "base_footprint"), queue_size=100000)
+        wait_until(lambda: robot_tf, 30, "the robot's transform on /tf")
         self.assertTrue(suspend(True).success)
-        lost_at = rospy.Time.now().to_sec()
+        lost_at = rospy.Time.now().to_sec()  # this client's clock: at or before the suspension
         wait_until(lambda: self.stack.odom_log[-1][0] > lost_at + 2.0, what="2 s of sim time without tf")
-        # The follower trusts a transform for transform_tolerance (0.5 s): within 1.5 s it must have stopped.
-        moving = [v for (t, _, _, v) in self.stack.odom_log if lost_at + 1.5 < t <= lost_at + 2.0 and v > 1e-3]
+        sub.unregister()
+        # The follower trusts a transform for transform_tolerance (0.5 s) after its stamp, then commands zero; a
+        # turn at up to 2.84 rad/s takes 0.9 s to brake at 3.2 rad/s^2: 1.5 s after the last stamp it must have
+        # stopped. (This client's clock may lag the simulator's by tenths of a second, the last stamp does not.)
+        last_tf = max(robot_tf)
+        self.assertGreaterEqual(last_tf, lost_at - 1.0)
+        wait_until(lambda: self.stack.odom_log[-1][0] > last_tf + 2.0, what="2 s of sim time after the last tf")
+        with self.stack.lock:
+            moving = [v for (t, _, _, v) in self.stack.odom_log if last_tf + 1.5 < t <= last_tf + 2.0 and v > 1e-3]
         self.assertEqual(moving, [], "the robot kept moving without tf")
         self.assertTrue(suspend(False).success)
         wait_until(lambda: self.stack.nav.get_state() not in (GoalStatus.PENDING, GoalStatus.ACTIVE),

@@ -71,7 +71,7 @@ class PlannerNavigate(unittest.TestCase):
             for w in words:
                 self.assertIn(w, plan.message)
 
-    def test_3_cancel_mid_route_stops_within_one_sim_second(self):
+    def test_3_cancel_mid_route_stops_the_robot(self):
         started = []
         self.stack.nav.send_goal(NavigateGoal(goal="D7"), feedback_cb=lambda f: started.append(f.progress))
         wait_until(lambda: started and started[-1] > 0.3, what="the drive to be under way")
@@ -79,9 +79,20 @@ class PlannerNavigate(unittest.TestCase):
         self.stack.nav.cancel_goal()
         wait_until(lambda: self.stack.nav.get_state() == GoalStatus.PREEMPTED, 30, "the goal to be preempted")
         self.assertIn("cancel", result_of(self.stack.nav).message)
-        wait_until(lambda: self.stack.odom_log[-1][0] > cancel_at + 2.0, what="2 s of sim time after the cancel")
-        moving = [t for (t, _, _, v) in self.stack.odom_log if t > cancel_at + 1.0 and v > 1e-3]
-        self.assertEqual(moving, [], "still moving more than 1 s (sim) after the cancel")
+        # The planner stops the robot through the follower (an empty path). At real_time_factor 0 the simulator
+        # runs in lockstep with the follower alone, so the sim time the cancel takes to reach the follower is wall
+        # latency times the speed-up (this client's clock can lag the simulator's by tenths of a second); from
+        # the follower on, lockstep bounds it: its stop command is on the wire before its status says idle.
+        wait_until(lambda: [e for e in self.stack.follower_log if e[0] >= cancel_at and e[2] == 0], 30,
+                   "the follower to report the empty path")
+        heard_at = [e for e in self.stack.follower_log if e[0] >= cancel_at and e[2] == 0][0][0]
+        wait_until(lambda: self.stack.odom_log[-1][0] > heard_at + 2.0, what="2 s of sim time after the stop")
+        with self.stack.lock:
+            moving = [t for (t, _, _, v) in self.stack.odom_log if t > heard_at + 0.5 and v > 1e-3]
+            after = [e for e in self.stack.odom_log if e[0] > heard_at]
+        self.assertEqual(moving, [], "still moving %.2f s (sim) after the follower had the empty path"
+                         % ((moving[-1] if moving else heard_at) - heard_at))
+        self.assertGreater(len(after), 80, "odometry at 50 Hz over the 2 s after the stop")
         # Back home for the next test.
         state, result, _ = self.stack.navigate("Home")
         self.assertEqual(state, GoalStatus.SUCCEEDED, result.message)

@@ -14,7 +14,7 @@ import actionlib  # noqa: E402
 import rospy  # noqa: E402
 import yaml  # noqa: E402
 from actionlib_msgs.msg import GoalStatus  # noqa: E402
-from lifelong_nav.msg import NavigateAction, NavigateGoal, TrainAction, TrainGoal  # noqa: E402
+from lifelong_nav.msg import FollowerStatus, NavigateAction, NavigateGoal, TrainAction, TrainGoal  # noqa: E402
 from lifelong_nav.srv import AddObstacle, Plan, UpdateMap  # noqa: E402
 from nav_msgs.msg import Odometry  # noqa: E402
 from std_msgs.msg import String, UInt32  # noqa: E402
@@ -52,12 +52,16 @@ class StackClient(object):
     def __init__(self):
         self.lock = threading.Lock()
         self.odom = None
-        self.odom_log = []  # (sim time, x, y, linear speed)
+        self.odom_log = []  # (sim time, x, y, hypot(linear, angular speed)), every message
+        self.follower_log = []  # (sim time of the follower's clock, state, num_poses) of path_follower/status
         self.collisions = None
         self.current_node = None
         self.served_map = None
         self.ended_at = 0.0  # sim time at which the planner ended the last navigate goal
-        rospy.Subscriber("/odom", Odometry, self._on_odom, queue_size=5)
+        # Deep queues: a test that asserts the robot was at rest must see every odometry message, not the few a
+        # short queue keeps while this client lags behind a simulator running faster than real time.
+        rospy.Subscriber("/odom", Odometry, self._on_odom, queue_size=100000)
+        rospy.Subscriber("/path_follower/status", FollowerStatus, self._on_follower, queue_size=100000)
         rospy.Subscriber("/tb3_sim/collisions", UInt32, self._on_collisions, queue_size=1)
         rospy.Subscriber("/dqn_planner/current_node", String, self._on_node, queue_size=1)
         rospy.Subscriber("/dqn_planner/served_map", String, self._on_served, queue_size=1)
@@ -76,6 +80,10 @@ class StackClient(object):
             self.odom = msg
             self.odom_log.append((msg.header.stamp.to_sec(), p.x, p.y,
                                   math.hypot(msg.twist.twist.linear.x, msg.twist.twist.angular.z)))
+
+    def _on_follower(self, msg):
+        with self.lock:
+            self.follower_log.append((msg.header.stamp.to_sec(), msg.state, msg.num_poses))
 
     def _on_collisions(self, msg):
         self.collisions = msg.data

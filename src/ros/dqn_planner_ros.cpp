@@ -394,7 +394,10 @@ void DqnPlannerRos::onNavigatePreempt()
   if (nav_server_->isNewGoalAvailable())
     return;  // the new goal's path replaces this one without a stop in between
   if (drive_.active)
+  {
     stopRobot();
+    ROS_INFO("%s: navigate goal cancelled: sent the follower an empty path", kNode);
+  }
   NavigateResult result;
   result.message = "cancelled: the robot was stopped";
   if (drive_.active)
