@@ -4,6 +4,7 @@ import math
 import os
 import signal
 import sys
+import time
 import unittest
 import xmlrpc.client
 
@@ -73,7 +74,7 @@ class PlannerFaults(unittest.TestCase):
         # second of sim time past the newest stamp is the new simulator's.
         respawned_at = self.stack.odom_log[-1][0]
         wait_until(lambda: self.stack.odom_log[-1][0] > respawned_at + 1.0, 60, "odometry of the new simulator")
-        stamps = [t for (t, _, _, _) in self.stack.odom_log[seen - 1:]]
+        stamps = [e[0] for e in self.stack.odom_log[seen - 1:]]
         self.assertEqual(stamps, sorted(stamps), "sim time jumped back when the simulator restarted")
         self.arrive("D4")
         self.assertEqual(self.stack.collisions, 0)
@@ -87,21 +88,25 @@ class PlannerFaults(unittest.TestCase):
         wait_until(lambda: progress and progress[-1] > 0.2, what="the drive to be under way")
         robot_tf = []  # stamps of odom -> base_footprint, what the follower steers by
         sub = rospy.Subscriber("/tf", TFMessage, lambda m: robot_tf.extend(
-            t.header.stamp.to_sec() for t in m.transforms if t.child_frame_id == "base_footprint"), queue_size=100000)
+            t.header.stamp.to_sec() for t in m.transforms if t.child_frame_id == "base_footprint"), queue_size=10)
         wait_until(lambda: robot_tf, 30, "the robot's transform on /tf")
         self.assertTrue(suspend(True).success)
         lost_at = rospy.Time.now().to_sec()  # this client's clock: at or before the suspension
         wait_until(lambda: self.stack.odom_log[-1][0] > lost_at + 2.0, what="2 s of sim time without tf")
+        # A short queue drops the oldest: once it has drained (no stamp added for half a second of wall time), the
+        # newest stamp read is the last one sent.
+        read, deadline = -1, time.time() + 30.0
+        while read != len(robot_tf) and time.time() < deadline:
+            read = len(robot_tf)
+            time.sleep(0.5)
         sub.unregister()
+        self.assertEqual(read, len(robot_tf), "robot transforms still arriving with tf suspended")
         # The follower trusts a transform for transform_tolerance (0.5 s) after its stamp, then commands zero; a
         # turn at up to 2.84 rad/s takes 0.9 s to brake at 3.2 rad/s^2: 1.5 s after the last stamp it must have
         # stopped. (This client's clock may lag the simulator's by tenths of a second, the last stamp does not.)
         last_tf = max(robot_tf)
         self.assertGreaterEqual(last_tf, lost_at - 1.0)
-        wait_until(lambda: self.stack.odom_log[-1][0] > last_tf + 2.0, what="2 s of sim time after the last tf")
-        with self.stack.lock:
-            moving = [v for (t, _, _, v) in self.stack.odom_log if last_tf + 1.5 < t <= last_tf + 2.0 and v > 1e-3]
-        self.assertEqual(moving, [], "the robot kept moving without tf")
+        self.assertIsNone(self.stack.moving_after(last_tf + 1.5, last_tf + 2.0), "the robot kept moving without tf")
         self.assertTrue(suspend(False).success)
         wait_until(lambda: self.stack.nav.get_state() not in (GoalStatus.PENDING, GoalStatus.ACTIVE),
                    what="the goal after tf came back")

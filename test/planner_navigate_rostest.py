@@ -86,13 +86,8 @@ class PlannerNavigate(unittest.TestCase):
         wait_until(lambda: [e for e in self.stack.follower_log if e[0] >= cancel_at and e[2] == 0], 30,
                    "the follower to report the empty path")
         heard_at = [e for e in self.stack.follower_log if e[0] >= cancel_at and e[2] == 0][0][0]
-        wait_until(lambda: self.stack.odom_log[-1][0] > heard_at + 2.0, what="2 s of sim time after the stop")
-        with self.stack.lock:
-            moving = [t for (t, _, _, v) in self.stack.odom_log if t > heard_at + 0.5 and v > 1e-3]
-            after = [e for e in self.stack.odom_log if e[0] > heard_at]
-        self.assertEqual(moving, [], "still moving %.2f s (sim) after the follower had the empty path"
-                         % ((moving[-1] if moving else heard_at) - heard_at))
-        self.assertGreater(len(after), 80, "odometry at 50 Hz over the 2 s after the stop")
+        self.assertIsNone(self.stack.moving_after(heard_at + 0.5, heard_at + 2.0),
+                          "0.5 s (sim) after the follower had the empty path")
         # Back home for the next test.
         state, result, _ = self.stack.navigate("Home")
         self.assertEqual(state, GoalStatus.SUCCEEDED, result.message)

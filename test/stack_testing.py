@@ -52,16 +52,16 @@ class StackClient(object):
     def __init__(self):
         self.lock = threading.Lock()
         self.odom = None
-        self.odom_log = []  # (sim time, x, y, hypot(linear, angular speed)), every message
+        self.odom_log = []  # (sim time, x, y, hypot(linear, angular speed), yaw) of the messages read
         self.follower_log = []  # (sim time of the follower's clock, state, num_poses) of path_follower/status
         self.collisions = None
         self.current_node = None
         self.served_map = None
         self.ended_at = 0.0  # sim time at which the planner ended the last navigate goal
-        # Deep queues: a test that asserts the robot was at rest must see every odometry message, not the few a
-        # short queue keeps while this client lags behind a simulator running faster than real time.
-        rospy.Subscriber("/odom", Odometry, self._on_odom, queue_size=100000)
-        rospy.Subscriber("/path_follower/status", FollowerStatus, self._on_follower, queue_size=100000)
+        # A short queue keeps this client's odometry current when it lags behind a simulator running faster than
+        # real time (a deep one fell seconds behind on a loaded machine); moving_after() allows for what it skips.
+        rospy.Subscriber("/odom", Odometry, self._on_odom, queue_size=5)
+        rospy.Subscriber("/path_follower/status", FollowerStatus, self._on_follower, queue_size=1000)
         rospy.Subscriber("/tb3_sim/collisions", UInt32, self._on_collisions, queue_size=1)
         rospy.Subscriber("/dqn_planner/current_node", String, self._on_node, queue_size=1)
         rospy.Subscriber("/dqn_planner/served_map", String, self._on_served, queue_size=1)
@@ -78,8 +78,10 @@ class StackClient(object):
         with self.lock:
             p = msg.pose.pose.position
             self.odom = msg
+            q = msg.pose.pose.orientation
             self.odom_log.append((msg.header.stamp.to_sec(), p.x, p.y,
-                                  math.hypot(msg.twist.twist.linear.x, msg.twist.twist.angular.z)))
+                                  math.hypot(msg.twist.twist.linear.x, msg.twist.twist.angular.z),
+                                  math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))))
 
     def _on_follower(self, msg):
         with self.lock:
@@ -104,6 +106,25 @@ class StackClient(object):
         with self.lock:
             p = self.odom.pose.pose.position
             return p.x, p.y
+
+    def moving_after(self, since, until):
+        """Why odometry does not show the robot at rest from sim time `since` on, or None when it does: read up to
+        `until` (or later), every message reports zero speed and the pose did not change from the first message at or
+        after `since` to the newest one. This client reads only some of the messages when it lags, so the pose
+        comparison covers what it skipped; the robot must be left without commands meanwhile."""
+        wait_until(lambda: self.odom_log[-1][0] > until, what="odometry past %.2f s" % until)
+        with self.lock:
+            window = [e for e in self.odom_log if e[0] >= since]
+        if len(window) < 2:
+            return "fewer than two odometry messages after %.2f s" % since
+        moving = [e[0] - since for e in window if e[3] > 1e-3]
+        if moving:
+            return "moving %.2f s (sim) after %.2f s" % (moving[-1], since)
+        (t0, x0, y0, _, a0), (t1, x1, y1, _, a1) = window[0], window[-1]
+        shift, turn = math.hypot(x1 - x0, y1 - y0), abs(math.remainder(a1 - a0, 2.0 * math.pi))
+        if shift > 1e-3 or turn > 1e-3:
+            return "moved %.4f m and turned %.4f rad between %.2f s and %.2f s" % (shift, turn, t0, t1)
+        return None
 
     def navigate(self, goal, start="", timeout=WALL_TIMEOUT, on_feedback=None):
         """(final state, result, feedback messages) of one navigate goal."""
