@@ -105,6 +105,7 @@ bool FollowerController::setPath(const std::vector<Pose2D>& points, double now)
   best_remaining_ = 0.0;
   last_progress_time_ = now;
   held_since_ = -1.0;
+  last_step_time_ = -1.0;
   return true;
 }
 
@@ -144,8 +145,10 @@ BodyVelocity FollowerController::update(const Pose2D& robot, double now)
 {
   const double dt = last_update_time_ < 0.0 ? 0.0 : std::max(0.0, now - last_update_time_);
   last_update_time_ = now;
-  // Neither the time held without a pose nor a jump of the clock beyond max_control_gap is time without progress.
-  double not_failing = std::max(0.0, dt - params_.max_control_gap);
+  // Neither the time held without a pose nor a jump of the clock beyond max_control_gap since the last step on this
+  // path is time without progress.
+  double not_failing = last_step_time_ < 0.0 ? 0.0 : std::max(0.0, now - last_step_time_ - params_.max_control_gap);
+  last_step_time_ = state_ == FollowerState::Following ? now : -1.0;
   if (held_since_ >= 0.0)
   {
     not_failing = std::max(not_failing, now - held_since_);

@@ -107,6 +107,7 @@ private:
   double last_progress_time_ = 0.0;
   double last_update_time_ = -1.0;
   double held_since_ = -1.0;  ///< time of the first hold() since the last update(), or -1
+  double last_step_time_ = -1.0;  ///< time of the last update() while following the current path, or -1
   BodyVelocity output_;
 };
 
