@@ -83,9 +83,11 @@ class PlannerNavigate(unittest.TestCase):
         # runs in lockstep with the follower alone, so the sim time the cancel takes to reach the follower is wall
         # latency times the speed-up (this client's clock can lag the simulator's by tenths of a second); from
         # the follower on, lockstep bounds it: its stop command is on the wire before its status says idle.
-        wait_until(lambda: [e for e in self.stack.follower_log if e[0] >= cancel_at and e[2] == 0], 30,
-                   "the follower to report the empty path")
-        heard_at = [e for e in self.stack.follower_log if e[0] >= cancel_at and e[2] == 0][0][0]
+        # (Statuses during the drive all have a path; the half second allows for the follower's clock lagging this
+        # client's, which it does not in practice.)
+        stopped = lambda: [e for e in self.stack.follower_log if e[0] >= cancel_at - 0.5 and e[2] == 0]  # noqa: E731
+        wait_until(stopped, 30, "the follower to report the empty path")
+        heard_at = stopped()[0][0]
         self.assertIsNone(self.stack.moving_after(heard_at + 0.5, heard_at + 2.0),
                           "0.5 s (sim) after the follower had the empty path")
         # Back home for the next test.
