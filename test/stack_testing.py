@@ -16,6 +16,7 @@ import yaml  # noqa: E402
 from actionlib_msgs.msg import GoalStatus  # noqa: E402
 from lifelong_nav.msg import FollowerStatus, NavigateAction, NavigateGoal, TrainAction, TrainGoal  # noqa: E402
 from lifelong_nav.srv import AddObstacle, Plan, UpdateMap  # noqa: E402
+from lifelong_nav.stack_client_ros import yaw_of  # noqa: E402
 from nav_msgs.msg import Odometry  # noqa: E402
 from std_msgs.msg import String, UInt32  # noqa: E402
 
@@ -78,10 +79,9 @@ class StackClient(object):
         with self.lock:
             p = msg.pose.pose.position
             self.odom = msg
-            q = msg.pose.pose.orientation
             self.odom_log.append((msg.header.stamp.to_sec(), p.x, p.y,
                                   math.hypot(msg.twist.twist.linear.x, msg.twist.twist.angular.z),
-                                  math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))))
+                                  yaw_of(msg.pose.pose.orientation)))
 
     def _on_follower(self, msg):
         with self.lock:

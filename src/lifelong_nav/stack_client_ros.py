@@ -29,6 +29,11 @@ class NoAnswer(Exception):
     """The stack did not answer in time (exit 3)."""
 
 
+def yaw_of(q):
+    """The heading (rad) of a geometry_msgs/Quaternion of a planar pose."""
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
 def _wait(predicate, wall_timeout, what):
     import rospy
     deadline = time.time() + wall_timeout
@@ -56,10 +61,9 @@ class Odometry(object):
         rospy.Subscriber(sim_ns + "/collisions", UInt32, self._on_collisions, queue_size=1)
 
     def _on_odom(self, msg):
-        p, q = msg.pose.pose.position, msg.pose.pose.orientation
-        yaw = math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+        p = msg.pose.pose.position
         with self.lock:
-            self.last = (msg.header.stamp.to_sec(), p.x, p.y, yaw)
+            self.last = (msg.header.stamp.to_sec(), p.x, p.y, yaw_of(msg.pose.pose.orientation))
             if self.trajectory is not None:
                 self.trajectory.append(self.last)
 

@@ -16,6 +16,11 @@ double yawOf(const geometry_msgs::Quaternion& q)
 {
   return std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
 }
+
+sim::Pose2D poseOf(const geometry_msgs::TransformStamped& t)
+{
+  return {t.transform.translation.x, t.transform.translation.y, yawOf(t.transform.rotation)};
+}
 }  // namespace
 
 PathFollowerRos::PathFollowerRos(const ros::NodeHandle& nh, const ros::NodeHandle& pnh)
@@ -125,8 +130,7 @@ double PathFollowerRos::obstacleAhead(const sim::Pose2D& robot)
   sim::Pose2D at_scan = robot;
   try
   {
-    const geometry_msgs::TransformStamped t = tf_buffer_.lookupTransform(path_frame_, base_frame_, obstacle_stamp_);
-    at_scan = {t.transform.translation.x, t.transform.translation.y, yawOf(t.transform.rotation)};
+    at_scan = poseOf(tf_buffer_.lookupTransform(path_frame_, base_frame_, obstacle_stamp_));
   }
   catch (const tf2::TransformException&)
   {
@@ -145,9 +149,7 @@ bool PathFollowerRos::lookupRobot(sim::Pose2D& pose)
       tf_problem_ = "transform " + path_frame_ + " -> " + base_frame_ + " is " + std::to_string(age) + " s old";
       return false;
     }
-    pose.x = t.transform.translation.x;
-    pose.y = t.transform.translation.y;
-    pose.yaw = yawOf(t.transform.rotation);
+    pose = poseOf(t);
     tf_problem_.clear();
     return true;
   }
