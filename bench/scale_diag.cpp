@@ -65,7 +65,7 @@ int main(int argc, char** argv)
       throw cli::UsageError("cannot write --out " + args.str("out"));
 
     // Every decision of every test pair's shortest path, once.
-    const TreeDistances dist(map);
+    const ShortestPaths dist(map);
     const int S = mdp.numStates(), unknown = map.unknownState();
     std::vector<char> seen(static_cast<size_t>(S) * S, 0);
     std::vector<Decision> decisions;
@@ -138,7 +138,7 @@ int main(int argc, char** argv)
       }
       for (const PairResult& r : ev.results)
       {
-        const int b = binOf(r.tree_distance);
+        const int b = binOf(r.shortest_steps);
         ++pairs[b];
         pairs_ok[b] += r.optimal;
       }

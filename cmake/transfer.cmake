@@ -15,6 +15,7 @@ set_target_properties(lifelong_nav_transfer_tool PROPERTIES OUTPUT_NAME transfer
 target_link_libraries(lifelong_nav_transfer_tool lifelong_nav_transfer lifelong_nav_cli)
 
 ln_add_gtest(transfer_test SOURCES test/transfer_test.cpp LIBRARIES lifelong_nav_transfer)
+ln_add_gtest(graph_map_test SOURCES test/graph_map_test.cpp LIBRARIES lifelong_nav_transfer)
 ln_add_gtest(transfer_trainer_test SOURCES test/transfer_trainer_test.cpp LIBRARIES lifelong_nav_transfer)
 if(TARGET lifelong_nav_transfer_trainer_test)
   add_dependencies(lifelong_nav_transfer_trainer_test lifelong_nav_transfer_tool lifelong_nav_train)

@@ -34,7 +34,7 @@ TrainingRun trainExpectingOptimalPaths(const NavMdp& mdp, DqnAgent& agent)
 {
   Trainer trainer(mdp, agent, 0);
   const TrainingRun r = trainer.run();
-  const EvaluationResult ev = evaluate(mdp, TreeDistances(mdp.map()), agent.policy());
+  const EvaluationResult ev = evaluate(mdp, ShortestPaths(mdp.map()), agent.policy());
   EXPECT_EQ(ev.optimal, ev.pairs);
   EXPECT_GT(r.converged_episode, 0);
   return r;
@@ -357,7 +357,7 @@ TEST(Dqn, ShortcutHorizonsAreTheFewestStepsThroughTheEpisodesLaterMoves)
   // episode made after it (Bellman-Ford over those moves here), 0 if none reaches g. On the house, a tree, that is
   // 1 + the tree distance from s' whenever the walk reached g later.
   const TopoMap map = TopoMap::load(kMaps + "house.yaml");
-  const TreeDistances tree(map);
+  const ShortestPaths tree(map);
   int shortened = 0;
   walkTheHouseWithTheReturnBound(true, [&](const std::vector<WalkStep>& walk, size_t t, int g, int horizon) {
     std::vector<int> dist(static_cast<size_t>(map.numStates()), -1);
@@ -747,7 +747,7 @@ TEST(Dqn, PaperProfileLearnsTheFixture)
   DqnAgent agent(mdp, c, 0);
   Trainer trainer(mdp, agent, 0);
   trainer.run();
-  const EvaluationResult ev = evaluate(mdp, TreeDistances(map), agent.policy());
+  const EvaluationResult ev = evaluate(mdp, ShortestPaths(map), agent.policy());
   EXPECT_EQ(ev.successes, ev.pairs);
 }
 
@@ -785,7 +785,7 @@ TEST(Dqn, PeriodicEvaluationAgreesWithTheEvaluator)
   Trainer trainer(mdp, agent, 2);
   int checked = 0;
   trainer.setEvalCallback([&](const EvalRecord& e, const EvaluationResult& quick) {
-    const EvaluationResult full = evaluate(mdp, TreeDistances(map), agent.policy());
+    const EvaluationResult full = evaluate(mdp, ShortestPaths(map), agent.policy());
     EXPECT_EQ(quick.pairs, full.pairs);
     EXPECT_EQ(quick.successes, full.successes) << "episode " << e.episode;
     EXPECT_EQ(quick.optimal, full.optimal) << "episode " << e.episode;

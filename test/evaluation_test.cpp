@@ -1,4 +1,4 @@
-// TreeDistances and the evaluator: the BFS oracle is perfect on every map; `backward` always fails.
+// ShortestPaths and the evaluator: the BFS oracle is perfect on every map; `backward` always fails.
 #include <gtest/gtest.h>
 
 #include "lifelong_nav/evaluation.h"
@@ -10,10 +10,10 @@ namespace
 const std::string kRoot = LN_SOURCE_DIR;
 }
 
-TEST(TreeDistances, SmallMapByHand)
+TEST(ShortestPaths, SmallMapByHand)
 {
   const TopoMap map = TopoMap::load(kRoot + "/test/fixtures/maps/small.yaml");
-  const TreeDistances d(map);
+  const ShortestPaths d(map);
   const auto s = [&](const char* n) { return map.find(n); };
   EXPECT_EQ(d.distance(s("Home"), s("Home")), 0);
   EXPECT_EQ(d.distance(s("Home"), s("D3")), 3);
@@ -30,7 +30,7 @@ TEST(Evaluator, SmallMapPairsAndPaths)
 {
   const TopoMap map = TopoMap::load(kRoot + "/test/fixtures/maps/small.yaml");
   const NavMdp mdp(map);
-  const TreeDistances d(map);
+  const ShortestPaths d(map);
   const EvaluationResult r = evaluate(mdp, d, oraclePolicy(d));
   EXPECT_EQ(r.pairs, 9);
   EXPECT_EQ(r.successes, 9);
@@ -48,7 +48,7 @@ TEST(Evaluator, ADetourReentersAStateAndIsStoppedAsALoop)
   // implies an optimal path (docs/mdp.md). A policy with memory that detours once shows the stop.
   const TopoMap map = TopoMap::load(kRoot + "/test/fixtures/maps/small.yaml");
   const NavMdp mdp(map);
-  const TreeDistances d(map);
+  const ShortestPaths d(map);
   const int v1 = map.find("V1"), d1 = map.find("D1"), d2 = map.find("D2");
   bool went = false;
   const Policy detour = [&](int s, int goal) {
@@ -73,7 +73,7 @@ TEST(Rollout, EndsAtGoalUnknownLoopOrNoAction)
 {
   const TopoMap map = TopoMap::load(kRoot + "/test/fixtures/maps/small.yaml");
   const NavMdp mdp(map);
-  const TreeDistances d(map);
+  const ShortestPaths d(map);
   const int d1 = map.find("D1");
   const Rollout ok = rollout(mdp, map.home(), d1, oraclePolicy(d));
   EXPECT_EQ(ok.end, RolloutEnd::Goal);
@@ -105,7 +105,7 @@ TEST_P(OnShippedMap, OracleIsPerfectAndBackwardScoresZero)
 {
   const TopoMap map = TopoMap::load(kRoot + "/maps/" + GetParam());
   const NavMdp mdp(map);
-  const TreeDistances d(map);
+  const ShortestPaths d(map);
   const int expected_pairs = (map.numGoals() + 1) * map.numGoals() - map.numGoals();
   const EvaluationResult oracle = evaluate(mdp, d, oraclePolicy(d));
   EXPECT_EQ(oracle.pairs, expected_pairs);

@@ -114,14 +114,14 @@ TEST_F(PlannerServiceTest, HomeGoesUpTheParentChainAndTheSameNodeIsAlreadyThere)
   EXPECT_TRUE(r.by_parent_chain);
   EXPECT_EQ(r.node_path, pathToHome(map, map.find("D5")));
   EXPECT_NE(r.message.find("needs no learning"), std::string::npos) << r.message;
-  // A drive from a named start the robot is not at goes there along the tree first; a plan does not.
+  // A drive from a named start the robot is not at goes there by the shortest route first; a plan does not.
   RouteRequest drive = request("D5", "D4", map.find("D1"));
   drive.from_robot = true;
   const PlannedRoute lead = planRoute(*house_, drive);
   ASSERT_TRUE(lead.success) << lead.message;
   EXPECT_EQ(lead.node_path.front(), map.find("D1"));
   EXPECT_EQ(lead.node_path.back(), map.find("D5"));
-  EXPECT_NE(lead.message.find("along the tree"), std::string::npos) << lead.message;
+  EXPECT_NE(lead.message.find("by the shortest route"), std::string::npos) << lead.message;
   EXPECT_EQ(planRoute(*house_, request("D5", "D4", map.find("D1"))).node_path.front(), map.find("D4"));
   const PlannedRoute here = planRoute(*house_, request("D5", "D5"));
   ASSERT_TRUE(here.success);

@@ -189,6 +189,20 @@ const BadCase kBadCases[] = {
     {"not_utf8", "", "not UTF-8 text: byte 0xe9 at line 5"},
     {"node_null", "#3 (line 5)", "a node must be a mapping"},
     {"coordinate_list", "D1", "coordinate 'x' is a list; a number is expected"},
+    // Graph maps (a `links:` list): docs/map_format.md, "Graph maps".
+    {"graph_self_loop", "", "link #2 (D1-D1): self-loop"},
+    {"graph_duplicate_edge", "", "link #2 (D1-Home): duplicate edge between 'D1' and 'Home' (also link #1)"},
+    {"graph_duplicate_parent_edge", "", "duplicate edge between 'Home' and 'D1' (also the parent edge of node 'D1')"},
+    {"graph_unreachable", "Island", "is unreachable from Home: no chain of edges joins them"},
+    {"graph_degree", "Home", "has 9 edges; a node may have at most 8"},
+    {"graph_branch", "D1", "'branch' has no meaning in a graph map"},
+    {"graph_unknown_node", "", "link #1 (Home-Nowhere): unknown node 'Nowhere' in 'to'"},
+    {"graph_link_via", "", "link #1 (Home-D1): 'via[0]' must be a pair"},
+    {"graph_links_not_list", "", "'links' is not a list"},
+    {"graph_zero_length", "", "the edge between 'Home' and 'D1' has length 0"},
+    {"graph_link_missing_to", "", "link #1: missing 'to'"},
+    {"graph_link_unknown_key", "", "unknown key 'width'"},
+    {"graph_via_without_parent", "D1", "'via' without a 'parent'"},
 };
 
 INSTANTIATE_TEST_SUITE_P(Fixtures, MalformedMaps, ::testing::ValuesIn(kBadCases),

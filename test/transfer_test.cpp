@@ -83,7 +83,7 @@ TEST(SourceSuccessOnTarget, CountsTheSourceRoutesThatStillWork)
 {
   const TopoMap s = TopoMap::fromYaml(kSmall, "small");
   const TopoMap t = TopoMap::fromYaml(kSmallRenamed, "small_renamed");
-  const TreeDistances source_dist(s);
+  const ShortestPaths source_dist(s);
   const Policy oracle = oraclePolicy(source_dist);
   // By name, every route leaves Home or a destination through W1, which the source does not know: 0 of 9 pairs.
   EXPECT_DOUBLE_EQ(sourceSuccessOnTarget(t, StateMatching(s, t), oracle), 0.0);
@@ -170,7 +170,11 @@ TEST(ActionMapping, MapsByName)
 {
   ActionMapping map;
   for (int a = 0; a < kNumActions; ++a)
-    EXPECT_STREQ(toString(map(static_cast<Action>(a))), toString(static_cast<Action>(a)));
+  {
+    Action out;
+    ASSERT_TRUE(map(0, static_cast<Action>(a), 0, &out));
+    EXPECT_STREQ(toString(out), toString(static_cast<Action>(a)));
+  }
 }
 
 namespace
@@ -180,7 +184,7 @@ namespace
 double experienceShare(const HousePair& p, TransferVariant v, int episode, const std::string& state,
                        const std::string& goal, int draws = 20000)
 {
-  const TreeDistances source_dist(p.source);
+  const ShortestPaths source_dist(p.source);
   const StateMatching m(p.source, p.target);
   EeeStepChooser chooser(m, oraclePolicy(source_dist), makeBetaSchedule(v, m.beta0(), 1300));
   chooser.beginEpisode(episode);
@@ -222,7 +226,7 @@ TEST(EeeStepChooser, NoExperienceAtANewStateOrForANewGoal)
 TEST(EeeStepChooser, ExactCountsForAFixedSeedAreReproducible)
 {
   HousePair p;
-  const TreeDistances source_dist(p.source);
+  const ShortestPaths source_dist(p.source);
   const StateMatching m(p.source, p.target);
   auto run = [&](uint64_t seed) {
     EeeStepChooser chooser(m, oraclePolicy(source_dist), makeBetaSchedule(TransferVariant::BetaDecay, m.beta0(), 100));

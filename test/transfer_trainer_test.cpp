@@ -361,7 +361,7 @@ TEST(TransferTrainer, Beta0FromTheSourceSuccessSetsBetaAndEpsilon)
   EXPECT_DOUBLE_EQ(t.schedule().value(0), expected);
   EXPECT_NEAR(t.targetConfig().epsilon_initial, std::max(0.05, 1.0 - expected), 1e-12);
   // The BFS oracle of the house, played on house_obstacle: only routes that avoid the blocked V1-V2 edge survive.
-  const TreeDistances d(house);
+  const ShortestPaths d(house);
   const double oracle = sourceSuccessOnTarget(obstacle, StateMatching(house, obstacle), oraclePolicy(d));
   EXPECT_GT(oracle, 0.0);
   EXPECT_LT(oracle, 15.0 / 19.0);

@@ -97,8 +97,9 @@ struct DqnConfig
   int fixed_goal = -1;
 };
 
-/// argmax over the four Q-values, ties to the lowest action index: the greedy choice of every policy in the package.
-Action greedyAction(const float q[kNumActions]);
+/// argmax over the Q-values of `num_actions` actions, ties to the lowest action index: the greedy choice of every
+/// policy in the package.
+Action greedyAction(const float* q, int num_actions = kNumActions);
 /// greedyAction() of the network's Q-values for the input with ones at `hot0` and `hot1` (hot1 < 0: one block).
 Action greedyAction(const Mlp& network, int hot0, int hot1);
 
@@ -147,11 +148,11 @@ public:
   }
 
   /// Q(s, g, ·) of the online network; `goal_state` is a state index.
-  void qValues(int state, int goal_state, float q[kNumActions]) const;
+  void qValues(int state, int goal_state, float* q) const;  ///< q: mdp().numActions() values
   /// argmax_a Q(s, g, a), ties to the lowest action index.
   Action greedy(int state, int goal_state) const;
   /// Random action with probability ε, else greedy: the one ε-greedy choice of training and transfer.
-  /// `excluded` (optional, kNumActions flags): actions a random draw skips; uniform over all when every one is.
+  /// `excluded` (optional, mdp().numActions() flags): actions a random draw skips; uniform over all when every one is.
   /// `explored` (optional) is set to whether the action was the random one.
   Action epsilonGreedy(int state, int goal_state, double epsilon, Rng& rng, const uint8_t* excluded = nullptr,
                        bool* explored = nullptr) const;
@@ -165,10 +166,11 @@ public:
   {
     return dead_ends_.size();
   }
-  /// kNumActions flags: whether each action from `state` was remembered to lead to U (safe exploration skips them).
+  /// mdp().numActions() flags: whether each action from `state` was remembered to lead to U (safe exploration skips
+  /// them).
   const uint8_t* knownDeadEnds(int state) const
   {
-    return &dead_end_seen_[static_cast<size_t>(kNumActions * state)];
+    return &dead_end_seen_[static_cast<size_t>(mdp_->numActions() * state)];
   }
   /// α of the following updates.
   void setLearningRate(double alpha)
@@ -333,7 +335,7 @@ private:
   uint16_t horizon(int step, int goal_state) const;
   const NavMdp* mdp_;
   DqnAgent* agent_;
-  TreeDistances distances_;
+  ShortestPaths distances_;
   Rng rng_;
   ActionHook hook_;
   std::function<void(const EpisodeRecord&)> on_episode_;

@@ -37,7 +37,7 @@ public:
   {
     return mdp_;
   }
-  const TreeDistances& distances() const
+  const ShortestPaths& distances() const
   {
     return distances_;
   }
@@ -66,7 +66,7 @@ public:
 private:
   std::shared_ptr<const TopoMap> map_;
   NavMdp mdp_;
-  TreeDistances distances_;
+  ShortestPaths distances_;
   Model model_;
   std::string model_path_;
   Policy greedy_;

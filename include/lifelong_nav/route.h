@@ -22,7 +22,8 @@ double pathLength(const std::vector<Point2>& points);
 /// The names of a state path ("U" for the unknown state).
 std::vector<std::string> stateNames(const TopoMap& map, const std::vector<int>& path);
 
-/// The node path from `state` up the parent chain to Home, both ends included: the one route that needs no learning.
+/// The node path from `state` to Home, both ends included: the one route that needs no learning. On a tree map the
+/// parent chain; on a graph map the shortest route by length (Dijkstra, evaluation.h).
 /// Throws ArgumentError for U or an index that is not a state.
 std::vector<int> pathToHome(const TopoMap& map, int state);
 }  // namespace lifelong_nav

@@ -1,6 +1,7 @@
 /// @file topo_map.h
-/// The topological map of docs/map_format.md: a ternary tree of named places rooted at Home, plus the virtual
-/// unknown state U appended as the last state. Loading validates the whole contract and throws MapError.
+/// The topological map of docs/map_format.md: named places rooted at Home joined by corridors, plus the virtual
+/// unknown state U appended as the last state. A tree map (the paper's form) gives every node but Home a parent on a
+/// branch; a graph map (a `links:` list) may have loops. Loading validates the whole contract and throws MapError.
 #pragma once
 
 #include <array>
@@ -47,11 +48,29 @@ struct TopoNode
   Branch branch = Branch::Forward;            ///< branch under the parent (meaningless for Home)
   std::array<int, 3> children{{-1, -1, -1}};  ///< child state per Branch, -1 if none
   std::vector<Point2> via;                    ///< corridor corners from the parent to this node
-  int depth = 0;                              ///< edges from Home
+  int depth = 0;                              ///< edges from Home (fewest, on a graph map)
+};
+
+/// An undirected corridor between two nodes: a tree edge (parent `a`, child `b`) or a link of a graph map.
+struct TopoEdge
+{
+  int a = -1;               ///< state index of one end (the parent, or the link's `from`)
+  int b = -1;               ///< state index of the other end
+  std::vector<Point2> via;  ///< corners from a to b
+  double length = 0.0;      ///< m, the polyline a → via → b
+
+  /// The end that is not `s`.
+  int other(int s) const
+  {
+    return s == a ? b : a;
+  }
 };
 
 /// Most nodes a map may have (docs/map_format.md): keeps every per-map table (tree distances, |S|^2) bounded.
 constexpr size_t kMaxMapNodes = 10000;
+/// Most edges at one node of a graph map (docs/map_format.md): a graph map's actions are a node's edge slots, so this
+/// bounds the network's outputs.
+constexpr int kMaxDegree = 8;
 
 class TopoMapBuilder;
 
@@ -134,8 +153,36 @@ public:
   int depth() const;
   /// Child of s on a branch, or -1. U has no children.
   int child(int s, Branch b) const;
-  /// Parent of s, or -1 for Home and U.
+  /// Parent of s, or -1 for Home and U (and for every node of a graph map: its edges are edges(), not a tree).
   int parent(int s) const;
+
+  /// Whether the map is a graph map (it has a `links:` list; docs/map_format.md): actions are edge slots ordered by
+  /// heading and steps cost their length (docs/mdp.md). A tree map is the paper's form.
+  bool isGraph() const
+  {
+    return graph_;
+  }
+  /// Every edge: a tree map's in node order (the edge to each node from its parent), a graph map's parent edges in
+  /// node order, then its links in file order.
+  const std::vector<TopoEdge>& edges() const
+  {
+    return edges_;
+  }
+  /// Edge ids at s in action order: a tree map's left, right, forward child and the parent (-1 where none); a graph
+  /// map's edges ordered by the heading of their first leg, counter-clockwise from +x (docs/mdp.md). Empty for U.
+  const std::vector<int>& slots(int s) const;
+  /// Actions per state: 4 on a tree map, the largest degree on a graph map (at most kMaxDegree).
+  int numActions() const
+  {
+    return num_actions_;
+  }
+  /// The edge between two nodes, or -1.
+  int edgeBetween(int s, int t) const;
+  /// Independent cycles: edges − nodes + 1 (0 on a tree).
+  int numCycles() const
+  {
+    return static_cast<int>(edges_.size()) - numNodes() + 1;
+  }
 
   /// Hex digest of what a trained model depends on: node names, kinds, tree structure, goal order.
   /// Poses do not enter it, so moving a node does not invalidate a model.
@@ -152,5 +199,9 @@ private:
   std::vector<int> goals_;
   std::vector<int> goal_index_;
   int home_ = -1;
+  bool graph_ = false;
+  std::vector<TopoEdge> edges_;
+  std::vector<std::vector<int>> slots_;  ///< per node, edge ids in action order
+  int num_actions_ = 4;
 };
 }  // namespace lifelong_nav

@@ -97,18 +97,25 @@ TransferVariant transferVariantFromString(const std::string& name);
 BetaDecaySchedule makeBetaSchedule(TransferVariant variant, double beta0, int decay_episodes,
                                    double beta_min = -1.0);
 
-/// Source actions mapped to target actions by name (both maps use A = left, right, forward, backward, so this is
-/// the identity today; the mapping is explicit so that an action set that differs by order still maps right).
+/// Source actions mapped to target actions by name. Between two tree maps both use A = left, right, forward,
+/// backward and the action keeps its name (the identity, made explicit so that an action set that differs by order
+/// still maps right). Where either map is a graph map (docs/mdp.md, edge slots), the action is mapped by the place it
+/// leads to: the target action from the target state to the node of the name the source action reaches, or into U
+/// where the source action ends in U; none when the target state has no such edge.
 class ActionMapping
 {
 public:
+  /// Between two tree maps.
   ActionMapping();
-  Action operator()(Action source_action) const
-  {
-    return map_[static_cast<size_t>(source_action)];
-  }
+  /// Between `source` and `target`; both must outlive the mapping.
+  ActionMapping(const TopoMap& source, const TopoMap& target);
+  /// The target action for `source_action` taken at source state `source_state`, the agent being at target state
+  /// `target_state` (the same place); false when the target has no edge to where the source action leads.
+  bool operator()(int source_state, Action source_action, int target_state, Action* out) const;
 
 private:
+  const TopoMap* source_ = nullptr;
+  const TopoMap* target_ = nullptr;
   std::array<Action, kNumActions> map_;
 };
 
@@ -131,7 +138,8 @@ class EeeStepChooser
 {
 public:
   /// @param source_policy greedy policy of the source agent over *source* state indices
-  EeeStepChooser(StateMatching matching, Policy source_policy, BetaDecaySchedule schedule);
+  EeeStepChooser(StateMatching matching, Policy source_policy, BetaDecaySchedule schedule,
+                 ActionMapping actions = ActionMapping());
 
   /// Set β for episode k (0-based) from the schedule; call before the episode's first step.
   void beginEpisode(int episode);

@@ -193,6 +193,12 @@ void bindMaps(py::module_& m)
       .def_property_readonly("via", [](const TopoNode& n) { return toPairs(n.via); })
       .def_readonly("depth", &TopoNode::depth);
 
+  py::class_<TopoEdge>(m, "TopoEdge", "An undirected edge of a map (topo_map.h): ends a, b as state indices.")
+      .def_readonly("a", &TopoEdge::a)
+      .def_readonly("b", &TopoEdge::b)
+      .def_property_readonly("via", [](const TopoEdge& e) { return toPairs(e.via); }, "corners from a to b")
+      .def_readonly("length", &TopoEdge::length, "m, through the corners");
+
   py::class_<TopoMap, std::shared_ptr<TopoMap>>(m, "TopoMap", "A validated topological map (docs/map_format.md).")
       .def_static(
           "load", [](const py::object& path) { return std::make_shared<TopoMap>(TopoMap::load(pathOf(path))); },
@@ -228,6 +234,12 @@ void bindMaps(py::module_& m)
           "child", [](const TopoMap& map, int s, const std::string& b) { return map.child(s, branchFromString(b)); },
           py::arg("state"), py::arg("branch"))
       .def("parent", &TopoMap::parent, py::arg("state"))
+      .def_property_readonly("is_graph", &TopoMap::isGraph, "a graph map (it has links; docs/map_format.md)")
+      .def_property_readonly("num_actions", &TopoMap::numActions, "4 on a tree map, the largest degree on a graph map")
+      .def_property_readonly("num_cycles", &TopoMap::numCycles, "independent cycles, edges - nodes + 1")
+      .def_property_readonly("edges", &TopoMap::edges, "every edge (tree edges in node order, then links)")
+      .def("slots", &TopoMap::slots, py::arg("state"), "edge ids at a state in action order (-1: no edge)")
+      .def("edge_between", &TopoMap::edgeBetween, py::arg("state"), py::arg("other"), "the edge id, -1 if none")
       .def("fingerprint", &TopoMap::fingerprint)
       .def("__repr__", [](const TopoMap& map) {
         return text("<TopoMap '" + map.name() + "' from " + map.source() + ": " + std::to_string(map.numStates()) +
@@ -270,8 +282,11 @@ void bindEvaluation(py::module_& m)
       .def("__call__", [](const PyPolicy& p, int state, int goal) { return std::string(toString(p.fn(state, goal))); });
 
   py::class_<NavMdp>(m, "NavMdp", "The navigation MDP of docs/mdp.md over a map (which it keeps alive).")
-      .def(py::init<const TopoMap&>(), py::arg("map"), py::keep_alive<1, 2>())
+      .def(py::init([](const TopoMap& map, double gamma) { return new NavMdp(map, Rewards(), gamma); }), py::arg("map"),
+           py::arg("gamma") = kPaperGamma, py::keep_alive<1, 2>())
       .def_property_readonly("num_states", &NavMdp::numStates)
+      .def_property_readonly("num_actions", &NavMdp::numActions)
+      .def_property_readonly("metric", &NavMdp::metric, "steps cost their edge's length (a graph map)")
       .def_property_readonly("num_goals", &NavMdp::numGoals)
       .def_property_readonly("input_size", &NavMdp::inputSize)
       .def_property_readonly("max_steps", &NavMdp::maxSteps)
@@ -281,18 +296,20 @@ void bindEvaluation(py::module_& m)
           [](const NavMdp& mdp, int s, const std::string& a) { return mdp.transition(s, actionFromString(a)); },
           py::arg("state"), py::arg("action"));
 
-  py::class_<TreeDistances>(m, "TreeDistances", "All-pairs BFS distances of a map's tree (U excluded).")
+  py::class_<ShortestPaths>(m, "ShortestPaths",
+                            "All-pairs shortest routes (U excluded): BFS on a tree map, Dijkstra over lengths on a graph.")
       .def(py::init<const TopoMap&>(), py::arg("map"), py::keep_alive<1, 2>())
-      .def("distance", &TreeDistances::distance, py::arg("from_state"), py::arg("to_state"))
+      .def("distance", &ShortestPaths::distance, py::arg("from_state"), py::arg("to_state"), "edges of the route")
+      .def("length", &ShortestPaths::length, py::arg("from_state"), py::arg("to_state"), "m")
       .def(
           "first_action",
-          [](const TreeDistances& d, int from, int to) { return std::string(toString(d.firstAction(from, to))); },
+          [](const ShortestPaths& d, int from, int to) { return std::string(toString(d.firstAction(from, to))); },
           py::arg("from_state"), py::arg("to_state"))
-      .def("path", &TreeDistances::path, py::arg("from_state"), py::arg("to_state"));
+      .def("path", &ShortestPaths::path, py::arg("from_state"), py::arg("to_state"));
 
   m.def(
-      "oracle_policy", [](const TreeDistances& d) { return PyPolicy{oraclePolicy(d)}; }, py::arg("distances"),
-      py::keep_alive<0, 1>(), "The BFS oracle: always the first action of the shortest path.");
+      "oracle_policy", [](const ShortestPaths& d) { return PyPolicy{oraclePolicy(d)}; }, py::arg("distances"),
+      py::keep_alive<0, 1>(), "The oracle: always the first action of the shortest route.");
 
   py::class_<Rollout>(m, "Rollout", "One greedy rollout (docs/mdp.md).")
       .def_readonly("path", &Rollout::path)
@@ -306,7 +323,9 @@ void bindEvaluation(py::module_& m)
       .def_readonly("optimal", &PairResult::optimal)
       .def_readonly("steps", &PairResult::steps)
       .def_property_readonly("end", [](const PairResult& r) { return std::string(toString(r.end)); })
-      .def_readonly("tree_distance", &PairResult::tree_distance)
+      .def_readonly("shortest_steps", &PairResult::shortest_steps)
+      .def_readonly("length", &PairResult::length, "m, of the route taken (graph maps)")
+      .def_readonly("shortest_length", &PairResult::shortest_length, "m, of the shortest route (graph maps)")
       .def_readonly("path", &PairResult::path);
   py::class_<EvaluationResult>(m, "EvaluationResult", "Every (start, goal) test pair of docs/mdp.md.")
       .def_readonly("pairs", &EvaluationResult::pairs)
@@ -324,7 +343,7 @@ void bindEvaluation(py::module_& m)
       py::arg("mdp"), py::arg("start"), py::arg("goal_state"), py::arg("policy"));
   m.def(
       "evaluate",
-      [](const NavMdp& mdp, const TreeDistances& distances, const PyPolicy& policy) {
+      [](const NavMdp& mdp, const ShortestPaths& distances, const PyPolicy& policy) {
         return evaluate(mdp, distances, policy.fn);
       },
       py::arg("mdp"), py::arg("distances"), py::arg("policy"));
@@ -337,6 +356,7 @@ void bindRoutes(py::module_& m)
       py::arg("map"), py::arg("path"), "Metric (x, y) points of a node path through the edges' via corners.");
   m.def(
       "path_length", [](const std::vector<Xy>& points) { return pathLength(toPoints(points)); }, py::arg("points"));
+  m.def("route_length", &routeLength, py::arg("map"), py::arg("path"), "m, of a node path along its edges");
   m.def(
       "state_names", [](const TopoMap& map, const std::vector<int>& path) { return texts(stateNames(map, path)); },
       py::arg("map"), py::arg("path"));

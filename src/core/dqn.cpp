@@ -24,7 +24,7 @@ MlpShape shapeFor(const NavMdp& mdp, const DqnConfig& c)
   MlpShape s;
   s.inputs = c.fixed_goal >= 0 ? mdp.numStates() : mdp.inputSize();
   s.hidden = c.hidden;
-  s.outputs = kNumActions;
+  s.outputs = mdp.numActions();
   return s;
 }
 
@@ -54,6 +54,13 @@ void checkConfig(const NavMdp& mdp, const DqnConfig& c)
     throw ArgumentError("DQN: the value cap (--value-cap) needs every reward but the goal's to be <= 0");
   if (c.bound_shortcuts && !c.return_bound)
     throw ArgumentError("DQN: --bound-shortcuts shortens the return bound's horizons and needs --return-bound 1");
+  if (mdp.metric() && c.gamma != mdp.gamma())
+    throw ArgumentError("DQN: the MDP of graph map '" + mdp.map().name() + "' weighs its steps for gamma " +
+                        std::to_string(mdp.gamma()) + " but the configuration has " + std::to_string(c.gamma) +
+                        " (build NavMdp with the configuration's gamma)");
+  if (mdp.metric() && c.return_bound)
+    throw ArgumentError("DQN: the return bound (--return-bound) counts unit steps and does not hold on graph map '" +
+                        mdp.map().name() + "', whose steps last their edge's length (docs/mdp.md)");
   if (c.return_bound && (!c.markov_rewards || c.replay_distinct))
     throw ArgumentError("DQN: the return bound (--return-bound) needs --markov-rewards 1 and the time-ordered replay "
                         "(--replay-distinct 0): with the revisit penalty in the targets a walk's return is no bound");
@@ -84,14 +91,16 @@ private:
 };
 
 // A transition relabelled for another goal: reward and done follow from s' (eq. 8), the revisit penalty only
-// when the episode paid it and the caller keeps it.
-Transition relabelled(const Transition& t, int goal, const Rewards& R, int unknown, bool revisit)
+// when the episode paid it and the caller keeps it; on a graph map the step's cost is weighted by its length.
+Transition relabelled(const Transition& t, int goal, const NavMdp& mdp, bool revisit)
 {
+  const Rewards& R = mdp.rewards();
+  const int unknown = mdp.map().unknownState();
   Transition h = t;
   h.goal = goal;
   if (t.next == goal)
   {
-    h.reward = static_cast<float>(R.goal);
+    h.reward = static_cast<float>(mdp.goalReward(t.state, static_cast<Action>(t.action)));
     h.done = 1;
   }
   else if (t.next == unknown)
@@ -101,22 +110,17 @@ Transition relabelled(const Transition& t, int goal, const Rewards& R, int unkno
   }
   else
   {
-    h.reward = static_cast<float>(revisit ? R.revisit : R.step);
+    h.reward = static_cast<float>(mdp.stepReward(t.state, static_cast<Action>(t.action), revisit));
     h.done = 0;
   }
   return h;
 }
-
-int argmax4(const float* q)
-{
-  return static_cast<int>(greedyAction(q));
-}
 }  // namespace
 
-Action greedyAction(const float q[kNumActions])
+Action greedyAction(const float* q, int num_actions)
 {
   int best = 0;
-  for (int a = 1; a < kNumActions; ++a)
+  for (int a = 1; a < num_actions; ++a)
     if (q[a] > q[best])
       best = a;
   return static_cast<Action>(best);
@@ -124,18 +128,19 @@ Action greedyAction(const float q[kNumActions])
 
 Action greedyAction(const Mlp& network, int hot0, int hot1)
 {
-  float q[kNumActions];
+  float q[kMaxActions];
   network.predict(hot0, hot1, q);
-  return greedyAction(q);
+  return greedyAction(q, network.shape().outputs);
 }
 
 Policy greedyPolicy(const TopoMap& map, const Mlp& network)
 {
   const int want = map.numStates() + map.numGoals();
-  if (network.shape().inputs != want || network.shape().outputs != kNumActions)
+  if (network.shape().inputs != want || network.shape().outputs != map.numActions())
     throw ModelError("model has " + std::to_string(network.shape().inputs) + " inputs and " +
                      std::to_string(network.shape().outputs) + " outputs; map '" + map.name() + "' (" + map.source() +
-                     ") needs " + std::to_string(want) + " inputs (|S| + |G|) and " + std::to_string(kNumActions));
+                     ") needs " + std::to_string(want) + " inputs (|S| + |G|) and " +
+                     std::to_string(map.numActions()) + " (its actions)");
   auto net = std::make_shared<const Mlp>(network);
   const int num_states = map.numStates();
   std::vector<int> goal_index(static_cast<size_t>(num_states), -1);
@@ -178,8 +183,8 @@ DqnAgent::DqnAgent(const NavMdp& mdp, const DqnConfig& config, const Mlp& networ
   if (config_.target_update_period > 0)
     target_.reset(new Mlp(online_));
   if (config_.replay_distinct)
-    edge_next_.assign(static_cast<size_t>(kNumActions * mdp.numStates()), -1);
-  dead_end_seen_.assign(static_cast<size_t>(kNumActions * mdp.numStates()), 0);
+    edge_next_.assign(static_cast<size_t>(mdp.numActions() * mdp.numStates()), -1);
+  dead_end_seen_.assign(static_cast<size_t>(mdp.numActions() * mdp.numStates()), 0);
   if (config_.return_bound)
   {
     // bound_[1] = R_goal, bound_[n] = R_step + γ bound_[n - 1]: every step of the walk pays the step reward.
@@ -199,7 +204,7 @@ void DqnAgent::remember(const Transition& t)
   ++remembered_;
   if (t.next == mdp_->map().unknownState())
   {
-    const size_t key = static_cast<size_t>(kNumActions * t.state + t.action);
+    const size_t key = static_cast<size_t>(mdp_->numActions() * t.state + t.action);
     if (!dead_end_seen_[key])
     {
       dead_end_seen_[key] = 1;
@@ -211,7 +216,7 @@ void DqnAgent::remember(const Transition& t)
     replay_.add(t);
     return;
   }
-  const size_t key = static_cast<size_t>(kNumActions * t.state + t.action);
+  const size_t key = static_cast<size_t>(mdp_->numActions() * t.state + t.action);
   if (edge_next_[key] < 0)
   {
     edge_next_[key] = t.next;
@@ -238,7 +243,7 @@ void DqnAgent::hotIndices(int state, int goal_state, int& hot0, int& hot1) const
   hot1 = idx.second;
 }
 
-void DqnAgent::qValues(int state, int goal_state, float q[kNumActions]) const
+void DqnAgent::qValues(int state, int goal_state, float* q) const
 {
   int h0, h1;
   hotIndices(state, goal_state, h0, h1);
@@ -262,15 +267,15 @@ Action DqnAgent::epsilonGreedy(int state, int goal_state, double epsilon, Rng& r
     return greedy(state, goal_state);
   if (excluded)
   {
-    Action open[kNumActions];
+    Action open[kMaxActions];
     uint32_t n = 0;
-    for (int a = 0; a < kNumActions; ++a)
+    for (int a = 0; a < mdp_->numActions(); ++a)
       if (!excluded[a])
         open[n++] = static_cast<Action>(a);
     if (n > 0)
       return open[rng.below(n)];
   }
-  return static_cast<Action>(rng.below(kNumActions));
+  return static_cast<Action>(rng.below(static_cast<uint32_t>(mdp_->numActions())));
 }
 
 Policy DqnAgent::policy() const
@@ -288,13 +293,14 @@ double DqnAgent::update(Rng& rng)
 {
   const FlushDenormals ftz;
   const int B = config_.batch_size;
+  const int A = mdp_->numActions();
   const bool single = config_.fixed_goal >= 0;
   batch_.resize(static_cast<size_t>(B));
   // A remembered (s, a) with a goal drawn uniformly from G other than s, rewarded for that goal (eq. 8, no revisit).
   const TopoMap& map = mdp_->map();
   auto fromMemory = [&](uint32_t key, int next, Transition& t) {
-    t.state = static_cast<int32_t>(key / kNumActions);
-    t.action = static_cast<uint8_t>(key % kNumActions);
+    t.state = static_cast<int32_t>(key / static_cast<uint32_t>(A));
+    t.action = static_cast<uint8_t>(key % static_cast<uint32_t>(A));
     t.next = next;
     t.horizon = 0;
     int goal = config_.fixed_goal;
@@ -311,7 +317,7 @@ double DqnAgent::update(Rng& rng)
       else
         goal = goals[rng.below(G)];
     }
-    t = relabelled(t, goal, mdp_->rewards(), map.unknownState(), false);
+    t = relabelled(t, goal, *mdp_, false);
   };
   if (config_.replay_distinct)
   {
@@ -361,7 +367,7 @@ double DqnAgent::update(Rng& rng)
     std::copy(thot1_.begin(), thot1_.end(), hot1_.begin() + B);
     cols += K;
   }
-  q_.resize(static_cast<size_t>(kNumActions * cols));
+  q_.resize(static_cast<size_t>(A * cols));
   online_.forward(hot0_.data(), single ? nullptr : hot1_.data(), cols, q_.data());
 
   // Bootstrap values max_a' Q'(s', a') for the non-terminal samples.
@@ -371,10 +377,11 @@ double DqnAgent::update(Rng& rng)
   if (K > 0)
   {
     const float gamma = static_cast<float>(config_.gamma);
+    const bool metric = mdp_->metric();
     const float ceiling = static_cast<float>(mdp_->rewards().goal);
     if (target_)
     {
-      tq_.resize(static_cast<size_t>(kNumActions * K));
+      tq_.resize(static_cast<size_t>(A * K));
       target_->forward(thot0_.data(), single ? nullptr : thot1_.data(), K, tq_.data());
     }
     for (int k = 0; k < K; ++k)
@@ -382,23 +389,26 @@ double DqnAgent::update(Rng& rng)
       float next;
       if (!target_)
       {
-        const float* q = &q_[static_cast<size_t>(kNumActions * (B + k))];
-        next = q[argmax4(q)];
+        const float* q = &q_[static_cast<size_t>(A * (B + k))];
+        next = q[static_cast<int>(greedyAction(q, A))];
       }
       else if (config_.double_dqn)
       {
-        const int a = argmax4(&q_[static_cast<size_t>(kNumActions * (B + k))]);
-        next = tq_[static_cast<size_t>(kNumActions * k + a)];
+        const int a = static_cast<int>(greedyAction(&q_[static_cast<size_t>(A * (B + k))], A));
+        next = tq_[static_cast<size_t>(A * k + a)];
       }
       else
       {
-        const float* q = &tq_[static_cast<size_t>(kNumActions * k)];
-        next = q[argmax4(q)];
+        const float* q = &tq_[static_cast<size_t>(A * k)];
+        next = q[static_cast<int>(greedyAction(q, A))];
       }
       if (config_.value_cap)
         next = std::min(next, ceiling);
       const size_t b = static_cast<size_t>(boot_[static_cast<size_t>(k)]);
-      y_[b] += gamma * next;
+      // A graph map's step lasts its edge's length: its discount is γ^ρ (NavMdp::discount, docs/mdp.md).
+      const float discount =
+          metric ? static_cast<float>(mdp_->discount(batch_[b].state, static_cast<Action>(batch_[b].action))) : gamma;
+      y_[b] += discount * next;
       if (!bound_.empty())  // return_bound: no lower than the walk's own return to the goal
       {
         const size_t n = std::min<size_t>(batch_[b].horizon, bound_.size() - 1);
@@ -409,14 +419,14 @@ double DqnAgent::update(Rng& rng)
   }
 
   // Eq. 4 averaged over the batch: L = 1/B Σ (Q(s,a) − y)²; dL/dQ(s,a) = 2 (Q − y) / B, zero elsewhere.
-  dq_.assign(static_cast<size_t>(kNumActions * B), 0.f);
+  dq_.assign(static_cast<size_t>(A * B), 0.f);
   double loss = 0.0;
   for (int b = 0; b < B; ++b)
   {
     const int a = batch_[static_cast<size_t>(b)].action;
-    const float err = q_[static_cast<size_t>(kNumActions * b + a)] - y_[static_cast<size_t>(b)];
+    const float err = q_[static_cast<size_t>(A * b + a)] - y_[static_cast<size_t>(b)];
     loss += static_cast<double>(err) * err;
-    dq_[static_cast<size_t>(kNumActions * b + a)] = 2.f * err / static_cast<float>(B);
+    dq_[static_cast<size_t>(A * b + a)] = 2.f * err / static_cast<float>(B);
   }
   online_.backward(dq_.data(), B);
 
@@ -450,7 +460,7 @@ Trainer::Trainer(const NavMdp& mdp, DqnAgent& agent, uint64_t seed)
         single_starts_.push_back(s);
   reached_.assign(mdp.map().goals().size(), 0);
   if (c.break_loops)
-    seen_next_.assign(static_cast<size_t>(mdp.numStates()) * kNumActions, -1);
+    seen_next_.assign(static_cast<size_t>(mdp.numStates()) * static_cast<size_t>(mdp.numActions()), -1);
 }
 
 void Trainer::storeWithHindsight(const Transition& t, bool revisit, int step)
@@ -466,13 +476,11 @@ void Trainer::storeWithHindsight(const Transition& t, bool revisit, int step)
   const DqnConfig& c = agent_->config();
   if (c.her_goals == 0 || c.fixed_goal >= 0 || c.replay_distinct)
     return;
-  const Rewards& R = mdp_->rewards();
-  const int unknown = mdp_->map().unknownState();
   const std::vector<int>& goals = mdp_->map().goals();
   auto relabel = [&](int g) {
     if (g == t.goal || g == t.state)
       return;
-    Transition h = relabelled(t, g, R, unknown, revisit);
+    Transition h = relabelled(t, g, *mdp_, revisit);
     h.horizon = step >= 0 ? horizon(step, g) : 0;
     agent_->remember(h);
   };
@@ -543,16 +551,17 @@ void Trainer::storeEpisodeWithHorizons()
 Action Trainer::breakLoop(const Episode& ep, int goal, Action greedy_action) const
 {
   const int s = ep.state();
-  const int32_t* seen = &seen_next_[static_cast<size_t>(s) * kNumActions];
+  const int A = mdp_->numActions();
+  const int32_t* seen = &seen_next_[static_cast<size_t>(s) * static_cast<size_t>(A)];
   const int unknown = mdp_->map().unknownState();
   // A move is known to close a loop (or to end in U) when this run has made it and it led there.
   auto closesLoop = [&](int a) { return seen[a] >= 0 && (seen[a] == unknown || ep.visited(seen[a])); };
   if (!closesLoop(static_cast<int>(greedy_action)))
     return greedy_action;
-  float q[kNumActions];
+  float q[kMaxActions];
   agent_->qValues(s, goal, q);
   int best = -1;
-  for (int a = 0; a < kNumActions; ++a)  // ties to the lowest index, as greedy()
+  for (int a = 0; a < A; ++a)  // ties to the lowest index, as greedy()
     if (!closesLoop(a) && (best < 0 || q[a] > q[best]))
       best = a;
   return best < 0 ? greedy_action : static_cast<Action>(best);
@@ -581,7 +590,6 @@ EpisodeRecord Trainer::runEpisode()
     agent_->setLearningRate(c.adam.learning_rate / (1.0 + past / c.lr_decay_episodes));
   }
   Episode ep(*mdp_, start, goal);
-  const float revisit_reward = static_cast<float>(mdp_->rewards().revisit);
   const TopoMap& map = mdp_->map();
   // explore_unreached: no move has reached this goal yet, so its greedy walk knows nothing; explore throughout.
   const double epsilon = c.explore_unreached && !reached_[static_cast<size_t>(map.goalIndex(goal))] ? 1.0 : epsilon_;
@@ -610,7 +618,7 @@ EpisodeRecord Trainer::runEpisode()
     const StepResult r = ep.step(a);
     ++env_steps_;
     if (c.break_loops)
-      seen_next_[static_cast<size_t>(s) * kNumActions + static_cast<size_t>(a)] = r.next;
+      seen_next_[static_cast<size_t>(s) * static_cast<size_t>(mdp_->numActions()) + static_cast<size_t>(a)] = r.next;
     const int reached = map.goalIndex(r.next);
     if (reached >= 0 && !reached_[static_cast<size_t>(reached)])
     {
@@ -624,10 +632,10 @@ EpisodeRecord Trainer::runEpisode()
     t.reward = static_cast<float>(r.reward);
     t.action = static_cast<uint8_t>(a);
     t.done = r.terminal ? 1 : 0;  // truncation bootstraps
-    bool revisit = !r.terminal && t.reward == revisit_reward;
+    bool revisit = r.revisit;
     if (revisit && c.markov_rewards)
     {
-      t.reward = static_cast<float>(mdp_->rewards().step);
+      t.reward = static_cast<float>(mdp_->stepReward(s, a, false));
       revisit = false;
     }
     if (c.return_bound)

@@ -1,41 +1,104 @@
 #include "lifelong_nav/evaluation.h"
 
+#include <algorithm>
 #include <deque>
+#include <limits>
+#include <queue>
 
 namespace lifelong_nav
 {
-TreeDistances::TreeDistances(const TopoMap& map) : map_(&map), n_(static_cast<size_t>(map.numNodes()))
+ShortestPaths::ShortestPaths(const TopoMap& map) : map_(&map), n_(static_cast<size_t>(map.numNodes()))
 {
-  dist_.assign(n_ * n_, -1);
-  std::deque<int> queue;
-  for (size_t src = 0; src < n_; ++src)
+  steps_.assign(n_ * n_, -1);
+  if (!map.isGraph())
   {
-    int* row = &dist_[src * n_];
-    row[src] = 0;
-    queue.assign(1, static_cast<int>(src));
-    while (!queue.empty())
+    // A tree has one route between two nodes: BFS from every node gives it.
+    std::deque<int> queue;
+    for (size_t src = 0; src < n_; ++src)
     {
-      const int s = queue.front();
-      queue.pop_front();
-      const TopoNode& node = map.node(s);
-      auto visit = [&](int t) {
-        if (t >= 0 && row[t] < 0)
-        {
-          row[t] = row[s] + 1;
-          queue.push_back(t);
-        }
-      };
-      for (int c : node.children)
-        visit(c);
-      visit(node.parent);
+      int* row = &steps_[src * n_];
+      row[src] = 0;
+      queue.assign(1, static_cast<int>(src));
+      while (!queue.empty())
+      {
+        const int s = queue.front();
+        queue.pop_front();
+        const TopoNode& node = map.node(s);
+        auto visit = [&](int t) {
+          if (t >= 0 && row[t] < 0)
+          {
+            row[t] = row[s] + 1;
+            queue.push_back(t);
+          }
+        };
+        for (int c : node.children)
+          visit(c);
+        visit(node.parent);
+      }
+    }
+    return;
+  }
+  // Dijkstra towards every target t: the tree of shortest routes into t gives every node's first action and its
+  // route's edges. The heap orders by (length, state), and only a strictly shorter route replaces one found.
+  length_.assign(n_ * n_, 0.0);
+  first_.assign(n_ * n_, -1);
+  std::vector<double> dist(n_);
+  std::vector<int> hops(n_), via_slot(n_);
+  std::vector<char> done(n_);
+  using Item = std::pair<double, int>;
+  for (size_t t = 0; t < n_; ++t)
+  {
+    std::fill(dist.begin(), dist.end(), std::numeric_limits<double>::infinity());
+    std::fill(done.begin(), done.end(), 0);
+    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> heap;
+    dist[t] = 0.0;
+    hops[t] = 0;
+    via_slot[t] = -1;
+    heap.push({0.0, static_cast<int>(t)});
+    while (!heap.empty())
+    {
+      const int v = heap.top().second;
+      heap.pop();
+      if (done[static_cast<size_t>(v)])
+        continue;
+      done[static_cast<size_t>(v)] = 1;
+      for (int id : map.slots(v))
+      {
+        const TopoEdge& e = map.edges()[static_cast<size_t>(id)];
+        const int w = e.other(v);
+        const double d = dist[static_cast<size_t>(v)] + e.length;
+        if (done[static_cast<size_t>(w)] || !(d < dist[static_cast<size_t>(w)]))
+          continue;
+        dist[static_cast<size_t>(w)] = d;
+        hops[static_cast<size_t>(w)] = hops[static_cast<size_t>(v)] + 1;
+        // w's first action towards t is its slot of this edge.
+        const std::vector<int>& ws = map.slots(w);
+        via_slot[static_cast<size_t>(w)] = static_cast<int>(std::find(ws.begin(), ws.end(), id) - ws.begin());
+        heap.push({d, w});
+      }
+    }
+    for (size_t v = 0; v < n_; ++v)
+    {
+      steps_[v * n_ + t] = hops[v];
+      length_[v * n_ + t] = dist[v];
+      first_[v * n_ + t] = static_cast<int8_t>(via_slot[v]);
     }
   }
 }
 
-Action TreeDistances::firstAction(int from, int to) const
+double ShortestPaths::length(int from, int to) const
+{
+  if (map_->isGraph())
+    return length_[static_cast<size_t>(from) * n_ + static_cast<size_t>(to)];
+  return routeLength(*map_, path(from, to));
+}
+
+Action ShortestPaths::firstAction(int from, int to) const
 {
   if (from == to)
     throw ArgumentError("firstAction: start and goal are the same node '" + map_->stateName(from) + "'");
+  if (map_->isGraph())
+    return static_cast<Action>(first_[static_cast<size_t>(from) * n_ + static_cast<size_t>(to)]);
   const TopoNode& node = map_->node(from);
   for (int b = 0; b < 3; ++b)
   {
@@ -46,16 +109,30 @@ Action TreeDistances::firstAction(int from, int to) const
   return Action::Backward;
 }
 
-std::vector<int> TreeDistances::path(int from, int to) const
+std::vector<int> ShortestPaths::path(int from, int to) const
 {
   std::vector<int> p{ from };
   while (p.back() != to)
   {
     const int s = p.back();
-    const Action a = firstAction(s, to);
-    p.push_back(a == Action::Backward ? map_->parent(s) : map_->child(s, static_cast<Branch>(a)));
+    const int id = map_->slots(s)[static_cast<size_t>(firstAction(s, to))];
+    p.push_back(map_->edges()[static_cast<size_t>(id)].other(s));
   }
   return p;
+}
+
+double routeLength(const TopoMap& map, const std::vector<int>& path)
+{
+  double len = 0.0;
+  for (size_t i = 1; i < path.size(); ++i)
+  {
+    const int id = map.edgeBetween(path[i - 1], path[i]);
+    if (id < 0)
+      throw ArgumentError("route: no edge between " + map.stateName(path[i - 1]) + " and " + map.stateName(path[i]) +
+                          " in map " + map.source());
+    len += map.edges()[static_cast<size_t>(id)].length;
+  }
+  return len;
 }
 
 const char* toString(RolloutEnd end)
@@ -138,7 +215,29 @@ Rollout rollout(const NavMdp& mdp, int start, int goal_state, const Policy& poli
   return rollout(mdp, start, goal_state, total(policy));
 }
 
-EvaluationResult evaluate(const NavMdp& mdp, const TreeDistances& distances, const PartialPolicy& policy)
+PairResult judgeRollout(const NavMdp& mdp, const ShortestPaths& distances, int start, int goal, Rollout r)
+{
+  PairResult pr;
+  pr.start = start;
+  pr.goal = goal;
+  pr.shortest_steps = distances.distance(start, goal);
+  pr.success = r.success();
+  pr.steps = r.steps;
+  pr.end = r.end;
+  if (mdp.metric())
+  {
+    const size_t real = r.end == RolloutEnd::Unknown ? r.path.size() - 1 : r.path.size();
+    pr.length = routeLength(mdp.map(), std::vector<int>(r.path.begin(), r.path.begin() + static_cast<long>(real)));
+    pr.shortest_length = distances.length(start, goal);
+    pr.optimal = pr.success && pr.length <= pr.shortest_length + kOptimalToleranceM;
+  }
+  else
+    pr.optimal = pr.success && pr.steps == pr.shortest_steps;
+  pr.path = std::move(r.path);
+  return pr;
+}
+
+EvaluationResult evaluate(const NavMdp& mdp, const ShortestPaths& distances, const PartialPolicy& policy)
 {
   EvaluationResult result;
   for (int start : mdp.startStates())
@@ -146,16 +245,7 @@ EvaluationResult evaluate(const NavMdp& mdp, const TreeDistances& distances, con
     {
       if (start == goal)
         continue;
-      Rollout r = rollout(mdp, start, goal, policy);
-      PairResult pr;
-      pr.start = start;
-      pr.goal = goal;
-      pr.tree_distance = distances.distance(start, goal);
-      pr.success = r.success();
-      pr.steps = r.steps;
-      pr.end = r.end;
-      pr.optimal = pr.success && pr.steps == pr.tree_distance;
-      pr.path = std::move(r.path);
+      PairResult pr = judgeRollout(mdp, distances, start, goal, rollout(mdp, start, goal, policy));
       ++result.pairs;
       result.successes += pr.success;
       result.optimal += pr.optimal;
@@ -164,12 +254,12 @@ EvaluationResult evaluate(const NavMdp& mdp, const TreeDistances& distances, con
   return result;
 }
 
-EvaluationResult evaluate(const NavMdp& mdp, const TreeDistances& distances, const Policy& policy)
+EvaluationResult evaluate(const NavMdp& mdp, const ShortestPaths& distances, const Policy& policy)
 {
   return evaluate(mdp, distances, total(policy));
 }
 
-Policy oraclePolicy(const TreeDistances& distances)
+Policy oraclePolicy(const ShortestPaths& distances)
 {
   return [&distances](int state, int goal) { return distances.firstAction(state, goal); };
 }

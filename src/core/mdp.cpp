@@ -1,9 +1,16 @@
 #include "lifelong_nav/mdp.h"
 
+#include <cmath>
+
 namespace lifelong_nav
 {
 const char* toString(Action a)
 {
+  static const char* const kSlots[] = {"slot0", "slot1", "slot2", "slot3", "slot4", "slot5", "slot6", "slot7",
+                                       "slot8", "slot9", "slot10", "slot11", "slot12", "slot13", "slot14", "slot15"};
+  static_assert(sizeof(kSlots) / sizeof(kSlots[0]) >= kMaxActions, "a name for every slot");
+  if (static_cast<int>(a) >= kNumActions && static_cast<int>(a) < kMaxActions)
+    return kSlots[static_cast<int>(a)];
   switch (a)
   {
     case Action::Left:
@@ -20,26 +27,48 @@ const char* toString(Action a)
 
 Action actionFromString(const std::string& name)
 {
-  for (int a = 0; a < kNumActions; ++a)
+  for (int a = 0; a < kMaxActions; ++a)
     if (name == toString(static_cast<Action>(a)))
       return static_cast<Action>(a);
-  throw ArgumentError("unknown action '" + name + "' (left, right, forward or backward)");
+  throw ArgumentError("unknown action '" + name + "' (left, right, forward, backward, or slot4 to slot" +
+                      std::to_string(kMaxActions - 1) + " on a graph map)");
 }
 
-NavMdp::NavMdp(const TopoMap& map, Rewards rewards) : map_(&map), rewards_(rewards)
+NavMdp::NavMdp(const TopoMap& map, Rewards rewards, double gamma)
+  : map_(&map), rewards_(rewards), gamma_(gamma), num_actions_(map.numActions()), metric_(map.isGraph())
 {
+  if (!(gamma > 0.0 && gamma <= 1.0))
+    throw ArgumentError("MDP: gamma must be in (0, 1], got " + std::to_string(gamma));
   const int u = map.unknownState();
-  next_.assign(static_cast<size_t>(map.numStates()), { u, u, u, u });
+  const size_t cells = static_cast<size_t>(map.numStates()) * static_cast<size_t>(num_actions_);
+  next_.assign(cells, u);
+  edge_.assign(cells, -1);
+  duration_.assign(cells, 1.0);
+  discount_.assign(cells, gamma);
+  weight_.assign(cells, 1.0);
+  double mean = 0.0;
+  for (const TopoEdge& e : map.edges())
+    mean += e.length;
+  mean = map.edges().empty() ? 1.0 : mean / static_cast<double>(map.edges().size());
   for (int s = 0; s < map.numNodes(); ++s)
   {
-    auto& row = next_[static_cast<size_t>(s)];
-    for (int b = 0; b < 3; ++b)
+    const std::vector<int>& slots = map.slots(s);
+    for (size_t a = 0; a < slots.size(); ++a)
     {
-      const int c = map.child(s, static_cast<Branch>(b));
-      row[static_cast<size_t>(b)] = c >= 0 ? c : u;
+      const int id = slots[a];
+      if (id < 0)
+        continue;
+      const size_t i = index(s, static_cast<Action>(a));
+      const TopoEdge& e = map.edges()[static_cast<size_t>(id)];
+      next_[i] = e.other(s);
+      edge_[i] = id;
+      if (!metric_)
+        continue;
+      const double rho = e.length / mean;
+      duration_[i] = rho;
+      discount_[i] = std::pow(gamma, rho);
+      weight_[i] = gamma < 1.0 ? (1.0 - discount_[i]) / (1.0 - gamma) : rho;
     }
-    const int p = map.parent(s);
-    row[static_cast<size_t>(Action::Backward)] = p >= 0 ? p : u;
   }
   starts_.push_back(map.home());
   for (int g : map.goals())
@@ -102,13 +131,16 @@ StepResult Episode::step(Action a)
 {
   if (done_)
     throw ArgumentError("step() on an episode that is over");
+  if (static_cast<int>(a) < 0 || static_cast<int>(a) >= mdp_->numActions())
+    throw ArgumentError("action " + std::to_string(static_cast<int>(a)) + " out of range: the map has " +
+                        std::to_string(mdp_->numActions()) + " actions");
   StepResult r;
   r.next = mdp_->transition(state_, a);
   const Rewards& rw = mdp_->rewards();
   ++steps_;
   if (r.next == goal_)
   {
-    r.reward = rw.goal;
+    r.reward = mdp_->goalReward(state_, a);
     r.terminal = true;
   }
   else if (r.next == mdp_->map().unknownState())
@@ -118,11 +150,12 @@ StepResult Episode::step(Action a)
   }
   else if (visited_[static_cast<size_t>(r.next)])
   {
-    r.reward = rw.revisit;
+    r.revisit = true;
+    r.reward = mdp_->stepReward(state_, a, true);
   }
   else
   {
-    r.reward = rw.step;
+    r.reward = mdp_->stepReward(state_, a, false);
   }
   visited_[static_cast<size_t>(r.next)] = 1;
   r.truncated = !r.terminal && steps_ >= mdp_->maxSteps();

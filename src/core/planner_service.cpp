@@ -76,9 +76,10 @@ PlannedRoute planRoute(const RoutePlanner& planner, const RouteRequest& request)
   }
   else if (home)
   {
-    r.node_path = pathToHome(map, start);
+    r.node_path = map.isGraph() ? planner.distances().path(start, map.home()) : pathToHome(map, start);
     r.by_parent_chain = true;
-    r.message = "Home by the parent chain (the one route that needs no learning): " + joined(map, r.node_path);
+    r.message = std::string(map.isGraph() ? "Home by the shortest route" : "Home by the parent chain") +
+                " (the one route that needs no learning): " + joined(map, r.node_path);
   }
   else
   {
@@ -103,10 +104,10 @@ PlannedRoute planRoute(const RoutePlanner& planner, const RouteRequest& request)
   if (request.from_robot && !request.start.empty() && request.robot_state >= 0 &&
       request.robot_state < map.numNodes() && request.robot_state != start)
   {
-    // The robot is elsewhere: it drives to the named start along the tree first, then the route from there.
+    // The robot is elsewhere: it drives to the named start by the shortest route first, then the route from there.
     std::vector<int> lead = planner.distances().path(request.robot_state, start);
     r.message = "from " + map.stateName(request.robot_state) + " to the start " + map.stateName(start) +
-                " along the tree, then " + r.message;
+                " by the shortest route, then " + r.message;
     lead.insert(lead.end(), r.node_path.begin() + 1, r.node_path.end());
     r.node_path = std::move(lead);
   }
@@ -167,7 +168,7 @@ double successOnMap(const RoutePlanner& served, const TopoMap& map)
   if (served.map().fingerprint() == map.fingerprint())
     return served.evaluate().testSuccessRate();
   const StateMatching matching(served.map(), map);
-  return sourceSuccessOnTarget(map, matching, served.policy());
+  return sourceSuccessOnTarget(map, matching, served.policy(), ActionMapping(served.map(), map));
 }
 
 TrainJobResult runTrainJob(const TrainJob& job, const std::shared_ptr<const RoutePlanner>& served,

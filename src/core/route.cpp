@@ -1,5 +1,7 @@
 #include "lifelong_nav/route.h"
 
+#include "lifelong_nav/evaluation.h"
+
 #include <cmath>
 #include <string>
 
@@ -20,13 +22,15 @@ std::vector<Point2> routePoses(const TopoMap& map, const std::vector<int>& path,
     if (i > 0)
     {
       const int prev = path[i - 1];
-      if (map.parent(s) == prev)  // down: parent -> child, the child's via in order
-        out.insert(out.end(), map.node(s).via.begin(), map.node(s).via.end());
-      else if (map.parent(prev) == s)  // up: child -> parent, the child's via reversed
-        out.insert(out.end(), map.node(prev).via.rbegin(), map.node(prev).via.rend());
-      else
+      const int id = map.edgeBetween(prev, s);
+      if (id < 0)
         throw ArgumentError("route: no edge between " + map.stateName(prev) + " and " + map.stateName(s) +
                             " in map " + map.source());
+      const TopoEdge& e = map.edges()[static_cast<size_t>(id)];
+      if (e.a == prev)  // the corners are written from a to b (a tree edge: parent to child)
+        out.insert(out.end(), e.via.begin(), e.via.end());
+      else
+        out.insert(out.end(), e.via.rbegin(), e.via.rend());
     }
     out.push_back({ map.node(s).x, map.node(s).y });
     if (legs)
@@ -58,6 +62,8 @@ std::vector<int> pathToHome(const TopoMap& map, int state)
     throw ArgumentError("route: no way home from " +
                         (state == map.unknownState() ? std::string("U") : "state " + std::to_string(state)) +
                         " in map " + map.source());
+  if (map.isGraph())
+    return ShortestPaths(map).path(state, map.home());
   std::vector<int> path{ state };
   while (path.back() != map.home())
     path.push_back(map.parent(path.back()));

@@ -2,6 +2,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <map>
@@ -58,8 +60,21 @@ std::string stemOf(const std::string& path)
   return dot == std::string::npos ? base : base.substr(0, dot);
 }
 
-const std::set<std::string> kTopKeys = {"name", "frame_id", "world", "description", "nodes"};
+const std::set<std::string> kTopKeys = {"name", "frame_id", "world", "description", "nodes", "links"};
 const std::set<std::string> kNodeKeys = {"name", "kind", "x", "y", "parent", "branch", "via", "description"};
+const std::set<std::string> kLinkKeys = {"from", "to", "via", "description"};
+
+double polylineLength(const Point2& from, const std::vector<Point2>& via, const Point2& to)
+{
+  double len = 0.0;
+  Point2 prev = from;
+  for (const Point2& p : via)
+  {
+    len += std::hypot(p.x - prev.x, p.y - prev.y);
+    prev = p;
+  }
+  return len + std::hypot(to.x - prev.x, to.y - prev.y);
+}
 }  // namespace
 
 /// Reads a map document in the order of docs/map_format.md: the header keys, each node on its own, then the tree
@@ -81,11 +96,23 @@ public:
     if (!root.IsMap())
       file_.fail("a map must be a YAML mapping with a 'nodes' list");
     yaml::checkKeys(root, kTopKeys, file_);
+    map_.graph_ = static_cast<bool>(root["links"]);
     readHeader(root);
     readNodes(root["nodes"]);
     linkParents();
-    checkDestinationsAreLeaves();
-    computeDepths();
+    if (map_.graph_)
+    {
+      readLinks(root["links"]);
+      checkGraphEdges();
+      computeGraphDepths();
+      orderGraphSlots();
+    }
+    else
+    {
+      checkDestinationsAreLeaves();
+      computeDepths();
+      treeEdges();
+    }
     indexGoals();
     return std::move(map_);
   }
@@ -200,11 +227,20 @@ private:
     std::string parent;
     if (yn["parent"])
       parent = yaml::name(yn["parent"], "parent", at);
-    else if (first_orphan_.empty())
+    else if (first_orphan_.empty() && !map_.graph_)
       first_orphan_ = node.name;  // reported after the home check: "no home" is the clearer fault
     if (parent == node.name)
       at.fail("is its own parent");
-    if (yn["branch"])
+    if (map_.graph_)
+    {
+      // A graph map's actions are edge slots ordered by heading (docs/mdp.md): a branch would name nothing.
+      if (yn["branch"])
+        at.fail("'branch' has no meaning in a graph map (a map with 'links'): a node's actions are its edges "
+                "ordered by heading (docs/mdp.md)");
+      if (yn["via"] && parent.empty())
+        at.fail("'via' without a 'parent': the corners belong to the edge from the parent");
+    }
+    else if (yn["branch"])
     {
       const std::string branch = yaml::string(yn["branch"], "'branch'", at, kMaxNameLength, true);
       if (branch == "left")
@@ -246,11 +282,18 @@ private:
     for (int i = 0; i < map_.numNodes(); ++i)
     {
       TopoNode& node = map_.nodes_[i];
-      if (node.kind == NodeKind::Home)
+      if (node.kind == NodeKind::Home || (map_.graph_ && parent_names_[i].empty()))
         continue;
       const auto it = index_.find(parent_names_[i]);
       if (it == index_.end())
         nodeWhere(node.name).fail("unknown parent " + quoted(parent_names_[i]));
+      if (map_.graph_)
+      {
+        // In a graph map a parent is shorthand for one more edge; the node keeps no tree structure.
+        addEdge(it->second, i, std::move(node.via), nodeWhere(node.name), "the parent edge of node " + quoted(node.name));
+        node.via.clear();
+        continue;
+      }
       node.parent = it->second;
       TopoNode& parent = map_.nodes_[node.parent];
       int& slot = parent.children[static_cast<size_t>(node.branch)];
@@ -321,6 +364,200 @@ private:
     nodeWhere(map_.nodes_[i].name).fail("is unreachable from Home: its ancestors form a cycle (" + cycle + ")");
   }
 
+  /// Tree map: the edge to each node from its parent, and each node's slots left, right, forward, parent.
+  void treeEdges()
+  {
+    const int n = map_.numNodes();
+    std::vector<int> edge_to(static_cast<size_t>(n), -1);
+    for (int i = 0; i < n; ++i)
+    {
+      const TopoNode& node = map_.nodes_[i];
+      if (node.parent < 0)
+        continue;
+      const TopoNode& p = map_.nodes_[node.parent];
+      TopoEdge e;
+      e.a = node.parent;
+      e.b = i;
+      e.via = node.via;
+      e.length = polylineLength({p.x, p.y}, node.via, {node.x, node.y});
+      edge_to[i] = static_cast<int>(map_.edges_.size());
+      map_.edges_.push_back(std::move(e));
+    }
+    map_.slots_.assign(static_cast<size_t>(n), std::vector<int>(4, -1));
+    for (int i = 0; i < n; ++i)
+    {
+      const TopoNode& node = map_.nodes_[i];
+      for (size_t b = 0; b < 3; ++b)
+        if (node.children[b] >= 0)
+          map_.slots_[i][b] = edge_to[node.children[b]];
+      map_.slots_[i][3] = edge_to[i];
+    }
+    map_.num_actions_ = 4;
+  }
+
+  yaml::Where linkWhere(size_t k, const YAML::Node& yl) const
+  {
+    std::string label = "#" + std::to_string(k + 1);
+    if (yl.IsMap() && yl["from"] && yl["from"].IsScalar() && yl["to"] && yl["to"].IsScalar())
+      label += " (" + yl["from"].Scalar() + "-" + yl["to"].Scalar() + ")";
+    return file_ / ("link " + printable(label));
+  }
+
+  void readLinks(const YAML::Node& list)
+  {
+    if (!list.IsSequence())
+      file_.fail(std::string("'links' is ") + (list.IsNull() ? "null" : "not a list") +
+                 "; a list of {from, to, via} edges is expected");
+    if (list.size() > kMaxMapNodes * static_cast<size_t>(kMaxDegree) / 2)
+      file_.fail("'links' has " + std::to_string(list.size()) + " links; more than " +
+                 std::to_string(kMaxMapNodes * kMaxDegree / 2) + " cannot fit the degree limit");
+    for (size_t k = 0; k < list.size(); ++k)
+    {
+      const YAML::Node yl = list[k];
+      const yaml::Where at = linkWhere(k, yl);
+      if (!yl.IsMap())
+        at.fail("a link must be a mapping with from, to and optional via");
+      yaml::checkKeys(yl, kLinkKeys, at);
+      int ends[2];
+      const char* keys[2] = {"from", "to"};
+      for (int j = 0; j < 2; ++j)
+      {
+        if (!yl[keys[j]])
+          at.fail(std::string("missing '") + keys[j] + "'");
+        const std::string name = yaml::name(yl[keys[j]], keys[j], at);
+        const auto it = index_.find(name);
+        if (it == index_.end())
+          at.fail(std::string("unknown node ") + quoted(name) + " in '" + keys[j] + "'");
+        ends[j] = it->second;
+      }
+      std::vector<Point2> via;
+      if (yl["via"])
+        via = readVia(yl["via"], at);
+      addEdge(ends[0], ends[1], std::move(via), at, "link #" + std::to_string(k + 1));
+    }
+  }
+
+  void addEdge(int a, int b, std::vector<Point2> via, const yaml::Where& at, const std::string& label)
+  {
+    const TopoNode& na = map_.nodes_[a];
+    const TopoNode& nb = map_.nodes_[b];
+    if (a == b)
+      at.fail("self-loop: an edge from " + quoted(na.name) + " to itself");
+    const auto key = std::make_pair(std::min(a, b), std::max(a, b));
+    const auto dup = edge_index_.find(key);
+    if (dup != edge_index_.end())
+      at.fail("duplicate edge between " + quoted(na.name) + " and " + quoted(nb.name) + " (also " +
+              edge_labels_[static_cast<size_t>(dup->second)] + ")");
+    TopoEdge e;
+    e.a = a;
+    e.b = b;
+    e.via = std::move(via);
+    e.length = polylineLength({na.x, na.y}, e.via, {nb.x, nb.y});
+    if (!std::isfinite(e.length))
+      at.fail("the edge between " + quoted(na.name) + " and " + quoted(nb.name) + " is not a finite polyline");
+    if (e.length <= 0.0)
+      at.fail("the edge between " + quoted(na.name) + " and " + quoted(nb.name) + " has length 0");
+    edge_index_[key] = static_cast<int>(map_.edges_.size());
+    edge_labels_.push_back(label);
+    map_.edges_.push_back(std::move(e));
+  }
+
+  /// Degrees within kMaxDegree (so the network's outputs stay bounded).
+  void checkGraphEdges()
+  {
+    std::vector<int> degree(static_cast<size_t>(map_.numNodes()), 0);
+    for (const TopoEdge& e : map_.edges_)
+    {
+      ++degree[static_cast<size_t>(e.a)];
+      ++degree[static_cast<size_t>(e.b)];
+    }
+    for (int i = 0; i < map_.numNodes(); ++i)
+      if (degree[static_cast<size_t>(i)] > kMaxDegree)
+        nodeWhere(map_.nodes_[i].name)
+            .fail("has " + std::to_string(degree[static_cast<size_t>(i)]) + " edges; a node may have at most " +
+                  std::to_string(kMaxDegree) + " (docs/map_format.md)");
+  }
+
+  /// Fewest edges from Home to every node; a node Home does not reach is named.
+  void computeGraphDepths()
+  {
+    const int n = map_.numNodes();
+    std::vector<std::vector<int>> adj(static_cast<size_t>(n));
+    for (const TopoEdge& e : map_.edges_)
+    {
+      adj[static_cast<size_t>(e.a)].push_back(e.b);
+      adj[static_cast<size_t>(e.b)].push_back(e.a);
+    }
+    std::vector<int> depth(static_cast<size_t>(n), -1);
+    std::vector<int> queue{map_.home_};
+    depth[static_cast<size_t>(map_.home_)] = 0;
+    for (size_t q = 0; q < queue.size(); ++q)
+      for (int t : adj[static_cast<size_t>(queue[q])])
+        if (depth[static_cast<size_t>(t)] < 0)
+        {
+          depth[static_cast<size_t>(t)] = depth[static_cast<size_t>(queue[q])] + 1;
+          queue.push_back(t);
+        }
+    for (int i = 0; i < n; ++i)
+    {
+      if (depth[static_cast<size_t>(i)] < 0)
+        nodeWhere(map_.nodes_[i].name).fail("is unreachable from Home: no chain of edges joins them");
+      map_.nodes_[i].depth = depth[static_cast<size_t>(i)];
+    }
+  }
+
+  /// A graph map's slots: each node's edges by the heading of their first leg, counter-clockwise from +x in
+  /// [0, 2π), ties by the other end's state index (docs/mdp.md).
+  void orderGraphSlots()
+  {
+    const int n = map_.numNodes();
+    map_.slots_.assign(static_cast<size_t>(n), {});
+    for (size_t id = 0; id < map_.edges_.size(); ++id)
+    {
+      map_.slots_[static_cast<size_t>(map_.edges_[id].a)].push_back(static_cast<int>(id));
+      map_.slots_[static_cast<size_t>(map_.edges_[id].b)].push_back(static_cast<int>(id));
+    }
+    int most = 1;
+    for (int s = 0; s < n; ++s)
+    {
+      std::vector<int>& slots = map_.slots_[static_cast<size_t>(s)];
+      std::vector<std::pair<double, int>> keyed;
+      for (int id : slots)
+        keyed.emplace_back(heading(s, map_.edges_[static_cast<size_t>(id)]), id);
+      std::sort(keyed.begin(), keyed.end(), [&](const std::pair<double, int>& l, const std::pair<double, int>& r) {
+        if (l.first != r.first)
+          return l.first < r.first;
+        return map_.edges_[static_cast<size_t>(l.second)].other(s) < map_.edges_[static_cast<size_t>(r.second)].other(s);
+      });
+      for (size_t k = 0; k < keyed.size(); ++k)
+        slots[k] = keyed[k].second;
+      most = std::max(most, static_cast<int>(slots.size()));
+    }
+    map_.num_actions_ = most;
+  }
+
+  /// Heading of the first leg of `e` leaving s: towards the first corner (or the far end) not at s's position.
+  double heading(int s, const TopoEdge& e) const
+  {
+    const TopoNode& from = map_.nodes_[s];
+    std::vector<Point2> pts;
+    if (s == e.a)
+      pts.assign(e.via.begin(), e.via.end());
+    else
+      pts.assign(e.via.rbegin(), e.via.rend());
+    const TopoNode& far = map_.nodes_[e.other(s)];
+    pts.push_back({far.x, far.y});
+    for (const Point2& p : pts)
+      if (p.x != from.x || p.y != from.y)
+      {
+        double a = std::atan2(p.y - from.y, p.x - from.x);
+        if (a < 0.0)
+          a += 2.0 * M_PI;
+        return a >= 2.0 * M_PI ? 0.0 : a;
+      }
+    return 0.0;
+  }
+
   void indexGoals()
   {
     map_.goal_index_.assign(static_cast<size_t>(map_.numStates()), -1);
@@ -339,6 +576,8 @@ private:
   std::map<std::string, int> index_;
   std::vector<std::string> parent_names_;
   std::string first_orphan_;
+  std::map<std::pair<int, int>, int> edge_index_;  ///< (lower, higher state) -> edge id
+  std::vector<std::string> edge_labels_;           ///< where each edge was written, for duplicate messages
 };
 
 TopoMap TopoMap::load(const std::string& path)
@@ -417,13 +656,42 @@ int TopoMap::parent(int s) const
   return nodes_[static_cast<size_t>(s)].parent;
 }
 
+const std::vector<int>& TopoMap::slots(int s) const
+{
+  static const std::vector<int> kNone;
+  if (s < 0 || s >= numNodes())
+    return kNone;
+  return slots_[static_cast<size_t>(s)];
+}
+
+int TopoMap::edgeBetween(int s, int t) const
+{
+  for (int id : slots(s))
+    if (id >= 0 && edges_[static_cast<size_t>(id)].other(s) == t)
+      return id;
+  return -1;
+}
+
 std::string TopoMap::fingerprint() const
 {
-  // FNV-1a over the structure a model depends on, in state order.
+  // FNV-1a over the structure a model depends on, in state order. A graph map's actions are its slots, so their
+  // order (which follows the poses) enters it; a tree map's digest is the one it always had.
   std::ostringstream desc;
-  for (const TopoNode& node : nodes_)
-    desc << node.name << '|' << toString(node.kind) << '|' << (node.parent >= 0 ? nodes_[node.parent].name : "") << '|'
-         << (node.parent >= 0 ? toString(node.branch) : "") << ';';
+  if (graph_)
+  {
+    desc << "graph;";
+    for (size_t s = 0; s < nodes_.size(); ++s)
+    {
+      desc << nodes_[s].name << '|' << toString(nodes_[s].kind);
+      for (int id : slots_[s])
+        desc << '|' << nodes_[static_cast<size_t>(edges_[static_cast<size_t>(id)].other(static_cast<int>(s)))].name;
+      desc << ';';
+    }
+  }
+  else
+    for (const TopoNode& node : nodes_)
+      desc << node.name << '|' << toString(node.kind) << '|' << (node.parent >= 0 ? nodes_[node.parent].name : "")
+           << '|' << (node.parent >= 0 ? toString(node.branch) : "") << ';';
   uint64_t h = 0xcbf29ce484222325ULL;
   for (unsigned char c : desc.str())
   {

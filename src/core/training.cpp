@@ -8,7 +8,7 @@ namespace lifelong_nav
 TrainedModel trainModel(const TopoMap& map, const DqnConfig& config, uint64_t seed, const TrainingCallbacks& callbacks)
 {
   checkTrainingFits(map, config);  // refuse up front what could not be allocated
-  const NavMdp mdp(map);
+  const NavMdp mdp(map, Rewards(), config.gamma);
   DqnAgent agent(mdp, config, seed);
   Trainer trainer(mdp, agent, seed);
   if (callbacks.on_episode)
@@ -21,7 +21,7 @@ TrainedModel trainModel(const TopoMap& map, const DqnConfig& config, uint64_t se
   TrainedModel out{ Model{ ModelInfo(), agent.network() }, TrainingRun(), EvaluationResult() };
   out.result = trainer.run();
   if (config.fixed_goal < 0)
-    out.evaluation = evaluate(mdp, TreeDistances(map), agent.policy());
+    out.evaluation = evaluate(mdp, ShortestPaths(map), agent.policy());
   out.model.network = agent.network();
   out.model.info = trainedModelInfo(map, agent.network(), config, seed, out.result,
                                     config.fixed_goal < 0 ? out.evaluation.testSuccessRate() : -1.0);

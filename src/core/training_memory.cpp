@@ -35,12 +35,12 @@ TrainingMemory estimateTrainingMemory(const TopoMap& map, const DqnConfig& c, in
 {
   TrainingMemory m;
   // The distinct-transition memory (replay_distinct) keeps one slot of the buffer and at most |S| x 4 transitions.
-  const double distinct = static_cast<double>(kNumActions) * map.numStates() * (sizeof(int32_t) + sizeof(uint32_t));
+  const double distinct = static_cast<double>(map.numActions()) * map.numStates() * (sizeof(int32_t) + sizeof(uint32_t));
   m.replay = c.replay_distinct ? distinct : static_cast<double>(c.replay_capacity) * sizeof(Transition);
   MlpShape shape;
   shape.inputs = c.fixed_goal >= 0 ? map.numStates() : map.numStates() + map.numGoals();
   shape.hidden = c.hidden;
-  shape.outputs = kNumActions;
+  shape.outputs = map.numActions();
   const double params = static_cast<double>(MlpLayout(shape).total) * sizeof(float);
   // An Mlp holds weights and gradients; Adam two moments; a target network is a second Mlp; the model file is
   // built in memory once (serializeModel).
@@ -48,8 +48,11 @@ TrainingMemory estimateTrainingMemory(const TopoMap& map, const DqnConfig& c, in
   m.network = params * (2.0 * mlps + 2.0 + 1.0);
   // Six hidden × columns activation buffers; a batch stacks s and s' into 2·B columns.
   m.workspace = 6.0 * c.hidden * 2.0 * c.batch_size * sizeof(float);
-  // The trainer's evaluations and the tool's final one each build a TreeDistances.
-  m.distances = 2.0 * static_cast<double>(map.numNodes()) * map.numNodes() * sizeof(int);
+  // The trainer's evaluations and the tool's final one each build a ShortestPaths.
+  // ShortestPaths, held by the trainer and the final evaluation: hop counts, and on a graph map lengths and first
+  // actions too.
+  const double per_pair = map.isGraph() ? sizeof(int) + sizeof(double) + sizeof(int8_t) : sizeof(int);
+  m.distances = 2.0 * static_cast<double>(map.numNodes()) * map.numNodes() * per_pair;
   // A vector of one record per episode grows to up to twice its size.
   m.episode_log = 2.0 * static_cast<double>(c.episodes) * sizeof(EpisodeRecord);
   return m;
@@ -72,7 +75,7 @@ void checkTrainingFits(const TopoMap& map, const DqnConfig& c, int extra_network
   MlpShape shape;
   shape.inputs = c.fixed_goal >= 0 ? map.numStates() : map.numStates() + map.numGoals();
   shape.hidden = c.hidden;
-  shape.outputs = kNumActions;
+  shape.outputs = map.numActions();
   const double model_bytes = static_cast<double>(MlpLayout(shape).total) * sizeof(float);
   const std::string what = "training map '" + map.name() + "' (" + std::to_string(map.numStates()) + " states, " +
                            std::to_string(map.numGoals()) + " goals) with profile " + c.profile + ", hidden " +

@@ -124,10 +124,52 @@ ActionMapping::ActionMapping()
     map_[static_cast<size_t>(a)] = actionFromString(toString(static_cast<Action>(a)));
 }
 
-EeeStepChooser::EeeStepChooser(StateMatching matching, Policy source_policy, BetaDecaySchedule schedule)
+ActionMapping::ActionMapping(const TopoMap& source, const TopoMap& target) : ActionMapping()
+{
+  if (source.isGraph() || target.isGraph())
+  {
+    source_ = &source;
+    target_ = &target;
+  }
+}
+
+bool ActionMapping::operator()(int source_state, Action source_action, int target_state, Action* out) const
+{
+  if (!source_)
+  {
+    *out = map_[static_cast<size_t>(source_action)];
+    return true;
+  }
+  const std::vector<int>& from = source_->slots(source_state);
+  const size_t a = static_cast<size_t>(source_action);
+  const int id = a < from.size() ? from[a] : -1;
+  const std::vector<int>& to = target_->slots(target_state);
+  if (id < 0)  // into U in the source: the target's first action without an edge, if it has one
+  {
+    for (int k = 0; k < target_->numActions(); ++k)
+      if (static_cast<size_t>(k) >= to.size() || to[static_cast<size_t>(k)] < 0)
+      {
+        *out = static_cast<Action>(k);
+        return true;
+      }
+    return false;
+  }
+  const int there = target_->find(source_->node(source_->edges()[static_cast<size_t>(id)].other(source_state)).name);
+  for (size_t k = 0; k < to.size(); ++k)
+    if (to[k] >= 0 && target_->edges()[static_cast<size_t>(to[k])].other(target_state) == there)
+    {
+      *out = static_cast<Action>(k);
+      return true;
+    }
+  return false;
+}
+
+EeeStepChooser::EeeStepChooser(StateMatching matching, Policy source_policy, BetaDecaySchedule schedule,
+                               ActionMapping actions)
   : matching_(std::move(matching))
   , source_policy_(std::move(source_policy))
   , schedule_(std::move(schedule))
+  , actions_(std::move(actions))
   , beta_(schedule_.value(0))
 {
   if (!source_policy_ && schedule_.initial() > 0.0)
@@ -145,8 +187,7 @@ bool EeeStepChooser::sourceAction(int target_state, int target_goal_state, Actio
   const int g = matching_.sourceGoalState(target_goal_state);
   if (s < 0 || g < 0 || !source_policy_)
     return false;
-  *out = actions_(source_policy_(s, g));
-  return true;
+  return actions_(s, source_policy_(s, g), target_state, out);
 }
 
 bool EeeStepChooser::experience(int target_state, int target_goal_state, Rng& rng, Action* out) const
@@ -160,8 +201,7 @@ bool EeeStepChooser::experience(int target_state, int target_goal_state, Rng& rn
   // β = 1 takes the source action without a draw; otherwise one uniform draw decides.
   if (beta_ < 1.0 && !(rng.uniform() < beta_))
     return false;
-  *out = actions_(source_policy_(s, g));
-  return true;
+  return actions_(s, source_policy_(s, g), target_state, out);
 }
 
 double sourceSuccessOnTarget(const TopoMap& target, const StateMatching& matching, const Policy& source_policy,
@@ -174,9 +214,8 @@ double sourceSuccessOnTarget(const TopoMap& target, const StateMatching& matchin
     const int source_goal = matching.sourceGoalState(goal);
     if (source_state < 0 || source_goal < 0)
       return false;
-    *a = actions(source_policy(source_state, source_goal));
-    return true;
+    return actions(source_state, source_policy(source_state, source_goal), s, a);
   };
-  return evaluate(mdp, TreeDistances(target), mapped).testSuccessRate();
+  return evaluate(mdp, ShortestPaths(target), mapped).testSuccessRate();
 }
 }  // namespace lifelong_nav

@@ -54,6 +54,7 @@ Mlp warmStartNetwork(const TopoMap& source_map, const Mlp& source_network, const
 {
   MlpShape shape = source_network.shape();
   shape.inputs = target_map.numStates() + target_map.numGoals();
+  shape.outputs = target_map.numActions();
   Mlp net(shape);
   net.initialize(rng);
   const MlpLayout& sl = source_network.layout();
@@ -80,8 +81,12 @@ Mlp warmStartNetwork(const TopoMap& source_map, const Mlp& source_network, const
     if (sg >= 0)
       copy_column(source_map.numStates() + source_map.goalIndex(sg), target_map.numStates() + gi);
   }
-  // Everything after W1 (b1, W2, b2, W3, b3) has the same shape in both networks.
-  std::copy(sp.begin() + static_cast<long>(sl.b1), sp.end(), tp.begin() + static_cast<long>(tl.b1));
+  // b1, W2 and b2 have the same shape in both networks. W3 and b3 too between two tree maps, whose actions share
+  // their names; a graph map's outputs are its edge slots (docs/mdp.md), which mean other moves at every node, so
+  // there the output layer starts from its own initialisation.
+  const bool same_actions = !source_map.isGraph() && !target_map.isGraph();
+  std::copy(sp.begin() + static_cast<long>(sl.b1), same_actions ? sp.end() : sp.begin() + static_cast<long>(sl.w3),
+            tp.begin() + static_cast<long>(tl.b1));
   return net;
 }
 
@@ -92,11 +97,12 @@ TransferTrainer::TransferTrainer(const TopoMap& source_map, const Mlp& source_ne
   , config_(std::move(config))
   , seed_(seed)
   , matching_(source_map, target_map, config_.matching)
-  , mdp_(target_map)
+  , mdp_(target_map, Rewards(), target_config.gamma)
 {
   requireSharedStates(matching_, source_map, target_map);
   source_policy_ = greedyPolicy(source_map, source_network);
-  beta0_ = config_.beta0_from_source_success ? sourceSuccessOnTarget(target_map, matching_, source_policy_)
+  beta0_ = config_.beta0_from_source_success ? sourceSuccessOnTarget(target_map, matching_, source_policy_,
+                                                                    ActionMapping(source_map, target_map))
                                              : matching_.beta0();
   if (target_config.episodes <= 0)
     throw ArgumentError("transfer: episodes must be > 0, got " + std::to_string(target_config.episodes));
@@ -121,7 +127,8 @@ TransferTrainer::TransferTrainer(const TopoMap& source_map, const Mlp& source_ne
                     : target_config.epsilon_decay_episodes > 0 ? target_config.epsilon_decay_episodes
                                                                : target_config.episodes;
   chooser_.reset(new EeeStepChooser(matching_, source_policy_,
-                                    makeBetaSchedule(config_.variant, beta0_, decay, config_.beta_min)));
+                                    makeBetaSchedule(config_.variant, beta0_, decay, config_.beta_min),
+                                    ActionMapping(source_map, target_map)));
 }
 
 TransferTrainer::~TransferTrainer() = default;
@@ -129,7 +136,7 @@ TransferTrainer::~TransferTrainer() = default;
 TransferResult TransferTrainer::run()
 {
   TransferResult res;
-  const TreeDistances distances(*target_map_);
+  const ShortestPaths distances(*target_map_);
   auto record_eval = [&](const EvalRecord& e) {
     res.evals.push_back(e);
     if (on_eval_)

@@ -41,12 +41,35 @@ def _legend(ax, topo, loc="upper right"):
 
 
 def _title(topo):
-    return "%s: %d nodes + U = %d states, %d destinations, %d waypoints" % (
-        topo.name, topo.num_nodes, topo.num_states, topo.num_goals, topo.num_waypoints)
+    return "%s: %d nodes + U = %d states, %d destinations, %d waypoints%s" % (
+        topo.name, topo.num_nodes, topo.num_states, topo.num_goals, topo.num_waypoints,
+        ", %d edges, %d cycles" % (topo.num_edges, topo.num_cycles) if topo.is_graph else "")
 
 
-def tree_layout(topo):
-    """x (in leaf slots) and depth of every node; children ordered left, forward, right."""
+def spanning_children(topo):
+    """Children of every node in the drawing's tree: a tree map's own (left, forward, right); on a graph map the
+    breadth-first tree from Home (each node under its first neighbour one level up, in slot order), the other edges
+    being the loops' links."""
+    if not topo.is_graph:
+        return {n.name: [n.children[b] for b in BRANCH_ORDER if b in n.children] for n in topo.nodes}
+    kids = {n.name: [] for n in topo.nodes}
+    core = topo.core
+    edges = core.edges  # one conversion of the core's list
+    for n in topo.nodes:
+        if n is topo.home:
+            continue
+        for e in core.slots(n.index):
+            other = edges[e].a if edges[e].b == n.index else edges[e].b
+            if topo.nodes[other].depth == n.depth - 1:
+                kids[topo.nodes[other].name].append(n.name)
+                break
+    return kids
+
+
+def tree_layout(topo, kids=None):
+    """x (in leaf slots) and depth of every node; children ordered left, forward, right (a graph map: its
+    breadth-first tree, :func:`spanning_children`)."""
+    kids_of = kids if kids is not None else spanning_children(topo)
     pos = {}
     slot = 0
     # Post-order walk without recursion (a maze can be thousands of levels deep).
@@ -54,7 +77,7 @@ def tree_layout(topo):
     while stack:
         name, done = stack.pop()
         n = topo.by_name[name]
-        kids = [n.children[b] for b in BRANCH_ORDER if b in n.children]
+        kids = kids_of[name]
         if not kids:
             pos[name] = (float(slot), n.depth)
             slot += 1
@@ -73,8 +96,10 @@ def render_tree(topo, path, dpi=110):
 
 
 def tree_figure(topo, dpi=110):
-    """The tree drawing of ``topo``: (figure, dpi), the dpi capped for very large trees."""
-    pos, leaves = tree_layout(topo)
+    """The tree drawing of ``topo``: (figure, dpi), the dpi capped for very large trees. A graph map is drawn as its
+    breadth-first tree, with the links that close its loops dashed."""
+    kids = spanning_children(topo)
+    pos, leaves = tree_layout(topo, kids)
     depth = topo.depth
     big = topo.num_nodes > 40
     # Size the canvas so that node labels never overlap: one leaf slot ~0.55 in, one level ~0.7 in.
@@ -90,16 +115,23 @@ def tree_figure(topo, dpi=110):
     font = 8 if not big else 5.5
     huge = topo.num_nodes > 400  # drop the label boxes, which cost most of the drawing time
     segs = []
-    for n in topo.nodes:
-        if n.parent is None:
-            continue
-        (x0, y0), (x1, y1) = pos[n.parent], pos[n.name]
-        segs.append([(x0, -y0), (x1, -y1)])
-        mx, my = x0 + 0.55 * (x1 - x0), -(y0 + 0.55 * (y1 - y0))
-        box = None if huge else dict(boxstyle="round,pad=0.12", fc="white", ec="none", alpha=0.85)
-        ax.text(mx, my, BRANCH_LETTER[n.branch], fontsize=font, ha="center", va="center", color="#333333",
-                zorder=3, bbox=box)
+    tree_edges = set()
+    for parent, children in kids.items():
+        for child in children:
+            (x0, y0), (x1, y1) = pos[parent], pos[child]
+            segs.append([(x0, -y0), (x1, -y1)])
+            tree_edges.add(frozenset((parent, child)))
+            if topo.is_graph:
+                continue
+            mx, my = x0 + 0.55 * (x1 - x0), -(y0 + 0.55 * (y1 - y0))
+            box = None if huge else dict(boxstyle="round,pad=0.12", fc="white", ec="none", alpha=0.85)
+            ax.text(mx, my, BRANCH_LETTER[topo.by_name[child].branch], fontsize=font, ha="center", va="center",
+                    color="#333333", zorder=3, bbox=box)
     ax.add_collection(LineCollection(segs, colors="#777777", linewidths=1.0, zorder=1))
+    loops = [[(pos[a][0], -pos[a][1]), (pos[b][0], -pos[b][1])] for a, b in topo.edges()
+             if frozenset((a, b)) not in tree_edges]
+    if loops:
+        ax.add_collection(LineCollection(loops, colors="#e37400", linewidths=1.0, linestyles="dashed", zorder=1))
     for kind in ("home", "waypoint", "destination"):
         ns = [n for n in topo.nodes if n.kind == kind]
         ax.scatter([pos[n.name][0] for n in ns], [-pos[n.name][1] for n in ns], s=(2 * radius_pt) ** 2,
@@ -110,7 +142,8 @@ def tree_figure(topo, dpi=110):
     ax.set_xlim(-0.8, leaves - 0.2)
     ax.set_ylim(-depth - 0.6, 0.6)
     ax.axis("off")
-    ax.set_title(_title(topo) + ", depth %d" % depth, fontsize=10)
+    ax.set_title(_title(topo) + ", depth %d" % depth + (", %d loops (dashed)" % topo.num_cycles if loops else ""),
+                 fontsize=10)
     _legend(ax, topo)
     fig.tight_layout()
     return fig, dpi
@@ -164,7 +197,7 @@ def floor_plan_figure(topo, world, labels=True, rooms=None):
         ax.annotate("", xy=(rx + L * math.cos(ryaw), ry + L * math.sin(ryaw)), xytext=(rx, ry),
                     arrowprops=dict(arrowstyle="-|>", color="#0b8043", lw=1.5), zorder=7)
     big = topo.num_nodes > 40
-    ax.add_collection(LineCollection([topo.edge_polyline(c) for _, c in topo.edges()], colors="#1a73e8",
+    ax.add_collection(LineCollection(topo.edge_polylines(), colors="#1a73e8",
                                      linewidths=1.2 if not big else 0.9, alpha=0.8, zorder=2))
     ms = 70 if not big else 28
     for kind in ("waypoint", "destination", "home"):
@@ -191,8 +224,9 @@ def floor_plan_figure(topo, world, labels=True, rooms=None):
 
 
 def _node_bounds(topo):
-    xs = [n.x for n in topo.nodes] + [p[0] for n in topo.nodes for p in n.via]
-    ys = [n.y for n in topo.nodes] + [p[1] for n in topo.nodes for p in n.via]
+    pts = [p for line in topo.edge_polylines() for p in line] + [n.pose for n in topo.nodes]
+    xs = [p[0] for p in pts]
+    ys = [p[1] for p in pts]
     return min(xs), min(ys), max(xs), max(ys)
 
 

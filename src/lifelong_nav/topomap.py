@@ -43,8 +43,8 @@ class Node(object):
 
 
 class TopoMap(object):
-    """A validated topological tree by names, over the core's map (``core``). Use :func:`load_map` or
-    :func:`from_yaml`."""
+    """A validated topological map by names, over the core's map (``core``): a tree, or a graph map with loops
+    (docs/map_format.md, "Graph maps"). Use :func:`load_map` or :func:`from_yaml`."""
 
     def __init__(self, core):
         self.core = core
@@ -70,6 +70,9 @@ class TopoMap(object):
     num_goals = property(lambda self: self.core.num_goals, doc="|G|: destinations")
     num_waypoints = property(lambda self: self.core.num_waypoints)
     depth = property(lambda self: self.core.depth, doc="largest depth of any node (edges from Home)")
+    is_graph = property(lambda self: self.core.is_graph, doc="a graph map (it has links), else a tree map")
+    num_edges = property(lambda self: len(self.core.edges), doc="undirected edges")
+    num_cycles = property(lambda self: self.core.num_cycles, doc="independent cycles, edges - nodes + 1")
 
     def state_names(self):
         """Names of all states in state order, U last."""
@@ -83,9 +86,11 @@ class TopoMap(object):
             "goals": self.num_goals,
             "waypoints": self.num_waypoints,
             "depth": self.depth,
+            "edges": self.num_edges,
+            "cycles": self.num_cycles,
         }
 
-    # -- tree queries (the core's TreeDistances and routePoses) ------------------------------------------------
+    # -- route queries (the core's ShortestPaths and routePoses) ------------------------------------------------
     def state(self, name):
         """State index of a node name; KeyError naming the map when there is none."""
         s = self.core.find(name)
@@ -95,11 +100,12 @@ class TopoMap(object):
 
     def _tree(self):
         if self._distances is None:
-            self._distances = _core.TreeDistances(self.core)
+            self._distances = _core.ShortestPaths(self.core)
         return self._distances
 
     def distances(self, start):
-        """Tree distance (edges) from node ``start`` to every node, as a dict name -> int."""
+        """Edges of the shortest route (BFS on a tree, Dijkstra by length on a graph map) from node ``start`` to
+        every node, as a dict name -> int."""
         s, tree = self.state(start), self._tree()
         return {n.name: tree.distance(s, n.index) for n in self.nodes}
 
@@ -107,8 +113,12 @@ class TopoMap(object):
         return self._tree().distance(self.state(a), self.state(b))
 
     def path(self, a, b):
-        """Node names on the unique tree path from ``a`` to ``b`` (both included)."""
+        """Node names on the shortest route from ``a`` to ``b`` (both included; the only one on a tree)."""
         return _core.state_names(self.core, self._tree().path(self.state(a), self.state(b)))
+
+    def length(self, a, b):
+        """Length of the shortest route from ``a`` to ``b``, metres."""
+        return self._tree().length(self.state(a), self.state(b))
 
     def edge_polyline(self, child):
         """Metric polyline parent -> via points -> child for the edge into ``child``."""
@@ -116,8 +126,13 @@ class TopoMap(object):
         return _core.route_poses(self.core, [self.state(n.parent), n.index])
 
     def edges(self):
-        """(parent, child) name pairs in file order of the child."""
-        return [(n.parent, n.name) for n in self.nodes if n.parent is not None]
+        """Every edge as a name pair: a tree map's (parent, child) in file order of the child; a graph map's parent
+        edges, then its links in file order, as (from, to)."""
+        return [(self.nodes[e.a].name, self.nodes[e.b].name) for e in self.core.edges]
+
+    def edge_polylines(self):
+        """The metric polyline of every edge, in the order of :meth:`edges`: from -> via points -> to."""
+        return [_core.route_poses(self.core, [e.a, e.b]) for e in self.core.edges]
 
 
 def from_yaml(text, source="<yaml>"):
@@ -142,10 +157,12 @@ def _fmt(v):
     return "0.0" if s == "-0.0" else s
 
 
-def dump_map(name, nodes, world=None, frame_id="map", header=None, comments=None):
+def dump_map(name, nodes, world=None, frame_id="map", header=None, comments=None, links=None):
     """YAML text of a map. ``nodes`` are :class:`Node` objects in state order; one flow line per node.
 
-    ``comments`` optionally maps node names to a trailing ``# ...`` comment (e.g. the room).
+    ``comments`` optionally maps node names to a trailing ``# ...`` comment (e.g. the room). ``links`` (a list of
+    (from, to, via) with via a list of (x, y), possibly empty) makes it a graph map (docs/map_format.md, "Graph
+    maps"): its nodes then carry no branch.
     """
     comments = comments or {}
     lines = []
@@ -159,13 +176,20 @@ def dump_map(name, nodes, world=None, frame_id="map", header=None, comments=None
     for n in nodes:
         fields = ["name: %s" % n.name, "kind: %s" % n.kind, "x: %s" % _fmt(n.x), "y: %s" % _fmt(n.y)]
         if n.parent is not None:
-            fields += ["parent: %s" % n.parent, "branch: %s" % n.branch]
+            fields += ["parent: %s" % n.parent] + ([] if links is not None else ["branch: %s" % n.branch])
         if n.via:
             fields.append("via: [%s]" % ", ".join("[%s, %s]" % (_fmt(a), _fmt(b)) for a, b in n.via))
         line = "  - {%s}" % ", ".join(fields)
         if n.name in comments:
             line += "  # " + comments[n.name]
         lines.append(line)
+    if links is not None:
+        lines.append("links:" if links else "links: []")
+        for a, b, via in links:
+            fields = ["from: %s" % a, "to: %s" % b]
+            if via:
+                fields.append("via: [%s]" % ", ".join("[%s, %s]" % (_fmt(x), _fmt(y)) for x, y in via))
+            lines.append("  - {%s}" % ", ".join(fields))
     return "\n".join(lines) + "\n"
 
 

@@ -769,21 +769,22 @@ void DqnPlannerRos::publishMarkers()
     nodes.colors.push_back(n.kind == NodeKind::Home          ? color(1.0f, 0.85f, 0.0f)
                            : n.kind == NodeKind::Destination ? color(0.85f, 0.1f, 0.1f)
                                                              : color(0.2f, 0.4f, 1.0f));
-    if (n.parent >= 0)
-    {
-      const std::vector<Point2> seg = routePoses(map, { n.parent, i });
-      for (size_t k = 1; k < seg.size(); ++k)
-      {
-        edges.points.push_back(point(seg[k - 1].x, seg[k - 1].y, 0.02));
-        edges.points.push_back(point(seg[k].x, seg[k].y, 0.02));
-      }
-    }
     visualization_msgs::Marker label = base("names", i, visualization_msgs::Marker::TEXT_VIEW_FACING);
     label.pose.position = point(n.x + 0.3 * s, n.y + 0.25 * s, 0.35 * s);
     label.scale.z = 0.32 * s;
     label.color = color(0.05f, 0.05f, 0.05f);
     label.text = n.name;
     array.markers.push_back(label);
+  }
+  // Every edge, tree edges and a graph map's links alike, so the loops show.
+  for (const TopoEdge& e : map.edges())
+  {
+    const std::vector<Point2> seg = routePoses(map, { e.a, e.b });
+    for (size_t k = 1; k < seg.size(); ++k)
+    {
+      edges.points.push_back(point(seg[k - 1].x, seg[k - 1].y, 0.02));
+      edges.points.push_back(point(seg[k].x, seg[k].y, 0.02));
+    }
   }
   array.markers.push_back(nodes);
   array.markers.push_back(edges);

@@ -130,7 +130,7 @@ std::string failuresJson(const TopoMap& map, const EvaluationResult& ev)
         .add("goal", map.stateName(r.goal))
         .add("success", r.success)
         .add("steps", r.steps)
-        .add("tree_distance", r.tree_distance)
+        .add("shortest_steps", r.shortest_steps)
         .add("path", path);
     s += (first ? "" : ",") + o.str();
     first = false;

@@ -1,4 +1,4 @@
-// plan_route — the route a trained model (or the BFS oracle) takes from one node to another, as node names and as
+// plan_route — the route a trained model (or the oracle: BFS on trees, Dijkstra on graph maps) takes from one node to another, as node names and as
 // metric poses through the corridors' `via` corners, ready for the path follower (docs/mdp.md, docs/cli.md).
 #include <chrono>
 #include <iostream>
@@ -20,13 +20,14 @@ void usage(std::ostream& os)
 {
   os << "usage: plan_route --map FILE (--model MODEL | --oracle) --start NODE --goal NODE\n"
         "       plan_route --map FILE (--model MODEL | --oracle) --all-pairs\n"
-        "Greedy rollout (at most |S| steps, stopped at U or on a loop) of a trained model, or of the BFS oracle with\n"
-        "--oracle, from --start to --goal (a destination). The last stdout line is one JSON object: success,\n"
-        "optimal, steps, tree_distance, end (goal, unknown, loop, step_limit), node_path (names, U when the policy\n"
-        "leaves the map), poses ([[x, y], ...] in the map frame: the nodes' poses with the `via` corners of every\n"
-        "edge between them, in travel order), length_m.\n"
+        "Greedy rollout (at most |S| steps, stopped at U or on a loop) of a trained model, or of the oracle with\n"
+        "--oracle (BFS on a tree map, Dijkstra over edge lengths on a graph map), from --start to --goal (a\n"
+        "destination). The last stdout line is one JSON object: success, optimal, steps, shortest_steps, end (goal,\n"
+        "unknown, loop, step_limit), node_path (names, U when the policy leaves the map), shortest_path (the\n"
+        "oracle's), poses ([[x, y], ...] in the map frame: the nodes' poses with the `via` corners of every edge\n"
+        "between them, in travel order), length_m (of the poses) and shortest_m (of the shortest route).\n"
         "--all-pairs instead evaluates every (start, goal) pair like `evaluate` (test_success_rate,\n"
-        "optimal_path_rate, pairs, ...), which with --oracle checks the map's BFS oracle.\n"
+        "optimal_path_rate, pairs, ...), which with --oracle checks the map's oracle.\n"
         "Exit 0 when the route reaches the goal (or, with --all-pairs, when every pair does), 1 when it does\n"
         "not, 2 on bad arguments, an unknown node, a bad map or a model trained for another map.\n";
 }
@@ -49,7 +50,7 @@ std::string posesJson(const std::vector<Point2>& pts)
 }
 
 /// One route; adds its fields to `json` and returns the exit status.
-int routeReport(const cli::Args& args, const NavMdp& mdp, const TreeDistances& dist, const Policy& policy,
+int routeReport(const cli::Args& args, const NavMdp& mdp, const ShortestPaths& dist, const Policy& policy,
                 JsonObject& json)
 {
   const TopoMap& map = mdp.map();
@@ -62,17 +63,19 @@ int routeReport(const cli::Args& args, const NavMdp& mdp, const TreeDistances& d
     throw cli::UsageError("--start and --goal are the same node '" + map.stateName(start) + "'");
   const Rollout r = rollout(mdp, start, goal, policy);
   const std::vector<Point2> poses = routePoses(map, r.path);
+  const PairResult judged = judgeRollout(mdp, dist, start, goal, r);
   json.add("success", r.success())
-      .add("optimal", r.success() && r.steps == dist.distance(start, goal))
+      .add("optimal", judged.optimal)
       .add("steps", r.steps)
-      .add("tree_distance", dist.distance(start, goal))
+      .add("shortest_steps", dist.distance(start, goal))
       .add("end", toString(r.end))
       .add("start", map.stateName(start))
       .add("goal", map.stateName(goal))
       .add("node_path", stateNames(map, r.path))
-      .add("bfs_path", stateNames(map, dist.path(start, goal)))
+      .add("shortest_path", stateNames(map, dist.path(start, goal)))
       .raw("poses", posesJson(poses))
-      .add("length_m", pathLength(poses));
+      .add("length_m", pathLength(poses))
+      .add("shortest_m", dist.length(start, goal));
   std::cerr << "plan_route: " << map.stateName(start) << " -> " << map.stateName(goal) << ":";
   for (const std::string& n : stateNames(map, r.path))
     std::cerr << " " << n;
@@ -81,7 +84,7 @@ int routeReport(const cli::Args& args, const NavMdp& mdp, const TreeDistances& d
 }
 
 /// Every pair; adds its fields to `json` and returns the exit status.
-int allPairsReport(const NavMdp& mdp, const TreeDistances& dist, const Policy& policy, const std::string& who,
+int allPairsReport(const NavMdp& mdp, const ShortestPaths& dist, const Policy& policy, const std::string& who,
                    JsonObject& json)
 {
   const EvaluationResult ev = evaluate(mdp, dist, policy);
@@ -115,14 +118,14 @@ int main(int argc, char** argv)
       throw cli::UsageError("--all-pairs takes no --start or --goal");
     const auto map = std::make_shared<const TopoMap>(TopoMap::load(map_path));
     const NavMdp mdp(*map);
-    const TreeDistances dist(*map);
+    const ShortestPaths dist(*map);
     std::shared_ptr<const RoutePlanner> planner;
     if (!oracle)
       planner = RoutePlanner::load(map, args.required("model"));
     const Policy policy = oracle ? oraclePolicy(dist) : planner->policy();
 
     JsonObject json;
-    const int status = all_pairs ? allPairsReport(mdp, dist, policy, oracle ? "BFS oracle" : args.str("model"), json)
+    const int status = all_pairs ? allPairsReport(mdp, dist, policy, oracle ? "oracle" : args.str("model"), json)
                                  : routeReport(args, mdp, dist, policy, json);
     json.add("map", map->name())
         .add("map_file", args.str("map"))

@@ -17,8 +17,18 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
     if (map.numNodes() < 2 || map.numGoals() < 1 || map.home() < 0 || map.fingerprint().size() != 16)
       __builtin_trap();
     for (int s = 0; s < map.numNodes(); ++s)
-      if (!lifelong_nav::isValidName(map.node(s).name) || (s != map.home() && map.parent(s) < 0))
+    {
+      if (!lifelong_nav::isValidName(map.node(s).name))
         __builtin_trap();
+      // A tree map: every node but Home has a parent. A graph map: every node has an edge, at most kMaxDegree.
+      if (!map.isGraph() && s != map.home() && map.parent(s) < 0)
+        __builtin_trap();
+      const size_t degree = map.slots(s).size();
+      if (map.isGraph() && (degree < 1 || degree > static_cast<size_t>(lifelong_nav::kMaxDegree)))
+        __builtin_trap();
+    }
+    if (static_cast<int>(map.edges().size()) != map.numNodes() - 1 + map.numCycles())
+      __builtin_trap();
   }
   catch (const lifelong_nav::MapError& e)
   {

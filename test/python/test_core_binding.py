@@ -61,13 +61,13 @@ def test_every_core_error_is_its_own_value_error_with_the_core_message(tmp_path)
 @pytest.mark.parametrize("name", SHIPPED)
 def test_the_oracle_solves_every_shipped_map_on_its_shortest_paths(name):
     m = _core.TopoMap.load(os.path.join(MAPS, name + ".yaml"))
-    mdp, tree = _core.NavMdp(m), _core.TreeDistances(m)
+    mdp, tree = _core.NavMdp(m), _core.ShortestPaths(m)
     oracle = _core.oracle_policy(tree)
     res = _core.evaluate(mdp, tree, oracle)
     g = m.num_goals
     assert res.pairs == (g + 1) * g - g and res.test_success_rate == res.optimal_path_rate == 1.0
     for r in res.results[:50]:
-        assert r.path == tree.path(r.start, r.goal) and r.end == "goal" and r.steps == r.tree_distance
+        assert r.path == tree.path(r.start, r.goal) and r.end == "goal" and r.steps == r.shortest_steps
 
 
 def test_a_python_policy_runs_in_the_core_rollout():

@@ -23,7 +23,9 @@ COUNTS = {
     "house_obstacle": (18, 19, 8, 9),
     "hospital": (52, 53, 28, 23),
     "maze": (107, 108, 18, 88),
+    "house_loop": (18, 19, 8, 9),
 }
+TREES = sorted(n for n in COUNTS if n != "house_loop")
 ROBOT_DIAMETER = 0.21
 MIN_CLEARANCE = 0.3  # m from an edge to any wall: >= 0.6 m clear width, ~0.2 m margin each side of the robot
 
@@ -39,7 +41,8 @@ def test_shipped_map_has_the_spec_counts(name):
     assert (m.num_nodes, m.num_states, m.num_goals, m.num_waypoints) == COUNTS[name]
     assert m.home.name == "Home" and m.state_names()[-1] == "U"
     n_input = m.num_states + m.num_goals
-    assert n_input == {"house": 23, "house_obstacle": 27, "hospital": 81, "maze": 126}[name]
+    assert n_input == {"house": 23, "house_obstacle": 27, "hospital": 81, "maze": 126, "house_loop": 27}[name]
+    assert (m.num_edges, m.num_cycles) == ((18, 1) if name == "house_loop" else (m.num_nodes - 1, 0))
 
 
 @pytest.mark.parametrize("name", sorted(COUNTS))
@@ -48,8 +51,8 @@ def test_every_edge_is_a_drivable_corridor(name):
     m, w = _load(name)
     assert w.walls, "world without walls"
     worst = []
-    for p, c in m.edges():
-        d, box = polyline_clearance(m.edge_polyline(c), w.walls + w.obstacles)
+    for (p, c), line in zip(m.edges(), m.edge_polylines()):
+        d, box = polyline_clearance(line, w.walls + w.obstacles)
         if d < MIN_CLEARANCE:
             worst.append((p, c, round(d, 3), box))
     assert worst == []
@@ -64,8 +67,22 @@ def test_nodes_stand_in_free_space_and_spawn_is_home_facing_its_child(name):
     x, y, yaw = w.robot
     assert (round(x, 3), round(y, 3)) == (round(m.home.x, 3), round(m.home.y, 3))
     import math
-    nxt = m.edge_polyline(m.home.children["forward"])[1]
+    first = m.edges()[[a for a, _ in m.edges()].index("Home")] if m.is_graph else None
+    nxt = m.edge_polylines()[m.edges().index(first)][1] if m.is_graph else \
+        m.edge_polyline(m.home.children["forward"])[1]
     assert abs(math.atan2(nxt[1] - y, nxt[0] - x) - yaw) < 1e-3
+
+
+def test_house_loop_is_the_house_with_the_boot_room_loop():
+    """The short side of the loop is the hall X1 - X4, the long side the boot room; the house's names are kept."""
+    loop, house = load_map(os.path.join(MAPS, "house_loop.yaml")), load_map(os.path.join(MAPS, "house.yaml"))
+    assert loop.is_graph and not house.is_graph
+    assert set(n.name for n in house.nodes) <= set(n.name for n in loop.nodes)
+    assert loop.path("X1", "X4") == ["X1", "X4"]
+    assert abs(loop.length("X1", "X4") - 2.1) < 1e-9
+    assert abs(loop.length("X2", "X4") - (2.1 + 2.6)) < 1e-9  # round by X3, not back through X1 and the hall
+    assert loop.world.endswith("house_loop_world.yaml")
+    assert open(loop.world).read().split("\n", 1)[1] == open(house.world).read().split("\n", 1)[1]
 
 
 @pytest.mark.parametrize("name", sorted(COUNTS))
@@ -81,7 +98,7 @@ def test_world_file_has_exactly_the_spec_keys(name):
     assert os.path.dirname(m.world) == MAPS  # world named relative to the map file
 
 
-@pytest.mark.parametrize("name", sorted(COUNTS))
+@pytest.mark.parametrize("name", TREES)
 def test_branch_labels_match_the_geometry(name):
     m, _ = _load(name)
     assert branch_mismatches(m) == []
@@ -174,8 +191,8 @@ def test_shipped_building_files_are_reproducible(tmp_path):
                           timeout=120)
     assert proc.returncode == 0, proc.stderr
     summary = json.loads(proc.stdout.strip().splitlines()[-1])
-    assert [s["nodes"] for s in summary["maps"]] == [14, 18, 52]
-    for name in ("house", "house_obstacle", "hospital"):
+    assert [s["nodes"] for s in summary["maps"]] == [14, 18, 18, 52]
+    for name in ("house", "house_obstacle", "house_loop", "hospital"):
         for suffix in (".yaml", "_world.yaml"):
             assert (tmp_path / (name + suffix)).read_text() == open(os.path.join(MAPS, name + suffix)).read()
 

@@ -44,7 +44,7 @@ def test_oracle_home_to_d5_on_house_is_the_bfs_route(tool, house):
     r = result(tool, "--map", house, "--oracle", "--start", "Home", "--goal", "D5")
     assert r["node_path"] == topo.path("Home", "D5") == ["Home", "V1", "V2", "V3", "D5"]
     assert r["success"] is True and r["optimal"] is True
-    assert r["steps"] == r["tree_distance"] == 4
+    assert r["steps"] == r["shortest_steps"] == 4
     assert r["poses"][0] == list(topo.by_name["Home"].pose)
     assert r["poses"][-1] == list(topo.by_name["D5"].pose)
     assert r["poses"] == expected_poses(topo, r["node_path"])

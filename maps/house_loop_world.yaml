@@ -1,0 +1,56 @@
+# World of house_loop.yaml (docs/world_format.md): walls are 0.1 m boxes around the rooms and corridors.
+frame_id: map
+robot: {x: 0.0, y: 0.0, yaw: 0.0}
+walls:
+  - {x: 8.5, y: -8.05, length: 9.2, thickness: 0.1, yaw: 0.0}
+  - {x: 3.95, y: -5.85, length: 4.3, thickness: 0.1, yaw: 1.5708}
+  - {x: 7.25, y: -7.15, length: 1.7, thickness: 0.1, yaw: 1.5708}
+  - {x: 8.75, y: -7.85, length: 0.3, thickness: 0.1, yaw: 1.5708}
+  - {x: 13.05, y: -6.15, length: 3.7, thickness: 0.1, yaw: 1.5708}
+  - {x: 8.75, y: -6.5, length: 0.4, thickness: 0.1, yaw: 1.5708}
+  - {x: 8.0, y: -6.25, length: 1.6, thickness: 0.1, yaw: 0.0}
+  - {x: 7.25, y: -6.05, length: 0.3, thickness: 0.1, yaw: 1.5708}
+  - {x: 8.75, y: -6.05, length: 0.3, thickness: 0.1, yaw: 1.5708}
+  - {x: 7.25, y: -4.1, length: 1.6, thickness: 0.1, yaw: 1.5708}
+  - {x: 8.75, y: -4.6, length: 0.6, thickness: 0.1, yaw: 1.5708}
+  - {x: 10.9, y: -4.25, length: 4.4, thickness: 0.1, yaw: 0.0}
+  - {x: 8.75, y: -4.0, length: 0.4, thickness: 0.1, yaw: 1.5708}
+  - {x: 13.05, y: -3.35, length: 1.7, thickness: 0.1, yaw: 1.5708}
+  - {x: 1.2, y: -3.65, length: 5.6, thickness: 0.1, yaw: 0.0}
+  - {x: -1.55, y: -2.25, length: 2.7, thickness: 0.1, yaw: 1.5708}
+  - {x: 3.95, y: -3.45, length: 0.3, thickness: 0.1, yaw: 1.5708}
+  - {x: 5.6, y: -3.25, length: 3.4, thickness: 0.1, yaw: 0.0}
+  - {x: 3.95, y: -2.05, length: 2.3, thickness: 0.1, yaw: 1.5708}
+  - {x: 7.2, y: -2.0, length: 2.4, thickness: 0.2, yaw: 1.5708}
+  - {x: 8.75, y: -2.65, length: 0.3, thickness: 0.1, yaw: 1.5708}
+  - {x: 10.9, y: -2.45, length: 4.4, thickness: 0.1, yaw: 0.0}
+  - {x: 8.75, y: -2.25, length: 0.3, thickness: 0.1, yaw: 1.5708}
+  - {x: 11.05, y: -1.65, length: 1.5, thickness: 0.1, yaw: 1.5708}
+  - {x: 13.05, y: -0.8, length: 3.2, thickness: 0.1, yaw: 1.5708}
+  - {x: 5.55, y: -1.95, length: 1.1, thickness: 0.1, yaw: 0.0}
+  - {x: 5.05, y: -1.4, length: 1.0, thickness: 0.1, yaw: 1.5708}
+  - {x: 6.05, y: -1.4, length: 1.0, thickness: 0.1, yaw: 1.5708}
+  - {x: 8.75, y: -1.1, length: 0.4, thickness: 0.1, yaw: 1.5708}
+  - {x: 0.45, y: -0.85, length: 4.1, thickness: 0.1, yaw: 0.0}
+  - {x: 3.75, y: -0.85, length: 0.5, thickness: 0.1, yaw: 0.0}
+  - {x: 5.55, y: -0.85, length: 1.1, thickness: 0.1, yaw: 0.0}
+  - {x: 9.9, y: -0.85, length: 2.4, thickness: 0.1, yaw: 0.0}
+  - {x: -1.55, y: 0.0, length: 1.6, thickness: 0.1, yaw: 1.5708}
+  - {x: 11.05, y: -0.65, length: 0.3, thickness: 0.1, yaw: 1.5708}
+  - {x: 11.05, y: 0.65, length: 0.3, thickness: 0.1, yaw: 1.5708}
+  - {x: 0.45, y: 0.85, length: 4.1, thickness: 0.1, yaw: 0.0}
+  - {x: 5.4, y: 0.85, length: 3.8, thickness: 0.1, yaw: 0.0}
+  - {x: 10.9, y: 0.85, length: 4.4, thickness: 0.1, yaw: 0.0}
+  - {x: -1.55, y: 3.45, length: 5.1, thickness: 0.1, yaw: 1.5708}
+  - {x: 4.45, y: 3.45, length: 5.1, thickness: 0.1, yaw: 1.5708}
+  - {x: 7.25, y: 1.95, length: 2.1, thickness: 0.1, yaw: 1.5708}
+  - {x: 8.75, y: 1.95, length: 2.1, thickness: 0.1, yaw: 1.5708}
+  - {x: 13.05, y: 3.45, length: 5.1, thickness: 0.1, yaw: 1.5708}
+  - {x: 7.25, y: 4.3, length: 0.6, thickness: 0.1, yaw: 1.5708}
+  - {x: 8.75, y: 4.3, length: 0.6, thickness: 0.1, yaw: 1.5708}
+  - {x: 8.0, y: 4.65, length: 1.6, thickness: 0.1, yaw: 0.0}
+  - {x: 7.25, y: 5.35, length: 1.3, thickness: 0.1, yaw: 1.5708}
+  - {x: 8.75, y: 4.8, length: 0.2, thickness: 0.1, yaw: 1.5708}
+  - {x: 8.75, y: 5.9, length: 0.2, thickness: 0.1, yaw: 1.5708}
+  - {x: 5.75, y: 6.05, length: 14.7, thickness: 0.1, yaw: 0.0}
+obstacles: []
