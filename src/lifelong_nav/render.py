@@ -43,7 +43,8 @@ def _legend(ax, topo, loc="upper right"):
 def _title(topo):
     return "%s: %d nodes + U = %d states, %d destinations, %d waypoints%s" % (
         topo.name, topo.num_nodes, topo.num_states, topo.num_goals, topo.num_waypoints,
-        ", %d edges, %d cycles" % (topo.num_edges, topo.num_cycles) if topo.is_graph else "")
+        "\n%d edges, %d cycle%s" % (topo.num_edges, topo.num_cycles, "" if topo.num_cycles == 1 else "s")
+        if topo.is_graph else "")
 
 
 def spanning_children(topo):
@@ -142,7 +143,7 @@ def tree_figure(topo, dpi=110):
     ax.set_xlim(-0.8, leaves - 0.2)
     ax.set_ylim(-depth - 0.6, 0.6)
     ax.axis("off")
-    ax.set_title(_title(topo) + ", depth %d" % depth + (", %d loops (dashed)" % topo.num_cycles if loops else ""),
+    ax.set_title(_title(topo) + ", depth %d" % depth + ("; dashed: the links that close them" if loops else ""),
                  fontsize=10)
     _legend(ax, topo)
     fig.tight_layout()
