@@ -11,7 +11,7 @@ add_compile_options(-Wall -Wextra)
 find_package(catkin REQUIRED COMPONENTS
   roscpp rospy actionlib actionlib_msgs message_generation
   geometry_msgs nav_msgs sensor_msgs std_msgs std_srvs visualization_msgs rosgraph_msgs
-  tf2 tf2_ros roslib)
+  tf2 tf2_ros roslib diagnostic_updater)
 find_package(Eigen3 REQUIRED)
 find_package(Bullet REQUIRED)
 find_package(yaml-cpp REQUIRED)
@@ -27,7 +27,7 @@ catkin_package(
   INCLUDE_DIRS include
   LIBRARIES lifelong_nav_core lifelong_nav_dqn lifelong_nav_transfer lifelong_nav_sim
   CATKIN_DEPENDS roscpp rospy actionlib actionlib_msgs geometry_msgs nav_msgs sensor_msgs std_msgs
-                 std_srvs visualization_msgs rosgraph_msgs tf2 tf2_ros roslib message_runtime
+                 std_srvs visualization_msgs rosgraph_msgs tf2 tf2_ros roslib diagnostic_updater message_runtime
   DEPENDS EIGEN3 BULLET)
 
 if(CATKIN_ENABLE_TESTING)

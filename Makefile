@@ -12,7 +12,7 @@ JOBS ?= 2
 PY := /usr/bin/python3
 
 APT_PACKAGES := build-essential cmake catkin ros-base-dev libroscpp-dev python3-rospy libactionlib-dev \
-  libactionlib-msgs-dev libtf2-ros-dev libtf2-dev libroslib-dev ros-robot-state-publisher python3-rostest rosbash python3-catkin-pkg \
+  libactionlib-msgs-dev libtf2-ros-dev libtf2-dev libroslib-dev libdiagnostic-updater-dev python3-diagnostic-msgs ros-robot-state-publisher python3-rostest rosbash python3-catkin-pkg \
   libnav-msgs-dev libgeometry-msgs-dev libsensor-msgs-dev libstd-msgs-dev libstd-srvs-dev \
   libvisualization-msgs-dev libros-rosgraph-msgs-dev python3-actionlib python3-tf2-ros \
   python3-nav-msgs python3-geometry-msgs python3-sensor-msgs python3-std-msgs python3-std-srvs \

@@ -30,6 +30,7 @@
   <depend>tf2</depend>
   <depend>tf2_ros</depend>
   <depend>roslib</depend>
+  <depend>diagnostic_updater</depend>
   <exec_depend>message_runtime</exec_depend>
   <exec_depend>robot_state_publisher</exec_depend>
   <exec_depend>rviz</exec_depend>
@@ -39,6 +40,7 @@
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>
   <test_depend>tf2_msgs</test_depend>
+  <test_depend>diagnostic_msgs</test_depend>
   <test_depend>rosgraph</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>clang</test_depend>

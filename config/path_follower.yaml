@@ -1,10 +1,14 @@
 # path_follower_node defaults (private parameters, read once at start).
 global_frame: map                # frame assumed for a path with an empty frame_id
 base_frame: base_footprint       # robot frame looked up in tf2
+odom_frame: odom                 # scans are kept here and carried forward by odometry, so a localisation jump of
+                                 # map -> odom does not move them (empty: the path's frame)
 control_rate: 20.0               # Hz (ROS time, i.e. sim time under /use_sim_time)
 transform_tolerance: 0.5         # s, older robot transforms are not trusted (0 = any age)
-max_linear_speed: 0.22           # m/s (TurtleBot3 Burger limit)
-max_angular_speed: 2.0           # rad/s (robot limit 2.84)
+# Limits (TurtleBot3 Burger; a Waffle / Waffle Pi: docs/real_robot.md). Checked together at start: values the
+# follower cannot hold (a stop distance shorter than footprint + braking + one control period) are a FATAL.
+max_linear_speed: 0.22           # m/s (Burger limit 0.22, Waffle 0.26)
+max_angular_speed: 2.0           # rad/s (Burger limit 2.84, Waffle 1.82)
 max_linear_acceleration: 1.0     # m/s^2
 max_angular_acceleration: 3.0    # rad/s^2
 waypoint_tolerance: 0.10         # m, an intermediate pose counts as passed within this
@@ -17,9 +21,15 @@ blocked_timeout: 10.0            # s without progress -> stop and report BLOCKED
 progress_epsilon: 0.05           # m, the distance remaining must shrink by this to count as progress
 max_control_gap: 1.0             # s; a longer gap between control steps (the clock jumped: a restarted simulator
                                  # continues the old one's clock) counts only this long towards blocked_timeout
-obstacle_stop_distance: 0.27     # m from the scanner (~0.13 m from the Burger's front): no forward motion while the scan
-                                 # sees something closer within obstacle_cone of the heading (0 = off); then BLOCKED.
-                                 # Between scans the last one is carried forward by odometry (docs/ros_api.md)
+footprint_radius: 0.105          # m, circumscribed radius of the base (Burger 0.105, Waffle 0.22)
+obstacle_stop_distance: 0.24     # m from the base's origin (0.135 m beyond the Burger's footprint): no forward motion
+                                 # while the scan sees something closer within obstacle_cone of the heading (0 = off,
+                                 # and the lidar is not read); then BLOCKED. Between scans the last one is carried
+                                 # forward by odometry (docs/ros_api.md). The scan is placed by tf (base_scan).
 obstacle_cone: 0.6               # rad, half-angle of that cone
+scan_timeout: 0.5                # s (ROS time); with no scan this recent the robot is held still and ~status says why
+path_timeout: 0.0                # s; >0: a path is dropped (robot stopped) when no message (the same path again is a
+                                 # heartbeat) came on ~path for this long. 0: off; the path's publisher is then watched
+                                 # through its subscription to ~status, which drops when its process dies
 command_when_idle: false         # publish a zero cmd_vel every cycle while idle (set with a lockstep simulator, so that
                                  # sim time waits for this loop even between paths; leave off on a shared robot)

@@ -17,6 +17,7 @@ map_resolution: 0.05             # m per cell of the latched `map` occupancy gri
 odom_frame: odom
 base_frame: base_footprint
 scan_frame: base_scan
+lidar_yaw: 0.0                   # rad, the scanner turned on the base (a whole number of beams); tf's base_scan agrees
 # TurtleBot3 Burger
 wheel_radius: 0.033              # m
 wheel_separation: 0.160          # m

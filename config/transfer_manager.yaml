@@ -1,5 +1,6 @@
 # transfer_manager defaults (private parameters, read once at start; docs/ros_api.md).
-# maps_dir, map_dir, history_dir are set by stack.launch.
+# maps_dir, map_dir, history_dir are set by stack.launch / robot.launch; alone they default to the package's maps/
+# and $ROS_HOME/lifelong_nav/{maps,history} (the planner's default state folder).
 planner: /dqn_planner            # namespace of the planner whose train action runs the transfer
 # The transfer the manager runs at every change, on the fast DQN the planner serves: beta-decay with the source's
 # weights as the start (warm start). Over five successive hospital changes (docs/transfer.md, "Lifelong") it kept

@@ -10,3 +10,7 @@ uint32 target_index       # index of the pose being driven to
 uint32 num_poses
 float64 distance_remaining  # m along the path
 string message
+string stop_reason         # why the robot is held still (FOLLOWING, BLOCKED) or was stopped (IDLE); empty while it drives:
+                          # "no scan for 0.62 s on /scan", "obstacle 0.21 m ahead", "waiting for tf: ...",
+                          # "the path's publisher /dqn_planner is gone (...)" (docs/ros_api.md, path_follower_node)
+float64 scan_age          # s since the newest usable scan's stamp (since start before the first); NaN: no safety stop

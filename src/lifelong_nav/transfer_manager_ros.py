@@ -27,9 +27,14 @@ class TransferManager(object):
         from lifelong_nav.srv import UpdateMap
         from std_msgs.msg import String
         self.rospy = rospy
-        self.maps_dir = rospy.get_param("~maps_dir")
-        self.map_dir = os.path.expanduser(rospy.get_param("~map_dir"))
-        self.history_dir = os.path.expanduser(rospy.get_param("~history_dir"))
+        # Alone (no launch file setting them) it uses the package's maps and the planner's default state folder.
+        state_dir = os.path.join(os.environ.get("ROS_HOME", os.path.expanduser("~/.ros")), "lifelong_nav")
+        self.maps_dir = rospy.get_param("~maps_dir", "")
+        if not self.maps_dir:
+            import rospkg
+            self.maps_dir = os.path.join(rospkg.RosPack().get_path("lifelong_nav"), "maps")
+        self.map_dir = os.path.expanduser(rospy.get_param("~map_dir", os.path.join(state_dir, "maps")))
+        self.history_dir = os.path.expanduser(rospy.get_param("~history_dir", os.path.join(state_dir, "history")))
         self.planner = rospy.get_param("~planner", "/dqn_planner")
         self.profile = rospy.get_param("~profile", "fast")
         self.variant = rospy.get_param("~variant", "beta-decay")

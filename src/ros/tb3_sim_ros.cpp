@@ -150,8 +150,26 @@ bool Tb3SimRos::init()
       !readParam(pnh_, "scan_noise_stddev", config.lidar.noise_stddev, kNode) ||
       !readParam(pnh_, "scan_range_min", config.lidar.range_min, kNode) ||
       !readParam(pnh_, "scan_range_max", config.lidar.range_max, kNode) ||
-      !readParam(pnh_, "scan_beams", config.lidar.beams, kNode) || !readParam(pnh_, "seed", seed, kNode))
+      !readParam(pnh_, "scan_beams", config.lidar.beams, kNode) || !readParam(pnh_, "seed", seed, kNode) ||
+      !readParam(pnh_, "lidar_yaw", lidar_yaw_, kNode))
     return false;
+  // A scanner mounted turned on the base: the world casts its beams from the base's heading, the published scan
+  // starts lidar_yaw further round, and base_scan is turned by as much in tf. Only whole beams keep the two exact.
+  if (config.lidar.beams > 0)
+  {
+    const double step = 2.0 * M_PI / config.lidar.beams;
+    const double beams = std::isfinite(lidar_yaw_) ? lidar_yaw_ / step : 0.5;
+    lidar_shift_ = static_cast<int>(std::llround(beams));
+    if (!std::isfinite(lidar_yaw_) || std::fabs(beams - lidar_shift_) > 1e-6 || std::fabs(lidar_yaw_) > 2.0 * M_PI)
+    {
+      ROS_FATAL("tb3_sim_node: ~lidar_yaw %g rad must be a whole number of beams (%g rad each) within one turn",
+                lidar_yaw_, step);
+      return false;
+    }
+    if (lidar_shift_ != 0 && !publish_body_frames_)
+      ROS_WARN("tb3_sim_node: ~lidar_yaw %g rad with ~publish_body_frames false: the URDF's base_scan joint must be "
+               "turned by as much", lidar_yaw_);
+  }
   if (seed < 0)
   {
     ROS_FATAL("tb3_sim_node: ~seed must be >= 0, got %d", seed);
@@ -213,7 +231,7 @@ void Tb3SimRos::publishStatic()
   std::vector<geometry_msgs::TransformStamped> transforms;
   if (publish_body_frames_)  // else robot_state_publisher publishes them from the URDF
   {
-    transforms.push_back(makeTransform(base_frame_, scan_frame_, lidar.x, lidar.y, lidar.z, 0.0, simNow()));
+    transforms.push_back(makeTransform(base_frame_, scan_frame_, lidar.x, lidar.y, lidar.z, lidar_yaw_, simNow()));
     // TurtleBot3's base_link sits 10 mm above base_footprint.
     transforms.push_back(makeTransform(base_frame_, "base_link", 0.0, 0.0, 0.010, 0.0, simNow()));
   }
@@ -270,7 +288,15 @@ void Tb3SimRos::publishScan(const ros::Time& now)
   scan.scan_time = static_cast<float>(1.0 / scan_rate_);
   scan.range_min = static_cast<float>(lidar.range_min);
   scan.range_max = static_cast<float>(lidar.range_max);
-  scan.ranges = ranges_;
+  if (lidar_shift_ == 0)
+    scan.ranges = ranges_;
+  else
+  {
+    const int n = static_cast<int>(ranges_.size());
+    scan.ranges.resize(ranges_.size());
+    for (int i = 0; i < n; ++i)
+      scan.ranges[static_cast<size_t>(i)] = ranges_[static_cast<size_t>(((i + lidar_shift_) % n + n) % n)];
+  }
   scan_pub_.publish(scan);
 }
 

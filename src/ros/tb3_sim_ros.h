@@ -97,6 +97,8 @@ private:
   uint32_t published_contacts_ = 0;
   bool contacts_published_ = false;
   std::vector<float> ranges_;
+  double lidar_yaw_ = 0.0;  ///< rad, base_scan turned about z on the base (~lidar_yaw, a whole number of beams)
+  int lidar_shift_ = 0;     ///< that turn in beams: published beam i is the forward-facing scanner's beam i + shift
   double wheel_left_ = 0.0, wheel_right_ = 0.0;  ///< rad, integrated wheel angles for joint_states
 };
 }  // namespace lifelong_nav

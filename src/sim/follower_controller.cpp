@@ -18,24 +18,148 @@ double wrapAngle(double a)
   return a - M_PI;
 }
 
-double nearestAhead(const std::vector<float>& ranges, double angle_min, double angle_increment, double cone)
+Pose2D compose(const Pose2D& parent, const Pose2D& child)
+{
+  const double c = std::cos(parent.yaw), sn = std::sin(parent.yaw);
+  return {parent.x + c * child.x - sn * child.y, parent.y + sn * child.x + c * child.y, wrapAngle(parent.yaw + child.yaw)};
+}
+
+Point2D toParent(const Pose2D& frame, const Point2D& p)
+{
+  const double c = std::cos(frame.yaw), sn = std::sin(frame.yaw);
+  return {frame.x + c * p.x - sn * p.y, frame.y + sn * p.x + c * p.y};
+}
+
+Point2D toChild(const Pose2D& frame, const Point2D& p)
+{
+  const double c = std::cos(frame.yaw), sn = std::sin(frame.yaw);
+  const double dx = p.x - frame.x, dy = p.y - frame.y;
+  return {c * dx + sn * dy, -sn * dx + c * dy};
+}
+
+RangeReading readRange(float r, double range_min, double range_max)
+{
+  if (std::isnan(r))
+    return RangeReading::NoReturn;
+  if (r == -std::numeric_limits<float>::infinity())
+    return RangeReading::TooClose;
+  // Compared as floats, the type sensor_msgs/LaserScan carries them in: a reading of exactly range_min is a return.
+  if (r == std::numeric_limits<float>::infinity() || r < static_cast<float>(range_min) ||
+      r > static_cast<float>(range_max))
+    return RangeReading::NoReturn;
+  return RangeReading::Return;
+}
+
+std::vector<Point2D> scanPoints(const LaserScanReadings& scan, const Pose2D& scanner)
+{
+  if (!std::isfinite(scan.angle_min) || !std::isfinite(scan.angle_increment) || !std::isfinite(scan.range_min) ||
+      !std::isfinite(scan.range_max))
+    throw ArgumentError("laser scan with a non-finite angle_min, angle_increment, range_min or range_max");
+  if (!std::isfinite(scanner.x) || !std::isfinite(scanner.y) || !std::isfinite(scanner.yaw))
+    throw ArgumentError("laser scan placed at a non-finite pose");
+  std::vector<Point2D> points;
+  points.reserve(scan.ranges.size());
+  for (size_t i = 0; i < scan.ranges.size(); ++i)
+  {
+    const float r = scan.ranges[i];
+    switch (readRange(r, scan.range_min, scan.range_max))
+    {
+      case RangeReading::NoReturn:
+        break;
+      case RangeReading::TooClose:
+        points.push_back({scanner.x, scanner.y});
+        break;
+      case RangeReading::Return:
+      {
+        const double a = scan.angle_min + static_cast<double>(i) * scan.angle_increment;
+        points.push_back(toParent(scanner, {r * std::cos(a), r * std::sin(a)}));
+        break;
+      }
+    }
+  }
+  return points;
+}
+
+double nearestAhead(const std::vector<Point2D>& points, const Pose2D& robot, double cone)
 {
   double nearest = std::numeric_limits<double>::infinity();
-  for (size_t i = 0; i < ranges.size(); ++i)
+  for (const Point2D& p : points)
   {
-    const float r = ranges[i];
-    if (std::isnan(r) || r == std::numeric_limits<float>::infinity())
-      continue;
-    if (std::fabs(wrapAngle(angle_min + static_cast<double>(i) * angle_increment)) <= cone)
-      nearest = std::min(nearest, r < 0.0f ? 0.0 : static_cast<double>(r));
+    const Point2D q = toChild(robot, p);
+    const double d = std::hypot(q.x, q.y);
+    // A point at the robot's origin has no bearing: it is ahead whatever the heading.
+    if (d < nearest && (d == 0.0 || std::fabs(std::atan2(q.y, q.x)) <= cone))
+      nearest = d;
   }
   return nearest;
 }
 
-double rangeFrom(double range, const Pose2D& at_scan, const Pose2D& now)
+ScanGuard::ScanGuard(double timeout, double cone, double start) : timeout_(timeout), cone_(cone), start_(start)
 {
-  const double travel = (now.x - at_scan.x) * std::cos(at_scan.yaw) + (now.y - at_scan.y) * std::sin(at_scan.yaw);
-  return range - travel;
+  if (!std::isfinite(timeout) || timeout <= 0.0)
+    throw ArgumentError("scan_timeout must be finite and > 0, got " + std::to_string(timeout));
+  if (!std::isfinite(cone) || cone <= 0.0 || cone > M_PI)
+    throw ArgumentError("obstacle_cone must be in (0, pi], got " + std::to_string(cone));
+}
+
+bool ScanGuard::setScan(std::vector<Point2D> points, double stamp)
+{
+  if (has_scan_ && stamp < stamp_)
+    return false;
+  points_ = std::move(points);
+  stamp_ = stamp;
+  has_scan_ = true;
+  return true;
+}
+
+double ScanGuard::age(double now) const
+{
+  return std::max(0.0, now - (has_scan_ ? stamp_ : start_));
+}
+
+bool ScanGuard::fresh(double now) const
+{
+  return has_scan_ && age(now) <= timeout_;
+}
+
+double ScanGuard::ahead(const Pose2D& robot, double now) const
+{
+  if (!fresh(now))
+    return std::numeric_limits<double>::quiet_NaN();
+  return nearestAhead(points_, robot, cone_);
+}
+
+double SafetyLimits::leastStopDistance(const FollowerParams& p) const
+{
+  return footprint_radius + p.max_linear_speed * p.max_linear_speed / (2.0 * p.max_linear_acceleration) +
+         p.max_linear_speed / control_rate;
+}
+
+void SafetyLimits::validate(const FollowerParams& p) const
+{
+  p.validate();
+  auto fail = [](const std::string& what) { throw ArgumentError("follower parameter " + what); };
+  if (!std::isfinite(control_rate) || control_rate <= 0.0)
+    fail("'control_rate' must be finite and > 0, got " + std::to_string(control_rate));
+  if (!std::isfinite(footprint_radius) || footprint_radius <= 0.0)
+    fail("'footprint_radius' must be finite and > 0, got " + std::to_string(footprint_radius));
+  if (!std::isfinite(obstacle_stop_distance) || obstacle_stop_distance < 0.0)
+    fail("'obstacle_stop_distance' must be finite and >= 0 (0: no safety stop), got " +
+         std::to_string(obstacle_stop_distance));
+  if (!std::isfinite(scan_timeout) || scan_timeout <= 0.0)
+    fail("'scan_timeout' must be finite and > 0, got " + std::to_string(scan_timeout));
+  if (!std::isfinite(obstacle_cone) || obstacle_cone <= 0.0 || obstacle_cone > M_PI)
+    fail("'obstacle_cone' must be in (0, pi], got " + std::to_string(obstacle_cone));
+  if (p.heading_gain / control_rate >= 1.0)
+    fail("'heading_gain' " + std::to_string(p.heading_gain) + " /s at 'control_rate' " + std::to_string(control_rate) +
+         " Hz turns past the heading every step: heading_gain / control_rate must be < 1");
+  const double least = leastStopDistance(p);
+  if (obstacle_stop_distance > 0.0 && obstacle_stop_distance < least)
+    fail("'obstacle_stop_distance' " + std::to_string(obstacle_stop_distance) + " m cannot be held: at " +
+         std::to_string(p.max_linear_speed) + " m/s and " + std::to_string(p.max_linear_acceleration) +
+         " m/s^2, with one control period of travel at " + std::to_string(control_rate) + " Hz, a base of radius " +
+         std::to_string(footprint_radius) + " m needs at least " + std::to_string(least) +
+         " m (lower max_linear_speed or raise the distance or the acceleration)");
 }
 
 void FollowerParams::validate() const
@@ -141,7 +265,7 @@ void FollowerController::hold(double now)
     held_since_ = now;
 }
 
-BodyVelocity FollowerController::update(const Pose2D& robot, double now)
+BodyVelocity FollowerController::update(const Pose2D& robot, double now, MotionLimit limit)
 {
   const double dt = last_update_time_ < 0.0 ? 0.0 : std::max(0.0, now - last_update_time_);
   last_update_time_ = now;
@@ -221,6 +345,11 @@ BodyVelocity FollowerController::update(const Pose2D& robot, double now)
   BodyVelocity clamped;
   clampCommand(limits_, output_, clamped);
   output_ = clamped;
+  // The safety stop acts at once, not through the ramp; the ramp then continues from what was commanded.
+  if (limit == MotionLimit::Stop)
+    output_ = BodyVelocity();
+  else if (limit == MotionLimit::NoForward)
+    output_.linear = std::min(output_.linear, 0.0);
   return output_;
 }
 }  // namespace sim

@@ -45,6 +45,14 @@ enum class FollowerState
   Blocked = 3     ///< no progress for blocked_timeout: stopped
 };
 
+/// What the safety checks around the control law allow this step.
+enum class MotionLimit
+{
+  None,       ///< drive as the path asks
+  NoForward,  ///< an obstacle within the stop distance ahead: turning (and backing) only
+  Stop        ///< no fresh scan or no way to use it: no motion at all
+};
+
 class FollowerController
 {
 public:
@@ -57,8 +65,10 @@ public:
   /// Drop the path and go Idle.
   void clear(const std::string& why);
 
-  /// One control step at time `now` (s) with the robot at `robot`; returns the velocity to command.
-  BodyVelocity update(const Pose2D& robot, double now);
+  /// One control step at time `now` (s) with the robot at `robot`; returns the velocity to command, restricted by
+  /// `limit` (the restricted command is what the acceleration ramp continues from, so motion resumes smoothly). Time
+  /// spent restricted counts towards blocked_timeout: a robot held by an obstacle or a silent lidar makes no progress.
+  BodyVelocity update(const Pose2D& robot, double now, MotionLimit limit = MotionLimit::None);
   /// No control step at `now`: the robot's pose is unknown (stale tf), so the caller holds it still. The time from
   /// the first hold to the next update() does not count towards blocked_timeout: a robot that could not be
   /// steered has not failed to make progress.
@@ -114,15 +124,106 @@ private:
 /// Angle wrapped to (-π, π].
 double wrapAngle(double a);
 
-/// The follower's safety stop looks at the nearest return within `cone` (rad) either side of the scanner's heading:
-/// ranges[i] lies at angle_min + i · angle_increment. NaN beams are ignored, +inf is no return and -inf (closer than
-/// the scanner's range_min) counts as 0. Returns +inf when the cone holds no return.
-double nearestAhead(const std::vector<float>& ranges, double angle_min, double angle_increment, double cone);
+// ---- The safety stop's reading of the lidar (path_follower_node; rules in docs/ros_api.md) ------------------------
 
-/// A range measured with the robot at `at_scan`, seen from `now`: less the robot's travel along the scan's heading
-/// since (more when it backed away). A scan is used until the next one arrives, 4.4 cm of travel later at 5 Hz and
-/// 0.22 m/s, and later still when it is delivered late; carried forward by odometry it stays a bound on how close a
-/// static obstacle is (docs/ros_api.md, path_follower_node).
-double rangeFrom(double range, const Pose2D& at_scan, const Pose2D& now);
+/// A point in the plane, m.
+struct Point2D
+{
+  double x = 0.0;
+  double y = 0.0;
+};
+
+/// `child` given in `parent`'s frame, expressed in the frame `parent` is given in (2-D pose composition).
+Pose2D compose(const Pose2D& parent, const Pose2D& child);
+/// A point given in `frame`, expressed in the frame `frame` is given in.
+Point2D toParent(const Pose2D& frame, const Point2D& p);
+/// A point given in the frame `frame` is given in, expressed in `frame`.
+Point2D toChild(const Pose2D& frame, const Point2D& p);
+
+/// What one range of a scan says, read as drivers publish it (REP 117).
+enum class RangeReading
+{
+  Return,   ///< finite and within [range_min, range_max]: something is there
+  NoReturn, ///< NaN, +inf, or finite outside [range_min, range_max] (the LDS-01 driver publishes 0.0 for a beam
+            ///< without a return): nothing is known, it is not an obstacle
+  TooClose  ///< -inf: something closer than range_min, taken as an obstacle at the scanner
+};
+RangeReading readRange(float r, double range_min, double range_max);
+
+/// The fields of a sensor_msgs/LaserScan the safety stop reads.
+struct LaserScanReadings
+{
+  std::vector<float> ranges;   ///< m, beam i at angle_min + i · angle_increment in the scanner's frame
+  double angle_min = 0.0;      ///< rad
+  double angle_increment = 0.0;///< rad
+  double range_min = 0.0;      ///< m
+  double range_max = 0.0;      ///< m
+};
+
+/// The obstacles a scan saw, as points in the frame `scanner` is given in (`scanner`: the scanner's pose there, from
+/// tf; with the base frame's pose at the scan's stamp composed in, the odom frame). No-return beams give no point; a
+/// too-close beam gives the scanner's own position. Throws ArgumentError for a non-finite angle_min/angle_increment or
+/// range limits.
+std::vector<Point2D> scanPoints(const LaserScanReadings& scan, const Pose2D& scanner);
+
+/// The distance from `robot`'s origin to the nearest point within `cone` (rad) either side of its heading; points and
+/// robot in the same frame. +inf when the cone holds none.
+double nearestAhead(const std::vector<Point2D>& points, const Pose2D& robot, double cone);
+
+/// The latest scan, kept in the odom frame so that the robot's travel since carries it forward (a static obstacle
+/// stays where it was however late the next scan is) and a localisation jump of map → odom does not move it. A scan is
+/// used only while its stamp is at most `timeout` old; after that, and before the first, the robot must stop.
+class ScanGuard
+{
+public:
+  /// `start`: the time from which the first scan is awaited. Throws ArgumentError unless timeout > 0 and the cone is
+  /// in (0, π].
+  ScanGuard(double timeout, double cone, double start);
+
+  /// A scan stamped `stamp` whose obstacles are `points` (odom frame). One older than the scan held is ignored
+  /// (returns false): scans can arrive out of order, the newest is the truth.
+  bool setScan(std::vector<Point2D> points, double stamp);
+
+  /// Seconds since the newest scan's stamp (since `start` before the first); never negative.
+  double age(double now) const;
+  /// True while a scan at most `timeout` old is held.
+  bool fresh(double now) const;
+  /// The nearest obstacle of the held scan within the cone of `robot` (odom frame), m; NaN when the scan is not fresh
+  /// (a stale scan is never used), +inf when the cone is clear.
+  double ahead(const Pose2D& robot, double now) const;
+  bool hasScan() const
+  {
+    return has_scan_;
+  }
+  double timeout() const
+  {
+    return timeout_;
+  }
+
+private:
+  double timeout_, cone_, start_;
+  bool has_scan_ = false;
+  double stamp_ = 0.0;
+  std::vector<Point2D> points_;
+};
+
+/// The limits the follower must keep on a real base (config/path_follower.yaml), checked together: a value the
+/// follower cannot hold is refused rather than driven with.
+struct SafetyLimits
+{
+  double control_rate = 20.0;            ///< Hz of the control loop
+  double footprint_radius = 0.105;       ///< m, the base's circumscribed radius (TurtleBot3 Burger)
+  double obstacle_stop_distance = 0.24;  ///< m from the base's origin; 0 = no safety stop
+  double obstacle_cone = 0.6;            ///< rad, half-angle around the heading
+  double scan_timeout = 0.5;             ///< s
+
+  /// The braking distance at full speed plus one control period's travel, beyond the footprint: the least
+  /// obstacle_stop_distance that stops the base before its footprint reaches what the scan saw, m.
+  double leastStopDistance(const FollowerParams& p) const;
+  /// Throws ArgumentError naming the value (and what it must be) when one is out of range or the combination cannot
+  /// be held: a stop distance shorter than leastStopDistance(), a heading gain the control rate cannot follow without
+  /// overshooting every step (heading_gain / control_rate >= 1).
+  void validate(const FollowerParams& p) const;
+};
 }  // namespace sim
 }  // namespace lifelong_nav
