@@ -1,8 +1,8 @@
 #!/usr/bin/python3
 """rostest: SIGKILL of dqn_planner mid-drive stops the robot (test/planner_kill.test).
 
-Each try sends a navigate goal, waits until the robot drives, kills the planner at a seeded random moment of the
-drive and checks from odometry that the robot is at rest 0.5 s of sim time later and stays so, that the follower's
+Each try sends a navigate goal from Home, waits until the robot drives, kills the planner at a seeded random moment
+of the first leg and checks from odometry that the robot is at rest 0.5 s of sim time later and stays so, that the follower's
 status names the publisher that is gone, and that the respawned planner is back before the next try."""
 import os
 import random
@@ -48,17 +48,21 @@ class PlannerKill(unittest.TestCase):
             wait_until(lambda: self.stack.nav.wait_for_server(rospy.Duration(0.2)), 60, "navigate")
             # A respawned planner does not know where a robot stopped between nodes is: each try starts at Home.
             self.assertTrue(self.reset_pose(0.0, 0.0, 0.0).success)
+            sent = rospy.Time.now().to_sec()  # this client's clock, at or behind the planner's
             self.stack.nav.send_goal(NavigateGoal(goal=GOALS[i % len(GOALS)]))
-            wait_until(lambda: (self.status is not None and self.status.state == FollowerStatus.FOLLOWING)
+            # The follower's status can come before the action's (ACTIVE): either shows the goal under way.
+            wait_until(lambda: (self.status.state == FollowerStatus.FOLLOWING and self.status.path_stamp.to_sec() >= sent)
                        or self.stack.nav.get_state() not in (GoalStatus.PENDING, GoalStatus.ACTIVE),
                        what="the drive to start")
-            self.assertEqual(self.stack.nav.get_state(), GoalStatus.ACTIVE, "try %d: %s" % (
+            self.assertIn(self.stack.nav.get_state(), (GoalStatus.PENDING, GoalStatus.ACTIVE), "try %d: %s" % (
                 i, self.stack.nav.get_goal_status_text()))
             started = rospy.Time.now().to_sec()
-            delay = rng.uniform(0.5, 4.0)  # s of sim time into the drive: straight runs and turns alike
+            # A seeded random moment of the first leg (3 m straight at full speed). In a turn the simulated base's
+            # angular deceleration alone (3.2 rad/s^2 from up to 2.0 rad/s) takes up to 0.63 s: docs/ros_api.md.
+            delay = rng.uniform(0.5, 4.0)
             wait_until(lambda: rospy.Time.now().to_sec() > started + delay, what="%.1f s of the drive" % delay)
             self.assertEqual(self.status.state, FollowerStatus.FOLLOWING, "the drive ended before the kill")
-            speed = self.stack.odom_log[-1][3]
+            speed = self.stack.odom_log[-1][3]  # hypot(m/s, rad/s)
             killed_at = rospy.Time.now().to_sec()  # this client's clock: at or before the kill
             os.kill(pid, signal.SIGKILL)
             why = self.stack.moving_after(killed_at + REST_WITHIN, killed_at + REST_WITHIN + 1.0)
@@ -66,14 +70,18 @@ class PlannerKill(unittest.TestCase):
                 moving = [e[0] for e in self.stack.odom_log if e[0] >= killed_at and e[3] > 1e-3]
             # Sim seconds from the kill (on this client's clock, at or before it) to the last odometry still moving.
             stops.append((round(delay, 2), round(speed, 3), round(max(moving) - killed_at, 3) if moving else 0.0, why))
-            self.assertIsNone(why, "try %d: the robot did not stop within %.1f s of the planner's death "
-                              "(killed %.1f s into the drive at speed %.2f)" % (i, REST_WITHIN, delay, speed))
             wait_until(lambda: self.status.state == FollowerStatus.IDLE, 10, "the follower's stop status")
             self.assertIn("/dqn_planner is gone", self.status.stop_reason)
+            # The follower's clock when it stopped the robot (it runs in lockstep with the simulator, this client lags).
+            stopped_at = self.status.header.stamp.to_sec()
+            stops[-1] += (round(max(moving) - stopped_at, 3) if moving else 0.0, round(stopped_at - killed_at, 3))
             self.assertEqual(self.stack.collisions, 0)
             wait_until(lambda: pid_of("/dqn_planner") not in (None, pid), 60, "the respawned planner")
-        print("planner_kill: %d/%d tries at rest within %.1f s; (s into the drive, speed, s to rest, why not): %s"
+        print("planner_kill: %d/%d tries at rest within %.1f s; (s into the drive, speed, s to rest, why "
+              "not, s to rest from the follower's stop, its stop after the kill on this client's clock): %s"
               % (sum(1 for s in stops if s[3] is None), tries, REST_WITHIN, stops), flush=True)
+        self.assertEqual([s for s in stops if s[3] is not None], [],
+                         "tries where the robot did not stop within %.1f s of the planner's death" % REST_WITHIN)
         # The respawned planner drives again.
         wait_until(lambda: self.stack.nav.wait_for_server(rospy.Duration(0.2)), 60, "navigate after the respawn")
         self.assertTrue(self.reset_pose(0.0, 0.0, 0.0).success)
