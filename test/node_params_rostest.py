@@ -52,10 +52,14 @@ class NodeParams(unittest.TestCase):
         self.refuses("tb3_sim_node", ["real_time_factor", "wrong type"], w, "_real_time_factor:=fast")
         self.refuses("tb3_sim_node", ["scan_beams", "wrong type"], w, "_scan_beams:=many")
         self.refuses("tb3_sim_node", ["~world", "~map"])
+        self.refuses("tb3_sim_node", ["lidar_yaw", "whole number of beams"], w, "_lidar_yaw:=0.3")
 
     def test_follower(self):
         self.refuses("path_follower_node", ["control_rate"], "_control_rate:=0")
         self.refuses("path_follower_node", ["goal_tolerance", "wrong type"], "_goal_tolerance:=close")
+        # Limits it cannot hold: 0.5 m/s needs more than the 0.24 m stop distance to brake in.
+        self.refuses("path_follower_node", ["obstacle_stop_distance", "cannot be held"], "_max_linear_speed:=0.5")
+        self.refuses("path_follower_node", ["scan_timeout"], "_scan_timeout:=0")
 
     def test_planner(self):
         m = "_map:=" + self.map
