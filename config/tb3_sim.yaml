@@ -18,6 +18,14 @@ odom_frame: odom
 base_frame: base_footprint
 scan_frame: base_scan
 lidar_yaw: 0.0                   # rad, the scanner turned on the base (a whole number of beams); tf's base_scan agrees
+# "Real robot" localisation (docs/real_robot.md): with any of these three not 0, odometry drifts from the truth,
+# map -> odom is published on /tf every localisation_period (post-dated by as much, as amcl does) instead of the
+# static identity, and ~ground_truth (nav_msgs/Odometry, map frame) carries the true pose.
+odom_drift: 0.0                  # m of odometry error per m travelled (seeded direction)
+odom_yaw_drift: 0.0              # rad of heading error per m travelled
+odom_slip: 0.0                   # m, an odometry jump in a seeded direction every odom_slip_period
+odom_slip_period: 10.0           # s (sim)
+localisation_period: 0.5         # s (sim) between corrections of map -> odom
 # TurtleBot3 Burger
 wheel_radius: 0.033              # m
 wheel_separation: 0.160          # m

@@ -11,6 +11,7 @@
 
 #include <cmath>
 
+#include "lifelong_nav/sim/follower_controller.h"
 #include "lifelong_nav/sim/occupancy.h"
 #include "lifelong_nav/topo_map.h"
 #include "ros_params.h"
@@ -151,8 +152,20 @@ bool Tb3SimRos::init()
       !readParam(pnh_, "scan_range_min", config.lidar.range_min, kNode) ||
       !readParam(pnh_, "scan_range_max", config.lidar.range_max, kNode) ||
       !readParam(pnh_, "scan_beams", config.lidar.beams, kNode) || !readParam(pnh_, "seed", seed, kNode) ||
-      !readParam(pnh_, "lidar_yaw", lidar_yaw_, kNode))
+      !readParam(pnh_, "lidar_yaw", lidar_yaw_, kNode) || !readParam(pnh_, "odom_drift", odom_drift_, kNode) ||
+      !readParam(pnh_, "odom_yaw_drift", odom_yaw_drift_, kNode) || !readParam(pnh_, "odom_slip", odom_slip_, kNode) ||
+      !readRate(pnh_, "odom_slip_period", odom_slip_period_, false, 1e6) ||
+      !readRate(pnh_, "localisation_period", localisation_period_, false, 60.0))
     return false;
+  if (!std::isfinite(odom_drift_) || !std::isfinite(odom_yaw_drift_) || !std::isfinite(odom_slip_) ||
+      std::fabs(odom_drift_) > 1.0 || std::fabs(odom_yaw_drift_) > 1.0 || std::fabs(odom_slip_) > 10.0)
+  {
+    ROS_FATAL("tb3_sim_node: ~odom_drift and ~odom_yaw_drift must be finite and within +-1, ~odom_slip within +-10 m");
+    return false;
+  }
+  // Seeded: the drift's direction and every slip's are the same run after run.
+  slip_state_ = 0x9E3779B97F4A7C15ULL * (static_cast<uint64_t>(seed) + 1);
+  drift_direction_ = 2.0 * M_PI * static_cast<double>((slip_state_ >> 11) % 1000003) / 1000003.0;
   // A scanner mounted turned on the base: the world casts its beams from the base's heading, the published scan
   // starts lidar_yaw further round, and base_scan is turned by as much in tf. Only whole beams keep the two exact.
   if (config.lidar.beams > 0)
@@ -194,6 +207,11 @@ bool Tb3SimRos::init()
   clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
   odom_pub_ = nh_.advertise<nav_msgs::Odometry>("odom", 10);
   scan_pub_ = nh_.advertise<sensor_msgs::LaserScan>("scan", 5);
+  if (drifting())
+  {
+    truth_pub_ = pnh_.advertise<nav_msgs::Odometry>("ground_truth", 10);
+    last_true_ = world_->robot().pose;
+  }
   collisions_pub_ = pnh_.advertise<std_msgs::UInt32>("collisions", 1, true);
   dropped_pub_ = pnh_.advertise<std_msgs::UInt32>("dropped_commands", 1, true);
   clamped_pub_ = pnh_.advertise<std_msgs::UInt32>("clamped_commands", 1, true);
@@ -235,7 +253,7 @@ void Tb3SimRos::publishStatic()
     // TurtleBot3's base_link sits 10 mm above base_footprint.
     transforms.push_back(makeTransform(base_frame_, "base_link", 0.0, 0.0, 0.010, 0.0, simNow()));
   }
-  if (publish_map_to_odom_)  // ground-truth odometry: the odom frame coincides with the world frame
+  if (publish_map_to_odom_ && !drifting())  // ground-truth odometry: the odom frame coincides with the world frame
     transforms.push_back(makeTransform(map_frame_, odom_frame_, 0.0, 0.0, 0.0, 0.0, simNow()));
   static_tf_.sendTransform(transforms);
 }
@@ -251,7 +269,31 @@ void Tb3SimRos::publishClock(const ros::Time& now)
 
 void Tb3SimRos::publishOdom(const ros::Time& now)
 {
-  const sim::RobotState s = world_->robot();
+  sim::RobotState s = world_->robot();
+  if (drifting())
+  {
+    // The truth, for tests (the world frame); then odometry as a real base's: off by an error that grows with the
+    // distance travelled.
+    nav_msgs::Odometry truth;
+    truth.header.stamp = now;
+    truth.header.frame_id = map_frame_;
+    truth.child_frame_id = base_frame_;
+    truth.pose.pose.position.x = s.pose.x;
+    truth.pose.pose.position.y = s.pose.y;
+    truth.pose.pose.orientation = yawToQuaternion(s.pose.yaw);
+    truth.twist.twist.linear.x = s.velocity.linear;
+    truth.twist.twist.angular.z = s.velocity.angular;
+    truth_pub_.publish(truth);
+    const double d = std::hypot(s.pose.x - last_true_.x, s.pose.y - last_true_.y);
+    last_true_ = s.pose;
+    if (d < 1.0)  // not a teleport (~reset_pose)
+    {
+      odom_error_.x += odom_drift_ * d * std::cos(drift_direction_);
+      odom_error_.y += odom_drift_ * d * std::sin(drift_direction_);
+      odom_error_.yaw += odom_yaw_drift_ * d;
+    }
+    s.pose = sim::compose(odom_error_, s.pose);
+  }
   nav_msgs::Odometry odom;
   odom.header.stamp = now;
   odom.header.frame_id = odom_frame_;
@@ -272,6 +314,16 @@ void Tb3SimRos::publishOdom(const ros::Time& now)
   odom_pub_.publish(odom);
   if (!tf_suspended_)
     tf_.sendTransform(makeTransform(odom_frame_, base_frame_, s.pose.x, s.pose.y, 0.0, s.pose.yaw, now));
+}
+
+void Tb3SimRos::publishLocalisation(const ros::Time& now)
+{
+  // map -> odom as amcl publishes it: the correction that puts the drifted odometry back on the truth, stamped ahead
+  // by one period (amcl's transform_tolerance) so that tf can look the robot up between two corrections.
+  const sim::Pose2D& e = odom_error_;
+  const double c = std::cos(e.yaw), sn = std::sin(e.yaw);
+  tf_.sendTransform(makeTransform(map_frame_, odom_frame_, -c * e.x - sn * e.y, sn * e.x - c * e.y, 0.0, -e.yaw,
+                                  now + ros::Duration(localisation_period_)));
 }
 
 void Tb3SimRos::publishScan(const ros::Time& now)
@@ -549,9 +601,13 @@ void Tb3SimRos::run()
   publishOccupancy();
   publishClock(simNow());
   publishOdom(simNow());
+  if (drifting())
+    publishLocalisation(simNow());
   publishScan(simNow());
   publishCounters();
   int64_t next_scan = scan_ns, next_odom = odom_ns, last_joint_ns = world_->timeNanoseconds();
+  const int64_t loc_ns = std::llround(localisation_period_ * 1e9), slip_ns = std::llround(odom_slip_period_ * 1e9);
+  int64_t next_loc = world_->timeNanoseconds() + loc_ns, next_slip = world_->timeNanoseconds() + slip_ns;
 
   // Pacing anchor: sim time `anchor_sim` should be reached at wall time `anchor_wall`.
   ros::WallTime anchor_wall = ros::WallTime::now();
@@ -588,6 +644,20 @@ void Tb3SimRos::run()
     {
       publishClock(stamp);
       last_clock_wall = wall;
+    }
+    if (drifting() && odom_slip_ != 0.0 && t >= next_slip)
+    {
+      // A wheel slips: odometry jumps, and the next correction of map -> odom takes it back.
+      slip_state_ = slip_state_ * 6364136223846793005ULL + 1442695040888963407ULL;
+      const double a = 2.0 * M_PI * static_cast<double>((slip_state_ >> 11) % 1000003) / 1000003.0;
+      odom_error_.x += odom_slip_ * std::cos(a);
+      odom_error_.y += odom_slip_ * std::sin(a);
+      next_slip += slip_ns * ((t - next_slip) / slip_ns + 1);
+    }
+    if (drifting() && t >= next_loc)
+    {
+      publishLocalisation(stamp);
+      next_loc += loc_ns * ((t - next_loc) / loc_ns + 1);
     }
     if (odom_due)
     {

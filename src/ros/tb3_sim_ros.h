@@ -99,6 +99,25 @@ private:
   std::vector<float> ranges_;
   double lidar_yaw_ = 0.0;  ///< rad, base_scan turned about z on the base (~lidar_yaw, a whole number of beams)
   int lidar_shift_ = 0;     ///< that turn in beams: published beam i is the forward-facing scanner's beam i + shift
+
+  // "Real robot" localisation (docs/real_robot.md): odometry drifts from the truth and map -> odom is published on
+  // /tf in steps, as amcl corrects it, instead of the static identity. On when ~odom_drift, ~odom_yaw_drift or
+  // ~odom_slip is not 0.
+  bool drifting() const
+  {
+    return odom_drift_ != 0.0 || odom_yaw_drift_ != 0.0 || odom_slip_ != 0.0;
+  }
+  void publishLocalisation(const ros::Time& now);
+  double odom_drift_ = 0.0;           ///< m of odometry error per m travelled, in a seeded direction
+  double odom_yaw_drift_ = 0.0;       ///< rad of odometry heading error per m travelled
+  double odom_slip_ = 0.0;            ///< m, an odometry jump in a seeded direction every odom_slip_period
+  double odom_slip_period_ = 10.0;    ///< s (sim)
+  double localisation_period_ = 0.5;  ///< s (sim) between map -> odom corrections
+  sim::Pose2D odom_error_;            ///< the odom frame's pose in the world: odom pose = error ∘ true pose
+  sim::Pose2D last_true_;             ///< true pose at the last odometry update
+  double drift_direction_ = 0.0;      ///< rad
+  uint64_t slip_state_ = 0;           ///< seeded generator of the slip directions
+  ros::Publisher truth_pub_;
   double wheel_left_ = 0.0, wheel_right_ = 0.0;  ///< rad, integrated wheel angles for joint_states
 };
 }  // namespace lifelong_nav
