@@ -398,7 +398,9 @@ void PathFollowerRos::publishStatus()
     s.message = "holding: " + hold_reason_;
   else if (state == sim::FollowerState::Blocked && !hold_reason_.empty())
     s.message += " (" + hold_reason_ + ")";
-  s.stop_reason = state == sim::FollowerState::Idle ? stop_reason_ : hold_reason_;
+  s.stop_reason = state == sim::FollowerState::Idle ? stop_reason_
+                  : state == sim::FollowerState::Arrived ? std::string()
+                                                         : hold_reason_;
   s.scan_age = scan_guard_ ? scan_guard_->age(ros::Time::now().toSec()) : std::numeric_limits<double>::quiet_NaN();
   status_pub_.publish(s);
 }
