@@ -82,13 +82,17 @@ class PlannerKill(unittest.TestCase):
               % (sum(1 for s in stops if s[3] is None), tries, REST_WITHIN, stops), flush=True)
         self.assertEqual([s for s in stops if s[3] is not None], [],
                          "tries where the robot did not stop within %.1f s of the planner's death" % REST_WITHIN)
-        # The respawned planner drives again.
+        # The respawned planner drives again (a full drive is robot_launch's and the stack tests' to check).
         wait_until(lambda: self.stack.nav.wait_for_server(rospy.Duration(0.2)), 60, "navigate after the respawn")
         self.assertTrue(self.reset_pose(0.0, 0.0, 0.0).success)
-        state, result, _ = self.stack.navigate("D4")
+        sent = rospy.Time.now().to_sec()
+        self.stack.nav.send_goal(NavigateGoal(goal="D2"))
+        wait_until(lambda: self.status.state == FollowerStatus.FOLLOWING and self.status.path_stamp.to_sec() >= sent,
+                   60, "the respawned planner's drive")
+        wait_until(lambda: self.stack.odom_log[-1][3] > 0.1, 30, "the robot moving")
+        self.stack.nav.cancel_all_goals()
+        wait_until(lambda: self.stack.nav.get_state() == GoalStatus.PREEMPTED, 30, "the cancel")
         self.assertEqual(self.stack.collisions, 0)
-        self.assertTrue(result.success, result.message)
-
 
 if __name__ == "__main__":
     rostest.rosrun("lifelong_nav", "planner_kill_rostest", PlannerKill, sys.argv)
