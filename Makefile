@@ -19,7 +19,8 @@ APT_PACKAGES := build-essential cmake catkin ros-base-dev libroscpp-dev python3-
   python3-visualization-msgs python3-rosgraph-msgs \
   libeigen3-dev libbullet-dev libyaml-cpp-dev libgtest-dev \
   python3-yaml python3-numpy python3-matplotlib python3-pytest pybind11-dev python3-pybind11 \
-  clang-14 libclang-rt-14-dev libfuzzer-14-dev python3-distributed
+  clang-14 libclang-rt-14-dev libfuzzer-14-dev python3-distributed \
+  python3-scipy python3-skimage python3-networkx python3-pil
 
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
