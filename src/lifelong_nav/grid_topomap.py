@@ -518,6 +518,9 @@ def cleanup(G, field, R, spur=SPUR, tip=TIP, merge=MERGE, loop_keep=LOOP_KEEP, p
             if len(es) != 2 or any(e[1] == n for e in es):
                 continue
             (_, a, ka), (_, b, kb) = es
+            through = G.edges[n, a, ka]["length"] + G.edges[n, b, kb]["length"]
+            if a == b or (G.has_edge(a, b) and through + min(G.edges[a, b, k]["length"] for k in G[a][b]) >= loop_keep):
+                continue  # contracting would make a self-loop or a duplicate edge of a loop that is kept
             pa = _edge_path_from(G, n, a, ka, a)  # a -> n
             pb = _edge_path_from(G, n, b, kb, n)  # n -> b
             G.remove_node(n)
@@ -696,6 +699,7 @@ class Extractor(object):
         self.log("%d nodes moved off small obstacles, %d edges routed round them" % (len(moved), rerouted))
         self.G = G
         self._attach_places(places, home_place, places_source)
+        self._finish(prune_leaves=len(places) > 1 and not destinations)
         self._shortcuts()
         self._limit_degree()
         return self._result(places, home_place, destinations, seed)
@@ -907,6 +911,29 @@ class Extractor(object):
         self.place_nodes[p.name] = n
         p.node = n
 
+    def _finish(self, prune_leaves):
+        """With places, drop the dead ends that are no place (no route goes there); then join the two edges of every
+        plain pass-through node (not a place, not a doorway) into one, straightened again."""
+        G, field, res = self.G, self.field, self.grid.res
+        keep = set(self.place_nodes.values())
+        if prune_leaves:
+            leaves = [n for n in G.nodes if G.degree(n) == 1 and n not in keep]
+            while leaves:
+                G.remove_nodes_from(leaves)
+                leaves = [n for n in G.nodes if G.degree(n) <= 1 and n not in keep]
+        for n in sorted(G.nodes):
+            if n in keep or G.nodes[n].get("door") or G.degree(n) != 2:
+                continue
+            (_, a, ka, da), (_, b, kb, db) = list(G.edges(n, keys=True, data=True))
+            if a == b or G.has_edge(a, b):
+                continue
+            pa = da["poly"] if da["src"] == a else da["poly"][::-1]  # a -> n
+            pb = db["poly"] if db["src"] == n else db["poly"][::-1]  # n -> b
+            thr = max(min(self.R, G.nodes[a]["F"], G.nodes[b]["F"]), self.r)
+            poly = field.pull(list(pa) + list(pb[1:]), thr)
+            G.remove_node(n)
+            G.add_edge(a, b, poly=poly, src=a, length=_polyline_length(poly) * res, path=poly)
+
     # -- shortcuts and degree ------------------------------------------------------------------------------
     def _shortcuts(self, ratio=1.25, max_len=12.0):
         """Join node pairs whose straight line has the clearance R and is much shorter than the graph route."""
@@ -989,8 +1016,8 @@ class Extractor(object):
                 dmin = {n: min(float(np.hypot(*(pts[n] - c))) for c in chosen_from) for n in rest}
                 top = max(dmin.values())
                 # farthest point sampling, ties and near-ties broken by the seed
-                near_top = [n for n in rest if dmin[n] >= 0.9 * top]
-                pick = rng.choice(sorted(near_top))
+                near_top = sorted((n for n in rest if dmin[n] >= 0.7 * top), key=lambda n: -G.nodes[n]["F"])
+                pick = rng.choice(near_top[:3])  # far from the others, and the roomiest of those: a room centre
                 auto.append(pick)
                 chosen_from.append(pts[pick])
         # order: breadth-first from Home, neighbours by heading
