@@ -66,3 +66,47 @@ def test_bad_arguments_exit_2_without_writing(tmp_path, args):
     assert proc.returncode == 2
     assert "gen_maze.py" in proc.stderr
     assert not out.exists()
+
+
+def _open_walls(path):
+    """Open interior wall segments of a pitch-p maze grid (read from the text: the first pixel of each segment)."""
+    lines = open(path).read().splitlines()
+    rows = lines[4:]
+    return rows
+
+
+def test_braid_opens_that_share_of_the_closed_walls_and_makes_loops(tmp_path):
+    perfect = gen(tmp_path, "p.map", "--corridor", 8, "--seed", 3, "--size", 128)[1]
+    braided = gen(tmp_path, "b.map", "--corridor", 8, "--seed", 3, "--size", 128, "--braid", 0.2)[1]
+    p, b = _open_walls(perfect), _open_walls(braided)
+    n = (128 - 1 + 8) // 9  # cells per side
+    cells = n * n
+    free_p = sum(r.count(".") for r in p)
+    free_b = sum(r.count(".") for r in b)
+    # each opened wall segment frees one corridor width of pixels (8 here), never removes free space
+    assert all(cp == "@" or cb == "." for rp, rb in zip(p, b) for cp, cb in zip(rp, rb))
+    opened = (free_b - free_p) / 8.0
+    interior = 2 * n * (n - 1)  # wall segments between two cells of the grid
+    closed = interior - (cells - 1)  # a perfect maze opens cells - 1 of them
+    assert opened == pytest.approx(round(0.2 * closed), abs=2)
+    # and a braided maze is no tree: maze_to_topomap refuses it for its loops
+    proc = subprocess.run([sys.executable, TOOL, str(braided), "--destinations", "3", "--out", str(tmp_path / "b.yaml")],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2 and "loop" in proc.stderr
+
+
+def test_grid_out_writes_a_map_server_grid_with_1_6_m_corridors(tmp_path):
+    from PIL import Image
+    import yaml
+    proc, out = gen(tmp_path, "g.map", "--corridor", 8, "--seed", 3, "--size", 64, "--braid", 0.1,
+                    "--grid-out", tmp_path / "g.yaml")
+    assert proc.returncode == 0, proc.stderr
+    doc = yaml.safe_load(open(tmp_path / "g.yaml"))
+    assert doc["image"] == "g.pgm" and doc["resolution"] == 0.05 and doc["origin"] == [0.0, 0.0, 0.0]
+    im = Image.open(tmp_path / "g.pgm")
+    assert im.format == "PPM" and im.mode == "L" and im.size == (64 * 4, 64 * 4)  # 8 px -> 1.6 m at 0.05 m: k = 4
+    rows = open(out).read().splitlines()[4:]
+    a = list(im.getdata())
+    for r in (0, 5, 37):
+        for c in (0, 9, 40):
+            assert a[(4 * r + 2) * 256 + 4 * c + 1] == (0 if rows[r][c] == "@" else 254)
