@@ -794,58 +794,86 @@ class Extractor(object):
         return "(%.3f, %.3f)" % (x, y)
 
     # -- places ---------------------------------------------------------------------------------------------
+    def _draw(self, u, v, k):
+        """Draw edge (u, v, k)'s straightened polyline into the edge id image under a new id."""
+        g = self.grid
+        self._next_eid += 1
+        i = self._next_eid
+        self._table[i] = (u, v, k)
+        poly = np.asarray(self.G.edges[u, v, k]["poly"])
+        for a, b in zip(poly[:-1], poly[1:]):
+            n = int(math.ceil(np.hypot(*(b - a)) / 0.5)) + 1
+            t = np.linspace(0, 1, n)[:, None]
+            q = np.rint(a * (1 - t) + b * t).astype(int)
+            ok = (q[:, 0] >= 0) & (q[:, 0] < g.H) & (q[:, 1] >= 0) & (q[:, 1] < g.W)
+            self._lab[q[ok, 0], q[ok, 1]] = i
+
     def _raster(self):
         """Edge id image of the straightened edges (sampled every half pixel) and the id -> edge table."""
         g = self.grid
-        lab = np.zeros((g.H, g.W), dtype=np.int32)
-        table = {}
-        for i, (u, v, k) in enumerate(self.G.edges(keys=True), start=1):
-            poly = np.asarray(self.G.edges[u, v, k]["poly"])
-            table[i] = (u, v, k)
-            for a, b in zip(poly[:-1], poly[1:]):
-                n = int(math.ceil(np.hypot(*(b - a)) / 0.5)) + 1
-                t = np.linspace(0, 1, n)[:, None]
-                q = np.rint(a * (1 - t) + b * t).astype(int)
-                ok = (q[:, 0] >= 0) & (q[:, 0] < g.H) & (q[:, 1] >= 0) & (q[:, 1] < g.W)
-                lab[q[ok, 0], q[ok, 1]] = i
-        node_lab = {}
-        for n, d in self.G.nodes(data=True):
-            r, c = int(round(d["rc"][0])), int(round(d["rc"][1]))
-            node_lab[(r, c)] = n
-        return lab, table, node_lab
+        self._lab = np.zeros((g.H, g.W), dtype=np.int32)
+        self._table = {}
+        self._next_eid = 0
+        for u, v, k in list(self.G.edges(keys=True)):
+            self._draw(u, v, k)
+
+    def _reach_graph(self, p, thr):
+        """Cheapest path (pixels, from the place) through the free space to the nearest drawn edge pixel, searched in
+        growing windows round the place: (path, end pixel, edge) or None."""
+        from skimage.graph import MCP_Geometric
+        g, F = self.grid, self.field.F
+        pr, pc = int(round(p.rc[0])), int(round(p.rc[1]))
+        for half in (int(5.0 / g.res), int(20.0 / g.res), max(g.H, g.W)):
+            r0, r1, c0, c1 = max(pr - half, 0), min(pr + half + 1, g.H), max(pc - half, 0), min(pc + half + 1, g.W)
+            lab = self._lab[r0:r1, c0:c1]
+            if not lab.any():
+                continue
+            f = F[r0:r1, c0:c1]
+            cost = np.where(f >= self.R, 1.0, np.where(f >= thr, 4.0, np.inf))
+            cost[pr - r0, pc - c0] = 1.0
+            ends = np.argwhere(lab > 0)
+            m = MCP_Geometric(cost)
+            cum, _ = m.find_costs([(pr - r0, pc - c0)], ends, find_all_ends=False)
+            vals = cum[ends[:, 0], ends[:, 1]]
+            if not np.isfinite(vals).any():
+                if half >= max(g.H, g.W):
+                    return None
+                continue
+            e = tuple(int(x) for x in ends[int(np.argmin(vals))])
+            path = [(float(r + r0), float(c + c0)) for r, c in m.traceback(e)]
+            end = (e[0] + r0, e[1] + c0)
+            eid = int(self._lab[end])
+            u, v, k = self._table[eid]
+            if not self.G.has_edge(u, v, k):  # a stale id: redraw everything and search again
+                self._raster()
+                return self._reach_graph(p, thr)
+            return path, end, (u, v, k)
+        return None
 
     def _attach_places(self, places, home_place, source):
-        from skimage.graph import MCP_Geometric
         g, F, field = self.grid, self.field.F, self.field
         G = self.G
         res = g.res
         next_id = max(G.nodes) + 1 if len(G) else 1
+        self._raster()
         for p in [home_place] + [q for q in places if q is not home_place]:
             rc = p.rc
             fp = float(field.at([rc])[0])
             thr = max(min(self.R, fp) - 1e-6, self.r)
-            pr, pc = int(round(rc[0])), int(round(rc[1]))
             if G.number_of_edges() == 0:
                 # a graph of one node: the place joins it directly
                 (only,) = list(G.nodes)
                 self._join(p, only, [rc, G.nodes[only]["rc"]], thr, next_id)
                 next_id += 1
+                self._raster()
                 continue
-            lab, table, node_lab = self._raster()
-            cost = np.where(F >= self.R, 1.0, np.where(F >= thr, 4.0, np.inf))
-            cost[pr, pc] = 1.0
-            ends = [tuple(x) for x in np.argwhere(lab > 0)]
-            m = MCP_Geometric(cost)
-            cum, _ = m.find_costs([(pr, pc)], ends, find_all_ends=False)
-            reached = [e for e in ends if math.isfinite(cum[e])]
-            if not reached:
+            found = self._reach_graph(p, thr)
+            if found is None:
                 raise GridError("%s: place '%s' at (%.3f, %.3f) cannot be joined to the graph through free space"
                                 % (source, p.name, p.x, p.y))
-            end = min(reached, key=lambda e: cum[e])
-            px_path = [tuple(map(float, q)) for q in m.traceback(end)]
-            u, v, k = table[int(lab[end])]
+            px_path, end, (u, v, k) = found
             d = G.edges[u, v, k]
-            poly = np.asarray(d["poly"])
+            poly = np.asarray(d["poly"] if d["src"] == u else d["poly"][::-1])
             # the closest point of the edge's polyline to the reached pixel
             best = None
             acc = 0.0
@@ -866,8 +894,14 @@ class Extractor(object):
                 target = u if (near_u and (not near_v or along <= total - along)) else v
                 rest = poly[:seg_i + 1][::-1] if target == u else poly[seg_i + 1:]
                 path = px_path + [q] + [tuple(x) for x in rest]
+                before = set(G.edges(target, keys=True))
                 self._join(p, target, path, thr, next_id)
                 next_id += 1
+                for e in set(G.edges(target, keys=True)) - before:
+                    self._draw(*e)
+                if p.node == target:  # the node moved onto the place: its edges changed
+                    for e in G.edges(target, keys=True):
+                        self._draw(*e)
                 continue
             # split the edge at q
             mid = next_id
@@ -877,9 +911,12 @@ class Extractor(object):
             second = [q] + [tuple(x) for x in poly[seg_i + 1:]]
             G.remove_edge(u, v, k)
             for a, b, pl in ((u, mid, first), (mid, v, second)):
-                G.add_edge(a, b, poly=pl, src=a, length=_polyline_length(pl) * res, path=pl)
+                kk = G.add_edge(a, b, poly=pl, src=a, length=_polyline_length(pl) * res, path=pl)
+                self._draw(a, b, kk)
             self._join(p, mid, px_path + [q], thr, next_id)
             next_id += 1
+            for e in G.edges(mid, keys=True):
+                self._draw(*e)
 
     def _join(self, p, target, path, thr, new_id):
         """Add place p as a node joined to graph node ``target`` along a pixel path (from p)."""
