@@ -65,6 +65,8 @@ def main():
                 geo = min(geo, sum(math.dist(p, q) for p, q in zip(pulled, pulled[1:])) * g.res)
             if math.isfinite(geo) and geo > 0.5:
                 ratios.append(route[v] / geo)
+                if os.environ.get("LN_VERBOSE"):
+                    print(u, v, round(route[v], 2), round(geo, 2), round(route[v] / geo, 3), file=sys.stderr)
     r = np.array(ratios)
     print(json.dumps({"pairs": len(r), "median": round(float(np.median(r)), 3), "p90": round(float(np.percentile(r, 90)), 3),
                       "max": round(float(r.max()), 3)}))

@@ -1,6 +1,6 @@
 # Graph map made by grid_to_topomap from the occupancy grid willow.yaml (docs/grid_topomap.md):
 # robot radius 0.105 m, clearance kept 0.185 m (smallest measured 0.181 m), seed 0.
-# 118 nodes, 163 edges, 46 independent cycles, 13 destinations. World in willow_world.yaml.
+# 118 nodes, 173 edges, 56 independent cycles, 13 destinations. World in willow_world.yaml.
 name: willow
 frame_id: map
 world: willow_world.yaml
@@ -17,9 +17,9 @@ nodes:
   - {name: W9, kind: waypoint, x: 20.625, y: 26.975}
   - {name: W10, kind: waypoint, x: 28.125, y: 31.275}
   - {name: W11, kind: waypoint, x: 13.775, y: 17.575}
+  - {name: Mail_Room, kind: destination, x: 23.2, y: 24.0}
   - {name: W12, kind: waypoint, x: 18.975, y: 17.325}
   - {name: W13, kind: waypoint, x: 41.725, y: 17.025}
-  - {name: Mail_Room, kind: destination, x: 23.2, y: 24.0}
   - {name: W14, kind: waypoint, x: 32.675, y: 34.225}
   - {name: W15, kind: waypoint, x: 27.323, y: 34.724}
   - {name: W16, kind: waypoint, x: 16.175, y: 17.425}
@@ -39,6 +39,7 @@ nodes:
   - {name: W29, kind: waypoint, x: 42.475, y: 11.225}
   - {name: W30, kind: waypoint, x: 41.025, y: 13.175}
   - {name: W31, kind: waypoint, x: 42.279, y: 13.425}
+  - {name: Lab_South, kind: destination, x: 42.5, y: 13.4}
   - {name: W32, kind: waypoint, x: 43.725, y: 13.575}
   - {name: W33, kind: waypoint, x: 47.675, y: 20.625}
   - {name: W34, kind: waypoint, x: 45.725, y: 11.375}
@@ -52,7 +53,6 @@ nodes:
   - {name: W42, kind: waypoint, x: 9.825, y: 15.125}
   - {name: W43, kind: waypoint, x: 15.825, y: 8.375}
   - {name: W44, kind: waypoint, x: 18.975, y: 6.375}
-  - {name: Lab_South, kind: destination, x: 42.5, y: 13.4}
   - {name: W45, kind: waypoint, x: 45.675, y: 9.325}
   - {name: W46, kind: waypoint, x: 51.025, y: 11.225}
   - {name: W47, kind: waypoint, x: 50.875, y: 19.625}
@@ -62,6 +62,7 @@ nodes:
   - {name: W51, kind: waypoint, x: 24.475, y: 38.025}
   - {name: W52, kind: waypoint, x: 23.225, y: 37.775}
   - {name: W53, kind: waypoint, x: 9.175, y: 11.775}
+  - {name: Kitchen, kind: destination, x: 9.4, y: 11.9}
   - {name: W54, kind: waypoint, x: 11.175, y: 10.575}
   - {name: W55, kind: waypoint, x: 8.675, y: 15.825}
   - {name: W56, kind: waypoint, x: 16.325, y: 6.275}
@@ -79,7 +80,6 @@ nodes:
   - {name: Server_Room, kind: destination, x: 24.5, y: 38.3}
   - {name: W67, kind: waypoint, x: 21.175, y: 40.275}
   - {name: W68, kind: waypoint, x: 8.175, y: 11.275}
-  - {name: Kitchen, kind: destination, x: 9.4, y: 11.9}
   - {name: W69, kind: waypoint, x: 7.575, y: 13.725}
   - {name: W70, kind: waypoint, x: 7.875, y: 8.475}
   - {name: W71, kind: waypoint, x: 6.625, y: 14.175}
@@ -107,6 +107,7 @@ nodes:
   - {name: W91, kind: waypoint, x: 55.575, y: 9.375}
   - {name: W92, kind: waypoint, x: 41.775, y: 28.575}
   - {name: W93, kind: waypoint, x: 41.875, y: 31.275}
+  - {name: Lab_East, kind: destination, x: 43.3, y: 29.0}
   - {name: W94, kind: waypoint, x: 43.475, y: 29.425}
   - {name: W95, kind: waypoint, x: 44.925, y: 29.125}
   - {name: W96, kind: waypoint, x: 42.725, y: 31.675}
@@ -120,7 +121,6 @@ nodes:
   - {name: W101, kind: waypoint, x: 53.975, y: 9.175}
   - {name: W102, kind: waypoint, x: 43.115, y: 29.245}
   - {name: W103, kind: waypoint, x: 41.625, y: 30.375}
-  - {name: Lab_East, kind: destination, x: 43.3, y: 29.0}
   - {name: W104, kind: waypoint, x: 44.125, y: 27.225}
   - {name: Office_SW, kind: destination, x: 4.9, y: 3.4}
 links:
@@ -142,6 +142,7 @@ links:
   - {from: W4, to: W10, via: [[21.225, 30.475], [25.875, 30.225]]}
   - {from: W5, to: W6, via: [[16.825, 27.125], [16.525, 27.425], [11.675, 28.275], [10.675, 25.875], [13.325, 24.975]]}
   - {from: W6, to: W11}
+  - {from: W6, to: Mail_Room}
   - {from: W7, to: W12}
   - {from: W7, to: W13}
   - {from: W8, to: Mail_Room}
@@ -168,6 +169,7 @@ links:
   - {from: W19, to: W30, via: [[40.675, 12.925]]}
   - {from: W20, to: W30, via: [[41.275, 13.325]]}
   - {from: W20, to: W31}
+  - {from: W20, to: Lab_South}
   - {from: W20, to: W32, via: [[43.675, 13.525]]}
   - {from: W20, to: W33}
   - {from: W21, to: W32}
@@ -180,17 +182,20 @@ links:
   - {from: W23, to: W38, via: [[44.575, 22.925]]}
   - {from: W24, to: W39}
   - {from: W24, to: W40}
+  - {from: W25, to: Conference}
   - {from: W25, to: W41}
+  - {from: Conference, to: W41}
   - {from: W27, to: W42}
   - {from: W28, to: W43}
   - {from: W28, to: W44}
   - {from: W29, to: W31}
+  - {from: W29, to: Lab_South}
   - {from: W29, to: W34, via: [[43.875, 11.825]]}
   - {from: W30, to: W31}
   - {from: W30, to: Lab_South}
-  - {from: W31, to: W32}
   - {from: W31, to: Lab_South}
-  - {from: W32, to: Lab_South}
+  - {from: W31, to: W32}
+  - {from: Lab_South, to: W32}
   - {from: W33, to: W37}
   - {from: W33, to: W38, via: [[46.925, 22.175]]}
   - {from: W34, to: W45}
@@ -203,6 +208,7 @@ links:
   - {from: W41, to: W51}
   - {from: W41, to: W52}
   - {from: W42, to: W53}
+  - {from: W42, to: Kitchen}
   - {from: W42, to: W54}
   - {from: W42, to: W55}
   - {from: W43, to: W56}
@@ -222,10 +228,11 @@ links:
   - {from: W51, to: W66}
   - {from: W51, to: Server_Room}
   - {from: W52, to: W67}
+  - {from: W53, to: Kitchen}
   - {from: W53, to: W54}
   - {from: W53, to: W68}
-  - {from: W53, to: Kitchen}
   - {from: W53, to: W69}
+  - {from: Kitchen, to: W54}
   - {from: W54, to: W70, via: [[11.125, 10.125], [10.925, 9.925], [10.575, 9.775], [9.725, 8.825], [9.225, 8.475]]}
   - {from: W55, to: W71, via: [[8.325, 15.925], [6.625, 14.925]]}
   - {from: W56, to: W72}
@@ -258,6 +265,7 @@ links:
   - {from: W75, to: W91, via: [[55.425, 10.125], [55.575, 9.975]]}
   - {from: W77, to: W92}
   - {from: W77, to: W93, via: [[39.625, 29.175], [40.025, 30.325], [40.225, 31.375], [40.925, 31.525]]}
+  - {from: W78, to: Lab_East}
   - {from: W78, to: W94}
   - {from: W78, to: W95}
   - {from: W78, to: W96}
@@ -275,15 +283,17 @@ links:
   - {from: W90, to: W101}
   - {from: W91, to: W100, via: [[55.475, 7.825]]}
   - {from: W91, to: W101}
+  - {from: W92, to: Lab_East}
   - {from: W92, to: W102}
   - {from: W92, to: W103, via: [[41.425, 30.025]]}
   - {from: W93, to: W96}
   - {from: W93, to: W103}
+  - {from: Lab_East, to: W94}
+  - {from: Lab_East, to: W95}
+  - {from: Lab_East, to: W102}
+  - {from: Lab_East, to: W104}
   - {from: W94, to: W95}
   - {from: W94, to: W102}
-  - {from: W94, to: Lab_East}
   - {from: W94, to: W104}
   - {from: W95, to: W104, via: [[45.775, 28.425], [45.925, 26.225], [44.175, 26.825]]}
   - {from: W98, to: Office_SW}
-  - {from: W102, to: Lab_East}
-  - {from: Lab_East, to: W104}

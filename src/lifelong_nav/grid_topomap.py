@@ -51,6 +51,8 @@ TIP = 0.10  # leaves whose tip clearance is below R + TIP are pruned (spoke fans
 MERGE = 0.6  # edges shorter than this (metres, or than the smaller clearance of their ends) are contracted
 LOOP_KEEP = 6.0  # a loop (parallel edge pair or self-loop) with a longer perimeter is kept (split by a node)
 HOLE = 1.0  # obstacles whose no-go zone is smaller than this (m^2) do not shape the topology
+SHORTCUT = 1.25  # a straight edge joins two nodes whose graph route is longer than this times their distance
+PLACE_SHORTCUT = 1.1  # the same for a place's straight lines
 SAMPLE = 0.25  # segment sampling step for the clearance check, pixels
 
 
@@ -704,7 +706,7 @@ class Extractor(object):
         self._limit_degree()
         return self._result(places, home_place, destinations, seed)
 
-    def _route(self, path, keep):
+    def _route(self, path, keep, centre=0.5):
         """Shortest path in the kept free space from path[0] to path[-1], near the given path (window around it)."""
         from skimage.graph import MCP_Geometric
         g = self.grid
@@ -718,7 +720,7 @@ class Extractor(object):
                 c0, c1 = max(int(P[:, 1].min()) - pad, 0), min(int(P[:, 1].max()) + pad + 1, g.W)
             sub = keep[r0:r1, c0:c1]
             # prefer the middle of the free space: a step costs more where the clearance is small
-            cost = np.where(sub, 1.0 + 0.5 * self.R / np.maximum(self.field.F[r0:r1, c0:c1], 1e-3), np.inf)
+            cost = np.where(sub, 1.0 + centre * self.R / np.maximum(self.field.F[r0:r1, c0:c1], 1e-3), np.inf)
             m = MCP_Geometric(cost)
             start, end = (a[0] - r0, a[1] - c0), (b[0] - r0, b[1] - c0)
             cum, _ = m.find_costs([start], [end], find_all_ends=False)
@@ -972,7 +974,7 @@ class Extractor(object):
             G.add_edge(a, b, poly=poly, src=a, length=_polyline_length(poly) * res, path=poly)
 
     # -- shortcuts and degree ------------------------------------------------------------------------------
-    def _shortcuts(self, ratio=1.25, max_len=12.0):
+    def _shortcuts(self, ratio=SHORTCUT, max_len=12.0):
         """Join node pairs whose straight line has the clearance R and is much shorter than the graph route."""
         import networkx as nx
         G, field, res = self.G, self.field, self.grid.res
@@ -982,6 +984,7 @@ class Extractor(object):
                 S.add_edge(u, v, w=d["length"])
         nodes = sorted(G.nodes)
         pos = np.array([G.nodes[n]["rc"] for n in nodes])
+        places = set(getattr(self, "place_nodes", {}).values())
         added = 0
         for i, u in enumerate(nodes):
             dd = np.hypot(pos[:, 0] - pos[i, 0], pos[:, 1] - pos[i, 1]) * res
@@ -993,7 +996,8 @@ class Extractor(object):
                 v, straight = nodes[j], float(dd[j])
                 if G.degree(u) >= MAX_DEGREE or G.degree(v) >= MAX_DEGREE or S.has_edge(u, v):
                     continue
-                if route.get(v, float("inf")) <= ratio * straight:
+                rt = PLACE_SHORTCUT if (u in places or v in places) else ratio
+                if route.get(v, float("inf")) <= rt * straight:
                     continue
                 a, b = G.nodes[u]["rc"], G.nodes[v]["rc"]
                 thr = min(self.R, G.nodes[u]["F"], G.nodes[v]["F"])
