@@ -187,9 +187,26 @@ def test_t_junction(tmp_path, capsys):
         assert (tmp_path / f).is_file()
     world = yaml.safe_load(open(tmp_path / "m_world.yaml"))
     assert world["robot"]["x"] == pytest.approx(7.0, abs=0.06) and world["walls"]
-    # the walls cover exactly the occupied cells: total area = cells x cell area
-    area = sum(w["length"] * w["thickness"] for w in world["walls"])
-    assert area == pytest.approx((img == OCC).sum() * RES * RES, rel=1e-6)
+    boxes = [(w["x"], w["y"], w["length"], w["thickness"], w["yaw"]) for w in world["walls"]]
+    # every occupied cell is inside a wall box
+    H = img.shape[0]
+    for r, c in np.argwhere(img == OCC):
+        x, y = (c + 0.5) * RES, (H - r - 0.5) * RES
+        assert any(inside(b, x, y) for b in boxes), (x, y)
+    # and the boxes keep the robot radius from every node and segment
+    pts = [(d["x"], d["y"]) for _, d in G.nodes(data=True)] + [p for _, _, d in G.edges(data=True) for p in d["pts"]]
+    for b in boxes:
+        assert all(box_distance(b, x, y) >= 0.105 for x, y in pts), b
+
+
+def inside(b, x, y):
+    return box_distance(b, x, y) == 0.0
+
+
+def box_distance(b, x, y):
+    bx, by, L, T, yaw = b
+    sx, sy = (L, T) if abs(math.sin(yaw)) < 0.5 else (T, L)
+    return math.hypot(max(abs(x - bx) - sx / 2, 0.0), max(abs(y - by) - sy / 2, 0.0))
 
 
 def test_room_with_two_doors_is_a_loop(tmp_path, capsys):
