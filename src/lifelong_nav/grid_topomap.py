@@ -1282,10 +1282,17 @@ def picture(grid, result, keep=None):
         x, y = P(rc)
         rad = 2 + scale * (2 if n["kind"] != "waypoint" else 1)
         dr.ellipse([x - rad, y - rad, x + rad, y + rad], fill=colours[n["kind"]], outline=(0, 0, 0))
+    font = None
+    try:  # DejaVu when the system has it (matplotlib's dependency fonts-dejavu-core), else PIL's bitmap font
+        from PIL import ImageFont
+        font = ImageFont.truetype("DejaVuSans-Bold.ttf", 9 + 4 * scale)
+    except (OSError, ImportError):
+        font = None
     for n, rc in zip(result.nodes, result.pixel_nodes):
         if n["kind"] != "waypoint":
             x, y = P(rc)
-            dr.text((x + 5, y - 6), n["name"], fill=(120, 0, 0) if n["kind"] == "destination" else (90, 60, 0))
+            dr.text((x + 4 + 2 * scale, y - 6 - 2 * scale), n["name"], font=font, stroke_width=2,
+                    stroke_fill=(255, 255, 255), fill=(150, 0, 0) if n["kind"] == "destination" else (110, 70, 0))
     buf = io.BytesIO()
     im.save(buf, format="PNG")
     return buf.getvalue()

@@ -185,6 +185,13 @@ def test_t_junction(tmp_path, capsys):
     assert nx.dijkstra_path_length(G, "West", "East", weight="length") < 1.02 * 10.4
     for f in ("m.yaml", "m_world.yaml", "m.png"):
         assert (tmp_path / f).is_file()
+    # deterministic: the same input gives the same bytes
+    code, _, err = tool([tmp_path / "g.yaml", "--out", tmp_path / "again.yaml", "--places", places, "--home", "South"],
+                        capsys)
+    assert code == 0, err
+    text = (tmp_path / "m.yaml").read_text().replace("name: m\n", "")
+    assert (tmp_path / "again.yaml").read_text().replace("name: again\n", "").replace("again_world", "m_world") == text
+    assert (tmp_path / "again_world.yaml").read_text().replace("again", "m") == (tmp_path / "m_world.yaml").read_text()
     world = yaml.safe_load(open(tmp_path / "m_world.yaml"))
     assert world["robot"]["x"] == pytest.approx(7.0, abs=0.06) and world["walls"]
     boxes = [(w["x"], w["y"], w["length"], w["thickness"], w["yaw"]) for w in world["walls"]]
