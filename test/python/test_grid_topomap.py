@@ -80,7 +80,10 @@ def write_places(folder, places, name="places.yaml"):
 
 
 def tool(args, capsys):
-    code = run(TOOL.PROG, TOOL.main, [str(a) for a in args])
+    try:
+        code = run(TOOL.PROG, TOOL.main, [str(a) for a in args])
+    except SystemExit as exc:  # a bad argument: argparse exits 2 with one line
+        code = exc.code
     out, err = capsys.readouterr()
     result = json.loads(out.strip().splitlines()[-1]) if code == 0 else None
     return code, result, err
@@ -393,3 +396,25 @@ def test_png_grid_with_negate_and_scale(tmp_path, capsys):
     assert code == 0, err
     G = check_map(tmp_path, img)
     assert len([n for n, d in G.degree() if d >= 3]) == 1 and res["cycles"] == 0
+
+
+def test_occupancy_grid_message_reads_as_map_saver_writes_it(tmp_path, capsys):
+    """--topic's conversion (grid_topomap_ros.grid_from_message) on a message-shaped object: rows bottom-up,
+    map_saver's thresholds (0-25 free, >= 65 occupied, else unknown), origin and yaw from the pose."""
+    from types import SimpleNamespace as NS
+    from lifelong_nav.grid_topomap_ros import grid_from_message
+    from lifelong_nav.grid_topomap import GridError
+    img = t_grid()
+    v = np.where(img == FREE, 0, np.where(img == OCC, 100, -1)).astype(int)
+    v[5, 5] = 30  # between the thresholds: unknown
+    v[6, 6] = 25  # free
+    info = NS(width=img.shape[1], height=img.shape[0], resolution=RES,
+              origin=NS(position=NS(x=1.0, y=-2.0, z=0.0), orientation=NS(x=0.0, y=0.0, z=0.0, w=1.0)))
+    g = grid_from_message(NS(info=info, data=v[::-1].ravel().tolist()), "/map")
+    assert (g.free == ((img == FREE) | (np.arange(img.size).reshape(img.shape) == 6 * img.shape[1] + 6))).all()
+    assert g.unknown[5, 5] and (g.occupied == (img == OCC)).all()
+    assert g.to_xy(img.shape[0] - 1, 0) == pytest.approx((1.0 + RES / 2, -2.0 + RES / 2))
+    with pytest.raises(GridError, match="/map: 3 cells of data"):
+        grid_from_message(NS(info=info, data=[0, 0, 0]), "/map")
+    code, _, err = tool([tmp_path / "g.yaml", "--topic", "/map", "--out", tmp_path / "m.yaml"], capsys)
+    assert code == 2 and "either GRID.yaml or --topic" in err
