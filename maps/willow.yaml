@@ -1,299 +1,323 @@
 # Graph map made by grid_to_topomap from the occupancy grid willow.yaml (docs/grid_topomap.md):
 # robot radius 0.105 m, clearance kept 0.185 m (smallest measured 0.181 m), seed 0.
-# 118 nodes, 173 edges, 56 independent cycles, 13 destinations. World in willow_world.yaml.
+# 127 nodes, 188 edges, 62 independent cycles, 13 destinations. World in willow_world.yaml.
 name: willow
 frame_id: map
 world: willow_world.yaml
 nodes:
   - {name: Lobby, kind: home, x: 15.2, y: 25.4}
-  - {name: W1, kind: waypoint, x: 19.675, y: 24.325}
-  - {name: W2, kind: waypoint, x: 20.775, y: 24.275}
-  - {name: W3, kind: waypoint, x: 15.116, y: 25.441}
-  - {name: W4, kind: waypoint, x: 19.425, y: 28.775}
-  - {name: W5, kind: waypoint, x: 17.125, y: 26.725}
-  - {name: W6, kind: waypoint, x: 14.125, y: 24.875}
-  - {name: W7, kind: waypoint, x: 20.975, y: 17.575}
-  - {name: W8, kind: waypoint, x: 22.475, y: 24.225}
-  - {name: W9, kind: waypoint, x: 20.625, y: 26.975}
-  - {name: W10, kind: waypoint, x: 28.125, y: 31.275}
-  - {name: W11, kind: waypoint, x: 13.775, y: 17.575}
-  - {name: Mail_Room, kind: destination, x: 23.2, y: 24.0}
-  - {name: W12, kind: waypoint, x: 18.975, y: 17.325}
-  - {name: W13, kind: waypoint, x: 41.725, y: 17.025}
-  - {name: W14, kind: waypoint, x: 32.675, y: 34.225}
-  - {name: W15, kind: waypoint, x: 27.323, y: 34.724}
-  - {name: W16, kind: waypoint, x: 16.175, y: 17.425}
-  - {name: W17, kind: waypoint, x: 11.775, y: 17.925}
-  - {name: W18, kind: waypoint, x: 17.625, y: 12.325}
-  - {name: W19, kind: waypoint, x: 38.875, y: 13.875}
-  - {name: W20, kind: waypoint, x: 42.225, y: 14.025}
-  - {name: W21, kind: waypoint, x: 45.325, y: 13.175}
-  - {name: W22, kind: waypoint, x: 47.475, y: 18.625}
-  - {name: W23, kind: waypoint, x: 42.025, y: 19.075}
-  - {name: W24, kind: waypoint, x: 34.525, y: 33.025}
-  - {name: W25, kind: waypoint, x: 27.125, y: 35.575}
-  - {name: Conference, kind: destination, x: 27.2, y: 34.7}
-  - {name: W26, kind: waypoint, x: 16.275, y: 13.625}
-  - {name: W27, kind: waypoint, x: 9.525, y: 16.875}
-  - {name: W28, kind: waypoint, x: 17.675, y: 10.625}
-  - {name: W29, kind: waypoint, x: 42.475, y: 11.225}
-  - {name: W30, kind: waypoint, x: 41.025, y: 13.175}
-  - {name: W31, kind: waypoint, x: 42.279, y: 13.425}
-  - {name: Lab_South, kind: destination, x: 42.5, y: 13.4}
-  - {name: W32, kind: waypoint, x: 43.725, y: 13.575}
-  - {name: W33, kind: waypoint, x: 47.675, y: 20.625}
-  - {name: W34, kind: waypoint, x: 45.725, y: 11.375}
-  - {name: W35, kind: waypoint, x: 48.025, y: 17.225}
-  - {name: W36, kind: waypoint, x: 50.725, y: 17.775}
-  - {name: W37, kind: waypoint, x: 45.075, y: 20.875}
-  - {name: W38, kind: waypoint, x: 46.275, y: 23.075}
-  - {name: W39, kind: waypoint, x: 35.025, y: 31.525}
-  - {name: W40, kind: waypoint, x: 46.575, y: 33.725}
-  - {name: W41, kind: waypoint, x: 23.975, y: 36.475}
-  - {name: W42, kind: waypoint, x: 9.825, y: 15.125}
-  - {name: W43, kind: waypoint, x: 15.825, y: 8.375}
-  - {name: W44, kind: waypoint, x: 18.975, y: 6.375}
-  - {name: W45, kind: waypoint, x: 45.675, y: 9.325}
-  - {name: W46, kind: waypoint, x: 51.025, y: 11.225}
-  - {name: W47, kind: waypoint, x: 50.875, y: 19.625}
-  - {name: W48, kind: waypoint, x: 36.875, y: 29.575}
-  - {name: W49, kind: waypoint, x: 46.625, y: 32.475}
-  - {name: W50, kind: waypoint, x: 47.425, y: 42.575}
-  - {name: W51, kind: waypoint, x: 24.475, y: 38.025}
-  - {name: W52, kind: waypoint, x: 23.225, y: 37.775}
-  - {name: W53, kind: waypoint, x: 9.175, y: 11.775}
+  - {name: W1, kind: waypoint, x: 14.125, y: 24.875}
+  - {name: W2, kind: waypoint, x: 15.278, y: 25.0}
+  - {name: W3, kind: waypoint, x: 16.425, y: 25.125}
+  - {name: W4, kind: waypoint, x: 14.675, y: 28.575}
+  - {name: W5, kind: waypoint, x: 13.775, y: 17.575}
+  - {name: W6, kind: waypoint, x: 18.825, y: 24.975}
+  - {name: W7, kind: waypoint, x: 16.975, y: 27.225}
+  - {name: W8, kind: waypoint, x: 17.075, y: 28.425}
+  - {name: W9, kind: waypoint, x: 16.175, y: 17.425}
+  - {name: W10, kind: waypoint, x: 11.775, y: 17.925}
+  - {name: W11, kind: waypoint, x: 19.675, y: 24.325}
+  - {name: W12, kind: waypoint, x: 19.375, y: 28.725}
+  - {name: W13, kind: waypoint, x: 16.275, y: 13.625}
+  - {name: W14, kind: waypoint, x: 18.975, y: 17.325}
+  - {name: W15, kind: waypoint, x: 9.525, y: 16.875}
+  - {name: W16, kind: waypoint, x: 20.775, y: 24.275}
+  - {name: W17, kind: waypoint, x: 20.625, y: 26.975}
+  - {name: W18, kind: waypoint, x: 28.125, y: 31.275}
+  - {name: W19, kind: waypoint, x: 17.625, y: 12.325}
+  - {name: W20, kind: waypoint, x: 20.975, y: 17.575}
+  - {name: W21, kind: waypoint, x: 9.825, y: 15.125}
+  - {name: W22, kind: waypoint, x: 22.475, y: 24.225}
+  - {name: W23, kind: waypoint, x: 32.675, y: 34.225}
+  - {name: W24, kind: waypoint, x: 27.323, y: 34.724}
+  - {name: W25, kind: waypoint, x: 17.675, y: 10.625}
+  - {name: W26, kind: waypoint, x: 40.125, y: 17.575}
+  - {name: W27, kind: waypoint, x: 9.175, y: 11.775}
   - {name: Kitchen, kind: destination, x: 9.4, y: 11.9}
-  - {name: W54, kind: waypoint, x: 11.175, y: 10.575}
-  - {name: W55, kind: waypoint, x: 8.675, y: 15.825}
-  - {name: W56, kind: waypoint, x: 16.325, y: 6.275}
-  - {name: W57, kind: waypoint, x: 26.575, y: 6.075}
-  - {name: W58, kind: waypoint, x: 48.475, y: 5.725}
-  - {name: W59, kind: waypoint, x: 48.525, y: 7.075}
-  - {name: W60, kind: waypoint, x: 52.025, y: 11.175}
-  - {name: W61, kind: waypoint, x: 51.875, y: 19.725}
-  - {name: W62, kind: waypoint, x: 37.425, y: 26.325}
-  - {name: W63, kind: waypoint, x: 38.475, y: 28.825}
-  - {name: W64, kind: waypoint, x: 44.975, y: 31.775}
-  - {name: W65, kind: waypoint, x: 33.425, y: 41.825}
+  - {name: W28, kind: waypoint, x: 11.175, y: 10.575}
+  - {name: W29, kind: waypoint, x: 8.675, y: 15.825}
+  - {name: Mail_Room, kind: destination, x: 23.2, y: 24.0}
+  - {name: W30, kind: waypoint, x: 34.525, y: 33.025}
+  - {name: W31, kind: waypoint, x: 27.125, y: 35.575}
+  - {name: Conference, kind: destination, x: 27.2, y: 34.7}
+  - {name: W32, kind: waypoint, x: 15.825, y: 8.375}
+  - {name: W33, kind: waypoint, x: 18.975, y: 6.375}
+  - {name: W34, kind: waypoint, x: 38.625, y: 15.125}
+  - {name: W35, kind: waypoint, x: 42.279, y: 13.425}
+  - {name: Lab_South, kind: destination, x: 42.5, y: 13.4}
+  - {name: W36, kind: waypoint, x: 42.225, y: 14.025}
+  - {name: W37, kind: waypoint, x: 41.975, y: 17.825}
+  - {name: W38, kind: waypoint, x: 8.175, y: 11.275}
+  - {name: W39, kind: waypoint, x: 7.575, y: 13.725}
+  - {name: W40, kind: waypoint, x: 7.875, y: 8.475}
+  - {name: W41, kind: waypoint, x: 6.625, y: 14.175}
+  - {name: W42, kind: waypoint, x: 35.025, y: 31.525}
+  - {name: W43, kind: waypoint, x: 46.575, y: 33.725}
+  - {name: W44, kind: waypoint, x: 23.975, y: 36.475}
+  - {name: W45, kind: waypoint, x: 16.325, y: 6.275}
+  - {name: W46, kind: waypoint, x: 26.575, y: 6.075}
+  - {name: W47, kind: waypoint, x: 38.425, y: 13.575}
+  - {name: W48, kind: waypoint, x: 39.775, y: 14.725}
+  - {name: W49, kind: waypoint, x: 42.475, y: 11.225}
+  - {name: W50, kind: waypoint, x: 43.725, y: 13.575}
+  - {name: W51, kind: waypoint, x: 39.725, y: 13.275}
+  - {name: W52, kind: waypoint, x: 47.675, y: 20.625}
+  - {name: W53, kind: waypoint, x: 45.325, y: 13.175}
+  - {name: W54, kind: waypoint, x: 47.475, y: 18.625}
+  - {name: W55, kind: waypoint, x: 42.825, y: 20.325}
+  - {name: W56, kind: waypoint, x: 4.725, y: 11.475}
+  - {name: W57, kind: waypoint, x: 3.025, y: 8.625}
+  - {name: W58, kind: waypoint, x: 5.275, y: 13.925}
+  - {name: W59, kind: waypoint, x: 36.875, y: 29.575}
+  - {name: W60, kind: waypoint, x: 46.625, y: 32.475}
+  - {name: W61, kind: waypoint, x: 47.425, y: 42.575}
+  - {name: W62, kind: waypoint, x: 24.475, y: 38.025}
+  - {name: W63, kind: waypoint, x: 23.225, y: 37.775}
+  - {name: W64, kind: waypoint, x: 11.925, y: 6.075}
+  - {name: W65, kind: waypoint, x: 26.525, y: 5.075}
+  - {name: W66, kind: waypoint, x: 27.775, y: 6.125}
+  - {name: W67, kind: waypoint, x: 45.675, y: 11.325}
+  - {name: W68, kind: waypoint, x: 46.275, y: 23.075}
+  - {name: W69, kind: waypoint, x: 45.075, y: 20.875}
+  - {name: W70, kind: waypoint, x: 47.475, y: 12.225}
+  - {name: W71, kind: waypoint, x: 48.025, y: 17.225}
+  - {name: W72, kind: waypoint, x: 50.725, y: 17.775}
+  - {name: W73, kind: waypoint, x: 3.125, y: 13.725}
+  - {name: W74, kind: waypoint, x: 4.275, y: 6.075}
+  - {name: W75, kind: waypoint, x: 37.425, y: 26.325}
+  - {name: W76, kind: waypoint, x: 38.475, y: 28.825}
+  - {name: W77, kind: waypoint, x: 44.975, y: 31.775}
+  - {name: W78, kind: waypoint, x: 50.875, y: 19.625}
+  - {name: W79, kind: waypoint, x: 33.425, y: 41.825}
   - {name: Office_NE, kind: destination, x: 47.7, y: 42.8}
-  - {name: W66, kind: waypoint, x: 25.725, y: 39.125}
+  - {name: W80, kind: waypoint, x: 25.725, y: 39.125}
   - {name: Server_Room, kind: destination, x: 24.5, y: 38.3}
-  - {name: W67, kind: waypoint, x: 21.175, y: 40.275}
-  - {name: W68, kind: waypoint, x: 8.175, y: 11.275}
-  - {name: W69, kind: waypoint, x: 7.575, y: 13.725}
-  - {name: W70, kind: waypoint, x: 7.875, y: 8.475}
-  - {name: W71, kind: waypoint, x: 6.625, y: 14.175}
-  - {name: W72, kind: waypoint, x: 11.925, y: 6.075}
-  - {name: W73, kind: waypoint, x: 26.525, y: 5.075}
-  - {name: W74, kind: waypoint, x: 27.775, y: 6.125}
-  - {name: Office_SE, kind: destination, x: 47.6, y: 3.9}
-  - {name: W75, kind: waypoint, x: 53.025, y: 10.625}
-  - {name: Office_E, kind: destination, x: 53.6, y: 21.8}
-  - {name: W76, kind: waypoint, x: 38.225, y: 27.025}
-  - {name: W77, kind: waypoint, x: 39.625, y: 28.925}
-  - {name: W78, kind: waypoint, x: 43.825, y: 31.075}
-  - {name: W79, kind: waypoint, x: 33.325, y: 42.925}
-  - {name: W80, kind: waypoint, x: 27.025, y: 38.625}
-  - {name: W81, kind: waypoint, x: 26.775, y: 40.525}
-  - {name: W82, kind: waypoint, x: 11.525, y: 41.075}
-  - {name: W83, kind: waypoint, x: 4.725, y: 11.475}
-  - {name: W84, kind: waypoint, x: 3.025, y: 8.625}
-  - {name: W85, kind: waypoint, x: 5.275, y: 13.925}
-  - {name: W86, kind: waypoint, x: 4.275, y: 6.075}
-  - {name: W87, kind: waypoint, x: 25.625, y: 4.125}
-  - {name: W88, kind: waypoint, x: 27.925, y: 5.175}
-  - {name: W89, kind: waypoint, x: 33.975, y: 5.625}
-  - {name: W90, kind: waypoint, x: 52.975, y: 9.125}
-  - {name: W91, kind: waypoint, x: 55.575, y: 9.375}
-  - {name: W92, kind: waypoint, x: 41.775, y: 28.575}
-  - {name: W93, kind: waypoint, x: 41.875, y: 31.275}
+  - {name: W81, kind: waypoint, x: 21.175, y: 40.275}
+  - {name: W82, kind: waypoint, x: 25.625, y: 4.125}
+  - {name: W83, kind: waypoint, x: 27.925, y: 5.175}
+  - {name: W84, kind: waypoint, x: 33.975, y: 5.625}
+  - {name: W85, kind: waypoint, x: 45.675, y: 9.325}
+  - {name: W86, kind: waypoint, x: 47.375, y: 10.875}
+  - {name: W87, kind: waypoint, x: 51.025, y: 11.225}
+  - {name: W88, kind: waypoint, x: 4.325, y: 5.075}
+  - {name: W89, kind: waypoint, x: 38.225, y: 27.025}
+  - {name: W90, kind: waypoint, x: 39.625, y: 28.925}
+  - {name: W91, kind: waypoint, x: 43.825, y: 31.075}
+  - {name: W92, kind: waypoint, x: 51.875, y: 19.725}
+  - {name: W93, kind: waypoint, x: 33.325, y: 42.925}
+  - {name: W94, kind: waypoint, x: 27.025, y: 38.625}
+  - {name: W95, kind: waypoint, x: 26.775, y: 40.525}
+  - {name: W96, kind: waypoint, x: 11.525, y: 41.075}
+  - {name: Office_S, kind: destination, x: 24.3, y: 4.0}
+  - {name: W97, kind: waypoint, x: 29.025, y: 4.875}
+  - {name: W98, kind: waypoint, x: 48.475, y: 5.725}
+  - {name: W99, kind: waypoint, x: 48.525, y: 7.075}
+  - {name: W100, kind: waypoint, x: 52.025, y: 11.175}
+  - {name: Office_SW, kind: destination, x: 4.9, y: 3.4}
+  - {name: W101, kind: waypoint, x: 41.775, y: 28.575}
+  - {name: W102, kind: waypoint, x: 41.875, y: 31.275}
   - {name: Lab_East, kind: destination, x: 43.3, y: 29.0}
-  - {name: W94, kind: waypoint, x: 43.475, y: 29.425}
-  - {name: W95, kind: waypoint, x: 44.925, y: 29.125}
-  - {name: W96, kind: waypoint, x: 42.725, y: 31.675}
+  - {name: W103, kind: waypoint, x: 43.475, y: 29.425}
+  - {name: W104, kind: waypoint, x: 44.925, y: 29.125}
+  - {name: W105, kind: waypoint, x: 42.725, y: 31.675}
+  - {name: Office_E, kind: destination, x: 53.6, y: 21.8}
   - {name: Office_N, kind: destination, x: 32.0, y: 44.0}
   - {name: Office_NW, kind: destination, x: 11.0, y: 42.9}
-  - {name: W97, kind: waypoint, x: 3.125, y: 13.725}
-  - {name: W98, kind: waypoint, x: 4.325, y: 5.075}
-  - {name: Office_S, kind: destination, x: 24.3, y: 4.0}
-  - {name: W99, kind: waypoint, x: 29.025, y: 4.875}
-  - {name: W100, kind: waypoint, x: 54.825, y: 8.025}
-  - {name: W101, kind: waypoint, x: 53.975, y: 9.175}
-  - {name: W102, kind: waypoint, x: 43.115, y: 29.245}
-  - {name: W103, kind: waypoint, x: 41.625, y: 30.375}
-  - {name: W104, kind: waypoint, x: 44.125, y: 27.225}
-  - {name: Office_SW, kind: destination, x: 4.9, y: 3.4}
+  - {name: Office_SE, kind: destination, x: 47.6, y: 3.9}
+  - {name: W106, kind: waypoint, x: 53.025, y: 10.625}
+  - {name: W107, kind: waypoint, x: 43.115, y: 29.245}
+  - {name: W108, kind: waypoint, x: 41.625, y: 30.375}
+  - {name: W109, kind: waypoint, x: 44.125, y: 27.225}
+  - {name: W110, kind: waypoint, x: 52.975, y: 9.125}
+  - {name: W111, kind: waypoint, x: 55.575, y: 9.375}
+  - {name: W112, kind: waypoint, x: 54.825, y: 8.025}
+  - {name: W113, kind: waypoint, x: 53.975, y: 9.175}
 links:
   - {from: Lobby, to: W1}
   - {from: Lobby, to: W2}
   - {from: Lobby, to: W3}
+  - {from: Lobby, to: W4}
   - {from: W1, to: W2}
-  - {from: W1, to: W3}
   - {from: W1, to: W4}
-  - {from: W1, to: W5, via: [[18.425, 24.925], [17.475, 25.825]]}
-  - {from: W1, to: W6}
-  - {from: W2, to: W7}
-  - {from: W2, to: W8}
-  - {from: W2, to: W9}
-  - {from: W3, to: W5, via: [[16.575, 26.275], [16.625, 26.325], [16.675, 26.375]]}
+  - {from: W1, to: W5}
+  - {from: W2, to: W3}
+  - {from: W2, to: W4}
+  - {from: W3, to: W4}
   - {from: W3, to: W6}
-  - {from: W4, to: W5, via: [[17.325, 27.275]]}
-  - {from: W4, to: W9}
-  - {from: W4, to: W10, via: [[21.225, 30.475], [25.875, 30.225]]}
-  - {from: W5, to: W6, via: [[16.825, 27.125], [16.525, 27.425], [11.675, 28.275], [10.675, 25.875], [13.325, 24.975]]}
+  - {from: W3, to: W7, via: [[16.575, 26.325], [16.625, 26.375]]}
+  - {from: W4, to: W8}
+  - {from: W5, to: W9}
+  - {from: W5, to: W10}
   - {from: W6, to: W11}
-  - {from: W6, to: Mail_Room}
+  - {from: W6, to: W12}
+  - {from: W7, to: W8, via: [[17.225, 27.475]]}
   - {from: W7, to: W12}
-  - {from: W7, to: W13}
-  - {from: W8, to: Mail_Room}
-  - {from: W10, to: W14, via: [[32.675, 32.075]]}
+  - {from: W8, to: W12}
+  - {from: W9, to: W13}
+  - {from: W9, to: W14}
   - {from: W10, to: W15}
   - {from: W11, to: W16}
-  - {from: W11, to: W17}
-  - {from: W12, to: W16}
-  - {from: W12, to: W18}
-  - {from: W13, to: W19, via: [[40.125, 14.925], [39.275, 14.475], [38.875, 14.075]]}
-  - {from: W13, to: W20}
-  - {from: W13, to: W21, via: [[45.325, 13.825]]}
-  - {from: W13, to: W22}
-  - {from: W13, to: W23}
-  - {from: W14, to: W24}
-  - {from: W14, to: W25, via: [[28.975, 34.825]]}
-  - {from: W15, to: W25}
-  - {from: W15, to: Conference}
-  - {from: W16, to: W26}
-  - {from: W17, to: W27}
-  - {from: W18, to: W26}
-  - {from: W18, to: W28}
-  - {from: W19, to: W29, via: [[38.275, 11.175]]}
-  - {from: W19, to: W30, via: [[40.675, 12.925]]}
-  - {from: W20, to: W30, via: [[41.275, 13.325]]}
-  - {from: W20, to: W31}
-  - {from: W20, to: Lab_South}
-  - {from: W20, to: W32, via: [[43.675, 13.525]]}
-  - {from: W20, to: W33}
-  - {from: W21, to: W32}
-  - {from: W21, to: W34}
-  - {from: W21, to: W35, via: [[47.475, 15.725], [47.675, 16.525]]}
-  - {from: W22, to: W33}
-  - {from: W22, to: W35}
-  - {from: W22, to: W36}
-  - {from: W23, to: W37}
-  - {from: W23, to: W38, via: [[44.575, 22.925]]}
-  - {from: W24, to: W39}
-  - {from: W24, to: W40}
-  - {from: W25, to: Conference}
-  - {from: W25, to: W41}
-  - {from: Conference, to: W41}
-  - {from: W27, to: W42}
-  - {from: W28, to: W43}
-  - {from: W28, to: W44}
-  - {from: W29, to: W31}
-  - {from: W29, to: Lab_South}
-  - {from: W29, to: W34, via: [[43.875, 11.825]]}
-  - {from: W30, to: W31}
-  - {from: W30, to: Lab_South}
-  - {from: W31, to: Lab_South}
-  - {from: W31, to: W32}
-  - {from: Lab_South, to: W32}
-  - {from: W33, to: W37}
-  - {from: W33, to: W38, via: [[46.925, 22.175]]}
-  - {from: W34, to: W45}
+  - {from: W12, to: W17}
+  - {from: W12, to: W18, via: [[21.225, 30.475], [25.875, 30.225]]}
+  - {from: W13, to: W19}
+  - {from: W14, to: W19}
+  - {from: W14, to: W20}
+  - {from: W15, to: W21}
+  - {from: W16, to: W17}
+  - {from: W16, to: W20}
+  - {from: W16, to: W22}
+  - {from: W18, to: W23, via: [[32.675, 32.075]]}
+  - {from: W18, to: W24}
+  - {from: W19, to: W25}
+  - {from: W20, to: W26}
+  - {from: W21, to: W27}
+  - {from: W21, to: Kitchen}
+  - {from: W21, to: W28}
+  - {from: W21, to: W29}
+  - {from: W22, to: Mail_Room}
+  - {from: W23, to: W30}
+  - {from: W23, to: W31, via: [[28.975, 34.825]]}
+  - {from: W24, to: W31}
+  - {from: W24, to: Conference}
+  - {from: W25, to: W32}
+  - {from: W25, to: W33}
+  - {from: W26, to: W34}
+  - {from: W26, to: W35}
+  - {from: W26, to: Lab_South}
+  - {from: W26, to: W36}
+  - {from: W26, to: W37}
+  - {from: W27, to: Kitchen}
+  - {from: W27, to: W28}
+  - {from: W27, to: W38}
+  - {from: W27, to: W39}
+  - {from: Kitchen, to: W28}
+  - {from: W28, to: W40, via: [[11.125, 10.125], [10.925, 9.925], [10.575, 9.775], [9.725, 8.825], [9.225, 8.475]]}
+  - {from: W29, to: W41, via: [[8.325, 15.925], [6.625, 14.925]]}
+  - {from: W30, to: W42}
+  - {from: W30, to: W43}
+  - {from: W31, to: Conference}
+  - {from: W31, to: W44}
+  - {from: Conference, to: W44}
+  - {from: W32, to: W45}
+  - {from: W33, to: W45}
+  - {from: W33, to: W46}
+  - {from: W34, to: W47}
+  - {from: W34, to: W48}
+  - {from: W35, to: Lab_South}
   - {from: W35, to: W36}
-  - {from: W36, to: W46}
-  - {from: W36, to: W47}
-  - {from: W39, to: W48}
-  - {from: W40, to: W49}
-  - {from: W40, to: W50}
-  - {from: W41, to: W51}
-  - {from: W41, to: W52}
-  - {from: W42, to: W53}
-  - {from: W42, to: Kitchen}
-  - {from: W42, to: W54}
-  - {from: W42, to: W55}
-  - {from: W43, to: W56}
-  - {from: W44, to: W56}
-  - {from: W44, to: W57}
-  - {from: W45, to: W58}
-  - {from: W45, to: W59, via: [[45.675, 7.225]]}
-  - {from: W46, to: W59, via: [[50.325, 7.325]]}
-  - {from: W46, to: W60}
-  - {from: W47, to: W49, via: [[50.625, 27.825]]}
-  - {from: W47, to: W61}
-  - {from: W48, to: W62, via: [[37.025, 28.475], [36.725, 27.075], [37.325, 26.325]]}
-  - {from: W48, to: W63}
-  - {from: W49, to: W64}
-  - {from: W50, to: W65}
-  - {from: W50, to: Office_NE}
-  - {from: W51, to: W66}
-  - {from: W51, to: Server_Room}
-  - {from: W52, to: W67}
-  - {from: W53, to: Kitchen}
-  - {from: W53, to: W54}
-  - {from: W53, to: W68}
-  - {from: W53, to: W69}
-  - {from: Kitchen, to: W54}
-  - {from: W54, to: W70, via: [[11.125, 10.125], [10.925, 9.925], [10.575, 9.775], [9.725, 8.825], [9.225, 8.475]]}
-  - {from: W55, to: W71, via: [[8.325, 15.925], [6.625, 14.925]]}
-  - {from: W56, to: W72}
-  - {from: W57, to: W73}
-  - {from: W57, to: W74}
-  - {from: W58, to: W59}
-  - {from: W58, to: Office_SE, via: [[48.19, 3.923]]}
-  - {from: W60, to: W75}
-  - {from: W61, to: Office_E}
-  - {from: W62, to: W76, via: [[37.475, 26.325], [38.275, 25.825]]}
-  - {from: W63, to: W76, via: [[38.275, 27.075], [38.225, 27.025]]}
-  - {from: W63, to: W77}
-  - {from: W64, to: W78}
-  - {from: W65, to: W67, via: [[26.125, 41.625], [21.725, 40.825]]}
-  - {from: W65, to: W79}
-  - {from: W66, to: Server_Room}
-  - {from: W66, to: W80, via: [[26.475, 38.475]]}
-  - {from: W66, to: W81, via: [[25.875, 40.175], [26.725, 40.525]]}
-  - {from: W67, to: W82, via: [[14.525, 39.625], [14.075, 39.825], [11.575, 39.675]]}
-  - {from: W68, to: W70}
-  - {from: W68, to: W83}
-  - {from: W69, to: W71}
-  - {from: W70, to: W84}
-  - {from: W71, to: W85}
-  - {from: W72, to: W86}
-  - {from: W73, to: W87, via: [[25.975, 4.025]]}
+  - {from: W35, to: W49}
+  - {from: W35, to: W50}
+  - {from: Lab_South, to: W36}
+  - {from: Lab_South, to: W49}
+  - {from: Lab_South, to: W50}
+  - {from: W36, to: W37}
+  - {from: W36, to: W50, via: [[43.675, 13.525]]}
+  - {from: W36, to: W51, via: [[41.275, 13.325], [40.325, 13.125]]}
+  - {from: W36, to: W52}
+  - {from: W37, to: W48, via: [[40.075, 14.775]]}
+  - {from: W37, to: W53, via: [[44.075, 15.975]]}
+  - {from: W37, to: W54}
+  - {from: W37, to: W55}
+  - {from: W38, to: W40}
+  - {from: W38, to: W56}
+  - {from: W39, to: W41}
+  - {from: W40, to: W57}
+  - {from: W41, to: W58}
+  - {from: W42, to: W59}
+  - {from: W43, to: W60}
+  - {from: W43, to: W61}
+  - {from: W44, to: W62}
+  - {from: W44, to: W63}
+  - {from: W45, to: W64}
+  - {from: W46, to: W65}
+  - {from: W46, to: W66}
+  - {from: W47, to: W49, via: [[38.275, 11.175]]}
+  - {from: W47, to: W51}
+  - {from: W48, to: W51, via: [[39.925, 14.025]]}
+  - {from: W49, to: W67, via: [[43.875, 11.825]]}
+  - {from: W50, to: W53}
+  - {from: W52, to: W54}
+  - {from: W52, to: W68, via: [[46.925, 22.175]]}
+  - {from: W52, to: W69}
+  - {from: W53, to: W67}
+  - {from: W53, to: W70}
+  - {from: W53, to: W71, via: [[47.475, 15.725], [47.675, 16.525]]}
+  - {from: W54, to: W71}
+  - {from: W54, to: W72}
+  - {from: W55, to: W68, via: [[42.975, 22.575]]}
+  - {from: W55, to: W69}
+  - {from: W56, to: W73, via: [[2.175, 11.575]]}
+  - {from: W57, to: W74, via: [[2.675, 8.625], [1.975, 6.875]]}
+  - {from: W58, to: W73}
+  - {from: W59, to: W75, via: [[37.025, 28.475], [36.725, 27.075], [37.325, 26.325]]}
+  - {from: W59, to: W76}
+  - {from: W60, to: W77}
+  - {from: W60, to: W78, via: [[50.625, 27.825]]}
+  - {from: W61, to: W79}
+  - {from: W61, to: Office_NE}
+  - {from: W62, to: W80}
+  - {from: W62, to: Server_Room}
+  - {from: W63, to: W81}
+  - {from: W64, to: W74}
+  - {from: W65, to: W82, via: [[25.975, 4.025]]}
+  - {from: W66, to: W83}
+  - {from: W66, to: W84, via: [[33.975, 5.825]]}
+  - {from: W67, to: W70}
+  - {from: W67, to: W85}
+  - {from: W67, to: W86}
+  - {from: W70, to: W86, via: [[48.375, 11.925]]}
+  - {from: W71, to: W72}
+  - {from: W72, to: W78}
+  - {from: W72, to: W87}
   - {from: W74, to: W88}
-  - {from: W74, to: W89, via: [[33.975, 5.825]]}
-  - {from: W75, to: W90}
-  - {from: W75, to: W91, via: [[55.425, 10.125], [55.575, 9.975]]}
-  - {from: W77, to: W92}
-  - {from: W77, to: W93, via: [[39.625, 29.175], [40.025, 30.325], [40.225, 31.375], [40.925, 31.525]]}
-  - {from: W78, to: Lab_East}
-  - {from: W78, to: W94}
-  - {from: W78, to: W95}
-  - {from: W78, to: W96}
-  - {from: W79, to: Office_N}
-  - {from: W80, to: W81, via: [[27.275, 39.825]]}
-  - {from: W82, to: Office_NW}
-  - {from: W83, to: W97, via: [[2.175, 11.575]]}
-  - {from: W84, to: W86, via: [[2.675, 8.625], [1.975, 6.875]]}
-  - {from: W85, to: W97}
-  - {from: W86, to: W98}
-  - {from: W87, to: Office_S}
-  - {from: W88, to: W99, via: [[28.425, 3.825]]}
-  - {from: W89, to: W99, via: [[33.825, 4.675]]}
-  - {from: W90, to: W100, via: [[53.775, 7.775]]}
+  - {from: W75, to: W89, via: [[37.475, 26.325], [38.275, 25.825]]}
+  - {from: W76, to: W89, via: [[38.275, 27.075], [38.225, 27.025]]}
+  - {from: W76, to: W90}
+  - {from: W77, to: W91}
+  - {from: W78, to: W92}
+  - {from: W79, to: W81, via: [[26.125, 41.625], [21.725, 40.825]]}
+  - {from: W79, to: W93}
+  - {from: W80, to: Server_Room}
+  - {from: W80, to: W94, via: [[26.475, 38.475]]}
+  - {from: W80, to: W95, via: [[25.875, 40.175], [26.725, 40.525]]}
+  - {from: W81, to: W96, via: [[14.525, 39.625], [14.075, 39.825], [11.575, 39.675]]}
+  - {from: W82, to: Office_S}
+  - {from: W83, to: W97, via: [[28.425, 3.825]]}
+  - {from: W84, to: W97, via: [[33.825, 4.675]]}
+  - {from: W85, to: W98}
+  - {from: W85, to: W99, via: [[45.675, 7.225]]}
+  - {from: W87, to: W99, via: [[50.325, 7.325]]}
+  - {from: W87, to: W100}
+  - {from: W88, to: Office_SW}
   - {from: W90, to: W101}
-  - {from: W91, to: W100, via: [[55.475, 7.825]]}
-  - {from: W91, to: W101}
-  - {from: W92, to: Lab_East}
-  - {from: W92, to: W102}
-  - {from: W92, to: W103, via: [[41.425, 30.025]]}
-  - {from: W93, to: W96}
-  - {from: W93, to: W103}
-  - {from: Lab_East, to: W94}
-  - {from: Lab_East, to: W95}
-  - {from: Lab_East, to: W102}
+  - {from: W90, to: W102, via: [[39.625, 29.175], [40.025, 30.325], [40.225, 31.375], [40.925, 31.525]]}
+  - {from: W91, to: Lab_East}
+  - {from: W91, to: W103}
+  - {from: W91, to: W104}
+  - {from: W91, to: W105}
+  - {from: W92, to: Office_E}
+  - {from: W93, to: Office_N}
+  - {from: W94, to: W95, via: [[27.275, 39.825]]}
+  - {from: W96, to: Office_NW}
+  - {from: W98, to: W99}
+  - {from: W98, to: Office_SE, via: [[48.19, 3.923]]}
+  - {from: W100, to: W106}
+  - {from: W101, to: Lab_East}
+  - {from: W101, to: W107}
+  - {from: W101, to: W108, via: [[41.425, 30.025]]}
+  - {from: W102, to: W105}
+  - {from: W102, to: W108}
+  - {from: Lab_East, to: W103}
   - {from: Lab_East, to: W104}
-  - {from: W94, to: W95}
-  - {from: W94, to: W102}
-  - {from: W94, to: W104}
-  - {from: W95, to: W104, via: [[45.775, 28.425], [45.925, 26.225], [44.175, 26.825]]}
-  - {from: W98, to: Office_SW}
+  - {from: Lab_East, to: W107}
+  - {from: Lab_East, to: W109}
+  - {from: W103, to: W104}
+  - {from: W103, to: W107}
+  - {from: W103, to: W109}
+  - {from: W104, to: W109, via: [[45.775, 28.425], [45.925, 26.225], [44.175, 26.825]]}
+  - {from: W106, to: W110}
+  - {from: W106, to: W111, via: [[55.425, 10.125], [55.575, 9.975]]}
+  - {from: W110, to: W112, via: [[53.775, 7.775]]}
+  - {from: W110, to: W113}
+  - {from: W111, to: W112, via: [[55.475, 7.825]]}
+  - {from: W111, to: W113}

@@ -50,7 +50,8 @@ SPUR = 1.0  # leaves whose edge is shorter than this (metres) are pruned
 TIP = 0.10  # leaves whose tip clearance is below R + TIP are pruned (spoke fans, room corners)
 MERGE = 0.6  # edges shorter than this (metres, or than the smaller clearance of their ends) are contracted
 LOOP_KEEP = 6.0  # a loop (parallel edge pair or self-loop) with a longer perimeter is kept (split by a node)
-HOLE = 1.0  # obstacles whose no-go zone is smaller than this (m^2) do not shape the topology
+HOLE = 1.0  # obstacles whose no-go zone is smaller than this (m^2) ...
+SPECK = 0.06  # ... and that are at most this big themselves (m^2, at least 4 cells) do not shape the topology
 SHORTCUT = 1.25  # a straight edge joins two nodes whose graph route is longer than this times their distance
 PLACE_SHORTCUT = 1.1  # the same for a place's straight lines
 SAMPLE = 0.25  # segment sampling step for the clearance check, pixels
@@ -663,6 +664,11 @@ class Extractor(object):
         # clearance used for the skeleton and the clean-up, and the edges are routed round them afterwards.
         from skimage.morphology import remove_small_holes
         filled = remove_small_holes(keep, area_threshold=max(1, int(HOLE / g.res ** 2))) & ~keep
+        if filled.any():  # only holes round a few cells: a pillar or a table still makes its loop
+            hl, nh = ndimage.label(filled)
+            cells = ndimage.sum(~g.free, hl, index=np.arange(1, nh + 1))
+            small = np.concatenate(([False], cells <= max(4.0, SPECK / g.res ** 2)))
+            filled = small[hl]
         tfield = Field(g, ~g.free & ~filled) if filled.any() else field
         tlab, _ = ndimage.label(tfield.F >= self.R)
         hr, hc = np.argwhere(keep)[0]
@@ -706,7 +712,7 @@ class Extractor(object):
         self._limit_degree()
         return self._result(places, home_place, destinations, seed)
 
-    def _route(self, path, keep, centre=0.5):
+    def _route(self, path, keep):
         """Shortest path in the kept free space from path[0] to path[-1], near the given path (window around it)."""
         from skimage.graph import MCP_Geometric
         g = self.grid
@@ -720,7 +726,7 @@ class Extractor(object):
                 c0, c1 = max(int(P[:, 1].min()) - pad, 0), min(int(P[:, 1].max()) + pad + 1, g.W)
             sub = keep[r0:r1, c0:c1]
             # prefer the middle of the free space: a step costs more where the clearance is small
-            cost = np.where(sub, 1.0 + centre * self.R / np.maximum(self.field.F[r0:r1, c0:c1], 1e-3), np.inf)
+            cost = np.where(sub, 1.0 + 0.5 * self.R / np.maximum(self.field.F[r0:r1, c0:c1], 1e-3), np.inf)
             m = MCP_Geometric(cost)
             start, end = (a[0] - r0, a[1] - c0), (b[0] - r0, b[1] - c0)
             cum, _ = m.find_costs([start], [end], find_all_ends=False)
