@@ -418,3 +418,19 @@ def test_occupancy_grid_message_reads_as_map_saver_writes_it(tmp_path, capsys):
         grid_from_message(NS(info=info, data=[0, 0, 0]), "/map")
     code, _, err = tool([tmp_path / "g.yaml", "--topic", "/map", "--out", tmp_path / "m.yaml"], capsys)
     assert code == 2 and "either GRID.yaml or --topic" in err
+
+
+def test_a_pillar_keeps_its_loop(tmp_path, capsys):
+    img = canvas(10, 7)
+    rect(img, 1, 1, 9, 6)
+    rect(img, 4.7, 3.2, 5.3, 3.8, OCC)  # a 0.6 m pillar in the middle of the hall
+    walls_around_free(img)
+    places = write_places(tmp_path, [("West", 1.8, 3.5), ("East", 8.2, 3.5)])
+    code, res, err = tool([write_grid(tmp_path, img), "--out", tmp_path / "m.yaml", "--places", places,
+                           "--home", "West"], capsys)
+    assert code == 0, err
+    G = check_map(tmp_path, img)
+    # a loop goes round the pillar: one side north of it, one side south
+    around = [c for c in nx.cycle_basis(G) if min(G.nodes[n]["y"] for n in c) < 3.2 and
+              max(G.nodes[n]["y"] for n in c) > 3.8]
+    assert around, nx.cycle_basis(G)
