@@ -1,4 +1,4 @@
-# World of willow.yaml, made by grid_to_topomap from willow.yaml: the occupied cells merged into 1653 boxes.
+# World of willow.yaml, made by grid_to_topomap from willow.yaml: the occupied cells (with unknown space beside them) merged into 1653 boxes.
 frame_id: map
 robot: {x: 15.2, y: 25.4, yaw: -2.6873}
 walls:

@@ -310,6 +310,13 @@ class Field(object):
             i = lo
             out.append(tuple(path[i]))
         out.append(tuple(path[n - 1]))
+        # a corner whose neighbours see each other is not needed (the forced steps leave some)
+        k = 1
+        while k < len(out) - 1:
+            if self.visible(out[k - 1], out[k + 1], thr):
+                del out[k]
+            else:
+                k += 1
         return out
 
 
