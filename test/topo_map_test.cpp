@@ -299,3 +299,29 @@ TEST(TopoMap, ParentMayComeLaterInTheFile)
   EXPECT_EQ(map.parent(0), 2);
   EXPECT_EQ(map.node(0).depth, 2);
 }
+
+TEST(TopoMap, CoordinatesBeyondTheBoundAndRobotFramesAreRefused)
+{
+  const std::string head = "name: far\nnodes:\n  - {name: Home, kind: home, x: 0, y: 0}\n";
+  auto with = [&](const std::string& d1) {
+    return head + "  - {name: D1, kind: destination, " + d1 + ", parent: Home, branch: forward}\n";
+  };
+  EXPECT_NO_THROW(TopoMap::fromYaml(with("x: 1e6, y: -1e6, via: [[-1e6, 1e6]]"), "bound"));
+  for (const char* bad : { "x: 1e300, y: 0", "x: 0, y: -1000000.5", "x: 1, y: 0, via: [[0, 2e6]]" })
+  {
+    try
+    {
+      TopoMap::fromYaml(with(bad), "beyond");
+      ADD_FAILURE() << bad << " was accepted";
+    }
+    catch (const MapError& e)
+    {
+      EXPECT_NE(std::string(e.what()).find("1000000 m"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("D1"), std::string::npos) << e.what();
+    }
+  }
+  for (const char* frame : { "base_footprint", "base_link", "base_scan" })
+    EXPECT_THROW(TopoMap::fromYaml("frame_id: " + std::string(frame) + "\n" + with("x: 1, y: 0"), "frame"), MapError)
+        << frame;
+  EXPECT_EQ(TopoMap::fromYaml("frame_id: odom\n" + with("x: 1, y: 0"), "odom").frameId(), "odom");
+}

@@ -52,6 +52,10 @@ struct TopoNode
 
 /// Most nodes a map may have (docs/map_format.md): keeps every per-map table (tree distances, |S|^2) bounded.
 constexpr size_t kMaxMapNodes = 10000;
+/// The largest |x| or |y| of a node or via point, metres (docs/map_format.md); beyond it a map is refused.
+constexpr double kMaxCoordinate = 1e6;
+/// Frames of the robot's body, which a map's frame_id may not be (docs/map_format.md).
+constexpr const char* kRobotFrames[] = { "base_footprint", "base_link", "base_scan" };
 
 class TopoMapBuilder;
 

@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <map>
@@ -102,6 +103,10 @@ private:
       map_.name_ = yaml::string(root["name"], "key 'name'", file_, kMaxNameLength);
     if (root["frame_id"])
       map_.frame_id_ = yaml::string(root["frame_id"], "key 'frame_id'", file_, kMaxNameLength);
+    for (const char* body : kRobotFrames)  // a map is fixed in the world, never carried by the robot
+      if (map_.frame_id_ == body)
+        file_.fail(std::string("frame_id '") + body + "' is a frame of the robot's body; a map's frame is fixed "
+                                                      "in the world (map)");
     if (root["world"])
       map_.world_path_ = yaml::string(root["world"], "key 'world'", file_, 4096);
   }
@@ -179,7 +184,16 @@ private:
   {
     if (!yn[key])
       at.fail("missing coordinate '" + key + "'");
-    return yaml::number(yn[key], "coordinate '" + key + "'", at);
+    return boundedCoordinate(yaml::number(yn[key], "coordinate '" + key + "'", at), key, at);
+  }
+
+  /// docs/map_format.md: |x|, |y| <= kMaxCoordinate, so that distances and poses stay exact in float and double.
+  static double boundedCoordinate(double v, const std::string& key, const yaml::Where& at)
+  {
+    if (!(std::fabs(v) <= kMaxCoordinate))
+      at.fail("coordinate '" + key + "' = " + std::to_string(v).substr(0, 40) + " is beyond the " +
+              std::to_string(static_cast<long>(kMaxCoordinate)) + " m a map coordinate may have");
+    return v;
   }
 
   /// The root: no parent, branch or via keys at all (null included), and the only one.
@@ -235,8 +249,8 @@ private:
       const YAML::Node p = via[k];
       if (!p.IsSequence() || p.size() != 2)
         at.fail("'" + key + "' must be a pair [x, y]");
-      points.push_back({yaml::number(p[0], "coordinate '" + key + "[0]'", at),
-                        yaml::number(p[1], "coordinate '" + key + "[1]'", at)});
+      points.push_back({boundedCoordinate(yaml::number(p[0], "coordinate '" + key + "[0]'", at), key + "[0]", at),
+                        boundedCoordinate(yaml::number(p[1], "coordinate '" + key + "[1]'", at), key + "[1]", at)});
     }
     return points;
   }

@@ -79,14 +79,21 @@ def maps():
         "nodes_mapping.yaml": "name: m\nnodes: {Home: {kind: home}}\n",
         "empty_node_list_item.yaml": HEAD + "  -\n" + node("D1"),
     }
+    # Beyond the coordinate bound (docs/map_format.md) or in a frame of the robot's body.
+    m.update({
+        "huge_coordinates.yaml": HEAD.replace("x: 0, y: 0", "x: -1.7e308, y: 1.7e308") + node("D1"),
+        "coordinate_1e300.yaml": HEAD + node("D1", x="1e300"),
+        "via_beyond_bound.yaml": HEAD + node("D1", ", via: [[1000000.5, 0]]"),
+        "robot_frame.yaml": "frame_id: base_footprint\n" + HEAD + node("D1"),
+    })
     # Hostile but valid: each must load in bounded time and the tools must not crash on them.
     m.update({
         "accepted_alias_bomb_in_description.yaml": "description:\n  l0: &l0 [x, x, x, x, x, x, x, x, x, x]\n"
         + "".join("  l%d: &l%d [*l%d, *l%d, *l%d, *l%d, *l%d, *l%d, *l%d, *l%d, *l%d, *l%d]\n"
                   % ((i, i) + (i - 1,) * 10) for i in range(1, 10))
         + HEAD + node("D1", ", description: *l9"),
-        "accepted_huge_coordinates.yaml": HEAD.replace("x: 0, y: 0", "x: -1.7e308, y: 1.7e308")
-        + node("D1", ", via: [[1.7e308, -1.7e308]]", x="1.7e308", y="-1.7e308"),
+        "accepted_bounded_coordinates.yaml": HEAD.replace("x: 0, y: 0", "x: -1e6, y: 1e6")
+        + node("D1", ", via: [[1e6, -1e6]]", x="1e6", y="-1e6"),
         "accepted_world_is_a_device.yaml": "world: /dev/zero\n" + HEAD + node("D1"),
         "accepted_quoted_digits_name.yaml": HEAD + node("'42'")
         + "  - {name: D1, kind: destination, x: 0, y: 1, parent: Home, branch: left}\n",

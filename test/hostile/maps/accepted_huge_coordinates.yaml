@@ -1,4 +1,0 @@
-name: hostile
-nodes:
-  - {name: Home, kind: home, x: -1.7e308, y: 1.7e308}
-  - {name: D1, kind: destination, x: 1.7e308, y: -1.7e308, parent: Home, branch: forward, via: [[1.7e308, -1.7e308]]}
