@@ -15,5 +15,6 @@ follower_status_topic: path_follower/status   # the path follower's ~status (lif
 follower_timeout: 5.0            # s (of both sim and wall time), no follower status for a new path within this -> goal aborted
 train_feedback_every: 50         # episodes between train feedback messages
 train_nice: 10                   # nice value of the training thread (0-19), so that driving keeps its CPU
+train_memory_limit_mb: 2000.0    # MB, the most a train goal's memory estimate may be (also at most MemAvailable); docs/ros_api.md
 timer_rate: 10.0                 # Hz (wall time): follower watchdog, current node, train progress
 marker_scale: 1.0                # size factor of ~topo_markers

@@ -284,3 +284,151 @@ TEST(ServedRecord, RoundTrip)
   std::ofstream(path) << "not: [a record";
   EXPECT_FALSE(readServedRecord(path, out));
 }
+
+// ---- bounded work, swap rule, node after a swap, restore rule (docs/ros_api.md) ---------------------------------
+
+namespace
+{
+/// A chain Home -> W1 -> ... -> W(n-2) -> D of `nodes` nodes, 1 m apart: one test pair, whatever its size.
+std::string chainMap(const std::string& dir, int nodes)
+{
+  const std::string path = dir + "/chain" + std::to_string(nodes) + ".yaml";
+  std::ofstream f(path);
+  f << "name: chain" << nodes << "\nnodes:\n  - {name: Home, kind: home, x: 0.0, y: 0.0}\n";
+  std::string parent = "Home";
+  for (int i = 1; i < nodes; ++i)
+  {
+    const std::string name = i + 1 == nodes ? "D" : "W" + std::to_string(i);
+    f << "  - {name: " << name << ", kind: " << (i + 1 == nodes ? "destination" : "waypoint") << ", x: " << i
+      << ".0, y: 0.0, parent: " << parent << ", branch: forward}\n";
+    parent = name;
+  }
+  return path;
+}
+}  // namespace
+
+TEST(SwapFloor, OnTheServedMapTheServedScoreOnAnotherMapAlsoItsOwnCapped)
+{
+  EXPECT_DOUBLE_EQ(swapFloor(true, 0.4, 1.0), 0.4);
+  EXPECT_DOUBLE_EQ(swapFloor(false, 0.0, 1.0), kSwapFloorCap);
+  EXPECT_DOUBLE_EQ(swapFloor(false, 0.0, 0.7), 0.7);
+  EXPECT_DOUBLE_EQ(swapFloor(false, 1.0, 1.0), 1.0);
+  EXPECT_DOUBLE_EQ(swapFloor(false, 0.995, 0.5), 0.995);
+}
+
+TEST_F(PlannerServiceTest, ATrainOntoAnotherMapBelowTheFloorIsNotSwapped)
+{
+  // The red team's case: one episode on the hospital, from the house model, which scores about 0 there.
+  TrainJob job;
+  job.map_path = kMaps + "hospital.yaml";
+  job.episodes = 1;
+  job.output_dir = tempDir("floor");
+  const TrainJobResult r = runTrainJob(job, house_, TrainJobCallbacks());
+  ASSERT_TRUE(r.success) << r.message;
+  EXPECT_LT(r.test_success_rate, 0.5);
+  EXPECT_GE(r.swap_floor, kSwapFloorCap);
+  EXPECT_FALSE(r.swap) << r.message;
+  EXPECT_NE(r.message.find("swap floor"), std::string::npos) << r.message;
+}
+
+TEST_F(PlannerServiceTest, OversizedMapsMemoryAndEpisodesAreRefusedBeforeAnyWork)
+{
+  const std::string dir = tempDir("bounded");
+  TrainJob job;
+  job.output_dir = dir;
+  job.episodes = 1;
+  job.map_path = chainMap(dir, kMaxTrainNodes + 1);
+  int polls = 0;
+  TrainJobCallbacks cb;
+  cb.should_stop = [&] { return ++polls < 0; };
+  TrainJobResult r = runTrainJob(job, house_, cb);
+  EXPECT_FALSE(r.success);
+  EXPECT_NE(r.message.find(std::to_string(kMaxTrainNodes + 1) + " nodes"), std::string::npos) << r.message;
+  EXPECT_EQ(polls, 0) << "refused before the first episode";
+  // A bushy map within the node limit whose evaluation is not bounded: 300 nodes, 149 destinations.
+  {
+    const std::string bushy = dir + "/bushy.yaml";
+    std::ofstream f(bushy);
+    f << "name: bushy\nnodes:\n  - {name: Home, kind: home, x: 0.0, y: 0.0}\n";
+    // A spine W1, W3, W5 ... (forward) with a destination D2, D4 ... on the left of each.
+    for (int i = 1; i < 300; ++i)
+    {
+      const bool spine = i % 2 == 1;
+      const std::string parent = i == 1 ? "Home" : "W" + std::to_string(spine ? i - 2 : i - 1);
+      f << "  - {name: " << (spine ? "W" : "D") << i << ", kind: " << (spine ? "waypoint" : "destination")
+        << ", x: " << i << ".0, y: 0.0, parent: " << parent << ", branch: " << (spine ? "forward" : "left") << "}\n";
+    }
+    f.close();
+    ASSERT_GT(evaluationSteps(TopoMap::load(bushy)), kMaxTrainEvalSteps);
+    job.map_path = bushy;
+    r = runTrainJob(job, house_, cb);
+    EXPECT_FALSE(r.success);
+    EXPECT_NE(r.message.find("rollout steps in the worst case"), std::string::npos) << r.message;
+    EXPECT_EQ(polls, 0);
+  }
+  for (const char* shipped : { "hospital_wing", "maze", "lifelong/hospital_2_wing" })
+    EXPECT_LE(evaluationSteps(TopoMap::load(kMaps + shipped + ".yaml")), kMaxTrainEvalSteps) << shipped;
+  job.map_path = chainMap(dir, 30);
+  job.output_dir = tempDir("bounded_fits");
+  EXPECT_TRUE(runTrainJob(job, house_, cb).success);
+
+  job.output_dir = dir;
+  job.map_path = kMaps + "house.yaml";
+  job.options = { { "replay", "1000000000" } };
+  r = runTrainJob(job, house_, TrainJobCallbacks());
+  EXPECT_FALSE(r.success);
+  EXPECT_NE(r.message.find("would need at least"), std::string::npos) << r.message;
+  job.options = {};
+  job.memory_limit_bytes = 1e5;
+  r = runTrainJob(job, house_, TrainJobCallbacks());
+  EXPECT_FALSE(r.success);
+  EXPECT_NE(r.message.find("~train_memory_limit_mb"), std::string::npos) << r.message;
+
+  job.memory_limit_bytes = kDefaultTrainMemoryBytes;
+  job.episodes = int64_t(1) << 31;
+  r = runTrainJob(job, house_, TrainJobCallbacks());
+  EXPECT_FALSE(r.success);
+  EXPECT_NE(r.message.find("2147483648"), std::string::npos) << r.message;
+  struct stat st;
+  EXPECT_NE(::stat((dir + "/model.model").c_str(), &st), 0);
+}
+
+TEST_F(PlannerServiceTest, TheRobotsNodeIsResolvedAgainOnTheNewMap)
+{
+  const TopoMap& house = house_->map();
+  const TopoMap hospital = TopoMap::load(kMaps + "hospital.yaml");
+  const TopoMap changed = TopoMap::load(kMaps + "house_obstacle.yaml");
+  const TopoNode& d5 = house.node(house.find("D5"));
+  const Point2 at_d5{ d5.x, d5.y };
+  // By pose: the node of the new map there.
+  EXPECT_EQ(nodeAfterSwap(house, changed, "D1", &at_d5, 0.3), "D5");
+  // Without a pose: the same name only where the new map has it at the same place.
+  EXPECT_EQ(nodeAfterSwap(house, changed, "D5", nullptr, 0.3), "D5");
+  const std::string far = nodeAfterSwap(house, hospital, "D5", nullptr, 0.3);
+  const int h = hospital.find("D5");
+  if (h < 0 || h >= hospital.numNodes() || std::hypot(hospital.node(h).x - d5.x, hospital.node(h).y - d5.y) > 0.3)
+  {
+    EXPECT_EQ(far, "");
+  }
+  EXPECT_EQ(nodeAfterSwap(house, hospital, "NoSuchNode", nullptr, 0.3), "");
+  const Point2 nowhere{ 1e5, 1e5 };
+  EXPECT_EQ(nodeAfterSwap(house, hospital, "NoSuchNode", &nowhere, 0.3), "");
+}
+
+TEST(ServedRecord, RestoredOnlyForTheSameRunMapAndModel)
+{
+  const std::string path = tempDir("record_launch") + "/served.yaml";
+  const ServedRecord in{ "run-1", "/s/maps/x.yaml", "/s/train_1/model.model", "/pkg/maps/house.yaml", "" };
+  writeServedRecord(path, in);
+  ServedRecord out;
+  ASSERT_TRUE(readServedRecord(path, out));
+  EXPECT_EQ(out.launch_map, in.launch_map);
+  EXPECT_EQ(out.launch_model, in.launch_model);
+  EXPECT_TRUE(recordRestores(out, "run-1", "/pkg/maps/house.yaml", ""));
+  EXPECT_FALSE(recordRestores(out, "run-1", "/pkg/maps/hospital.yaml", ""));  // roslaunch map:=hospital, same core
+  EXPECT_FALSE(recordRestores(out, "run-1", "/pkg/maps/house.yaml", "/m/house.model"));
+  EXPECT_FALSE(recordRestores(out, "run-2", "/pkg/maps/house.yaml", ""));
+  EXPECT_FALSE(recordRestores(out, "", "/pkg/maps/house.yaml", ""));
+  std::ofstream(path) << "run: run-1\nmap: /a.yaml\nmodel: /b.model\n";  // a record without its launch
+  EXPECT_FALSE(readServedRecord(path, out));
+}

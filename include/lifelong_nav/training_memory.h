@@ -36,6 +36,9 @@ TrainingMemory estimateTrainingMemory(const TopoMap& map, const DqnConfig& confi
 /// Memory this process may use, bytes: physical memory, or a smaller cgroup limit; 0 when unknown.
 double availableMemoryBytes();
 
+/// Memory free for a new allocation now, bytes: MemAvailable of /proc/meminfo; 0 when unknown.
+double freeMemoryBytes();
+
 /// Throws ArgumentError naming the map, the profile and the size needed when the run would need more memory than
 /// `limit_bytes` (negative: availableMemoryBytes()), or would produce a model larger than a model file may be
 /// (kMaxModelFileBytes, file_io.h).

@@ -2,8 +2,10 @@
 
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <climits>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -15,6 +17,7 @@
 #include "lifelong_nav/route.h"
 #include "lifelong_nav/training.h"
 #include "lifelong_nav/training_log.h"
+#include "lifelong_nav/training_memory.h"
 #include "lifelong_nav/transfer.h"
 #include "lifelong_nav/transfer_trainer.h"
 
@@ -170,13 +173,63 @@ double successOnMap(const RoutePlanner& served, const TopoMap& map)
   return sourceSuccessOnTarget(map, matching, served.policy());
 }
 
+double swapFloor(bool same_map, double served_on_target, double served_own)
+{
+  if (same_map)
+    return served_on_target;
+  return std::max(served_on_target, std::min(kSwapFloorCap, served_own));
+}
+
+std::string nodeAfterSwap(const TopoMap& previous, const TopoMap& next, const std::string& last_node,
+                          const Point2* pose, double tolerance)
+{
+  if (pose)
+  {
+    const int s = nearestNode(next, pose->x, pose->y, tolerance);
+    if (s >= 0)
+      return next.stateName(s);
+  }
+  const int was = previous.find(last_node);
+  const int is = next.find(last_node);
+  if (was < 0 || is < 0 || was >= previous.numNodes() || is >= next.numNodes())
+    return "";
+  const TopoNode& a = previous.node(was);
+  const TopoNode& b = next.node(is);
+  return std::hypot(a.x - b.x, a.y - b.y) <= tolerance ? last_node : std::string();
+}
+
+double evaluationSteps(const TopoMap& map)
+{
+  const double goals = map.numGoals();
+  return (1.0 + goals) * goals * map.numStates();
+}
+
 TrainJobResult runTrainJob(const TrainJob& job, const std::shared_ptr<const RoutePlanner>& served,
                            const TrainJobCallbacks& callbacks)
 {
   TrainJobResult out;
   try
   {
+    if (job.episodes < 0 || job.episodes > kMaxTrainEpisodes)
+      throw ArgumentError("episodes " + std::to_string(job.episodes) + " is out of range (0: the profile's, at most " +
+                          std::to_string(kMaxTrainEpisodes) + ")");
     const auto map = std::make_shared<const TopoMap>(TopoMap::load(job.map_path));
+    // Bounded work: refused before anything is allocated or trained (docs/ros_api.md).
+    if (map->numNodes() > job.max_nodes)
+      throw ArgumentError("map '" + map->name() + "' (" + job.map_path + ") has " + std::to_string(map->numNodes()) +
+                          " nodes, more than the " + std::to_string(job.max_nodes) +
+                          " a train goal may have (its evaluations would not be bounded); train it with the train "
+                          "tool");
+    if (evaluationSteps(*map) > job.max_eval_steps)
+    {
+      char steps[160];
+      std::snprintf(steps, sizeof steps, "%.0f rollout steps in the worst case ((1 + %d goals) x %d goals x %d states)",
+                    evaluationSteps(*map), map->numGoals(), map->numGoals(), map->numStates());
+      throw ArgumentError("map '" + map->name() + "' (" + job.map_path + "): one test evaluation would take up to " +
+                          steps + ", more than the " + std::to_string(static_cast<long>(job.max_eval_steps)) +
+                          " a train goal may take (its cancel and its time would not be bounded); train it with the "
+                          "train tool");
+    }
     ConfigOverrides options = job.options;
     if (job.episodes > 0)
       options["episodes"] = std::to_string(job.episodes);
@@ -185,6 +238,20 @@ TrainJobResult runTrainJob(const TrainJob& job, const std::shared_ptr<const Rout
     const DqnConfig config = resolveConfig(job.profile.empty() ? "fast" : job.profile, *map, trainingOptions(options));
     if (transfer && !served)
       throw ArgumentError("a transfer (variant " + job.variant + ") needs a served model to transfer from");
+    {
+      const double free_bytes = freeMemoryBytes();
+      const bool free_smaller = free_bytes > 0.0 && free_bytes < job.memory_limit_bytes;
+      const TrainingMemory need = estimateTrainingMemory(*map, config, transfer ? 1 : 0);
+      if (need.total() > (free_smaller ? free_bytes : job.memory_limit_bytes))
+      {
+        char limit[96];
+        std::snprintf(limit, sizeof limit, free_smaller ? "%.2f GB free now (MemAvailable)" :
+                                                          "%.2f GB a train goal may use (~train_memory_limit_mb)",
+                      (free_smaller ? free_bytes : job.memory_limit_bytes) / 1e9);
+        throw ArgumentError("training map '" + map->name() + "' would need at least " + need.describe() +
+                            ", more than the " + limit + "; use a smaller replay or hidden");
+      }
+    }
 
     // Progress every `every` episodes, with the moving success and the last test.
     MovingSuccess window(100);
@@ -253,14 +320,17 @@ TrainJobResult runTrainJob(const TrainJob& job, const std::shared_ptr<const Rout
     out.test_success_rate = evaluation.testSuccessRate();
     out.optimal_path_rate = evaluation.optimalPathRate();
     out.served_success_rate = served ? successOnMap(*served, *map) : 0.0;
-    out.swap = out.test_success_rate >= out.served_success_rate;
+    const bool same_map = served && served->map().fingerprint() == map->fingerprint();
+    const double served_own = served && !same_map ? successOnMap(*served, served->map()) : out.served_success_rate;
+    out.swap_floor = served ? swapFloor(same_map, out.served_success_rate, served_own) : 0.0;
+    out.swap = out.test_success_rate >= out.swap_floor;
     out.planner = std::make_shared<const RoutePlanner>(map, std::move(model), out.model_path);
     std::ostringstream msg;
     msg.precision(4);
     msg << (transfer ? "transfer (" + job.variant + ") " : std::string("training ")) << "on map " << map->name()
         << ": " << result.episodes << " episodes, " << result.wall_s << " s; test success " << out.test_success_rate
-        << " (served model on this map: " << out.served_success_rate << ") -> "
-        << (out.swap ? "swapped in" : "not swapped (it tests worse)");
+        << " (served model on this map: " << out.served_success_rate << ", swap floor " << out.swap_floor << ") -> "
+        << (out.swap ? "swapped in" : "not swapped (below the swap floor)");
     out.message = msg.str();
     out.success = true;
   }
@@ -317,10 +387,18 @@ void writeServedRecord(const std::string& path, const ServedRecord& record)
 {
   YAML::Emitter e;
   e << YAML::BeginMap << YAML::Key << "run" << YAML::Value << record.run << YAML::Key << "map" << YAML::Value
-    << record.map_path << YAML::Key << "model" << YAML::Value << record.model_path << YAML::EndMap;
+    << record.map_path << YAML::Key << "model" << YAML::Value << record.model_path << YAML::Key << "launch_map"
+    << YAML::Value << record.launch_map << YAML::Key << "launch_model" << YAML::Value << record.launch_model
+    << YAML::EndMap;
   writeFileAtomically(path, std::string("# what dqn_planner serves (written before each swap is announced)\n") +
                                 e.c_str() + "\n",
                       "served record");
+}
+
+bool recordRestores(const ServedRecord& record, const std::string& run, const std::string& launch_map,
+                    const std::string& launch_model)
+{
+  return !run.empty() && record.run == run && record.launch_map == launch_map && record.launch_model == launch_model;
 }
 
 bool readServedRecord(const std::string& path, ServedRecord& record)
@@ -328,11 +406,13 @@ bool readServedRecord(const std::string& path, ServedRecord& record)
   try
   {
     const YAML::Node n = YAML::LoadFile(path);
-    if (!n.IsMap() || !n["run"] || !n["map"] || !n["model"])
-      return false;
+    if (!n.IsMap() || !n["run"] || !n["map"] || !n["model"] || !n["launch_map"] || !n["launch_model"])
+      return false;  // a record without its launch (an older one) is not restored
     record.run = n["run"].as<std::string>();
     record.map_path = n["map"].as<std::string>();
     record.model_path = n["model"].as<std::string>();
+    record.launch_map = n["launch_map"].as<std::string>();
+    record.launch_model = n["launch_model"].as<std::string>();
     return true;
   }
   catch (const std::exception&)

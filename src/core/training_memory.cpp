@@ -3,8 +3,10 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
+#include <sstream>
 
 #include "lifelong_nav/exceptions.h"
 #include "lifelong_nav/file_io.h"
@@ -64,6 +66,21 @@ double availableMemoryBytes()
   double limit = 0.0;
   if (cgroup >> limit && limit > 0.0 && (bytes == 0.0 || limit < bytes))
     bytes = limit;
+  return bytes;
+}
+
+double freeMemoryBytes()
+{
+  std::ifstream meminfo("/proc/meminfo");
+  double kb = 0.0, bytes = 0.0;
+  std::string line;
+  while (std::getline(meminfo, line))
+    if (line.compare(0, 13, "MemAvailable:") == 0)
+    {
+      std::istringstream(line.substr(13)) >> kb;
+      bytes = kb * 1024.0;
+      break;
+    }
   return bytes;
 }
 

@@ -15,6 +15,7 @@
 
 #include "lifelong_nav/profiles.h"
 #include "lifelong_nav/route.h"
+#include "lifelong_nav/text.h"
 #include "lifelong_nav/training.h"
 #include "ros_params.h"
 
@@ -46,12 +47,6 @@ bool makeDirs(const std::string& path)
   }
   struct stat st;
   return ::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
-}
-
-bool fileExists(const std::string& path)
-{
-  struct stat st;
-  return !path.empty() && ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
 }
 
 std::string rosHome()
@@ -125,7 +120,8 @@ bool DqnPlannerRos::readParameters()
             readNumber(pnh_, "node_tolerance", node_tolerance_, kNode, 0.0, false) &&
             readNumber(pnh_, "follower_timeout", follower_timeout_, kNode, 0.0, false) &&
             readNumber(pnh_, "timer_rate", timer_rate_, kNode, 0.0, false, 1000.0) &&
-            readNumber(pnh_, "marker_scale", marker_scale_, kNode, 0.0, false);
+            readNumber(pnh_, "marker_scale", marker_scale_, kNode, 0.0, false) &&
+            readNumber(pnh_, "train_memory_limit_mb", train_memory_limit_mb_, kNode, 0.0, false, 1e9);
   if (!ok)
     return false;
   if (seed_ < 0 || train_feedback_every_ <= 0)
@@ -150,11 +146,14 @@ bool DqnPlannerRos::readParameters()
 
 bool DqnPlannerRos::loadOrTrain()
 {
+  launch_model_ = model_path_;
   try
   {
-    // A restart within the same launch (respawn) serves what was last swapped in.
+    // A restart within the same launch (respawn) serves what was last swapped in; the restore rule
+    // (recordRestores) also asks for the same ~map and ~model, since a roslaunch against a running roscore keeps
+    // /run_id.
     ServedRecord record;
-    if (!run_id_.empty() && readServedRecord(record_path_, record) && record.run == run_id_)
+    if (readServedRecord(record_path_, record) && recordRestores(record, run_id_, map_path_, model_path_))
     {
       try
       {
@@ -170,10 +169,36 @@ bool DqnPlannerRos::loadOrTrain()
                  record_path_.c_str(), e.what());
       }
     }
-    auto map = std::make_shared<const TopoMap>(TopoMap::load(map_path_));
-    if (fileExists(model_path_))
+    std::shared_ptr<const TopoMap> map;
+    try
     {
-      served_ = RoutePlanner::load(map, model_path_);
+      map = std::make_shared<const TopoMap>(TopoMap::load(map_path_));
+    }
+    catch (const LifelongNavError& e)
+    {
+      throw ArgumentError(std::string(e.what()) +
+                          " (set map:= to a topological map file, docs/map_format.md, e.g. maps/house.yaml)");
+    }
+    struct stat model_st;
+    const bool model_named = !model_path_.empty() && ::stat(model_path_.c_str(), &model_st) == 0;
+    if (model_named && !S_ISREG(model_st.st_mode))
+      throw ArgumentError("~model " + printable(model_path_) + " is " +
+                          (S_ISDIR(model_st.st_mode)    ? "a folder"
+                           : S_ISFIFO(model_st.st_mode) ? "a FIFO"
+                                                        : "not a regular file") +
+                          ", not a model file: set model:= to a model trained for this map, or leave it empty to "
+                          "train one");
+    if (model_named)
+    {
+      try
+      {
+        served_ = RoutePlanner::load(map, model_path_);
+      }
+      catch (const LifelongNavError& e)
+      {
+        throw ArgumentError(std::string(e.what()) + " (set model:= to a model trained for map " +
+                            printable(map_path_) + ", or leave it empty to train one)");
+      }
       ROS_INFO("%s: serving model %s on map %s (%d states, %d destinations)", kNode, model_path_.c_str(),
                map->name().c_str(), map->numStates(), map->numGoals());
     }
@@ -183,7 +208,8 @@ bool DqnPlannerRos::loadOrTrain()
         ROS_WARN("%s: ~model %s does not exist: training one", kNode, model_path_.c_str());
       const DqnConfig config = resolveConfig(profile_, *map);
       if (model_out_.empty())
-        model_out_ = train_dir_ + "/" + map->name() + "_" + profile_ + "_s" + std::to_string(seed_) + ".model";
+        model_out_ = train_dir_ + "/" + map->name().substr(0, 200) + "_" + profile_.substr(0, 20) + "_s" +
+                     std::to_string(seed_) + ".model";  // within NAME_MAX for a 255-character map name
       ROS_INFO("%s: training the %s profile on map %s (%d states, %d destinations, at most %d episodes) ...", kNode,
                profile_.c_str(), map->name().c_str(), map->numStates(), map->numGoals(), config.episodes);
       TrainingCallbacks cb;
@@ -200,12 +226,12 @@ bool DqnPlannerRos::loadOrTrain()
       served_ = RoutePlanner::load(map, model_path_);
     }
     if (!run_id_.empty())
-      writeServedRecord(record_path_, { run_id_, served_->map().source(), model_path_ });
+      writeServedRecord(record_path_, { run_id_, served_->map().source(), model_path_, map_path_, launch_model_ });
     return true;
   }
-  catch (const LifelongNavError& e)
+  catch (const std::exception& e)
   {
-    ROS_FATAL("%s: %s", kNode, e.what());
+    ROS_FATAL("%s: %s", kNode, printable(e.what(), 2000).c_str());
     return false;
   }
 }
@@ -354,7 +380,8 @@ void DqnPlannerRos::onNavigateGoal()
   {
     if (was_driving)
       stopRobot();  // the goal it replaced is over; this one is never driven
-    ROS_WARN("%s: navigate to '%s' refused: %s", kNode, goal->goal.c_str(), route.message.c_str());
+    ROS_WARN("%s: navigate to '%s' refused: %s", kNode, printable(goal->goal).c_str(),
+             printable(route.message, 2000).c_str());
     nav_server_->setAborted(result, route.message);
     publishMarkers();
     return;
@@ -380,7 +407,7 @@ void DqnPlannerRos::onNavigateGoal()
   drive_.sent = ros::Time::now();
   drive_.sent_wall = ros::WallTime::now();
   publishPath(drive_.path);
-  ROS_INFO("%s: navigate to %s: %s", kNode, goal->goal.c_str(), route.message.c_str());
+  ROS_INFO("%s: navigate to %s: %s", kNode, printable(goal->goal).c_str(), printable(route.message, 2000).c_str());
   NavigateFeedback fb;
   fb.current_node = result.node_path.front();
   fb.next_node = result.node_path[1];
@@ -528,10 +555,16 @@ void DqnPlannerRos::onTrainPreempt()
 {
   if (train_server_->isNewGoalAvailable())
     return;
+  // A cancel is honoured at once (docs/ros_api.md, "Bounded work"): the goal ends now and the job, told to stop,
+  // ends at its next poll; whatever it would have produced is dropped (finishTrainJob), so nothing is swapped.
   if (train_thread_.joinable())
-    train_cancel_->store(true);  // the timer ends the goal as preempted once the job has stopped
-  else if (train_server_->isActive())
-    train_server_->setPreempted(TrainResult(), "cancelled");
+    train_cancel_->store(true);
+  if (train_server_->isActive())
+  {
+    TrainResult result;
+    result.message = "cancelled; the served model is unchanged";
+    train_server_->setPreempted(result, result.message);
+  }
 }
 
 void DqnPlannerRos::startTrainJob(const TrainGoalConstPtr& goal)
@@ -543,14 +576,15 @@ void DqnPlannerRos::startTrainJob(const TrainGoalConstPtr& goal)
   {
     job.map_path = goal->map.empty() ? planner->map().source() : resolveMapName(goal->map, maps_dir_, extra_map_dirs_);
     job.profile = goal->profile.empty() ? "fast" : goal->profile;
-    job.episodes = static_cast<int>(goal->episodes);
+    job.episodes = static_cast<int64_t>(goal->episodes);  // runTrainJob refuses what it cannot run
+    job.memory_limit_bytes = train_memory_limit_mb_ * 1e6;
     job.variant = goal->variant;
     job.seed = goal->seed;
     for (const std::string& o : goal->options)
     {
       const size_t eq = o.find('=');
       if (eq == std::string::npos || eq == 0)
-        throw ArgumentError("option '" + o + "' is not name=value");
+        throw ArgumentError("option " + quoted(o) + " is not name=value");
       job.options[o.substr(o.compare(0, 2, "--") == 0 ? 2 : 0, eq - (o.compare(0, 2, "--") == 0 ? 2 : 0))] =
           o.substr(eq + 1);
     }
@@ -564,13 +598,14 @@ void DqnPlannerRos::startTrainJob(const TrainGoalConstPtr& goal)
   catch (const std::exception& e)
   {
     refused.message = e.what();
-    ROS_WARN("%s: train goal refused: %s", kNode, refused.message.c_str());
+    ROS_WARN("%s: train goal refused: %s", kNode, printable(refused.message, 2000).c_str());
     train_server_->setAborted(refused, refused.message);
     return;
   }
-  ROS_INFO("%s: train: map %s, profile %s, variant %s, seed %u -> %s", kNode, job.map_path.c_str(),
-           job.profile.c_str(), job.variant.empty() ? "none" : job.variant.c_str(), goal->seed,
+  ROS_INFO("%s: train: map %s, profile %s, variant %s, seed %u -> %s", kNode, printable(job.map_path).c_str(),
+           printable(job.profile).c_str(), job.variant.empty() ? "none" : printable(job.variant).c_str(), goal->seed,
            job.output_dir.c_str());
+  train_output_dir_ = job.output_dir;
   train_shared_ = std::make_shared<TrainShared>();
   train_cancel_ = std::make_shared<std::atomic<bool>>(false);
   auto shared = train_shared_;
@@ -602,18 +637,29 @@ bool DqnPlannerRos::swapIn(const TrainJobResult& result, std::string& problem)
   {
     // Persisted first: a node restarted after the announcement serves this model again.
     if (!run_id_.empty())
-      writeServedRecord(record_path_, { run_id_, result.planner->map().source(), result.model_path });
+      writeServedRecord(record_path_,
+                        { run_id_, result.planner->map().source(), result.model_path, map_path_, launch_model_ });
   }
   catch (const LifelongNavError& e)
   {
     problem = e.what();
     return false;
   }
+  const auto previous = served();
   {
     std::lock_guard<std::mutex> lock(served_mutex_);
     served_ = result.planner;
   }
-  ROS_INFO("%s: now serving %s on map %s", kNode, result.model_path.c_str(), result.planner->map().name().c_str());
+  // The robot's node on the new map: by its pose, else the old name only where the new map has it at the same place.
+  double x = 0.0, y = 0.0;
+  const bool have_pose = robotPose(x, y);
+  const Point2 at{ x, y };
+  last_node_ = nodeAfterSwap(previous->map(), result.planner->map(), last_node_, have_pose ? &at : nullptr,
+                             node_tolerance_);
+  retrace_.clear();
+  ROS_INFO("%s: now serving %s on map %s; the robot's node there: %s", kNode, result.model_path.c_str(),
+           printable(result.planner->map().name()).c_str(),
+           last_node_.empty() ? "unknown (a navigate goal needs a start)" : printable(last_node_).c_str());
   publishMarkers();
   publishServed();
   return true;
@@ -652,6 +698,8 @@ void DqnPlannerRos::finishTrainJob()
     return;
   train_thread_.join();
   const bool cancelled = train_cancel_->load();
+  if (!r.success || cancelled)
+    ::rmdir(train_output_dir_.c_str());  // a job that wrote nothing leaves no folder (rmdir keeps a non-empty one)
   if (pending_train_)
   {
     const TrainGoalConstPtr next = pending_train_;
@@ -678,7 +726,7 @@ void DqnPlannerRos::finishTrainJob()
   }
   if (!r.success)
   {
-    ROS_WARN("%s: train failed: %s", kNode, r.message.c_str());
+    ROS_WARN("%s: train failed: %s", kNode, printable(r.message, 2000).c_str());
     train_server_->setAborted(result, r.message);
     return;
   }
@@ -687,7 +735,7 @@ void DqnPlannerRos::finishTrainJob()
   if (r.swap && !result.swapped)
     result.message += "; not swapped: " + problem;
   result.success = true;
-  ROS_INFO("%s: %s", kNode, result.message.c_str());
+  ROS_INFO("%s: %s", kNode, printable(result.message, 2000).c_str());
   train_server_->setSucceeded(result, result.message);
 }
 

@@ -99,10 +99,12 @@ private:
   tf2_ros::TransformListener tf_listener_;
 
   // Parameters (config/dqn_planner.yaml has every default with its unit).
+  std::string launch_model_;  ///< ~model as launched (model_path_ becomes the start-up training's output)
   std::string map_path_, model_path_, model_out_, profile_, train_dir_, maps_dir_, record_path_, run_id_;
   std::vector<std::string> extra_map_dirs_;
   std::string global_frame_ = "map", base_frame_ = "base_footprint", status_topic_;
   int seed_ = 0, train_feedback_every_ = 50, train_nice_ = 10;
+  double train_memory_limit_mb_ = kDefaultTrainMemoryBytes / 1e6;  ///< MB, the estimate's cap of a train goal
   double node_tolerance_ = 0.3, follower_timeout_ = 5.0, timer_rate_ = 10.0, marker_scale_ = 1.0;
 
   mutable std::mutex served_mutex_;  ///< guards served_ (swapped by the callback thread, read by every handler)
@@ -128,6 +130,7 @@ private:
   std::shared_ptr<TrainShared> train_shared_;
   std::shared_ptr<std::atomic<bool>> train_cancel_;
   TrainGoalConstPtr pending_train_;  ///< accepted while a preempted job was still stopping
+  std::string train_output_dir_;     ///< the running job's folder, removed when the job writes nothing
   int train_jobs_ = 0;
 };
 }  // namespace lifelong_nav
