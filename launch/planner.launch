@@ -9,6 +9,8 @@
   <node pkg="lifelong_nav" type="dqn_planner_node" name="dqn_planner" output="screen" respawn="true"
         respawn_delay="1">
     <rosparam command="load" file="$(find lifelong_nav)/config/dqn_planner.yaml"/>
+    <!-- respawned: a node that cannot start waits 1, 2, 4 ... 60 s before it exits (docs/ros_api.md, Backoff) -->
+    <param name="respawn_backoff" value="true"/>
     <param name="map" value="$(arg map)"/>
     <param name="model" value="$(arg model)"/>
     <param name="model_out" value="$(arg model_out)"/>

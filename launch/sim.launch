@@ -10,6 +10,7 @@
   <node pkg="lifelong_nav" type="tb3_sim_node" name="tb3_sim" output="screen" respawn="$(arg respawn)"
         required="$(eval not arg('respawn'))">
     <rosparam command="load" file="$(find lifelong_nav)/config/tb3_sim.yaml"/>
+    <param name="respawn_backoff" value="$(arg respawn)"/>
     <param name="world" value="$(arg world)"/>
     <param name="map" value="$(arg map)"/>
     <param name="real_time_factor" value="$(arg real_time_factor)"/>

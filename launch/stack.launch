@@ -27,6 +27,7 @@
   </include>
   <node pkg="lifelong_nav" type="transfer_manager" name="transfer_manager" output="screen" respawn="true">
     <rosparam command="load" file="$(find lifelong_nav)/config/transfer_manager.yaml"/>
+    <param name="respawn_backoff" value="true"/>
     <param name="maps_dir" value="$(find lifelong_nav)/maps"/>
     <param name="map_dir" value="$(arg state_dir)/maps"/>
     <param name="history_dir" value="$(arg state_dir)/history"/>

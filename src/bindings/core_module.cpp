@@ -18,6 +18,7 @@
 #include "lifelong_nav/model_file.h"
 #include "lifelong_nav/package_paths.h"
 #include "lifelong_nav/planner.h"
+#include "lifelong_nav/respawn_backoff.h"
 #include "lifelong_nav/route.h"
 #include "lifelong_nav/sim/world_file.h"
 #include "lifelong_nav/topo_map.h"
@@ -482,4 +483,9 @@ PYBIND11_MODULE(_core, m)
   bindRoutes(m);
   bindModels(m);
   bindTransfer(m);
+  // The respawn backoff of the nodes (respawn_backoff.h), for the rospy transfer_manager.
+  m.def("record_start_failure", &recordStartFailure, py::arg("state_file"), py::arg("now_s"),
+        "Count one more failure to start in a row; the delay, s, to wait before exiting.");
+  m.def("clear_start_failures", &clearStartFailures, py::arg("state_file"));
+  m.def("backoff_state_file", &backoffStateFile, py::arg("node_name"));
 }
