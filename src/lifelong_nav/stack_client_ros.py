@@ -167,9 +167,12 @@ def update_map(args):
     text = ""
     if args.yaml:
         try:
-            text = read_input(args.yaml, "map file").decode("utf-8", "replace")
+            # Refused here, before anything is sent: more than the manager takes (~max_yaml_bytes), or not UTF-8.
+            text = read_input(args.yaml, "map file", limit=args.max_yaml_bytes).decode("utf-8", "strict")
         except FileError as e:
             raise ClientError(str(e))
+        except UnicodeDecodeError as e:
+            raise ClientError("%s: not UTF-8 text (byte %d)" % (args.yaml, e.start))
     rospy.wait_for_service("/transfer_manager/update_map", timeout=args.wall_timeout)
     r = rospy.ServiceProxy("/transfer_manager/update_map", UpdateMap)(map_name=args.name or "", yaml_text=text)
     return {"success": r.success, "message": r.message, "beta0": r.beta0, "test_success_rate": r.test_success_rate,
@@ -199,6 +202,8 @@ def parse_args(argv):
     u = sub.add_parser("update-map", help="the building changed: transfer onto a new map")
     u.add_argument("name", nargs="?", help="a map name under the package's maps/")
     u.add_argument("--yaml", help="a map file sent as YAML text instead")
+    u.add_argument("--max-yaml-bytes", type=int, default=1048576,
+                   help="largest --yaml file sent (transfer_manager's ~max_yaml_bytes)")
     args = ap.parse_args(argv)
     if not args.command:
         raise ClientError("give a command: navigate, plan, add-obstacle or update-map")
@@ -206,6 +211,14 @@ def parse_args(argv):
         raise ClientError("update-map takes a map name or --yaml FILE, not both")
     if args.wall_timeout <= 0 or getattr(args, "tolerance", 1.0) <= 0:
         raise ClientError("--wall-timeout and --tolerance must be > 0")
+    outputs = [p for p in (getattr(args, "out", None), getattr(args, "odom_csv", None)) if p]
+    if outputs:
+        # Checked before the drive: a folder, a device (/dev/full) or a missing folder is refused up front.
+        from lifelong_nav.files import FileError, check_outputs
+        try:
+            check_outputs(outputs)
+        except FileError as e:
+            raise ClientError(str(e))
     return args
 
 
@@ -226,7 +239,12 @@ def main(argv=None):
         sys.stderr.write("%s: %s: %s\n" % (NAME, type(e).__name__, e))
         return 3
     if getattr(args, "out", None):
-        from lifelong_nav.files import write_atomic
-        write_atomic([(args.out, json.dumps(out, indent=1) + "\n")])
+        from lifelong_nav.files import FileError, write_atomic
+        try:
+            write_atomic([(args.out, json.dumps(out, indent=1) + "\n")])
+        except FileError as e:
+            sys.stderr.write("%s: %s\n" % (NAME, e))
+            print(json.dumps(out))
+            return 2
     print(json.dumps(out))
     return status

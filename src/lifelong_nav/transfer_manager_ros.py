@@ -7,14 +7,20 @@ checked by the map loader's strict rules and stored under ``~map_dir``) — see 
 options of config/transfer_manager.yaml, and answers β₀, the new model's test success and whether the planner
 swapped it in (only when it tests at least as well as the served model on the new map). Every change leaves a
 folder under ``~history_dir`` (map_update.write_record). ``~status`` (std_msgs/String, latched) says what the
-manager is doing. A second request while one runs is refused; a bad request changes nothing.
+manager is doing. A second request while one runs is refused; a bad request changes nothing: a stored map is never
+overwritten (map_update.stored_map_name) and one this request added is removed when the change fails.
+
+Atomic records (docs/ros_api.md): the history and map folders are checked writable before the change starts, a
+``pending.json`` marks the change while it runs, and a manager killed mid-change writes the record of what happened
+(from the planner's served map) at its next start.
 """
 
 import datetime
 import os
 import threading
 
-from lifelong_nav.map_update import UpdateRefused, map_for_request, write_record
+from lifelong_nav.map_update import (UpdateRefused, check_writable, clear_pending, map_for_request, recover_pending,
+                                     write_pending, write_record)
 
 NAME = "transfer_manager"
 
@@ -41,7 +47,11 @@ class TransferManager(object):
         for name, value in (("~episodes", self.episodes), ("~seed", self.seed)):
             if value < 0:
                 raise ValueError("%s must be >= 0" % name)
-        os.makedirs(self.history_dir, exist_ok=True)
+        for what, folder in (("~history_dir", self.history_dir), ("~map_dir", self.map_dir)):
+            try:
+                check_writable(folder, what)
+            except UpdateRefused as e:
+                raise ValueError("%s; set state_dir:= (stack.launch) to a writable folder" % e)
         self.lock = threading.Lock()
         self.served_map = None
         self.status_pub = rospy.Publisher("~status", String, queue_size=1, latch=True)
@@ -58,6 +68,15 @@ class TransferManager(object):
 
     def _on_served(self, msg):
         self.served_map = msg.data
+        if self.lock.acquire(False):  # not while a change runs: that change writes its own record
+            try:
+                folder = recover_pending(self.history_dir, msg.data)
+                if folder:
+                    self.rospy.logwarn("%s: an earlier change was interrupted; its record is %s", NAME, folder)
+            except Exception as e:  # noqa: BLE001 -- a callback must not die; the marker stays for the next start
+                self.rospy.logerr("%s: cannot record the interrupted change: %s", NAME, e)
+            finally:
+                self.lock.release()
 
     def update_map(self, req):
         from lifelong_nav.srv import UpdateMapResponse
@@ -82,10 +101,29 @@ class TransferManager(object):
         from lifelong_nav.msg import TrainGoal
         from lifelong_nav.srv import UpdateMapResponse
         from lifelong_nav import transfer_metrics as tm
-        path, name = map_for_request(req.map_name, req.yaml_text, self.maps_dir, self.map_dir, self.max_yaml_bytes)
         source_map = self.served_map
         if not source_map:
             raise UpdateRefused("the planner's served map is not known yet (%s/served_map)" % self.planner)
+        check_writable(self.history_dir, "~history_dir")
+        check_writable(self.map_dir, "~map_dir")
+        path, name, created = map_for_request(req.map_name, req.yaml_text, self.maps_dir, self.map_dir,
+                                              self.max_yaml_bytes)
+        try:
+            return self._transfer(path, name, source_map)
+        except BaseException:
+            # The change did not happen: a map file this request added goes (the served map's never: it is
+            # another file, map_update.stored_map_name); the marker goes with it.
+            if created and path != self.served_map and os.path.lexists(path):
+                os.unlink(path)
+            clear_pending(self.history_dir)
+            raise
+
+    def _transfer(self, path, name, source_map):
+        import actionlib
+        from actionlib_msgs.msg import GoalStatus
+        from lifelong_nav.msg import TrainGoal
+        from lifelong_nav.srv import UpdateMapResponse
+        from lifelong_nav import transfer_metrics as tm
         beta0 = tm.beta0(source_map, path)
         self.status("%s: beta0 %.3f against %s; transferring (%s, %s%s)" % (
             name, beta0, source_map, self.variant, self.profile, "".join(", " + o for o in self.options)))
@@ -99,6 +137,10 @@ class TransferManager(object):
                         % (name, f.episode, f.episodes, f.beta, f.success_rate,
                            "%.3f" % f.test_success_rate if f.test_success_rate >= 0 else "-"))
 
+        write_pending(self.history_dir, {
+            "map": name, "map_file": path, "source_map_file": source_map, "variant": self.variant,
+            "profile": self.profile, "options": self.options, "seed": self.seed,
+            "time": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")})
         self.train.send_goal(goal, feedback_cb=feedback)
         if not self.train.wait_for_result(self.rospy.Duration(self.train_timeout)):
             self.train.cancel_goal()
@@ -110,7 +152,19 @@ class TransferManager(object):
             raise UpdateRefused("the planner's transfer onto %s failed: %s"
                                 % (name, result.message if result else actionlib.get_name_of_constant(
                                     GoalStatus, state)))
-        folder = self.record(name, path, source_map, beta0, result)
+        try:
+            folder = self.record(name, path, source_map, beta0, result)
+        except Exception as e:  # noqa: BLE001 -- the planner has answered: say what it serves, whatever the record
+            # Only a disk that filled or changed since check_writable gets here; the pending marker stays, so the
+            # next start records the change.
+            self.status("idle (last: %s, %s; record failed: %s)" % (
+                name, "swapped" if result.swapped else "not swapped", e))
+            return UpdateMapResponse(success=False, beta0=result.beta0, test_success_rate=result.test_success_rate,
+                                     swapped=result.swapped,
+                                     message="%s; the planner %s, but its record could not be written: %s" % (
+                                         result.message, "serves the new map now" if result.swapped
+                                         else "still serves %s" % source_map, e))
+        clear_pending(self.history_dir)
         self.status("idle (last: %s, %s)" % (name, "swapped" if result.swapped else "not swapped"))
         return UpdateMapResponse(success=True, beta0=result.beta0, test_success_rate=result.test_success_rate,
                                  swapped=result.swapped,
@@ -132,13 +186,35 @@ class TransferManager(object):
         return write_record(self.history_dir, name, result.episodes_csv, result.evaluations_csv, title, summary)
 
 
+def exit_after_failed_start():
+    """The respawn backoff of the C++ nodes (respawn_backoff.h, docs/ros_api.md): with ~respawn_backoff, wait 1, 2,
+    4 ... 60 s before exiting, so that roslaunch's respawn does not loop every second."""
+    import time
+    import rospy
+    from lifelong_nav import _core
+    if rospy.get_param("~respawn_backoff", False) is not True:
+        return 1
+    state = _core.backoff_state_file(rospy.get_name())
+    delay = _core.record_start_failure(state, time.time())
+    rospy.logfatal("%s: could not start; waiting %.0f s before exiting (respawn backoff, %s)", NAME, delay, state)
+    end = time.monotonic() + delay
+    while not rospy.is_shutdown() and time.monotonic() < end:
+        time.sleep(0.1)
+    return 1
+
+
 def main():
     import rospy
     rospy.init_node(NAME)
     try:
         TransferManager()
-    except (KeyError, ValueError) as e:
+    except KeyError as e:
+        rospy.logfatal("%s: parameter %s is required (set by stack.launch)", NAME, e)
+        return exit_after_failed_start()
+    except (ValueError, OSError) as e:
         rospy.logfatal("%s: %s", NAME, e)
-        return 1
+        return exit_after_failed_start()
+    from lifelong_nav import _core
+    _core.clear_start_failures(_core.backoff_state_file(rospy.get_name()))
     rospy.spin()
     return 0

@@ -4,7 +4,8 @@ import os
 
 import pytest
 
-from lifelong_nav.map_update import UpdateRefused, map_for_request, write_record
+from lifelong_nav.map_update import (UpdateRefused, check_writable, map_for_request, recover_pending, stored_map_name,
+                                     write_pending, write_record)
 
 SMALL = """name: corridor
 nodes:
@@ -15,8 +16,8 @@ nodes:
 
 def test_a_map_name_is_a_file_of_maps_dir(repo_root, tmp_path):
     maps = os.path.join(repo_root, "maps")
-    path, name = map_for_request("house_obstacle", "", maps, str(tmp_path), 1 << 20)
-    assert path == os.path.join(maps, "house_obstacle.yaml") and name == "house_obstacle"
+    path, name, created = map_for_request("house_obstacle", "", maps, str(tmp_path), 1 << 20)
+    assert path == os.path.join(maps, "house_obstacle.yaml") and name == "house_obstacle" and not created
     assert map_for_request("house.yaml", "", maps, str(tmp_path), 1 << 20)[1] == "house"
 
 
@@ -44,10 +45,71 @@ def test_bad_yaml_text_is_refused_and_nothing_is_stored(repo_root, tmp_path, tex
     assert not (tmp_path / "store").exists() or os.listdir(str(tmp_path / "store")) == []
 
 
-def test_yaml_text_is_stored_under_its_name(repo_root, tmp_path):
-    path, name = map_for_request("", SMALL, os.path.join(repo_root, "maps"), str(tmp_path), 1 << 20)
-    assert name == "corridor" and path == str(tmp_path / "corridor.yaml")
-    assert open(path).read() == SMALL
+def test_yaml_text_is_stored_under_its_name_and_digest(repo_root, tmp_path):
+    path, name, created = map_for_request("", SMALL, os.path.join(repo_root, "maps"), str(tmp_path), 1 << 20)
+    assert name == "corridor" and created and path == str(tmp_path / stored_map_name("corridor", SMALL))
+    assert os.path.basename(path).startswith("corridor.") and open(path).read() == SMALL
+    # The same text again is the same file, which this request did not create (a failure must not remove it).
+    assert map_for_request("", SMALL, os.path.join(repo_root, "maps"), str(tmp_path), 1 << 20) == (path, name, False)
+
+
+def test_a_second_map_of_the_same_name_never_overwrites_the_first(repo_root, tmp_path):
+    first = map_for_request("", SMALL, os.path.join(repo_root, "maps"), str(tmp_path), 1 << 20)[0]
+    before = open(first, "rb").read()
+    other = SMALL.replace("x: 1.0", "x: 2.0")
+    second, name, created = map_for_request("", other, os.path.join(repo_root, "maps"), str(tmp_path), 1 << 20)
+    assert name == "corridor" and created and second != first
+    assert open(first, "rb").read() == before and open(second).read() == other
+
+
+def test_a_map_name_of_255_characters_is_stored(repo_root, tmp_path):
+    long_name = "m" * 255
+    path, name, _ = map_for_request("", SMALL.replace("corridor", long_name), os.path.join(repo_root, "maps"),
+                                    str(tmp_path), 1 << 20)
+    assert name == long_name and len(os.path.basename(path)) <= 255 and os.path.isfile(path)
+    folder = write_record(str(tmp_path / "history"), long_name, None, None, "", {"swapped": False})
+    assert os.path.isfile(os.path.join(folder, "summary.json"))
+
+
+def test_invalid_utf8_replaced_by_ros_is_refused(repo_root, tmp_path):
+    with pytest.raises(UpdateRefused, match="UTF-8"):
+        map_for_request("", SMALL.replace("corridor", "corr\ufffdidor"), os.path.join(repo_root, "maps"),
+                        str(tmp_path / "store"), 1 << 20)
+    assert not (tmp_path / "store").exists()
+
+
+def test_an_unwritable_folder_is_refused_before_anything(tmp_path):
+    with pytest.raises(UpdateRefused, match="not writable"):
+        check_writable("/proc/nope", "~history_dir")
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    with pytest.raises(UpdateRefused, match="not writable"):
+        check_writable(str(blocker / "history"), "~history_dir")
+    check_writable(str(tmp_path / "new"), "~history_dir")
+    assert os.listdir(str(tmp_path / "new")) == []
+
+
+def test_an_interrupted_change_is_recorded_with_what_is_served(tmp_path):
+    history = str(tmp_path / "history")
+    assert recover_pending(history, "/maps/house.yaml") is None
+    os.makedirs(history)
+    write_pending(history, {"map": "corridor", "map_file": "/state/maps/corridor.abc.yaml"})
+    folder = recover_pending(history, "/state/maps/corridor.abc.yaml")
+    summary = json.load(open(os.path.join(folder, "summary.json")))
+    assert summary["interrupted"] and summary["swapped"] and summary["map"] == "corridor"
+    assert not os.path.exists(os.path.join(history, "pending.json"))
+    write_pending(history, {"map": "corridor", "map_file": "/state/maps/corridor.abc.yaml"})
+    second = recover_pending(history, "/maps/house.yaml")
+    assert os.path.basename(second) == "002_corridor"
+    assert json.load(open(os.path.join(second, "summary.json")))["swapped"] is False
+
+
+def test_a_record_that_cannot_be_written_leaves_no_folder(tmp_path):
+    history = tmp_path / "history"
+    with pytest.raises(Exception):
+        write_record(str(history), "corridor", str(tmp_path / "missing.csv"), str(tmp_path / "missing2.csv"), "t",
+                     {"swapped": True})
+    assert os.listdir(str(history)) == []
 
 
 def test_exactly_one_of_name_and_text(repo_root, tmp_path):
