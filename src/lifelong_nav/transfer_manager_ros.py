@@ -5,7 +5,7 @@ Service ``~update_map`` (lifelong_nav/UpdateMap, docs/ros_api.md): the new map i
 checked by the map loader's strict rules and stored under ``~map_dir``) — see map_update.py. The manager computes
 β₀ against the served map, runs the β-decay transfer through the planner's ``dqn_planner/train`` action with the
 options of config/transfer_manager.yaml, and answers β₀, the new model's test success and whether the planner
-swapped it in (only when it tests at least as well as the served model on the new map). Every change leaves a
+swapped it in (only when it reaches the planner's swap floor, docs/ros_api.md "Swap rule"). Every change leaves a
 folder under ``~history_dir`` (map_update.write_record). ``~status`` (std_msgs/String, latched) says what the
 manager is doing. A second request while one runs is refused; a bad request changes nothing: a stored map is never
 overwritten (map_update.stored_map_name) and one this request added is removed when the change fails.

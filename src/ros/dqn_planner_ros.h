@@ -1,8 +1,8 @@
 /// @file dqn_planner_ros.h
 /// ROS wrapper of the planner service (planner_service.h): serves a trained model on a topological map
 /// (docs/ros_api.md). Actions ~navigate (lifelong_nav/Navigate: drive to a node through the path follower) and
-/// ~train (lifelong_nav/Train: train or transfer-train on a background thread, swap when the new model tests at least
-/// as well); service ~plan (lifelong_nav/Plan); latched ~path (nav_msgs/Path, for the follower), ~current_node
+/// ~train (lifelong_nav/Train: train or transfer-train on a background thread, swap when the new model reaches the
+/// swap floor); service ~plan (lifelong_nav/Plan); latched ~path (nav_msgs/Path, for the follower), ~current_node
 /// (std_msgs/String), ~served_map (std_msgs/String: the served map file) and ~topo_markers
 /// (visualization_msgs/MarkerArray); subscribes the follower's status and
 /// move_base_simple/goal (a pose clicked in rviz becomes a goal to the nearest destination).
