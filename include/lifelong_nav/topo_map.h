@@ -71,6 +71,10 @@ constexpr size_t kMaxMapNodes = 10000;
 /// Most edges at one node of a graph map (docs/map_format.md): a graph map's actions are a node's edge slots, so this
 /// bounds the network's outputs.
 constexpr int kMaxDegree = 8;
+/// The largest |x| or |y| of a node or via point, metres (docs/map_format.md); beyond it a map is refused.
+constexpr double kMaxCoordinate = 1e6;
+/// Frames of the robot's body, which a map's frame_id may not be (docs/map_format.md).
+constexpr const char* kRobotFrames[] = { "base_footprint", "base_link", "base_scan" };
 
 class TopoMapBuilder;
 
