@@ -434,3 +434,29 @@ def test_a_pillar_keeps_its_loop(tmp_path, capsys):
     around = [c for c in nx.cycle_basis(G) if min(G.nodes[n]["y"] for n in c) < 3.2 and
               max(G.nodes[n]["y"] for n in c) > 3.8]
     assert around, nx.cycle_basis(G)
+
+
+def test_braided_maze_grid_keeps_its_loops(tmp_path, capsys):
+    """bench/gen_maze.py --braid --grid-out -> grid_to_topomap: the free space's holes (wall pieces not joined to
+    the outer wall) are its loops; every hole with a wall at least 3 m long is one of the graph's (a loop round it
+    is longer than the 6 m below which loops are cut), and there are no more loops than holes."""
+    import subprocess
+    from scipy import ndimage
+    gen = os.path.join(REPO, "bench", "gen_maze.py")
+    proc = subprocess.run([sys.executable, gen, "--corridor", "8", "--seed", "4", "--size", "64", "--braid", "0.15",
+                           "--out", str(tmp_path / "b.map"), "--grid-out", str(tmp_path / "b.yaml")],
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    img = np.array(Image.open(tmp_path / "b.pgm"))
+    lab, n = ndimage.label(np.pad(img != FREE, 1, constant_values=True), structure=np.ones((3, 3)))
+    outer = lab[0, 0]
+    holes = [k for k in range(1, n + 1) if k != outer]
+    big = 0
+    for sl, k in zip(ndimage.find_objects(lab), range(1, n + 1)):
+        if k != outer and max(sl[0].stop - sl[0].start, sl[1].stop - sl[1].start) * RES >= 3.0:
+            big += 1
+    assert big >= 1
+    code, res, err = tool([tmp_path / "b.yaml", "--out", tmp_path / "m.yaml", "--destinations", "4"], capsys)
+    assert code == 0, err
+    check_map(tmp_path, img)
+    assert big <= res["cycles"] - res["shortcuts"] <= len(holes)
