@@ -41,6 +41,7 @@ import re
 import numpy as np
 
 NAME_RE = re.compile(r"^[A-Za-z0-9_]{1,255}$")
+MIN_PLACE_GAP = 0.1  # metres between two places
 MAX_DEGREE = 8  # the map format's kMaxDegree (docs/map_format.md)
 
 # Defaults, documented in docs/grid_topomap.md.
@@ -241,6 +242,11 @@ def load_places(path):
         if "yaw" in e and not _finite_number(e["yaw"]):
             raise GridError("%s: place '%s': yaw must be a finite number, got %r" % (path, name, e["yaw"]))
         out.append((name, float(e["x"]), float(e["y"])))
+    for i, (a, ax, ay) in enumerate(out):  # two nodes on one spot would make an edge of no length
+        for b, bx, by in out[:i]:
+            if math.hypot(ax - bx, ay - by) < MIN_PLACE_GAP:
+                raise GridError("%s: places '%s' and '%s' are %.3f m apart; they must be at least %g m apart"
+                                % (path, b, a, math.hypot(ax - bx, ay - by), MIN_PLACE_GAP))
     return out
 
 

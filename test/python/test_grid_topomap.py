@@ -371,6 +371,7 @@ def test_refusals_of_places(tmp_path, capsys):
         ("places: [{name: U, x: 7, y: 2}]\n", "not a map node name"),
         ("places: [{name: '%s', x: 7, y: 2}]\n" % ("x" * 256), "not a map node name"),
         ("places: [{name: A, x: 7, y: 2\n", "not YAML"),
+        ("places: [{name: A, x: 7, y: 2}, {name: B, x: 7.05, y: 2}]\n", "0.050 m apart"),
     ]
     for text, word in cases:
         refused([grid, "--places", places_text(text)] + out, capsys, "p.yaml", word)
