@@ -11,7 +11,8 @@ Pipeline (docs/grid_topomap.md gives the numbers and why):
    cells (and everything outside the image) are blocked.
 2. Clearance field F: metres from each pixel centre to the nearest blocked cell. The robot's centre may be where
    F >= R = robot radius + margin: that one threshold removes laser spokes (thin free rays into unknown), speckle
-   gaps and clutter passages too narrow to drive. Only the 4-connected part holding Home is kept.
+   gaps and clutter passages too narrow to drive. Only the 4-connected part holding Home is kept. Obstacles of a
+   few cells (speckle, chair legs) are left out of the topology (a second field) and routed round afterwards.
 3. The skeleton (centre lines) of that part becomes a graph: skeleton pixels with other than two neighbours are
    nodes (junctions, dead ends), the pixel chains between them edges.
 4. Clean-up, repeated until nothing changes: prune leaves shorter than ``spur`` or whose tip is narrower than
@@ -25,7 +26,8 @@ Pipeline (docs/grid_topomap.md gives the numbers and why):
 7. Places are joined by the cheapest path in the free space to the nearest edge (split there) or node, straightened
    the same way. Without places, Home is the free point nearest the map origin in the largest free part and
    destinations are dead ends / room centres picked by seeded farthest-point sampling.
-8. The world: the occupied cells merged greedily into maximal axis-aligned rectangles (walls), the spawn at Home.
+8. The world: boxes covering every occupied cell, merged greedily into large axis-aligned rectangles that may also
+   cover unknown space and free space far from the kept part (never space the robot uses); the spawn at Home.
 
 Coordinates: pixel (row i, column j) has its centre at map point origin + R(yaw) * ((j + 0.5) res, (H - i - 0.5) res),
 row 0 being the top row of the image (map_server's convention).
