@@ -31,6 +31,10 @@ target_compile_definitions(lifelong_nav_mlp_test PRIVATE LN_DQN_KERNELS=${LN_DQN
 target_compile_definitions(lifelong_nav_adam_test PRIVATE LN_DQN_KERNELS=${LN_DQN_KERNELS_01})
 ln_add_gtest(replay_buffer_test SOURCES test/replay_buffer_test.cpp LIBRARIES lifelong_nav_dqn)
 ln_add_gtest(dqn_test SOURCES test/dqn_test.cpp LIBRARIES lifelong_nav_dqn)
+# The trainer's parts, each with its own test (docs/dqn.md, "The trainer's parts").
+foreach(part replay_sampler target_rule exploration episode_rules recipes)
+  ln_add_gtest(${part}_test SOURCES test/${part}_test.cpp LIBRARIES lifelong_nav_dqn)
+endforeach()
 ln_add_gtest(model_file_test SOURCES test/model_file_test.cpp LIBRARIES lifelong_nav_dqn)
 ln_add_gtest(training_memory_test SOURCES test/training_memory_test.cpp LIBRARIES lifelong_nav_dqn)
 ln_add_gtest(cli_test SOURCES test/cli_test.cpp LIBRARIES lifelong_nav_dqn)

@@ -45,9 +45,16 @@ set(LN_DQN_NN_SOURCES ${LN_DQN_ROOT}/src/core/mlp.cpp ${LN_DQN_ROOT}/src/core/ad
 if(LN_DQN_KERNELS)
   list(APPEND LN_DQN_NN_SOURCES ${LN_DQN_ROOT}/src/core/nn_kernels_avx512.cpp)
 endif()
-set(LN_DQN_SOURCES ${LN_DQN_NN_SOURCES} ${LN_DQN_ROOT}/src/core/replay_buffer.cpp ${LN_DQN_ROOT}/src/core/dqn.cpp
-    ${LN_DQN_ROOT}/src/core/profiles.cpp ${LN_DQN_ROOT}/src/core/model_file.cpp ${LN_DQN_ROOT}/src/core/planner.cpp
-    ${LN_DQN_ROOT}/src/core/training_log.cpp ${LN_DQN_ROOT}/src/core/training.cpp
+# The trainer's parts (docs/dqn.md, "The trainer's parts"); every exploration rule is its own
+# src/core/exploration_<name>.cpp, picked up here without a list to edit.
+file(GLOB LN_DQN_EXPLORATION_RULES CONFIGURE_DEPENDS ${LN_DQN_ROOT}/src/core/exploration_*.cpp)
+list(SORT LN_DQN_EXPLORATION_RULES)
+set(LN_DQN_TRAINER_SOURCES ${LN_DQN_ROOT}/src/core/replay_sampler.cpp ${LN_DQN_ROOT}/src/core/target_rule.cpp
+    ${LN_DQN_ROOT}/src/core/return_bound.cpp ${LN_DQN_ROOT}/src/core/exploration.cpp ${LN_DQN_EXPLORATION_RULES}
+    ${LN_DQN_ROOT}/src/core/episode_rules.cpp)
+set(LN_DQN_SOURCES ${LN_DQN_NN_SOURCES} ${LN_DQN_ROOT}/src/core/replay_buffer.cpp ${LN_DQN_TRAINER_SOURCES}
+    ${LN_DQN_ROOT}/src/core/dqn.cpp ${LN_DQN_ROOT}/src/core/profiles.cpp ${LN_DQN_ROOT}/src/core/model_file.cpp
+    ${LN_DQN_ROOT}/src/core/planner.cpp ${LN_DQN_ROOT}/src/core/training_log.cpp ${LN_DQN_ROOT}/src/core/training.cpp
     ${LN_DQN_ROOT}/src/core/training_memory.cpp)
 
 # ln_dqn_compile(TARGET): the DQN flags and definitions on a target's own sources.

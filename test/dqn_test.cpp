@@ -217,7 +217,7 @@ TEST(Dqn, MarkovRewardsStoreTheStepRewardWhereTheEpisodePaidTheRevisitPenalty)
     DqnConfig c = tinyConfig(200);
     c.epsilon_min = 1.0;
     c.updates_per_step = 0;
-    c.explore_safe = true;
+    c.exploration.insert("explore_safe");
     c.her_goals = -1;
     c.markov_rewards = markov;
     DqnAgent agent(mdp, c, 4);
@@ -243,42 +243,6 @@ TEST(Dqn, MarkovRewardsStoreTheStepRewardWhereTheEpisodePaidTheRevisitPenalty)
   EXPECT_GT(with_penalty, 100) << "the walks should revisit nodes";
   EXPECT_EQ(markov, 0);
   EXPECT_EQ(reward_markov, reward_with) << "the episodes themselves (and their eq. 8 rewards) are unchanged";
-}
-
-TEST(Dqn, DistinctReplayKeepsEachExperiencedTransitionOnce)
-{
-  const TopoMap map = TopoMap::load(kMaps + "house.yaml");
-  const NavMdp mdp(map);
-  DqnConfig c = tinyConfig(300);
-  c.epsilon_min = 1.0;
-  c.updates_per_step = 0;
-  c.replay_distinct = true;
-  DqnAgent agent(mdp, c, 5);
-  Trainer trainer(mdp, agent, 5);
-  std::vector<char> taken(static_cast<size_t>(kNumActions * mdp.numStates()), 0);
-  trainer.setActionHook([&](const StepContext& ctx, Rng& rng, Action& a) {
-    a = static_cast<Action>(rng.below(kNumActions));
-    taken[static_cast<size_t>(kNumActions * ctx.state + static_cast<int>(a))] = 1;
-    return true;
-  });
-  const TrainingRun r = trainer.run();
-  size_t distinct = 0;
-  for (char t : taken)
-    distinct += t;
-  EXPECT_GT(r.env_steps, static_cast<int64_t>(4 * distinct)) << "the walks should repeat transitions";
-  EXPECT_EQ(agent.distinctTransitions(), distinct);
-  EXPECT_EQ(agent.replay().size(), 0u) << "no time-ordered buffer";
-}
-
-TEST(Dqn, DistinctReplayLearnsTheHouse)
-{
-  const TopoMap map = TopoMap::load(kMaps + "house.yaml");
-  const NavMdp mdp(map);
-  DqnConfig c = fastProfile(map);
-  c.replay_distinct = true;
-  DqnAgent agent(mdp, c, 0);
-  trainExpectingOptimalPaths(mdp, agent);
-  EXPECT_LE(agent.distinctTransitions(), static_cast<size_t>(kNumActions * (mdp.numStates() - 1)));
 }
 
 TEST(Dqn, DeadEndReplayDrawsFromEveryMoveSeenToReachUnknown)
@@ -433,26 +397,23 @@ TEST(Dqn, ScaleOptionsAreEntriesOfTheOptionTable)
   const TopoMap map = TopoMap::load(kMaps + "house.yaml");
   const DqnConfig plain = resolveConfig("fast", map);
   EXPECT_FALSE(plain.markov_rewards);
-  EXPECT_FALSE(plain.replay_distinct);
   EXPECT_EQ(plain.dead_end_samples, 0);
   EXPECT_EQ(plain.lr_decay_episodes, 0);
   // Off, they leave the description (and so the model files) as it was before they existed.
-  for (const char* key : { "markov_rewards", "replay_distinct", "dead_end_samples", "lr_decay_episodes" })
+  for (const char* key : { "markov_rewards", "dead_end_samples", "lr_decay_episodes" })
     EXPECT_EQ(describeConfig(plain).find(key), std::string::npos) << key;
 
   const DqnConfig c = resolveConfig("fast", map,
                                     { { "markov-rewards", "1" },
-                                      { "replay-distinct", "1" },
                                       { "dead-end-samples", "8" },
                                       { "lr-decay-episodes", "1000" } });
   EXPECT_TRUE(c.markov_rewards);
-  EXPECT_TRUE(c.replay_distinct);
   EXPECT_EQ(c.dead_end_samples, 8);
   EXPECT_EQ(c.lr_decay_episodes, 1000);
-  EXPECT_NE(describeConfig(c).find(",markov_rewards:1,replay_distinct:1,dead_end_samples:8,lr_decay_episodes:1000"),
+  EXPECT_NE(describeConfig(c).find(",markov_rewards:1,dead_end_samples:8,lr_decay_episodes:1000"),
             std::string::npos)
       << describeConfig(c);
-  for (const char* name : { "markov-rewards", "replay-distinct", "dead-end-samples", "lr-decay-episodes" })
+  for (const char* name : { "markov-rewards", "dead-end-samples", "lr-decay-episodes" })
   {
     bool listed = false;
     for (const ConfigOption& o : configOptions())
@@ -461,7 +422,7 @@ TEST(Dqn, ScaleOptionsAreEntriesOfTheOptionTable)
   }
 
   const std::vector<std::pair<std::string, std::string>> bad_values = {
-    { "dead-end-samples", "-3" }, { "markov-rewards", "2" }, { "replay-distinct", "yes" }, { "lr-decay-episodes", "-1" }
+    { "dead-end-samples", "-3" }, { "markov-rewards", "2" }, { "markov-rewards", "yes" }, { "lr-decay-episodes", "-1" }
   };
   for (const auto& bad : bad_values)
   {
@@ -493,7 +454,8 @@ TEST(Dqn, ExplorationSkipsActionsSeenToReachUnknown)
     DqnConfig c = tinyConfig(400);
     c.epsilon_min = 1.0;
     c.updates_per_step = 0;
-    c.explore_safe = avoid;
+    if (avoid)
+      c.exploration.insert("explore_safe");
     DqnAgent agent(mdp, c, 3);
     Trainer trainer(mdp, agent, 3);
     int ends = 0;
@@ -510,50 +472,6 @@ TEST(Dqn, ExplorationSkipsActionsSeenToReachUnknown)
   EXPECT_GT(steps_avoid, 2 * steps_plain) << "episodes that avoid known dead ends last longer";
 }
 
-TEST(Dqn, ValueCapBootstrapsNoHigherThanTheGoalReward)
-{
-  // A network that answers Q = 1000 for every input (output weights 0, biases 1000) and a replay of one step move
-  // (s' not the goal): the target is R_step + γ min(1000, R_goal) with the cap, R_step + γ 1000 without it.
-  const TopoMap map = TopoMap::load(kMaps + "house.yaml");
-  const NavMdp mdp(map);
-  const int home = map.find("Home"), goal = map.goals()[0];
-  int a = 0;
-  while (mdp.transition(home, static_cast<Action>(a)) == map.unknownState() ||
-         mdp.transition(home, static_cast<Action>(a)) == goal)
-    ++a;
-  auto loss = [&](bool cap) {
-    DqnConfig c = tinyConfig(1);
-    c.batch_size = 8;
-    c.learning_starts = 1;
-    c.value_cap = cap;
-    DqnAgent agent(mdp, c, 0);
-    float* p = agent.network().params().data();
-    const MlpLayout& L = agent.network().layout();
-    std::fill(p + L.w3, p + L.b3, 0.f);
-    std::fill(p + L.b3, p + L.total, 1000.f);
-    Transition t;
-    t.state = home;
-    t.goal = goal;
-    t.action = static_cast<uint8_t>(a);
-    t.next = mdp.transition(home, static_cast<Action>(a));
-    t.reward = static_cast<float>(mdp.rewards().step);
-    t.done = 0;
-    agent.remember(t);
-    Rng rng(0);
-    return agent.update(rng);
-  };
-  const double gamma = DqnConfig().gamma, R_step = mdp.rewards().step, R_goal = mdp.rewards().goal;
-  EXPECT_NEAR(loss(true), std::pow(1000.0 - (R_step + gamma * R_goal), 2), 1.0);
-  EXPECT_NEAR(loss(false), std::pow(1000.0 - (R_step + gamma * 1000.0), 2), 1.0);
-
-  const DqnConfig c = fastWithFlagOn(map, "value-cap");
-  EXPECT_TRUE(c.value_cap);
-  Rewards paid_steps;
-  paid_steps.step = 1.0;
-  const NavMdp odd(map, paid_steps);
-  EXPECT_THROW(DqnAgent(odd, c, 0), ArgumentError) << "with a positive step reward R_goal is no ceiling";
-}
-
 TEST(Dqn, EpisodesTowardsAGoalNoMoveHasReachedExploreThroughout)
 {
   // Before each episode, the goals some stored move has reached (s' = g; no relabelling, nothing forgotten). An
@@ -564,8 +482,8 @@ TEST(Dqn, EpisodesTowardsAGoalNoMoveHasReachedExploreThroughout)
   c.epsilon_decay_episodes = 20;
   c.epsilon_min = 0.05;
   c.updates_per_step = 0;
-  c.explore_safe = true;
-  c.explore_unreached = true;
+  c.exploration.insert("explore_safe");
+  c.exploration.insert("explore_unreached");
   c.replay_capacity = 1 << 20;
   DqnAgent agent(mdp, c, 1);
   Trainer trainer(mdp, agent, 1);
@@ -596,7 +514,7 @@ TEST(Dqn, EpisodesTowardsAGoalNoMoveHasReachedExploreThroughout)
   EXPECT_LT(trainer.epsilon(), 0.1) << "the schedule itself went on";
   EXPECT_EQ(trainer.goalsReached(), static_cast<int>(reached.size()));
 
-  EXPECT_TRUE(fastWithFlagOn(map, "explore-unreached").explore_unreached);
+  EXPECT_TRUE(fastWithFlagOn(map, "explore-unreached").explores("explore_unreached"));
 }
 
 TEST(Dqn, BrokenLoopsLeaveAGreedyMoveKnownToLeadBackOnlyWhenEveryMoveIsKnownTo)
@@ -615,7 +533,8 @@ TEST(Dqn, BrokenLoopsLeaveAGreedyMoveKnownToLeadBackOnlyWhenEveryMoveIsKnownTo)
     c.epsilon_initial = c.epsilon_min = 1e-9;  // greedy: the schedule needs ε > 0
     c.her_goals = 0;
     c.replay_capacity = 1 << 20;
-    c.break_loops = on;
+    if (on)
+      c.exploration.insert("break_loops");
     DqnAgent agent(mdp, c, 4);
     Trainer trainer(mdp, agent, 4);
     std::vector<int> seen(static_cast<size_t>(mdp.numStates()) * kNumActions, -1);
@@ -671,14 +590,14 @@ TEST(Dqn, BrokenLoopsLeaveAGreedyMoveKnownToLeadBackOnlyWhenEveryMoveIsKnownTo)
   // Plain greedy swings between two states until truncation; broken loops walk on to new states.
   EXPECT_GT(revisits[0], 300);
   EXPECT_LT(revisits[1], revisits[0] / 4) << revisits[1] << " of " << revisits[0];
-  EXPECT_TRUE(fastWithFlagOn(map, "break-loops").break_loops);
+  EXPECT_TRUE(fastWithFlagOn(map, "break-loops").explores("break_loops"));
 }
 
 TEST(Dqn, FastProfileExploresAroundKnownDeadEndsAndThePaperDoesNot)
 {
   const TopoMap map = TopoMap::load(kMaps + "house.yaml");
-  EXPECT_TRUE(fastProfile(map).explore_safe);
-  EXPECT_FALSE(paperProfile(map).explore_safe);
+  EXPECT_TRUE(fastProfile(map).explores("explore_safe"));
+  EXPECT_FALSE(paperProfile(map).explores("explore_safe"));
 }
 
 TEST(Dqn, FastReplayHoldsSixtyFourLongEpisodesOnLargeMaps)
@@ -700,17 +619,17 @@ TEST(Dqn, FastReplayHoldsSixtyFourLongEpisodesOnLargeMaps)
   EXPECT_EQ(fastProfile(comb).replay_capacity, 64u * 302u * 151u);
   EXPECT_EQ(paperProfile(comb).replay_capacity, 50000u);
   // Its paper-derived episode count (about 300 000 episodes) is capped, and ε's schedule with it; the paper's maze is not.
-  EXPECT_GT(paperEpisodes(comb), 4 * kFastEpisodeCap);
-  EXPECT_EQ(fastProfile(comb).episodes, kFastLargeMapEpisodeCap);
-  EXPECT_EQ(fastProfile(comb).epsilon_decay_episodes, kFastEpisodeCap / 10);
+  EXPECT_GT(paperEpisodes(comb), 4 * 15000);  // fast.yaml: episodes at most 15 000
+  EXPECT_EQ(fastProfile(comb).episodes, 30000);  // fast_large.yaml: at least 30 000
+  EXPECT_EQ(fastProfile(comb).epsilon_decay_episodes, 15000 / 10);
   // An explicit --episodes of the large cap trains as the profile does (same ε schedule).
-  EXPECT_EQ(describeConfig(resolveConfig("fast", comb, { { "episodes", std::to_string(kFastLargeMapEpisodeCap) } })),
+  EXPECT_EQ(describeConfig(resolveConfig("fast", comb, { { "episodes", "30000" } })),
             describeConfig(fastProfile(comb)));
   EXPECT_EQ(fastProfile(TopoMap::load(kMaps + "maze.yaml")).episodes, 14000);
   // Its 302 states get the large-map options; every shipped map keeps the profile as it was.
   const DqnConfig large = fastProfile(comb);
-  EXPECT_TRUE(large.markov_rewards && large.return_bound && large.bound_shortcuts && large.value_cap &&
-              large.explore_unreached && large.break_loops);
+  EXPECT_TRUE(large.markov_rewards && large.return_bound && large.bound_shortcuts &&
+              large.explores("explore_unreached") && large.explores("break_loops"));
   EXPECT_EQ(large.dead_end_samples, 8);
   EXPECT_EQ(large.hidden, 256);
   EXPECT_EQ(large.gamma, 0.98);
@@ -719,9 +638,9 @@ TEST(Dqn, FastReplayHoldsSixtyFourLongEpisodesOnLargeMaps)
   {
     const TopoMap shipped = TopoMap::load(kMaps + name + ".yaml");
     const DqnConfig c = fastProfile(shipped);
-    EXPECT_LT(shipped.numStates(), kFastLargeMapStates) << name;
-    EXPECT_FALSE(c.markov_rewards || c.return_bound || c.bound_shortcuts || c.value_cap || c.explore_unreached ||
-                 c.break_loops || c.dead_end_samples != 0 || c.lr_decay_episodes != 0)
+    EXPECT_LT(shipped.numStates(), 200) << name;  // fast.yaml: large-maps from 200 states
+    EXPECT_FALSE(c.markov_rewards || c.return_bound || c.bound_shortcuts || c.explores("explore_unreached") ||
+                 c.explores("break_loops") || c.dead_end_samples != 0 || c.lr_decay_episodes != 0)
         << name;
     EXPECT_EQ(c.hidden, paperHiddenSize(shipped)) << name;
   }

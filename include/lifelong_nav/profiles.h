@@ -1,5 +1,7 @@
 /// @file profiles.h
-/// The training profiles: `paper` (docs/profiles.md, the paper's Tables 2 and 4) and `fast` (ours).
+/// The training profiles as recipes (docs/profiles.md): YAML files of training options, config/profiles/paper.yaml
+/// (the paper's Tables 2 and 4), fast.yaml and fast_large.yaml (ours), or a user's own file; and the one
+/// resolveConfig() that turns a recipe, a map and the command line's overrides into a DqnConfig.
 #pragma once
 
 #include <map>
@@ -12,33 +14,25 @@
 namespace lifelong_nav
 {
 /// h of Table 4 for the paper's maps (house 48, hospital 128, maze 190, recognised by |S| and |G|),
-/// ceil(1.5 · n) for any other map.
+/// ceil(1.5 · n) for any other map. A recipe names it as `{of: paper_hidden}`.
 int paperHiddenSize(const TopoMap& map);
 /// Training episodes of the paper (house 2200, hospital 12000, maze 56000); for other maps interpolated
 /// as 2200 · (|S| / 15)^1.64 (the power law through the paper's house and maze), rounded up to 100, at least 2200.
+/// A recipe names it as `{of: paper_episodes}`.
 int paperEpisodes(const TopoMap& map);
 
-/// The fast profile's largest default episode cap below kFastLargeMapStates (max(1000, paperEpisodes / 4) up to
-/// it); ε decays over a tenth of it. Pass --episodes for more.
-constexpr int kFastEpisodeCap = 15000;
-/// The fast profile's episode cap on maps of kFastLargeMapStates or more, ε still over kFastEpisodeCap / 10: on the
-/// 1097-state maze 20-55 min on one core, were a run to reach it (docs/dqn.md, "Scale" under "Limits").
-constexpr int kFastLargeMapEpisodeCap = 30000;
-
-/// Maps with at least this many states get the fast profile's large-map options (fastProfile): markov rewards,
-/// dead-end samples, the return bound with shortcuts, the value cap, exploration towards unreached goals, loop
-/// breaking, h = 256, γ = 0.98, a learning-rate decay and kFastLargeMapEpisodeCap. The paper's maps (at most 108
-/// states) and every shipped map are below it; sizes between 108 and 333 states are untried (docs/dqn.md).
-constexpr int kFastLargeMapStates = 200;
-
-/// The paper's profile for a map.
+/// The recipe `paper` for a map (resolveConfig("paper", map)).
 DqnConfig paperProfile(const TopoMap& map);
-/// Our profile: hindsight relabelling with every goal, lazy sparse Adam for W1, α = 0.002, batch 64, a short ε
-/// schedule, periodic evaluation and stop at 100 % optimal paths (docs/dqn.md); on maps of kFastLargeMapStates
-/// states or more also the large-map options.
+/// The recipe `fast` for a map: on maps of 200 states or more it resolves to `fast_large` (fast.yaml's
+/// `large-maps`).
 DqnConfig fastProfile(const TopoMap& map);
-/// "paper" or "fast"; throws ArgumentError naming the profile otherwise.
+/// resolveConfig(name, map) without overrides.
 DqnConfig profileByName(const std::string& name, const TopoMap& map);
+
+/// The file a profile names: itself when it contains a '/' or ends in ".yaml", else the first
+/// <package dir>/config/profiles/<name>.yaml (package_paths.h). Throws ArgumentError for a name no package folder
+/// holds.
+std::string recipeFile(const std::string& profile);
 
 /// Overrides of a profile: option names as the tools spell them (without "--") mapped to their values as text.
 using ConfigOverrides = std::map<std::string, std::string>;
@@ -48,7 +42,9 @@ struct ConfigOption
 {
   const char* name;
   const char* help;
-  bool flag = false;  ///< takes no value on the command line (`--name` alone means 1)
+  /// A 0|1 option that, for one release, also accepts its old bare form (`--name` alone means 1, with a
+  /// deprecation line on stderr).
+  bool flag = false;
 };
 /// One entry of a table of options (resolveConfig's, resolveTransferConfig's): the option and how it sets its
 /// configuration. `Apply` is the setter's function type.
@@ -77,17 +73,23 @@ const OptionRule<Apply>* findOption(const std::vector<OptionRule<Apply>>& rules,
   return nullptr;
 }
 
-/// Every option resolveConfig() knows, in a stable order.
+/// Every option resolveConfig() knows, in a stable order (also the keys of a recipe file).
 const std::vector<ConfigOption>& configOptions();
 /// The entries of `options` that resolveConfig() knows (the others belong to a tool or to a transfer).
 ConfigOverrides trainingOptions(const ConfigOverrides& options);
 
-/// The one resolution of a training configuration (docs/profiles.md): the profile `profile` ("paper" or "fast") for
-/// `map`, then every override applied and checked. Rules that tie options together live here too: an explicit
-/// `episodes` caps the ε decay at that many episodes unless `epsilon-episodes` is given; `double-dqn` needs a target
-/// network; `fixed-goal` (a destination name) trains the single-goal network of Table 1 without relabelling or
-/// evaluations. Throws ArgumentError naming the profile, the option and the value.
+/// The one resolution of a training configuration (docs/profiles.md): the recipe `profile` (a name of
+/// config/profiles/ or a file, recipeFile()) for `map` — its base first, its options in file order, and the recipe
+/// its `large-maps` names on a map of that many states or more — then every override applied and checked. Rules
+/// that tie options together live here too: an explicit `episodes` caps the ε decay at that many episodes unless
+/// `epsilon-episodes` is given; `double-dqn` needs a target network; `fixed-goal` (a destination name) trains the
+/// single-goal network of Table 1 without relabelling or evaluations. Throws ArgumentError naming the recipe file,
+/// the option and the value.
 DqnConfig resolveConfig(const std::string& profile, const TopoMap& map, const ConfigOverrides& overrides = {});
+
+/// Which recipe a configuration was resolved with and why, for a line on stderr ("profile fast: recipe fast_large
+/// (333 states >= 200)"); empty when the profile has no size rule and is its own recipe.
+std::string recipeNote(const DqnConfig& config);
 
 /// Every field of a configuration as "key:value" pairs separated by commas (model files, JSON), stable order.
 std::string describeConfig(const DqnConfig& config);
@@ -96,4 +98,6 @@ std::string describeConfig(const DqnConfig& config);
 /// ArgumentError naming the option ("--name") and the value.
 long long parseIntegerOption(const std::string& name, const std::string& text, long long min, long long max);
 double parseRealOption(const std::string& name, const std::string& text, double min, double max);
+/// A 0|1 option: "0" or "1" (anything else throws ArgumentError naming the option).
+bool parseFlagOption(const std::string& name, const std::string& text);
 }  // namespace lifelong_nav

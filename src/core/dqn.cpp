@@ -1,5 +1,6 @@
-// DQN agent and training loop. The batch update stacks s and s' into one forward pass when the online network
-// provides the bootstrap values, so the hidden-layer GEMM runs once on 2·B columns instead of twice on B.
+// The DQN agent and the training loop, each a loop over the trainer's parts (docs/dqn.md, "The trainer's parts").
+// The batch update stacks s and s' into one forward pass when the target rule reads the online network, so the
+// hidden-layer GEMM runs once on B + K columns instead of twice.
 #include "lifelong_nav/dqn.h"
 
 #include <algorithm>
@@ -49,14 +50,15 @@ void checkConfig(const NavMdp& mdp, const DqnConfig& c)
     throw ArgumentError("DQN: dead-end samples and learning-rate decay episodes must be >= 0");
   if (c.fixed_goal >= mdp.numStates())
     throw ArgumentError("DQN: fixed goal " + std::to_string(c.fixed_goal) + " is not a state");
-  const Rewards& R = mdp.rewards();
-  if (c.value_cap && (R.step > 0.0 || R.revisit > 0.0 || R.unknown > 0.0))
-    throw ArgumentError("DQN: the value cap (--value-cap) needs every reward but the goal's to be <= 0");
+  for (const std::string& key : c.exploration)
+    if (std::none_of(explorationRules().begin(), explorationRules().end(),
+                     [&](const ExplorationEntry& e) { return key == e.key; }))
+      throw ArgumentError("DQN: unknown exploration rule '" + key + "'");
   if (c.bound_shortcuts && !c.return_bound)
     throw ArgumentError("DQN: --bound-shortcuts shortens the return bound's horizons and needs --return-bound 1");
-  if (c.return_bound && (!c.markov_rewards || c.replay_distinct))
-    throw ArgumentError("DQN: the return bound (--return-bound) needs --markov-rewards 1 and the time-ordered replay "
-                        "(--replay-distinct 0): with the revisit penalty in the targets a walk's return is no bound");
+  if (c.return_bound && !c.markov_rewards)
+    throw ArgumentError("DQN: the return bound (--return-bound) needs --markov-rewards 1: with the revisit penalty "
+                        "in the targets a walk's return is no bound");
 }
 
 // Adam's first moment of a W1 column decays by β1 every step the column is not sampled and reaches the denormal
@@ -82,35 +84,6 @@ public:
 private:
   unsigned saved_ = 0;
 };
-
-// A transition relabelled for another goal: reward and done follow from s' (eq. 8), the revisit penalty only
-// when the episode paid it and the caller keeps it.
-Transition relabelled(const Transition& t, int goal, const Rewards& R, int unknown, bool revisit)
-{
-  Transition h = t;
-  h.goal = goal;
-  if (t.next == goal)
-  {
-    h.reward = static_cast<float>(R.goal);
-    h.done = 1;
-  }
-  else if (t.next == unknown)
-  {
-    h.reward = static_cast<float>(R.unknown);
-    h.done = 1;
-  }
-  else
-  {
-    h.reward = static_cast<float>(revisit ? R.revisit : R.step);
-    h.done = 0;
-  }
-  return h;
-}
-
-int argmax4(const float* q)
-{
-  return static_cast<int>(greedyAction(q));
-}
 }  // namespace
 
 Action greedyAction(const float q[kNumActions])
@@ -163,11 +136,7 @@ DqnAgent::DqnAgent(const NavMdp& mdp, const DqnConfig& config, uint64_t seed)
 }
 
 DqnAgent::DqnAgent(const NavMdp& mdp, const DqnConfig& config, const Mlp& network)
-  : mdp_(&mdp),
-    config_(config),
-    online_(network),
-    adam_(network.numParams(), config.adam),
-    replay_(config.replay_distinct ? 1 : config.replay_capacity)
+  : mdp_(&mdp), config_(config), online_(network), adam_(network.numParams(), config.adam), dead_ends_(mdp)
 {
   checkConfig(mdp, config);
   const MlpShape want = shapeFor(mdp, config);
@@ -175,54 +144,23 @@ DqnAgent::DqnAgent(const NavMdp& mdp, const DqnConfig& config, const Mlp& networ
     throw ArgumentError("DQN: network has " + std::to_string(network.shape().inputs) + " inputs, the map needs " +
                         std::to_string(want.inputs));
   config_.hidden = network.shape().hidden;
-  if (config_.target_update_period > 0)
-    target_.reset(new Mlp(online_));
-  if (config_.replay_distinct)
-    edge_next_.assign(static_cast<size_t>(kNumActions * mdp.numStates()), -1);
-  dead_end_seen_.assign(static_cast<size_t>(kNumActions * mdp.numStates()), 0);
+  sampler_ = makeReplaySampler(config_, mdp, dead_ends_);
+  target_rule_ = makeTargetRule(config_, online_);
   if (config_.return_bound)
-  {
-    // bound_[1] = R_goal, bound_[n] = R_step + γ bound_[n - 1]: every step of the walk pays the step reward.
-    const Rewards& R = mdp.rewards();
-    bound_.assign(static_cast<size_t>(mdp.maxSteps()) + 1, 0.f);
-    double b = R.goal;
-    for (size_t n = 1; n < bound_.size(); ++n)
-    {
-      bound_[n] = static_cast<float>(b);
-      b = R.step + config_.gamma * b;
-    }
-  }
+    bound_.reset(new ReturnBound(mdp, config_.gamma));
 }
+
+DqnAgent::~DqnAgent() = default;
 
 void DqnAgent::remember(const Transition& t)
 {
-  ++remembered_;
-  if (t.next == mdp_->map().unknownState())
-  {
-    const size_t key = static_cast<size_t>(kNumActions * t.state + t.action);
-    if (!dead_end_seen_[key])
-    {
-      dead_end_seen_[key] = 1;
-      dead_ends_.push_back(static_cast<uint32_t>(key));
-    }
-  }
-  if (!config_.replay_distinct)
-  {
-    replay_.add(t);
-    return;
-  }
-  const size_t key = static_cast<size_t>(kNumActions * t.state + t.action);
-  if (edge_next_[key] < 0)
-  {
-    edge_next_[key] = t.next;
-    edges_.push_back(static_cast<uint32_t>(key));
-  }
+  dead_ends_.note(t);
+  sampler_->add(t);
 }
 
 void DqnAgent::syncTarget()
 {
-  if (target_)
-    target_->params() = online_.params();
+  target_rule_->sync(online_);
 }
 
 void DqnAgent::hotIndices(int state, int goal_state, int& hot0, int& hot1) const
@@ -252,27 +190,6 @@ Action DqnAgent::greedy(int state, int goal_state) const
   return greedyAction(online_, h0, h1);
 }
 
-Action DqnAgent::epsilonGreedy(int state, int goal_state, double epsilon, Rng& rng, const uint8_t* excluded,
-                               bool* explored) const
-{
-  const bool random = rng.uniform() < epsilon;
-  if (explored)
-    *explored = random;
-  if (!random)
-    return greedy(state, goal_state);
-  if (excluded)
-  {
-    Action open[kNumActions];
-    uint32_t n = 0;
-    for (int a = 0; a < kNumActions; ++a)
-      if (!excluded[a])
-        open[n++] = static_cast<Action>(a);
-    if (n > 0)
-      return open[rng.below(n)];
-  }
-  return static_cast<Action>(rng.below(kNumActions));
-}
-
 Policy DqnAgent::policy() const
 {
   return [this](int s, int g) { return greedy(s, g); };
@@ -280,66 +197,38 @@ Policy DqnAgent::policy() const
 
 bool DqnAgent::ready() const
 {
-  const int64_t stored = config_.replay_distinct ? remembered_ : static_cast<int64_t>(replay_.size());
-  return stored >= std::max(config_.learning_starts, 1) && config_.updates_per_step > 0;
+  return static_cast<int64_t>(replay().size()) >= std::max(config_.learning_starts, 1) && config_.updates_per_step > 0;
 }
 
 double DqnAgent::update(Rng& rng)
 {
   const FlushDenormals ftz;
-  const int B = config_.batch_size;
-  const bool single = config_.fixed_goal >= 0;
-  batch_.resize(static_cast<size_t>(B));
-  // A remembered (s, a) with a goal drawn uniformly from G other than s, rewarded for that goal (eq. 8, no revisit).
-  const TopoMap& map = mdp_->map();
-  auto fromMemory = [&](uint32_t key, int next, Transition& t) {
-    t.state = static_cast<int32_t>(key / kNumActions);
-    t.action = static_cast<uint8_t>(key % kNumActions);
-    t.next = next;
-    t.horizon = 0;
-    int goal = config_.fixed_goal;
-    if (!single)
-    {
-      const std::vector<int>& goals = map.goals();
-      const uint32_t G = static_cast<uint32_t>(goals.size());
-      const int own = map.goalIndex(t.state);
-      if (own >= 0 && G > 1)
-      {
-        const uint32_t k = rng.below(G - 1);
-        goal = goals[k >= static_cast<uint32_t>(own) ? k + 1 : k];
-      }
-      else
-        goal = goals[rng.below(G)];
-    }
-    t = relabelled(t, goal, mdp_->rewards(), map.unknownState(), false);
-  };
-  if (config_.replay_distinct)
-  {
-    for (Transition& t : batch_)
-    {
-      const uint32_t key = edges_[rng.below(static_cast<uint32_t>(edges_.size()))];
-      fromMemory(key, edge_next_[key], t);
-    }
-  }
+  sampler_->sample(rng, config_.batch_size, batch_);
+  encodeBatch();
+  forwardBatch();
+  bootstrapTargets();
+  const double loss = backwardBatch();
+  const MlpLayout& L = online_.layout();
+  if (config_.sparse_adam)
+    adam_.stepSparse(online_.params().data(), online_.grads().data(), L.w1, static_cast<size_t>(config_.hidden),
+                     online_.touchedInputs(), L.b1);
   else
-  {
-    const int from_dead_ends = dead_ends_.empty() ? 0 : std::min(config_.dead_end_samples, B);
-    replay_.sample(rng, B - from_dead_ends, idx_);
-    for (int b = 0; b < B - from_dead_ends; ++b)
-      batch_[static_cast<size_t>(b)] = replay_[idx_[static_cast<size_t>(b)]];
-    for (int b = B - from_dead_ends; b < B; ++b)
-      fromMemory(dead_ends_[rng.below(static_cast<uint32_t>(dead_ends_.size()))], map.unknownState(),
-                 batch_[static_cast<size_t>(b)]);
-  }
+    adam_.step(online_.params().data(), online_.grads().data());
+  ++updates_;
+  target_rule_->afterUpdate(online_, updates_);
+  return loss;
+}
 
-  // Columns 0..B-1: s. When the online net bootstraps (no target net) or selects (double DQN), the
-  // non-terminal s' follow in columns B.. of the same forward.
-  const bool online_next = !target_ || config_.double_dqn;
+void DqnAgent::encodeBatch()
+{
+  // Columns 0..B-1: s; the bootstrapped (not done) samples' s' in thot*, in batch order, with their discounts.
+  const int B = config_.batch_size;
   hot0_.resize(static_cast<size_t>(2 * B));
   hot1_.resize(static_cast<size_t>(2 * B));
   thot0_.clear();
   thot1_.clear();
   boot_.clear();
+  discount_.clear();
   for (int b = 0; b < B; ++b)
   {
     const Transition& t = batch_[static_cast<size_t>(b)];
@@ -351,64 +240,52 @@ double DqnAgent::update(Rng& rng)
       boot_.push_back(b);
       thot0_.push_back(h0);
       thot1_.push_back(h1);
+      discount_.push_back(bootstrapDiscount(*mdp_, config_, t));
     }
   }
-  const int K = static_cast<int>(boot_.size());
+}
+
+void DqnAgent::forwardBatch()
+{
+  // When the target rule reads the online network, the s' columns follow s in the same forward pass.
+  const int B = config_.batch_size, K = static_cast<int>(boot_.size());
   int cols = B;
-  if (online_next)
+  if (target_rule_->usesOnlineNext())
   {
     std::copy(thot0_.begin(), thot0_.end(), hot0_.begin() + B);
     std::copy(thot1_.begin(), thot1_.end(), hot1_.begin() + B);
     cols += K;
   }
   q_.resize(static_cast<size_t>(kNumActions * cols));
-  online_.forward(hot0_.data(), single ? nullptr : hot1_.data(), cols, q_.data());
+  online_.forward(hot0_.data(), config_.fixed_goal >= 0 ? nullptr : hot1_.data(), cols, q_.data());
+}
 
-  // Bootstrap values max_a' Q'(s', a') for the non-terminal samples.
+void DqnAgent::bootstrapTargets()
+{
+  // y = r, plus d · V(s') for the bootstrapped samples, then no lower than the return bound.
+  const int B = config_.batch_size, K = static_cast<int>(boot_.size());
   y_.resize(static_cast<size_t>(B));
   for (int b = 0; b < B; ++b)
     y_[static_cast<size_t>(b)] = batch_[static_cast<size_t>(b)].reward;
-  if (K > 0)
+  if (K == 0)
+    return;
+  next_value_.resize(static_cast<size_t>(K));
+  const float* online_next = target_rule_->usesOnlineNext() ? &q_[static_cast<size_t>(kNumActions * B)] : nullptr;
+  target_rule_->values(online_next, thot0_.data(), config_.fixed_goal >= 0 ? nullptr : thot1_.data(), K,
+                       next_value_.data());
+  for (int k = 0; k < K; ++k)
   {
-    const float gamma = static_cast<float>(config_.gamma);
-    const float ceiling = static_cast<float>(mdp_->rewards().goal);
-    if (target_)
-    {
-      tq_.resize(static_cast<size_t>(kNumActions * K));
-      target_->forward(thot0_.data(), single ? nullptr : thot1_.data(), K, tq_.data());
-    }
-    for (int k = 0; k < K; ++k)
-    {
-      float next;
-      if (!target_)
-      {
-        const float* q = &q_[static_cast<size_t>(kNumActions * (B + k))];
-        next = q[argmax4(q)];
-      }
-      else if (config_.double_dqn)
-      {
-        const int a = argmax4(&q_[static_cast<size_t>(kNumActions * (B + k))]);
-        next = tq_[static_cast<size_t>(kNumActions * k + a)];
-      }
-      else
-      {
-        const float* q = &tq_[static_cast<size_t>(kNumActions * k)];
-        next = q[argmax4(q)];
-      }
-      if (config_.value_cap)
-        next = std::min(next, ceiling);
-      const size_t b = static_cast<size_t>(boot_[static_cast<size_t>(k)]);
-      y_[b] += gamma * next;
-      if (!bound_.empty())  // return_bound: no lower than the walk's own return to the goal
-      {
-        const size_t n = std::min<size_t>(batch_[b].horizon, bound_.size() - 1);
-        if (n >= 2)
-          y_[b] = std::max(y_[b], bound_[n]);
-      }
-    }
+    const size_t b = static_cast<size_t>(boot_[static_cast<size_t>(k)]);
+    y_[b] += discount_[static_cast<size_t>(k)] * next_value_[static_cast<size_t>(k)];
+    if (bound_)
+      bound_->apply(batch_[b].horizon, y_[b]);
   }
+}
 
+double DqnAgent::backwardBatch()
+{
   // Eq. 4 averaged over the batch: L = 1/B Σ (Q(s,a) − y)²; dL/dQ(s,a) = 2 (Q − y) / B, zero elsewhere.
+  const int B = config_.batch_size;
   dq_.assign(static_cast<size_t>(kNumActions * B), 0.f);
   double loss = 0.0;
   for (int b = 0; b < B; ++b)
@@ -419,245 +296,104 @@ double DqnAgent::update(Rng& rng)
     dq_[static_cast<size_t>(kNumActions * b + a)] = 2.f * err / static_cast<float>(B);
   }
   online_.backward(dq_.data(), B);
-
-  const MlpLayout& L = online_.layout();
-  if (config_.sparse_adam)
-    adam_.stepSparse(online_.params().data(), online_.grads().data(), L.w1, static_cast<size_t>(config_.hidden),
-                     online_.touchedInputs(), L.b1);
-  else
-    adam_.step(online_.params().data(), online_.grads().data());
-
-  ++updates_;
-  if (target_ && updates_ % config_.target_update_period == 0)
-    syncTarget();
   return loss / B;
 }
 
 // ---------------------------------------------------------------------------------------------------------
 
 Trainer::Trainer(const NavMdp& mdp, DqnAgent& agent, uint64_t seed)
-  : mdp_(&mdp), agent_(&agent), distances_(mdp.map()), rng_(seed)
-{
-  const DqnConfig& c = agent.config();
-  epsilon_ = c.epsilon_initial;
-  decay_ = c.epsilon_decay > 0.0
-               ? c.epsilon_decay
-               : epsilonDecayFactor(c.epsilon_initial, c.epsilon_min,
-                                    c.epsilon_decay_episodes > 0 ? c.epsilon_decay_episodes : c.episodes);
-  if (c.fixed_goal >= 0)
-    for (int s : mdp.startStates())
-      if (s != c.fixed_goal)
-        single_starts_.push_back(s);
-  reached_.assign(mdp.map().goals().size(), 0);
-  if (c.break_loops)
-    seen_next_.assign(static_cast<size_t>(mdp.numStates()) * kNumActions, -1);
-}
-
-void Trainer::storeWithHindsight(const Transition& t, bool revisit, int step)
-{
-  if (step >= 0)
-  {
-    Transition own = t;
-    own.horizon = horizon(step, t.goal);
-    agent_->remember(own);
-  }
-  else
-    agent_->remember(t);
-  const DqnConfig& c = agent_->config();
-  if (c.her_goals == 0 || c.fixed_goal >= 0 || c.replay_distinct)
-    return;
-  const Rewards& R = mdp_->rewards();
-  const int unknown = mdp_->map().unknownState();
-  const std::vector<int>& goals = mdp_->map().goals();
-  auto relabel = [&](int g) {
-    if (g == t.goal || g == t.state)
-      return;
-    Transition h = relabelled(t, g, R, unknown, revisit);
-    h.horizon = step >= 0 ? horizon(step, g) : 0;
-    agent_->remember(h);
-  };
-  if (c.her_goals < 0)
-  {
-    for (int g : goals)
-      relabel(g);
-  }
-  else
-  {
-    for (int k = 0; k < c.her_goals; ++k)
-      relabel(goals[rng_.below(static_cast<uint32_t>(goals.size()))]);
-  }
-}
-
-uint16_t Trainer::horizon(int step, int goal_state) const
-{
-  const TopoMap& map = mdp_->map();
-  const int j = map.goalIndex(goal_state);
-  if (j < 0)
-    return 0;
-  const int h = horizons_[static_cast<size_t>(step) * map.goals().size() + static_cast<size_t>(j)];
-  return static_cast<uint16_t>(std::min(h, 65535));
-}
-
-void Trainer::storeEpisodeWithHorizons()
-{
-  // Backwards over the episode, for every goal j, the horizon of move t: 1 when its s' is g_j, else 1 + the
-  // horizon from s': the walk's own (that of move t + 1) or, with shortcuts, the fewest over every later move out
-  // of s' (best_). 0 (kNever) when no later move reached g_j.
-  const TopoMap& map = mdp_->map();
-  const bool shortcuts = agent_->config().bound_shortcuts;
-  const size_t T = walk_.size(), G = map.goals().size();
-  constexpr int32_t kNever = 0;
-  horizons_.assign(T * G, kNever);
-  if (shortcuts && best_.empty())
-    best_.assign(static_cast<size_t>(mdp_->numStates()) * G, kNever);
-  for (size_t t = T; t-- > 0;)
-  {
-    const Transition& m = walk_[t];
-    int32_t* h = &horizons_[t * G];
-    const int arrived = map.goalIndex(m.next);
-    for (size_t j = 0; j < G; ++j)
-    {
-      int32_t from_next = kNever;  // steps from s' to g_j through the moves after t
-      if (shortcuts)
-        from_next = best_[static_cast<size_t>(m.next) * G + j];
-      else if (t + 1 < T)  // move t + 1 leaves s'
-        from_next = horizons_[(t + 1) * G + j];
-      h[j] = static_cast<int>(j) == arrived ? 1 : (from_next == kNever ? kNever : from_next + 1);
-    }
-    if (shortcuts)
-    {
-      int32_t* best = &best_[static_cast<size_t>(m.state) * G];
-      for (size_t j = 0; j < G; ++j)
-        if (h[j] != kNever && (best[j] == kNever || h[j] < best[j]))
-          best[j] = h[j];
-    }
-  }
-  for (size_t t = 0; t < T; ++t)
-    storeWithHindsight(walk_[t], false, static_cast<int>(t));
-  if (shortcuts)  // only the rows of states the walk left were set
-    for (const Transition& m : walk_)
-      std::fill_n(best_.begin() + static_cast<std::ptrdiff_t>(static_cast<size_t>(m.state) * G), G, kNever);
-  walk_.clear();
-}
-
-Action Trainer::breakLoop(const Episode& ep, int goal, Action greedy_action) const
-{
-  const int s = ep.state();
-  const int32_t* seen = &seen_next_[static_cast<size_t>(s) * kNumActions];
-  const int unknown = mdp_->map().unknownState();
-  // A move is known to close a loop (or to end in U) when this run has made it and it led there.
-  auto closesLoop = [&](int a) { return seen[a] >= 0 && (seen[a] == unknown || ep.visited(seen[a])); };
-  if (!closesLoop(static_cast<int>(greedy_action)))
-    return greedy_action;
-  float q[kNumActions];
-  agent_->qValues(s, goal, q);
-  int best = -1;
-  for (int a = 0; a < kNumActions; ++a)  // ties to the lowest index, as greedy()
-    if (!closesLoop(a) && (best < 0 || q[a] > q[best]))
-      best = a;
-  return best < 0 ? greedy_action : static_cast<Action>(best);
-}
+  : mdp_(&mdp),
+    agent_(&agent),
+    distances_(mdp.map()),
+    rng_(seed),
+    schedule_(agent.config()),
+    starts_(mdp, agent.config()),
+    run_memory_(mdp.map()),
+    exploration_(agent.config(), ExplorationView{ &mdp, &agent, &run_memory_ }),
+    store_(mdp, agent.config(), agent),
+    epsilon_(agent.config().epsilon_initial)
+{}
 
 EpisodeRecord Trainer::runEpisode()
 {
-  const DqnConfig& c = agent_->config();
   ++episode_;
-  int start, goal;
-  if (c.fixed_goal >= 0)
-  {
-    goal = c.fixed_goal;
-    start = single_starts_[rng_.below(static_cast<uint32_t>(single_starts_.size()))];
-  }
-  else
-  {
-    const auto sg = mdp_->sampleStartGoal(rng_);
-    start = sg.first;
-    goal = sg.second;
-  }
-  if (c.lr_decay_episodes > 0)
-  {
-    const int eps_end = c.epsilon_decay_episodes > 0 ? c.epsilon_decay_episodes : c.episodes;
-    const double past = std::max(0, episode_ - eps_end);
-    agent_->setLearningRate(c.adam.learning_rate / (1.0 + past / c.lr_decay_episodes));
-  }
-  Episode ep(*mdp_, start, goal);
-  const float revisit_reward = static_cast<float>(mdp_->rewards().revisit);
-  const TopoMap& map = mdp_->map();
-  // explore_unreached: no move has reached this goal yet, so its greedy walk knows nothing; explore throughout.
-  const double epsilon = c.explore_unreached && !reached_[static_cast<size_t>(map.goalIndex(goal))] ? 1.0 : epsilon_;
-  int hook_steps = 0, random_steps = 0;
-  StepContext ctx;
-  ctx.episode = episode_;
-  ctx.goal = goal;
-  ctx.epsilon = epsilon;
-  while (!ep.done())
-  {
-    const int s = ep.state();
-    ctx.state = s;
-    ctx.step = ep.steps();
-    Action a;
-    if (hook_ && hook_(ctx, rng_, a))
-      ++hook_steps;
-    else
-    {
-      const uint8_t* known_bad = c.explore_safe ? agent_->knownDeadEnds(s) : nullptr;
-      bool explored = false;
-      a = agent_->epsilonGreedy(s, goal, epsilon, rng_, known_bad, &explored);
-      random_steps += explored;
-      if (c.break_loops && !explored)
-        a = breakLoop(ep, goal, a);
-    }
-    const StepResult r = ep.step(a);
-    ++env_steps_;
-    if (c.break_loops)
-      seen_next_[static_cast<size_t>(s) * kNumActions + static_cast<size_t>(a)] = r.next;
-    const int reached = map.goalIndex(r.next);
-    if (reached >= 0 && !reached_[static_cast<size_t>(reached)])
-    {
-      reached_[static_cast<size_t>(reached)] = 1;
-      ++goals_reached_;
-    }
-    Transition t;
-    t.state = s;
-    t.goal = goal;
-    t.next = r.next;
-    t.reward = static_cast<float>(r.reward);
-    t.action = static_cast<uint8_t>(a);
-    t.done = r.terminal ? 1 : 0;  // truncation bootstraps
-    bool revisit = !r.terminal && t.reward == revisit_reward;
-    if (revisit && c.markov_rewards)
-    {
-      t.reward = static_cast<float>(mdp_->rewards().step);
-      revisit = false;
-    }
-    if (c.return_bound)
-      walk_.push_back(t);  // stored when the episode ends, with its horizons
-    else
-      storeWithHindsight(t, revisit);
-    if (agent_->ready())
-      for (int k = 0; k < c.updates_per_step; ++k)
-        agent_->update(rng_);
-  }
-  if (c.return_bound)
-    storeEpisodeWithHorizons();
+  const std::pair<int, int> start_goal = starts_.draw(rng_);
+  if (schedule_.decaysLearningRate())
+    agent_->setLearningRate(schedule_.learningRate(episode_));
+  Episode walk(*mdp_, start_goal.first, start_goal.second);
   EpisodeRecord rec;
   rec.episode = episode_;
-  rec.epsilon = epsilon;
-  rec.reward = ep.totalReward();
-  rec.success = ep.reachedGoal();
-  rec.steps = ep.steps();
-  rec.start = start;
-  rec.goal = goal;
-  rec.random_steps = random_steps;
-  rec.hook_steps = hook_steps;
-  epsilon_ = std::max(c.epsilon_min, epsilon_ * decay_);
+  rec.epsilon = exploration_.episodeEpsilon(start_goal.second, epsilon_);
+  rec.start = start_goal.first;
+  rec.goal = start_goal.second;
+  StepContext ctx;
+  ctx.episode = episode_;
+  ctx.goal = rec.goal;
+  ctx.epsilon = rec.epsilon;
+  while (!walk.done())
+    step(walk, ctx, rec);
+  store_.endEpisode(rng_);
+  rec.reward = walk.totalReward();
+  rec.success = walk.reachedGoal();
+  rec.steps = walk.steps();
+  epsilon_ = schedule_.next(epsilon_);
   return rec;
+}
+
+void Trainer::step(Episode& walk, StepContext& ctx, EpisodeRecord& rec)
+{
+  const int s = walk.state();
+  ctx.state = s;
+  ctx.step = walk.steps();
+  Action a;
+  if (hook_ && hook_(ctx, rng_, a))
+    ++rec.hook_steps;
+  else
+  {
+    bool explored = false;
+    a = exploration_.choose(walk, ctx.epsilon, rng_, explored);
+    rec.random_steps += explored;
+  }
+  const StepResult r = walk.step(a);
+  ++env_steps_;
+  run_memory_.record(s, a, r.next);
+  bool revisit = false;
+  const Transition t = storedMove(*mdp_, agent_->config(), s, ctx.goal, a, r, revisit);
+  store_.add(t, revisit, rng_);
+  if (agent_->ready())
+    for (int k = 0; k < agent_->config().updates_per_step; ++k)
+      agent_->update(rng_);
+}
+
+bool Trainer::evaluateNow(int e, TrainingRun& res, const std::function<double()>& seconds)
+{
+  const DqnConfig& c = agent_->config();
+  if (c.eval_every <= 0 || c.fixed_goal >= 0 || (episode_ % c.eval_every != 0 && e + 1 != c.episodes))
+    return false;
+  const EvaluationResult ev = evaluate(*mdp_, distances_, agent_->policy());
+  EvalRecord er;
+  er.episode = episode_;
+  er.test_success_rate = ev.testSuccessRate();
+  er.optimal_path_rate = ev.optimalPathRate();
+  er.wall_s = seconds();
+  er.goals_reached = goalsReached();
+  res.evals.push_back(er);
+  if (on_eval_)
+    on_eval_(er, ev);
+  if (ev.optimal != ev.pairs || ev.pairs == 0)
+    return false;
+  if (res.converged_episode < 0)
+    res.converged_episode = episode_;
+  return c.stop_when_optimal;
 }
 
 TrainingRun Trainer::run()
 {
   const DqnConfig& c = agent_->config();
   const auto t0 = std::chrono::steady_clock::now();
+  const std::function<double()> seconds = [&t0]() {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
   TrainingRun res;
   const int64_t steps0 = env_steps_, updates0 = agent_->updates();
   for (int e = 0; e < c.episodes; ++e)
@@ -666,26 +402,8 @@ TrainingRun Trainer::run()
     res.episodes_log.push_back(rec);
     if (on_episode_)
       on_episode_(rec);
-    if (c.eval_every > 0 && c.fixed_goal < 0 && (episode_ % c.eval_every == 0 || e + 1 == c.episodes))
-    {
-      const EvaluationResult ev = evaluate(*mdp_, distances_, agent_->policy());
-      EvalRecord er;
-      er.episode = episode_;
-      er.test_success_rate = ev.testSuccessRate();
-      er.optimal_path_rate = ev.optimalPathRate();
-      er.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      er.goals_reached = goals_reached_;
-      res.evals.push_back(er);
-      if (on_eval_)
-        on_eval_(er, ev);
-      if (ev.optimal == ev.pairs && ev.pairs > 0)
-      {
-        if (res.converged_episode < 0)
-          res.converged_episode = episode_;
-        if (c.stop_when_optimal)
-          break;
-      }
-    }
+    if (evaluateNow(e, res, seconds))
+      break;
     if (should_stop_ && should_stop_())
     {
       res.stopped = true;
@@ -695,7 +413,7 @@ TrainingRun Trainer::run()
   res.episodes = static_cast<int>(res.episodes_log.size());
   res.env_steps = env_steps_ - steps0;
   res.updates = agent_->updates() - updates0;
-  res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  res.wall_s = seconds();
   return res;
 }
 }  // namespace lifelong_nav

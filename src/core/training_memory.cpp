@@ -34,9 +34,7 @@ std::string TrainingMemory::describe() const
 TrainingMemory estimateTrainingMemory(const TopoMap& map, const DqnConfig& c, int extra_networks)
 {
   TrainingMemory m;
-  // The distinct-transition memory (replay_distinct) keeps one slot of the buffer and at most |S| x 4 transitions.
-  const double distinct = static_cast<double>(kNumActions) * map.numStates() * (sizeof(int32_t) + sizeof(uint32_t));
-  m.replay = c.replay_distinct ? distinct : static_cast<double>(c.replay_capacity) * sizeof(Transition);
+  m.replay = static_cast<double>(c.replay_capacity) * sizeof(Transition);
   MlpShape shape;
   shape.inputs = c.fixed_goal >= 0 ? map.numStates() : map.numStates() + map.numGoals();
   shape.hidden = c.hidden;

@@ -182,11 +182,6 @@ namespace
 {
 using TransferRule = OptionRule<std::function<void(TransferConfig&, const std::string&)>>;
 
-bool flagOption(const std::string& name, const std::string& v)
-{
-  return parseIntegerOption(name, v, 0, 1) != 0;
-}
-
 const std::vector<TransferRule>& transferRules()
 {
   static const std::vector<TransferRule> r = {
@@ -202,12 +197,12 @@ const std::vector<TransferRule>& transferRules()
       } },
     { { "beta-min", "final beta (default 0.1 * beta0)" },
       [](TransferConfig& c, const std::string& v) { c.beta_min = parseRealOption("beta-min", v, 0.0, 1.0); } },
-    { { "warm-start", "beyond the paper: start from the source weights of shared states and goals", true },
-      [](TransferConfig& c, const std::string& v) { c.warm_start = flagOption("warm-start", v); } },
-    { { "epsilon-from-beta", "beyond the paper: epsilon from max(0.05, 1 - beta0) down to a tenth of that", true },
-      [](TransferConfig& c, const std::string& v) { c.epsilon_from_beta = flagOption("epsilon-from-beta", v); } },
-    { { "match-position", "beyond the paper: also match renamed nodes by position", true },
-      [](TransferConfig& c, const std::string& v) { c.matching.by_position = flagOption("match-position", v); } },
+    { { "warm-start", "0|1: beyond the paper: start from the source weights of shared states and goals", true },
+      [](TransferConfig& c, const std::string& v) { c.warm_start = parseFlagOption("warm-start", v); } },
+    { { "epsilon-from-beta", "0|1: beyond the paper: epsilon from max(0.05, 1 - beta0) down to a tenth of that", true },
+      [](TransferConfig& c, const std::string& v) { c.epsilon_from_beta = parseFlagOption("epsilon-from-beta", v); } },
+    { { "match-position", "0|1: beyond the paper: also match renamed nodes by position", true },
+      [](TransferConfig& c, const std::string& v) { c.matching.by_position = parseFlagOption("match-position", v); } },
     { { "position-tolerance", "metres within which --match-position matches (default 0.05)" },
       [](TransferConfig& c, const std::string& v) {
         c.matching.position_tolerance = parseRealOption("position-tolerance", v, 0.0, 1e6);

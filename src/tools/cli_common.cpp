@@ -20,7 +20,8 @@ namespace lifelong_nav
 {
 namespace cli
 {
-Args::Args(int argc, char** argv, const std::set<std::string>& known, const std::set<std::string>& flags)
+Args::Args(int argc, char** argv, const std::set<std::string>& known, const std::set<std::string>& flags,
+           const std::set<std::string>& bare_deprecated)
 {
   for (int i = 1; i < argc; ++i)
   {
@@ -45,6 +46,15 @@ Args::Args(int argc, char** argv, const std::set<std::string>& known, const std:
       throw UsageError("unknown option '--" + key + "'");
     if (values_.count(key))
       throw UsageError("option '--" + key + "' given twice");
+    const std::string next = i + 1 < argc ? argv[i + 1] : "";
+    const bool bare = !inline_value && next != "0" && next != "1";
+    if (bare_deprecated.count(key) && bare)
+    {
+      std::cerr << "warning: '--" << key << "' without a value is deprecated and will be refused in a later release; "
+                << "give '--" << key << " 1'" << std::endl;
+      values_[key] = "1";
+      continue;
+    }
     if (flags.count(key))
     {
       if (inline_value)
@@ -177,7 +187,7 @@ std::string optionsUsage(const std::vector<ConfigOption>& options)
   std::string s;
   for (const ConfigOption& o : options)
   {
-    std::string name = o.flag ? std::string("  [--") + o.name + "]" : std::string("  --") + o.name;
+    std::string name = std::string("  --") + o.name;
     name.resize(std::max<size_t>(25, name.size() + 2), ' ');
     s += name + o.help + "\n";
   }

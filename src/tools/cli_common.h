@@ -29,11 +29,14 @@ public:
   using std::runtime_error::runtime_error;
 };
 
-/// `--key value` options; every key must be in `known`, `flags` take no value. Throws UsageError.
+/// `--key value` options; every key must be in `known`, `flags` take no value. Options of `bare_deprecated` (in
+/// `known`) take 0|1 and, for one release, also their old bare form (`--warm-start` alone: 1, with a deprecation
+/// line on stderr). Throws UsageError.
 class Args
 {
 public:
-  Args(int argc, char** argv, const std::set<std::string>& known, const std::set<std::string>& flags = {});
+  Args(int argc, char** argv, const std::set<std::string>& known, const std::set<std::string>& flags = {},
+       const std::set<std::string>& bare_deprecated = {});
   bool has(const std::string& key) const;
   std::string str(const std::string& key, const std::string& fallback = "") const;
   /// Required option; throws UsageError naming it when missing.
@@ -89,10 +92,11 @@ private:
 /// `own` plus the names of every option in `options` (configOptions() of profiles.h by default), for Args.
 std::set<std::string> withOptions(std::set<std::string> own,
                                   const std::vector<ConfigOption>& options = configOptions());
-/// The options of `options` given on the command line ("1" for a flag), for resolveConfig() and
+/// The options of `options` given on the command line, for resolveConfig() and
 /// resolveTransferConfig().
 ConfigOverrides optionValues(const Args& args, const std::vector<ConfigOption>& options = configOptions());
-/// The names of the flags among `options` (options that take no value), added to `own`.
+/// The names of the 0|1 options among `options` that still accept their bare form (ConfigOption::flag), added to
+/// `own`.
 std::set<std::string> flagsOf(const std::vector<ConfigOption>& options, std::set<std::string> own = {});
 /// Usage lines of `options` ("  --name  help").
 std::string optionsUsage(const std::vector<ConfigOption>& options = configOptions());

@@ -18,7 +18,7 @@ using namespace lifelong_nav;
 
 void usage(std::ostream& os)
 {
-  os << "usage: train --map FILE [--profile paper|fast] [--episodes N] [--seed S] --out MODEL\n"
+  os << "usage: train --map FILE [--profile paper|fast|RECIPE.yaml] [--episodes N] [--seed S] --out MODEL\n"
         "             [--log EPISODES.csv] [--curve EVALS.csv] [--quiet] [training options]\n"
         "Training options (override the profile, docs/profiles.md):\n"
      << cli::optionsUsage()
@@ -76,7 +76,7 @@ JsonObject report(const TopoMap& map, const cli::Args& args, const DqnConfig& c,
       .add("goals", map.numGoals())
       .add("hidden", c.hidden)
       .add("batch_size", c.batch_size)
-      .add("explore_safe", c.explore_safe)
+      .add("explore_safe", c.explores("explore_safe"))
       .add("config", describeConfig(c))
       .add("epsilon_decay", t.epsilon_decay)
       .add("final_epsilon", t.final_epsilon)
@@ -108,6 +108,8 @@ int main(int argc, char** argv)
     cli::OutputFiles out(args, { "out", "log", "curve" }, cli::mapInputs("--map", map));
     const DqnConfig c = resolveConfig(args.str("profile", "paper"), map, cli::optionValues(args));
     const uint64_t seed = static_cast<uint64_t>(args.integer("seed", 0, 0, (1LL << 62)));
+    if (!recipeNote(c).empty() && !args.flag("quiet"))
+      std::fprintf(stderr, "train: %s\n", recipeNote(c).c_str());
 
     MovingSuccess window(100);
     cli::Progress progress(1.0);

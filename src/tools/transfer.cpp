@@ -23,12 +23,12 @@ void usage(std::ostream& os)
 {
   os << "usage: transfer --source-map FILE --source-model MODEL --map FILE\n"
         "                --variant none|no-beta|constant-beta|beta-decay [--episodes N] [--seed S] --out MODEL\n"
-        "                [--profile paper|fast] [--log EPISODES.csv] [--curve EVALS.csv] [--quiet]\n"
+        "                [--profile paper|fast|RECIPE.yaml] [--log EPISODES.csv] [--curve EVALS.csv] [--quiet]\n"
         "                [transfer options] [training options]\n"
         "  --variant        none: from scratch (exactly `train` with the same profile and seed); no-beta: beta = 1;\n"
         "                   constant-beta: beta = beta0; beta-decay: eq. 5\n"
         "  --log / --curve  per-episode and evaluation CSV (docs/cli.md)\n"
-        "Transfer options (docs/transfer.md; [--name] takes no value):\n"
+        "Transfer options (docs/transfer.md):\n"
      << cli::optionsUsage(transferOptions())
      << "Training options of the target agent (override the profile, docs/profiles.md; --eval-every sets the\n"
         "evaluation period of time_to_converge, evaluated before training too):\n"
@@ -150,7 +150,7 @@ int main(int argc, char** argv)
                          cli::withOptions(cli::withOptions({ "source-map", "source-model", "map", "variant", "seed",
                                                              "out", "profile", "log", "curve" }),
                                           transferOptions()),
-                         cli::flagsOf(transferOptions(), { "quiet" }));
+                         { "quiet" }, cli::flagsOf(transferOptions()));
     if (args.helpRequested())
     {
       usage(std::cout);
@@ -176,6 +176,8 @@ int main(int argc, char** argv)
     const DqnConfig c = resolveConfig(args.str("profile", "paper"), map, trainingOptions(options));
     const uint64_t seed = static_cast<uint64_t>(args.integer("seed", 0, 0, (1LL << 62)));
 
+    if (!recipeNote(c).empty() && !args.flag("quiet"))
+      std::fprintf(stderr, "transfer: %s\n", recipeNote(c).c_str());
     TransferTrainer trainer(source_map, source.network, map, c, tc, seed);
     if (!args.flag("quiet"))
       std::fprintf(stderr, "transfer: %s -> %s  variant %s  beta0 %.4f (%s; %d of %d target states shared)  "

@@ -84,7 +84,7 @@ stages:
             stem = str(one / ("%s_%d" % (variant, seed)))
             js = run_tool([tool("transfer"), "--source-map", maps["alpha"], "--source-model",
                            str(one / ("alpha_fast_%d.model" % seed)), "--map", maps["alpha_more"], "--variant",
-                           variant, "--seed", seed, "--episodes", 120, "--warm-start", "--eval-every", 40,
+                           variant, "--seed", seed, "--episodes", 120, "--warm-start", 1, "--eval-every", 40,
                            "--out", stem + ".model", "--log", stem + ".csv", "--curve", stem + "_eval.csv", "--quiet"])
             assert_same_as_tool(recs["%s_s%d" % (variant, seed)], js, stem + ".model", stem + ".csv",
                                 stem + "_eval.csv")
@@ -189,8 +189,6 @@ BAD = {
     "option twice": ("tool: train\ngrid: {seed: [0]}\nfixed: {map: house, seed: 1}\n",
                      "option 'seed' is set by both grid and fixed"),
     "not a map": ("tool: train\ngrid: {map: [house_world]}\n", "map 'house_world' is not a valid map"),
-    "flag value": ("tool: transfer\ngrid: {seed: [0]}\nfixed: {map: house, warm-start: 2}\n",
-                   "option 'warm-start' is a flag"),
     "unknown stage": ("stages:\n  a: {tool: evaluate, grid: {map: [house]}, fixed: {model: {from: b}}}\n",
                       "give {from: STAGE}"),
     "not yaml": ("tool: [train\n", "cannot read the sweep file"),
@@ -291,5 +289,6 @@ def test_option_names_and_flags_come_from_the_tools_help(build_dir):
     transfer = ex.ToolInfo("transfer", build_dir)
     assert {"map", "seed", "episodes", "explore-safe", "fixed-goal", "double-dqn"} <= train.options
     assert "double-dqn" not in train.flags and "quiet" in train.flags
-    assert {"warm-start", "epsilon-from-beta", "match-position", "quiet"} <= transfer.flags
+    assert "quiet" in transfer.flags  # the 0|1 options take a value (true/false in a sweep become 1/0)
+    assert {"warm-start", "epsilon-from-beta", "match-position"} <= transfer.options - transfer.flags
     assert {"source-map", "source-model", "variant", "beta0-from"} <= transfer.options - transfer.flags

@@ -1,0 +1,71 @@
+// The return bound's two halves: the bound per horizon (target side) and a walk's horizons (episode side).
+#include "lifelong_nav/return_bound.h"
+
+#include <algorithm>
+
+namespace lifelong_nav
+{
+ReturnBound::ReturnBound(const NavMdp& mdp, double gamma)
+{
+  // bound_[1] = R_goal, bound_[n] = R_step + γ bound_[n - 1]: every step of the walk pays the step reward.
+  const Rewards& R = mdp.rewards();
+  bound_.assign(static_cast<size_t>(mdp.maxSteps()) + 1, 0.f);
+  double b = R.goal;
+  for (size_t n = 1; n < bound_.size(); ++n)
+  {
+    bound_[n] = static_cast<float>(b);
+    b = R.step + gamma * b;
+  }
+}
+
+WalkHorizons::WalkHorizons(const NavMdp& mdp, bool shortcuts) : mdp_(&mdp), shortcuts_(shortcuts)
+{}
+
+void WalkHorizons::compute(const std::vector<Transition>& walk)
+{
+  // Backwards over the episode, for every goal j, the horizon of move t: 1 when its s' is g_j, else 1 + the
+  // horizon from s': the walk's own (that of move t + 1) or, with shortcuts, the fewest over every later move out
+  // of s' (best_). 0 (kNever) when no later move reached g_j.
+  const TopoMap& map = mdp_->map();
+  const size_t T = walk.size(), G = map.goals().size();
+  constexpr int32_t kNever = 0;
+  horizons_.assign(T * G, kNever);
+  if (shortcuts_ && best_.empty())
+    best_.assign(static_cast<size_t>(mdp_->numStates()) * G, kNever);
+  for (size_t t = T; t-- > 0;)
+  {
+    const Transition& m = walk[t];
+    int32_t* h = &horizons_[t * G];
+    const int arrived = map.goalIndex(m.next);
+    for (size_t j = 0; j < G; ++j)
+    {
+      int32_t from_next = kNever;  // steps from s' to g_j through the moves after t
+      if (shortcuts_)
+        from_next = best_[static_cast<size_t>(m.next) * G + j];
+      else if (t + 1 < T)  // move t + 1 leaves s'
+        from_next = horizons_[(t + 1) * G + j];
+      h[j] = static_cast<int>(j) == arrived ? 1 : (from_next == kNever ? kNever : from_next + 1);
+    }
+    if (shortcuts_)
+    {
+      int32_t* best = &best_[static_cast<size_t>(m.state) * G];
+      for (size_t j = 0; j < G; ++j)
+        if (h[j] != kNever && (best[j] == kNever || h[j] < best[j]))
+          best[j] = h[j];
+    }
+  }
+  if (shortcuts_)  // only the rows of states the walk left were set
+    for (const Transition& m : walk)
+      std::fill_n(best_.begin() + static_cast<std::ptrdiff_t>(static_cast<size_t>(m.state) * G), G, kNever);
+}
+
+uint16_t WalkHorizons::of(size_t step, int goal_state) const
+{
+  const TopoMap& map = mdp_->map();
+  const int j = map.goalIndex(goal_state);
+  if (j < 0)
+    return 0;
+  const int h = horizons_[step * map.goals().size() + static_cast<size_t>(j)];
+  return static_cast<uint16_t>(std::min(h, 65535));
+}
+}  // namespace lifelong_nav
