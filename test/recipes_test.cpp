@@ -103,7 +103,7 @@ TEST(Recipes, FastNamesItsFormulasAndKeepsItsRecipeBelowTwoHundredStates)
   EXPECT_EQ(c.learning_starts, 256);
   EXPECT_EQ(c.her_goals, -1);
   EXPECT_TRUE(c.explores("explore_safe") && c.sparse_adam && c.stop_when_optimal);
-  EXPECT_EQ(recipeNote(c), "profile fast: recipe fast (108 states < 200)");
+  EXPECT_EQ(recipeNote(c), "profile fast: recipe fast (108 states; fewer than 200)");
   EXPECT_EQ(describeConfig(c).find("recipe"), std::string::npos) << "small maps are described as before recipes";
 }
 
@@ -113,9 +113,9 @@ TEST(Recipes, FastPicksFastLargeOnLargeMapsAndSaysWhy)
   const DqnConfig c = resolveConfig("fast", large);
   EXPECT_EQ(c.profile, "fast");
   EXPECT_EQ(c.recipe, "fast_large");
-  EXPECT_EQ(recipeNote(c), "profile fast: recipe fast_large (202 states >= 200)");
+  EXPECT_EQ(recipeNote(c), "profile fast: recipe fast_large (202 states; at least 200)");
   const std::string d = describeConfig(c);
-  const std::string tail = ",recipe:fast_large (202 states >= 200)";
+  const std::string tail = ",recipe:fast_large (202 states; at least 200)";
   ASSERT_GT(d.size(), tail.size());
   EXPECT_EQ(d.substr(d.size() - tail.size()), tail) << d;
   EXPECT_NE(d.find(",explore_unreached:1,break_loops:1,recipe:"), std::string::npos) << d;
@@ -142,7 +142,7 @@ TEST(Recipes, AUsersFileBuildsOnAShippedRecipe)
   EXPECT_EQ(c.epsilon_decay_episodes, 75) << "keys apply in the order written";
   EXPECT_EQ(c.her_goals, -1) << "from its base";
   EXPECT_EQ(c.recipe, file + " with fast");
-  EXPECT_NE(describeConfig(c).find(",recipe:" + file + " with fast (15 states < 200)"), std::string::npos);
+  EXPECT_NE(describeConfig(c).find(",recipe:" + file + " with fast (15 states; fewer than 200)"), std::string::npos);
   // Overrides still come last.
   EXPECT_EQ(resolveConfig(file, house, { { "batch", "8" } }).batch_size, 8);
   // A base given as a path is relative to the file that names it.

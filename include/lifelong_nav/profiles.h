@@ -88,7 +88,7 @@ ConfigOverrides trainingOptions(const ConfigOverrides& options);
 DqnConfig resolveConfig(const std::string& profile, const TopoMap& map, const ConfigOverrides& overrides = {});
 
 /// Which recipe a configuration was resolved with and why, for a line on stderr ("profile fast: recipe fast_large
-/// (333 states >= 200)"); empty when the profile has no size rule and is its own recipe.
+/// (333 states; at least 200)"); empty when the profile has no size rule and is its own recipe.
 std::string recipeNote(const DqnConfig& config);
 
 /// Every field of a configuration as "key:value" pairs separated by commas (model files, JSON), stable order.

@@ -343,7 +343,8 @@ std::string largeMapRecipe(const RecipeDoc& doc, const TopoMap& map, const Resol
     return "";  // resolving the chosen recipe's own bases (`--profile fast_large`)
   const bool large = map.numStates() >= states;
   std::ostringstream why;
-  why << map.numStates() << " states " << (large ? ">= " : "< ") << states;
+  // No '=' or ',': the reason goes into a model's header line and is one item of describeConfig().
+  why << map.numStates() << " states; " << (large ? "at least " : "fewer than ") << states;
   const yaml::Where file(doc.file, yaml::throwAs<ArgumentError>);
   c.recipe = large ? other : yaml::name(doc.root["name"], "'name'", file);
   c.recipe_reason = why.str();
