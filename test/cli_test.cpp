@@ -138,3 +138,28 @@ TEST(Cli, BadArgumentsExitTwoWithOneMessage)
     EXPECT_LE(std::count(r.err.begin(), r.err.end(), '\n'), 1) << c << "\n" << r.err;
   }
 }
+
+TEST(Cli, TrainSaysWhichRecipeItUsedAndReadsAUsersRecipeFile)
+{
+  const std::string stem = "/tmp/ln_cli_test_recipe_" + std::to_string(::getpid());
+  const CommandResult fast =
+      run(kTrain + " --map " + kDir + "tiny.yaml --profile fast --episodes 30 --seed 1 --out " + stem + ".model");
+  ASSERT_EQ(fast.code, 0) << fast.err;
+  EXPECT_NE(fast.err.find("train: profile fast: recipe fast (8 states; fewer than 200)"), std::string::npos)
+      << fast.err;
+  EXPECT_EQ(fast.lastLine().find("recipe:"), std::string::npos) << "a small map's config is described as before";
+  std::ofstream(stem + ".yaml") << "name: mine\nbase: paper\nhidden: 12\n";
+  const CommandResult mine =
+      run(kTrain + " --map " + kDir + "tiny.yaml --profile " + stem + ".yaml --episodes 30 --out " + stem + ".model");
+  ASSERT_EQ(mine.code, 0) << mine.err;
+  EXPECT_NE(mine.lastLine().find("\"profile\":\"mine\""), std::string::npos) << mine.lastLine();
+  EXPECT_NE(mine.lastLine().find("\"hidden\":12"), std::string::npos) << mine.lastLine();
+  EXPECT_NE(mine.lastLine().find(",recipe:" + stem + ".yaml"), std::string::npos) << mine.lastLine();
+  std::ofstream(stem + ".yaml") << "name: mine\nbase: paper\nvalue-cap: 1\n";
+  const CommandResult bad =
+      run(kTrain + " --map " + kDir + "tiny.yaml --profile " + stem + ".yaml --out " + stem + ".model");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find(stem + ".yaml: unknown key 'value-cap'"), std::string::npos) << bad.err;
+  std::remove((stem + ".yaml").c_str());
+  std::remove((stem + ".model").c_str());
+}
