@@ -15,8 +15,8 @@ struct DqnConfig
 {
   std::string profile = "paper";  ///< the profile's name as asked for (a recipe's `name`)
   /// The recipe the profile resolved to (`fast` on a map of 200 states or more: "fast_large"; a file given as
-  /// `--profile FILE`: its path) and why ("333 states; at least 200"; empty when no size rule decided). describeConfig()
-  /// records them when the recipe is not the profile itself.
+  /// `--profile FILE`: its path) and why ("333 states; at least 200"; empty when no size rule decided).
+  /// describeConfig() records them when the recipe is not the profile itself.
   std::string recipe, recipe_reason;
   int hidden = 0;       ///< h of both hidden layers
   int episodes = 0;     ///< training episodes
