@@ -63,3 +63,17 @@ def test_render_map_draws_a_graph(tmp_path, repo_root):
     assert (out["edges"], out["cycles"]) == (18, 1)
     for f in ("house_loop_tree.png", "house_loop_plan.png"):
         assert (tmp_path / f).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_shipped_willow_loads_with_its_places(repo_root):
+    """maps/willow.yaml (grid_to_topomap of the Willow Garage SLAM map) is a graph map the core loads, with every
+    named place of maps/willow_places.yaml, Home the Lobby, and loops round the ring of corridors."""
+    import yaml
+    m = load_map(os.path.join(repo_root, "maps", "willow.yaml"))
+    places = yaml.safe_load(open(os.path.join(repo_root, "maps", "willow_places.yaml")))["places"]
+    assert m.is_graph and m.num_cycles >= 10
+    for p in places:
+        n = m.by_name[p["name"]]
+        assert math.hypot(n.x - p["x"], n.y - p["y"]) <= 0.05, p["name"]
+        assert n.kind == ("home" if p["name"] == "Lobby" else "destination")
+    assert m.world.endswith("willow_world.yaml") and os.path.exists(m.world)
