@@ -719,3 +719,27 @@ TEST(Dqn, PeriodicEvaluationAgreesWithTheEvaluator)
   trainer.run();
   EXPECT_EQ(checked, 6);
 }
+
+TEST(Dqn, AStopDuringAnEvaluationCutsItAndIsNotRecorded)
+{
+  // The stop condition is polled at every greedy step of a test evaluation, not only after episodes: a cancel is
+  // honoured within one rollout step however large the map (docs/ros_api.md, "Bounded work").
+  const TopoMap map = TopoMap::load(kMaps + "hospital.yaml");
+  DqnConfig c = resolveConfig("fast", map);
+  c.eval_every = 1;
+  c.stop_when_optimal = false;
+  const NavMdp mdp(map, Rewards(), c.gamma);
+  DqnAgent agent(mdp, c, 0);
+  Trainer trainer(mdp, agent, 0);
+  int polls = 0, evals = 0;
+  bool in_eval = false;
+  trainer.setEpisodeCallback([&](const EpisodeRecord&) { in_eval = true; });  // the evaluation follows the episode
+  trainer.setEvalCallback([&](const EvalRecord&, const EvaluationResult&) { ++evals; });
+  trainer.setStopCondition([&]() { return in_eval && ++polls > 5; });  // five greedy steps into the first evaluation
+  const TrainingRun run = trainer.run();
+  EXPECT_TRUE(run.stopped);
+  EXPECT_EQ(run.episodes, 1);
+  EXPECT_TRUE(run.evals.empty());
+  EXPECT_EQ(evals, 0);
+  EXPECT_EQ(polls, 6) << "the evaluation went on after the stop";
+}

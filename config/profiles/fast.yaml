@@ -17,3 +17,6 @@ eval-every: {of: states, min: 20}
 stop-when-optimal: 1
 # On maps of 200 states or more the recipe is fast_large (docs/dqn.md, "Large maps"); train prints which and why.
 large-maps: {states: 200, recipe: fast_large}
+# On a graph map (docs/map_format.md, "Graph maps") the recipe is fast_graph, whatever its size: fast_large's return
+# bound counts unit steps and does not hold where steps last their edge's length.
+graph-maps: {recipe: fast_graph}

@@ -379,7 +379,22 @@ bool Trainer::evaluateNow(int e, TrainingRun& res, const std::function<double()>
   const DqnConfig& c = agent_->config();
   if (c.eval_every <= 0 || c.fixed_goal >= 0 || (episode_ % c.eval_every != 0 && e + 1 != c.episodes))
     return false;
-  const EvaluationResult ev = evaluate(*mdp_, distances_, agent_->policy());
+  // The stop condition is polled at every greedy step of the evaluation too, so that a cancel is honoured within
+  // one rollout step however large the map (docs/ros_api.md, "Bounded work"); a cut evaluation is not recorded.
+  bool cut = false;
+  const Policy greedy = agent_->policy();
+  const PartialPolicy stoppable = [&](int s, int g, Action* a) {
+    if (should_stop_ && should_stop_())
+      return !(cut = true);
+    *a = greedy(s, g);
+    return true;
+  };
+  const EvaluationResult ev = evaluate(*mdp_, distances_, stoppable);
+  if (cut)
+  {
+    res.stopped = true;
+    return true;
+  }
   EvalRecord er;
   er.episode = episode_;
   er.test_success_rate = ev.testSuccessRate();
@@ -411,7 +426,7 @@ TrainingRun Trainer::run()
     res.episodes_log.push_back(rec);
     if (on_episode_)
       on_episode_(rec);
-    if (evaluateNow(e, res, seconds))
+    if (evaluateNow(e, res, seconds) || res.stopped)
       break;
     if (should_stop_ && should_stop_())
     {

@@ -328,9 +328,32 @@ struct Resolution
 
 void applyRecipe(const std::string& file, const TopoMap& map, Resolution& r, DqnConfig& c);
 
-/// `large-maps: {states: N, recipe: NAME}`: the recipe to use instead on a map of N states or more, or "".
+/// `graph-maps: {recipe: NAME}`: the recipe to use instead on a graph map (docs/profiles.md), or "".
+std::string graphMapRecipe(const RecipeDoc& doc, const TopoMap& map, const Resolution& r, DqnConfig& c)
+{
+  const YAML::Node rule = doc.root["graph-maps"];
+  if (!rule || !map.isGraph() || std::find(r.switched.begin(), r.switched.end(), doc.file) != r.switched.end())
+    return "";
+  const yaml::Where where = yaml::Where(doc.file, yaml::throwAs<ArgumentError>) / "graph-maps";
+  yaml::checkKeys(rule, { "recipe" }, where);
+  const std::string other = yaml::name(rule["recipe"], "'recipe'", where);
+  const std::string other_file = baseFile(other, doc.file);
+  if (std::find(r.chain.begin(), r.chain.end(), other_file) != r.chain.end())
+    return "";
+  std::ostringstream why;  // no '=' or ',' (largeMapRecipe)
+  why << "a graph map with " << map.numCycles() << " cycles; " << map.numStates() << " states";
+  c.recipe = other;
+  c.recipe_reason = why.str();
+  return other_file;
+}
+
+/// `large-maps: {states: N, recipe: NAME}`: the recipe to use instead on a map of N states or more, or "". A recipe's
+/// graph-maps rule comes first.
 std::string largeMapRecipe(const RecipeDoc& doc, const TopoMap& map, const Resolution& r, DqnConfig& c)
 {
+  const std::string graph = graphMapRecipe(doc, map, r, c);
+  if (!graph.empty())
+    return graph;
   const YAML::Node rule = doc.root["large-maps"];
   if (!rule || std::find(r.switched.begin(), r.switched.end(), doc.file) != r.switched.end())
     return "";  // no rule, or this recipe as the base of the one its rule chose
@@ -354,14 +377,14 @@ std::string largeMapRecipe(const RecipeDoc& doc, const TopoMap& map, const Resol
 void applyKeys(const RecipeDoc& doc, const TopoMap& map, DqnConfig& c)
 {
   const yaml::Where file(doc.file, yaml::throwAs<ArgumentError>);
-  std::set<std::string> allowed = { "name", "base", "large-maps" };
+  std::set<std::string> allowed = { "name", "base", "large-maps", "graph-maps" };
   for (const ConfigOption& o : configOptions())
     allowed.insert(o.name);
   yaml::checkKeys(doc.root, allowed, file);  // each once, each a training option
   for (const auto& kv : doc.root)
   {
     const std::string key = kv.first.Scalar();
-    if (key == "name" || key == "base" || key == "large-maps")
+    if (key == "name" || key == "base" || key == "large-maps" || key == "graph-maps")
       continue;
     const yaml::Where where = file / ("'" + key + "'");
     if (!findOption(rules(), key))
@@ -413,7 +436,8 @@ std::string recipeFile(const std::string& profile)
         return candidate;
     }
   throw ArgumentError("unknown profile '" + profile +
-                      "' (expected paper, fast, fast_large or another recipe of config/profiles/, or a recipe file)");
+                      "' (expected paper, fast, fast_large, fast_graph or another recipe of config/profiles/, or a recipe "
+                      "file)");
 }
 
 const std::vector<ConfigOption>& configOptions()

@@ -20,7 +20,9 @@ TrainedModel trainModel(const TopoMap& map, const DqnConfig& config, uint64_t se
 
   TrainedModel out{ Model{ ModelInfo(), agent.network() }, TrainingRun(), EvaluationResult() };
   out.result = trainer.run();
-  if (config.fixed_goal < 0)
+  // A stopped run (a cancelled goal) is not evaluated: on a large map that would delay the cancel by a whole
+  // evaluation, and its model is discarded (docs/ros_api.md, "Bounded work").
+  if (config.fixed_goal < 0 && !out.result.stopped)
     out.evaluation = evaluate(mdp, ShortestPaths(map), agent.policy());
   out.model.network = agent.network();
   out.model.info = trainedModelInfo(map, agent.network(), config, seed, out.result,
