@@ -2,7 +2,9 @@
 // stops the robot and counts one contact, lidar range to a known wall, and repeatability.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "lifelong_nav/sim/world.h"
@@ -246,4 +248,104 @@ TEST(World, SameSeedSameTrajectory)
   EXPECT_EQ(a.contactCount(), b.contactCount());
   EXPECT_GE(a.contactCount(), 1u);
   EXPECT_TRUE(c_differs) << "a different seed should give a different noisy trajectory";
+}
+
+namespace
+{
+// A 4 m x 4 m room (inner faces at x, y = +-2) whose every side is 20 segments of 0.2 m, plus a field of
+// 600 small posts outside it: a world with as many walls as a SLAM-grid world, where every hit and
+// every contact is known from the geometry.
+constexpr double kRoom = 2.0, kSegment = 0.2, kThick = 0.1;
+
+WorldSpec segmentedRoom()
+{
+  WorldSpec spec;
+  const int n = static_cast<int>(std::lround(2.0 * kRoom / kSegment));
+  for (int i = 0; i < n; ++i)
+  {
+    const double c = -kRoom + (i + 0.5) * kSegment;
+    spec.walls.push_back(box("", kRoom + 0.5 * kThick, c, kThick, kSegment));
+    spec.walls.push_back(box("", -kRoom - 0.5 * kThick, c, kThick, kSegment));
+    spec.walls.push_back(box("", c, kRoom + 0.5 * kThick, kSegment, kThick));
+    spec.walls.push_back(box("", c, -kRoom - 0.5 * kThick, kSegment, kThick));
+  }
+  for (int i = 0; i < 30; ++i)
+    for (int j = 0; j < 20; ++j)
+      spec.walls.push_back(box("", 4.0 + 0.5 * i, -5.0 + 0.5 * j, 0.1, 0.1, 0.1 * j));
+  return spec;
+}
+
+// Index of the room segment along one side that holds coordinate v.
+int segmentOf(double v)
+{
+  return static_cast<int>(std::floor((v + kRoom) / kSegment));
+}
+}  // namespace
+
+TEST(World, ManyWallsGiveTheRangesOfTheRoomTheyForm)
+{
+  World world(segmentedRoom());
+  const LidarConfig& lidar = world.config().lidar;
+  for (const Pose2D& p : {Pose2D{0.0, 0.0, 0.0}, Pose2D{0.31, -0.47, 0.4}, Pose2D{-1.2, 0.9, -2.5}})
+  {
+    world.resetRobot(p);
+    std::vector<float> ranges;
+    world.scan(ranges);
+    ASSERT_EQ(ranges.size(), 360u);
+    const double fx = p.x + std::cos(p.yaw) * lidar.x - std::sin(p.yaw) * lidar.y;
+    const double fy = p.y + std::sin(p.yaw) * lidar.x + std::cos(p.yaw) * lidar.y;
+    for (int i = 0; i < 360; ++i)
+    {
+      const double a = p.yaw + i * 2.0 * M_PI / 360.0, dx = std::cos(a), dy = std::sin(a);
+      double t = std::numeric_limits<double>::infinity();
+      if (std::fabs(dx) > 1e-12)
+        t = std::min(t, ((dx > 0 ? kRoom : -kRoom) - fx) / dx);
+      if (std::fabs(dy) > 1e-12)
+        t = std::min(t, ((dy > 0 ? kRoom : -kRoom) - fy) / dy);
+      if (t > lidar.range_max)
+        EXPECT_TRUE(std::isinf(ranges[i]) && ranges[i] > 0) << "beam " << i;
+      else
+        EXPECT_NEAR(ranges[i], t, 1e-4) << "beam " << i << " from (" << p.x << ", " << p.y << ")";
+    }
+  }
+}
+
+TEST(World, ContactsAreCountedPerWallAmongManyWalls)
+{
+  World world(segmentedRoom());
+  const double r = world.config().robot.radius;
+  // Straight into the middle of one segment: one contact, held while pressed.
+  world.resetRobot({1.0, 0.1, 0.0});
+  world.setCommand(0.22, 0.0);
+  run(world, 8.0);
+  EXPECT_NEAR(world.robot().pose.x, kRoom - r, 0.01);
+  EXPECT_TRUE(world.inContact());
+  EXPECT_EQ(world.contactCount(), 1u);
+  // Backing off ends it.
+  world.setCommand(-0.2, 0.0);
+  run(world, 1.0);
+  EXPECT_FALSE(world.inContact());
+  // Straight into the seam between two segments: the robot touches both, two contacts begin.
+  world.resetRobot({1.0, 0.2, 0.0});
+  world.setCommand(0.22, 0.0);
+  run(world, 8.0);
+  EXPECT_TRUE(world.inContact());
+  EXPECT_EQ(world.contactCount(), 3u);
+
+  // Sliding along the wall at 30°: one contact per segment the contact point passes.
+  world.resetRobot({1.0, -1.6, M_PI / 6.0});
+  const uint32_t before = world.contactCount();
+  world.setCommand(0.22, 0.0);
+  double first_y = std::nan("");
+  for (int i = 0; i < static_cast<int>(std::lround(16.0 / kDt)); ++i)
+  {
+    world.step(kDt);
+    if (std::isnan(first_y) && world.inContact())
+      first_y = world.robot().pose.y;
+  }
+  ASSERT_FALSE(std::isnan(first_y));
+  const double last_y = world.robot().pose.y;
+  EXPECT_NEAR(world.robot().pose.x, kRoom - r, 0.01);
+  EXPECT_GT(last_y - first_y, 1.0);  // it slid past several seams
+  EXPECT_EQ(world.contactCount() - before, static_cast<uint32_t>(segmentOf(last_y) - segmentOf(first_y) + 1));
 }
