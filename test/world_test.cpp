@@ -321,6 +321,18 @@ TEST(World, ContactsAreCountedPerWallAmongManyWalls)
   EXPECT_NEAR(world.robot().pose.x, kRoom - r, 0.01);
   EXPECT_TRUE(world.inContact());
   EXPECT_EQ(world.contactCount(), 1u);
+  // Easing off by two millimetres (inside the contact hysteresis) and pressing again is the same contact.
+  world.setCommand(-0.01, 0.0);
+  run(world, 0.3);
+  world.stop();
+  run(world, 0.1);
+  const double gap = kRoom - r - world.robot().pose.x;
+  EXPECT_GT(gap, world.config().contact.begin_distance);
+  EXPECT_LT(gap, 0.003);
+  EXPECT_TRUE(world.inContact());
+  world.setCommand(0.05, 0.0);
+  run(world, 1.0);
+  EXPECT_EQ(world.contactCount(), 1u);
   // Backing off ends it.
   world.setCommand(-0.2, 0.0);
   run(world, 1.0);

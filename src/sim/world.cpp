@@ -7,6 +7,7 @@
 #include <limits>
 #include <map>
 #include <set>
+#include <utility>
 
 #include "lifelong_nav/rng.h"
 
@@ -44,13 +45,16 @@ btTransform planarTransform(double x, double y, double z, double yaw)
 
 // One lidar beam through Bullet's broadphase (the dynamic AABB tree culls the boxes), with an exact
 // slab test against each candidate box in its own frame. Bullet's generic convex ray cast gives the same
-// answer up to its margins but costs ~10x more, and the lidar is most of the simulator's time.
+// answer up to its margins but costs ~10x more, and the lidar is most of the simulator's time. The
+// walls are one compound body: the beam then walks the compound's own AABB tree to its boxes.
 struct BeamCallback : public btBroadphaseRayCallback
 {
   btVector3 from, to;
   double fraction = 1.0;  // of the beam length, closest hit so far
+  btAlignedObjectArray<const btDbvtNode*>& stack;
 
-  BeamCallback(const btVector3& f, const btVector3& t) : from(f), to(t)
+  BeamCallback(const btVector3& f, const btVector3& t, btAlignedObjectArray<const btDbvtNode*>& s)
+    : from(f), to(t), stack(s)
   {
     btVector3 dir = to - from;
     dir.normalize();
@@ -62,24 +66,18 @@ struct BeamCallback : public btBroadphaseRayCallback
     m_lambda_max = dir.dot(to - from);
   }
 
-  bool process(const btBroadphaseProxy* proxy) override
+  void hitBox(const btTransform& t, const btBoxShape& box)
   {
-    if ((proxy->m_collisionFilterGroup & kStaticGroup) == 0)
-      return true;
-    const auto* object = static_cast<const btCollisionObject*>(proxy->m_clientObject);
-    const auto* box = dynamic_cast<const btBoxShape*>(object->getCollisionShape());
-    if (box == nullptr)
-      return true;
-    const btTransform inv = object->getWorldTransform().inverse();
+    const btTransform inv = t.inverse();
     const btVector3 a = inv * from, b = inv * to, d = b - a;
-    const btVector3 half = box->getHalfExtentsWithMargin();
+    const btVector3 half = box.getHalfExtentsWithMargin();
     double t_in = 0.0, t_out = fraction;
     for (int i = 0; i < 3 && t_in <= t_out; ++i)
     {
       if (std::fabs(d[i]) < 1e-12)
       {
         if (a[i] < -half[i] || a[i] > half[i])
-          return true;
+          return;
         continue;
       }
       double t0 = (-half[i] - a[i]) / d[i], t1 = (half[i] - a[i]) / d[i];
@@ -90,7 +88,67 @@ struct BeamCallback : public btBroadphaseRayCallback
     }
     if (t_in <= t_out && t_in < fraction)
       fraction = t_in;
+  }
+
+  // Leaves of the compound's tree the beam passes; the compound body sits at the identity, so its
+  // children's transforms are world transforms and the beam needs no change of frame.
+  struct Children : public btDbvt::ICollide
+  {
+    BeamCallback& beam;
+    const btCompoundShape& compound;
+    Children(BeamCallback& b, const btCompoundShape& c) : beam(b), compound(c) {}
+    void Process(const btDbvtNode* leaf) override
+    {
+      const btCollisionShape* child = compound.getChildShape(leaf->dataAsInt);
+      if (child->getShapeType() == BOX_SHAPE_PROXYTYPE)
+        beam.hitBox(compound.getChildTransform(leaf->dataAsInt), *static_cast<const btBoxShape*>(child));
+    }
+  };
+
+  bool process(const btBroadphaseProxy* proxy) override
+  {
+    if ((proxy->m_collisionFilterGroup & kStaticGroup) == 0)
+      return true;
+    const auto* object = static_cast<const btCollisionObject*>(proxy->m_clientObject);
+    if (const auto* box = dynamic_cast<const btBoxShape*>(object->getCollisionShape()))
+      hitBox(object->getWorldTransform(), *box);
+    else if (const auto* compound = dynamic_cast<const btCompoundShape*>(object->getCollisionShape()))
+    {
+      Children children(*this, *compound);
+      const btVector3 zero(0, 0, 0);
+      compound->getDynamicAabbTree()->rayTestInternal(compound->getDynamicAabbTree()->m_root, from, to,
+                                                      m_rayDirectionInverse, m_signs, m_lambda_max, zero, zero,
+                                                      stack, children);
+    }
     return true;
+  }
+};
+
+// The robot's cylinder, with its bounding box grown by Bullet's contact breaking threshold. Bullet drops
+// the contact manifold of a wall inside the compound as soon as the plain boxes stop overlapping, while a
+// separate body keeps its manifold (and so its contact points) as long as the broadphase boxes, grown by
+// that threshold, overlap. The grown box keeps the compound's wall manifolds alive exactly as long as
+// separate walls' were, so contacts begin and end as before. The bounding sphere (which sets the contact
+// breaking threshold itself) stays the cylinder's own.
+class RobotCylinder : public btCylinderShapeZ
+{
+public:
+  explicit RobotCylinder(const btVector3& half_extents) : btCylinderShapeZ(half_extents) {}
+  void getAabb(const btTransform& t, btVector3& aabb_min, btVector3& aabb_max) const override
+  {
+    btCylinderShapeZ::getAabb(t, aabb_min, aabb_max);
+    const btVector3 pad(gContactBreakingThreshold, gContactBreakingThreshold, gContactBreakingThreshold);
+    aabb_min -= pad;
+    aabb_max += pad;
+  }
+  void getBoundingSphere(btVector3& center, btScalar& radius) const override
+  {
+    btTransform t;
+    t.setIdentity();
+    btVector3 aabb_min, aabb_max;
+    btCylinderShapeZ::getAabb(t, aabb_min, aabb_max);
+    radius = (aabb_max - aabb_min).length() * btScalar(0.5);
+    center = (aabb_min + aabb_max) * btScalar(0.5);
   }
 };
 
@@ -130,9 +188,13 @@ struct World::Impl
   std::unique_ptr<btSequentialImpulseConstraintSolver> solver;
   std::unique_ptr<btDiscreteDynamicsWorld> world;
 
-  std::vector<std::unique_ptr<StaticBox>> walls;
+  // All walls are children of one static compound body (docs/sim.md: one body, not one per wall, keeps
+  // Bullet's per-step cost independent of the map size); obstacles come and go, so each is its own body.
+  std::vector<std::unique_ptr<btBoxShape>> wall_shapes;
+  std::unique_ptr<btCompoundShape> walls_shape;
+  std::unique_ptr<btRigidBody> walls;
   std::map<std::string, std::unique_ptr<StaticBox>> obstacles;
-  std::unique_ptr<btCylinderShapeZ> robot_shape;
+  std::unique_ptr<RobotCylinder> robot_shape;
   std::unique_ptr<btRigidBody> robot;
 
   BodyVelocity command;
@@ -141,7 +203,10 @@ struct World::Impl
   uint64_t steps = 0;
   Rng wheel_rng;
   Rng lidar_rng;
-  std::set<const btCollisionObject*> touching;
+  btAlignedObjectArray<const btDbvtNode*> ray_stack;
+  // What the robot touches: a body, and for the walls' compound the wall's child index (-1 otherwise).
+  using Touch = std::pair<const btCollisionObject*, int>;
+  std::set<Touch> touching;
   uint32_t contacts = 0;
 
   // Bodies must leave the Bullet world before either is destroyed (also when the constructor throws).
@@ -151,21 +216,32 @@ struct World::Impl
       return;
     if (robot)
       world->removeRigidBody(robot.get());
-    for (auto& b : walls)
-      world->removeRigidBody(b->body.get());
+    if (walls)
+      world->removeRigidBody(walls.get());
     for (auto& kv : obstacles)
       world->removeRigidBody(kv.second->body.get());
+  }
+
+  std::unique_ptr<btBoxShape> makeShape(const BoxSpec& b) const
+  {
+    const double h = config.wall_height;
+    auto shape = std::make_unique<btBoxShape>(btVector3(0.5 * b.size_x, 0.5 * b.size_y, 0.5 * h));
+    shape->setMargin(std::min(kMaxMargin, 0.25 * std::min({b.size_x, b.size_y, h})));
+    return shape;
+  }
+
+  btTransform boxTransform(const BoxSpec& b) const
+  {
+    return planarTransform(b.x, b.y, 0.5 * config.wall_height, b.yaw);
   }
 
   std::unique_ptr<StaticBox> makeBox(const BoxSpec& b) const
   {
     auto box = std::make_unique<StaticBox>();
     box->spec = b;
-    const double h = config.wall_height;
-    box->shape = std::make_unique<btBoxShape>(btVector3(0.5 * b.size_x, 0.5 * b.size_y, 0.5 * h));
-    box->shape->setMargin(std::min(kMaxMargin, 0.25 * std::min({b.size_x, b.size_y, h})));
+    box->shape = makeShape(b);
     btRigidBody::btRigidBodyConstructionInfo info(0.0, nullptr, box->shape.get());
-    info.m_startWorldTransform = planarTransform(b.x, b.y, 0.5 * h, b.yaw);
+    info.m_startWorldTransform = boxTransform(b);
     info.m_friction = 0.0;
     info.m_restitution = 0.0;
     box->body = std::make_unique<btRigidBody>(info);
@@ -179,7 +255,7 @@ struct World::Impl
 
   void removeStatic(StaticBox& box)
   {
-    touching.erase(box.body.get());
+    touching.erase({box.body.get(), -1});
     world->removeRigidBody(box.body.get());
   }
 
@@ -205,8 +281,8 @@ struct World::Impl
 
   void updateContacts()
   {
-    // Closest gap to every object the robot has a contact manifold with.
-    std::map<const btCollisionObject*, double> gap;
+    // Closest gap to every object (and every wall of the compound) the robot has a contact manifold with.
+    std::map<Touch, double> gap;
     const int n = dispatcher->getNumManifolds();
     for (int i = 0; i < n; ++i)
     {
@@ -218,12 +294,16 @@ struct World::Impl
         other = m->getBody0();
       if (other == nullptr)
         continue;
+      const bool robot_first = m->getBody0() == robot.get();
       for (int j = 0; j < m->getNumContacts(); ++j)
       {
-        const double d = m->getContactPoint(j).getDistance();
-        auto it = gap.find(other);
+        const btManifoldPoint& cp = m->getContactPoint(j);
+        const double d = cp.getDistance();
+        // The compound marks each point with the child it belongs to, on the compound's side.
+        const Touch key{other, other == walls.get() ? (robot_first ? cp.m_index1 : cp.m_index0) : -1};
+        auto it = gap.find(key);
         if (it == gap.end())
-          gap.emplace(other, d);
+          gap.emplace(key, d);
         else
           it->second = std::min(it->second, d);
       }
@@ -275,10 +355,21 @@ World::World(const WorldSpec& spec, const WorldConfig& config) : impl_(std::make
   w.world->setGravity(btVector3(0, 0, 0));  // planar robot: the floor carries it, nothing falls
   w.world->setForceUpdateAllAabbs(false);   // walls never move: only the robot's AABB needs updating
 
-  for (const auto& b : spec.walls)
+  if (!spec.walls.empty())
   {
-    w.walls.push_back(w.makeBox(b));
-    w.addStatic(*w.walls.back());
+    w.walls_shape = std::make_unique<btCompoundShape>(true, static_cast<int>(spec.walls.size()));
+    for (const auto& b : spec.walls)
+    {
+      w.wall_shapes.push_back(w.makeShape(b));
+      w.walls_shape->addChildShape(w.boxTransform(b), w.wall_shapes.back().get());
+    }
+    // Adding children one by one leaves an unbalanced tree; rebuild it once for the lidar's ray walks.
+    w.walls_shape->getDynamicAabbTree()->optimizeTopDown();
+    btRigidBody::btRigidBodyConstructionInfo info(0.0, nullptr, w.walls_shape.get());  // at the identity
+    info.m_friction = 0.0;
+    info.m_restitution = 0.0;
+    w.walls = std::make_unique<btRigidBody>(info);
+    w.world->addRigidBody(w.walls.get(), kStaticGroup, kRobotGroup | kRayGroup);
   }
   for (const auto& b : spec.obstacles)
   {
@@ -288,7 +379,7 @@ World::World(const WorldSpec& spec, const WorldConfig& config) : impl_(std::make
     w.obstacles[b.name] = std::move(box);
   }
 
-  w.robot_shape = std::make_unique<btCylinderShapeZ>(btVector3(rc.radius, rc.radius, 0.5 * rc.height));
+  w.robot_shape = std::make_unique<RobotCylinder>(btVector3(rc.radius, rc.radius, 0.5 * rc.height));
   w.robot_shape->setMargin(kMaxMargin);
   btVector3 inertia(0, 0, 0);
   w.robot_shape->calculateLocalInertia(rc.mass, inertia);
@@ -397,7 +488,7 @@ void World::scan(std::vector<float>& ranges)
   {
     const double a = p.yaw + i * step;
     const btVector3 to = from + btVector3(std::cos(a), std::sin(a), 0) * lc.range_max;
-    BeamCallback cb(from, to);
+    BeamCallback cb(from, to, w.ray_stack);
     w.broadphase->rayTest(from, to, cb);
     float r = std::numeric_limits<float>::infinity();
     if (cb.fraction < 1.0)
