@@ -127,9 +127,10 @@ struct BeamCallback : public btBroadphaseRayCallback
 // The robot's cylinder, with its bounding box grown by Bullet's contact breaking threshold. Bullet drops
 // the contact manifold of a wall inside the compound as soon as the plain boxes stop overlapping, while a
 // separate body keeps its manifold (and so its contact points) as long as the broadphase boxes, grown by
-// that threshold, overlap. The grown box keeps the compound's wall manifolds alive exactly as long as
-// separate walls' were, so contacts begin and end as before. The bounding sphere (which sets the contact
-// breaking threshold itself) stays the cylinder's own.
+// that threshold, overlap. With the grown box a wall's manifold lives as long as it can hold a contact
+// point (points live only within the contact breaking threshold, a few mm for this cylinder), as a
+// separate wall body's did, so contacts begin and end as before (tested in world_test). The bounding
+// sphere, which sets that threshold, stays the cylinder's own.
 class RobotCylinder : public btCylinderShapeZ
 {
 public:
