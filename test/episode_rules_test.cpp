@@ -45,6 +45,7 @@ TEST(EpisodeRules, MarkovRewardsStoreTheStepRewardForARevisit)
   StepResult r;
   r.next = map.find("Home");
   r.reward = mdp.rewards().revisit;
+  r.revisit = true;  // as Episode::step() marks a non-terminal step into a visited node
   DqnConfig c;
   bool revisit = false;
   Transition t = storedMove(mdp, c, 1, map.goals()[0], Action::Backward, r, revisit);
@@ -55,6 +56,7 @@ TEST(EpisodeRules, MarkovRewardsStoreTheStepRewardForARevisit)
   EXPECT_FALSE(revisit);
   EXPECT_EQ(t.reward, stepReward(mdp, 1, static_cast<int>(Action::Backward)));
   r.terminal = true;
+  r.revisit = false;
   r.reward = mdp.rewards().goal;
   t = storedMove(mdp, c, 1, map.goals()[0], Action::Left, r, revisit);
   EXPECT_EQ(t.done, 1);

@@ -384,7 +384,7 @@ bool Trainer::evaluateNow(int e, TrainingRun& res, const std::function<double()>
   bool cut = false;
   const Policy greedy = agent_->policy();
   const PartialPolicy stoppable = [&](int s, int g, Action* a) {
-    if (should_stop_ && should_stop_())
+    if (cut || (should_stop_ && should_stop_()))  // once cut, every remaining pair ends at its first step
       return !(cut = true);
     *a = greedy(s, g);
     return true;
