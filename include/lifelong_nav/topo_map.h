@@ -66,7 +66,7 @@ struct TopoEdge
   }
 };
 
-/// Most nodes a map may have (docs/map_format.md): keeps every per-map table (tree distances, |S|^2) bounded.
+/// Most nodes a map may have (docs/map_format.md): keeps every per-map table (shortest routes, |S|^2) bounded.
 constexpr size_t kMaxMapNodes = 10000;
 /// Most edges at one node of a graph map (docs/map_format.md): a graph map's actions are a node's edge slots, so this
 /// bounds the network's outputs.

@@ -29,7 +29,7 @@ std::string gigabytes(double bytes)
 std::string TrainingMemory::describe() const
 {
   return gigabytes(total()) + " (replay " + gigabytes(replay) + ", network and Adam " + gigabytes(network) +
-         ", batch workspace " + gigabytes(workspace) + ", tree distances " + gigabytes(distances) + ", episode log " +
+         ", batch workspace " + gigabytes(workspace) + ", shortest routes " + gigabytes(distances) + ", episode log " +
          gigabytes(episode_log) + ")";
 }
 

@@ -101,7 +101,7 @@ std::set<std::string> flagsOf(const std::vector<ConfigOption>& options, std::set
 /// Usage lines of `options` ("  --name  help").
 std::string optionsUsage(const std::vector<ConfigOption>& options = configOptions());
 
-/// JSON array of the pairs that were not optimal: start, goal, success, steps, tree distance, path.
+/// JSON array of the pairs that were not optimal: start, goal, success, steps, shortest steps, path.
 std::string failuresJson(const TopoMap& map, const EvaluationResult& ev);
 
 /// Prints at most one progress line per `period_s` seconds on stderr.

@@ -10,6 +10,7 @@
 #include "lifelong_nav/model_file.h"
 #include "lifelong_nav/profiles.h"
 #include "lifelong_nav/training.h"
+#include "lifelong_nav/training_memory.h"
 #include "lifelong_nav/training_log.h"
 
 namespace
@@ -108,6 +109,7 @@ int main(int argc, char** argv)
     cli::OutputFiles out(args, { "out", "log", "curve" }, cli::mapInputs("--map", map));
     const DqnConfig c = resolveConfig(args.str("profile", "paper"), map, cli::optionValues(args));
     const uint64_t seed = static_cast<uint64_t>(args.integer("seed", 0, 0, (1LL << 62)));
+    checkTrainingFits(map, c);  // a refusal is the one line on stderr, before the recipe note (trainModel checks too)
     if (!recipeNote(c).empty() && !args.flag("quiet"))
       std::fprintf(stderr, "train: %s\n", recipeNote(c).c_str());
 

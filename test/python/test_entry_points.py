@@ -36,7 +36,7 @@ def _rel(paths):
 MAP_FILES = _rel(glob.glob(os.path.join(FIXTURES, "maps", "*.yaml"))
                  + glob.glob(os.path.join(FIXTURES, "dqn", "*.yaml"))
                  + [p for p in glob.glob(os.path.join(REPO, "maps", "**", "*.yaml"), recursive=True)
-                    if not p.endswith("_world.yaml")])
+                    if not p.endswith("_world.yaml") and not p.endswith("_places.yaml")])  # places: grid_to_topomap
 WORLD_FILES = _rel(glob.glob(os.path.join(FIXTURES, "worlds", "**", "*.yaml"), recursive=True)
                    + glob.glob(os.path.join(REPO, "maps", "**", "*_world.yaml"), recursive=True))
 

@@ -225,7 +225,7 @@ stages:
     sweep = ex.load_sweep(path)
     assert [r.name for r in sweep.runs][:4] == ["src_seed-0", "src_seed-1", "src_seed-2", "tl_config-plain_seed-0"]
     warm1 = [r for r in sweep.runs if r.name == "tl_config-warm_seed-1"][0]
-    assert warm1.options["variant"] == "beta-decay" and warm1.options["warm-start"] is True
+    assert warm1.options["variant"] == "beta-decay" and warm1.options["warm-start"] == "1"  # flags are 0|1
     assert warm1.deps["source-model"].name == "src_seed-1" and warm1.depth == 2
     assert warm1.inputs["map"]["path"] == os.path.join(ex.MAPS, "house_obstacle.yaml")
     chosen = ex.select(sweep, ["stage=tl", "config=warm", "seed=1,2"])
