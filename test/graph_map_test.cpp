@@ -7,6 +7,7 @@
 
 #include "lifelong_nav/dqn.h"
 #include "lifelong_nav/evaluation.h"
+#include "lifelong_nav/model_file.h"
 #include "lifelong_nav/profiles.h"
 #include "lifelong_nav/route.h"
 #include "lifelong_nav/topo_map.h"
@@ -249,4 +250,28 @@ TEST(GraphTransfer, ActionsMapByThePlaceTheyLeadTo)
   for (size_t k = 0; k < slots.size(); ++k)
     if (graph.edges()[static_cast<size_t>(slots[k])].other(graph.find("Home")) == graph.find("D1"))
       EXPECT_FALSE(back(graph.find("Home"), static_cast<Action>(k), tree.find("Home"), &out));
+}
+
+TEST(GraphModel, AModelOfAGraphMapWithMoreThanFourActionsLoadsForItsMap)
+{
+  // A hub of five corridors: the network has five outputs, and its model file must load for the map (and only it).
+  const std::string text = "name: hub\nnodes:\n  - {name: Home, kind: home, x: 0, y: 0}\n"
+                           "  - {name: D1, kind: destination, x: 2, y: 0}\n  - {name: D2, kind: destination, x: 0, y: 2}\n"
+                           "  - {name: D3, kind: destination, x: -2, y: 0}\n  - {name: D4, kind: destination, x: 0, y: -2}\n"
+                           "  - {name: D5, kind: destination, x: 1.5, y: 1.5}\n"
+                           "links:\n  - {from: Home, to: D1}\n  - {from: Home, to: D2}\n  - {from: Home, to: D3}\n"
+                           "  - {from: Home, to: D4}\n  - {from: Home, to: D5}\n";
+  const TopoMap map = TopoMap::fromYaml(text, "hub.yaml");
+  ASSERT_EQ(map.numActions(), 5);
+  const DqnConfig c = resolveConfig("fast", map);
+  const NavMdp mdp(map, Rewards(), c.gamma);
+  DqnAgent agent(mdp, c, 0);
+  const std::string path = ::testing::TempDir() + "hub.model";
+  saveModel(path, makeModelInfo(map, agent.network()), agent.network());
+  const Model m = loadModel(path);
+  EXPECT_EQ(m.network.shape().outputs, 5);
+  EXPECT_NO_THROW(checkModelMatchesMap(m.info, map, path));
+  EXPECT_NO_THROW(greedyPolicy(map, m.network));
+  const TopoMap ring_map = ring();
+  EXPECT_THROW(checkModelMatchesMap(m.info, ring_map, path), ModelError);
 }

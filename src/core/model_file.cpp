@@ -299,7 +299,9 @@ void checkModelMatchesMap(const ModelInfo& info, const TopoMap& map, const std::
                      printable(map.source(), 4096) + ", " + std::to_string(map.numStates()) + " states, " +
                      std::to_string(map.numGoals()) + " goals, fingerprint " + fp.substr(0, 12) + ")");
   const int want_inputs = info.fixed_goal >= 0 ? map.numStates() : map.numStates() + map.numGoals();
-  if (info.shape.inputs != want_inputs || info.shape.outputs != 4)
-    throw ModelError(model + ": network shape does not fit map " + quoted(map.name()));
+  if (info.shape.inputs != want_inputs || info.shape.outputs != map.numActions())
+    throw ModelError(model + ": network shape (" + std::to_string(info.shape.inputs) + " inputs, " +
+                     std::to_string(info.shape.outputs) + " outputs) does not fit map " + quoted(map.name()) + " (" +
+                     std::to_string(want_inputs) + " inputs, " + std::to_string(map.numActions()) + " actions)");
 }
 }  // namespace lifelong_nav
