@@ -37,8 +37,8 @@ Action actionFromString(const std::string& name)
 NavMdp::NavMdp(const TopoMap& map, Rewards rewards, double gamma)
   : map_(&map), rewards_(rewards), gamma_(gamma), num_actions_(map.numActions()), metric_(map.isGraph())
 {
-  if (!(gamma > 0.0 && gamma <= 1.0))
-    throw ArgumentError("MDP: gamma must be in (0, 1], got " + std::to_string(gamma));
+  if (!(gamma >= 0.0 && gamma <= 1.0))
+    throw ArgumentError("MDP: gamma must be in [0, 1], got " + std::to_string(gamma));
   const int u = map.unknownState();
   const size_t cells = static_cast<size_t>(map.numStates()) * static_cast<size_t>(num_actions_);
   next_.assign(cells, u);
