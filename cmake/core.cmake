@@ -10,7 +10,8 @@ add_library(lifelong_nav_core
   src/core/route.cpp
   src/core/package_paths.cpp
   src/core/respawn_backoff.cpp
-  src/core/map_edit.cpp)
+  src/core/map_edit.cpp
+  src/core/blockages.cpp)
 target_include_directories(lifelong_nav_core PUBLIC include ${EIGEN3_INCLUDE_DIRS})
 target_link_libraries(lifelong_nav_core PUBLIC yaml-cpp)
 # Where the package's maps/ and data/ are: the source tree (devel space) and the install space (package_paths.h).
@@ -26,6 +27,6 @@ ln_add_gtest(topo_map_test SOURCES test/topo_map_test.cpp LIBRARIES lifelong_nav
 ln_add_gtest(mdp_test SOURCES test/mdp_test.cpp LIBRARIES lifelong_nav_core)
 ln_add_gtest(evaluation_test SOURCES test/evaluation_test.cpp LIBRARIES lifelong_nav_core)
 ln_add_gtest(respawn_backoff_test SOURCES test/respawn_backoff_test.cpp LIBRARIES lifelong_nav_core)
-ln_add_gtest(map_edit_test SOURCES test/map_edit_test.cpp LIBRARIES lifelong_nav_core)
+ln_add_gtest(map_edit_test SOURCES test/map_edit_test.cpp test/blockages_test.cpp LIBRARIES lifelong_nav_core)
 
 ln_install_targets(lifelong_nav_core lifelong_nav_validate_map)

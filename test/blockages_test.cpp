@@ -1,0 +1,91 @@
+// The corridors found blocked (blockages.h, docs/lifelong.md "Blocked corridors"): which are learned, which have no
+// detour, the map to learn, and reopening.
+#include <gtest/gtest.h>
+
+#include "lifelong_nav/blockages.h"
+#include "lifelong_nav/map_edit.h"
+
+using namespace lifelong_nav;
+
+namespace
+{
+const std::string kRoot = LN_SOURCE_DIR;
+
+Blockage at(const std::string& a, const std::string& b, double stamp = 1.0)
+{
+  Blockage x;
+  x.from = a;
+  x.to = b;
+  x.stamp = stamp;
+  x.range = 0.2;
+  return x;
+}
+}  // namespace
+
+TEST(Blockages, ALoopEdgeIsRelearnedAndTheTargetMapLacksIt)
+{
+  const TopoMap map = TopoMap::load(kRoot + "/maps/house_loop.yaml");
+  Blockages b(map);
+  EXPECT_FALSE(b.wantsRelearn(map.fingerprint())) << "nothing blocked: the base is the target";
+  const Blockage& x = b.add(at("X1", "X4"));
+  EXPECT_EQ(x.state, Blockage::State::Relearning);
+  EXPECT_EQ(x.label(), "X1-X4");
+  const TopoMap target = TopoMap::fromYaml(b.targetYaml(), "target");
+  EXPECT_EQ(target.edgeBetween(target.find("X1"), target.find("X4")), -1);
+  EXPECT_EQ(target.edges().size() + 1, map.edges().size());
+  EXPECT_EQ(b.targetFingerprint(), target.fingerprint());
+  EXPECT_TRUE(b.wantsRelearn(map.fingerprint()));
+  // The route Home-V1-X1-X4-V2 crosses it, by names, in either direction.
+  const auto s = [&](const char* n) { return map.find(n); };
+  ASSERT_NE(b.crossed(map, { s("V2"), s("X4"), s("X1") }), nullptr);
+  EXPECT_EQ(b.crossed(map, { s("V2"), s("X4"), s("X1") })->label(), "X1-X4");
+  EXPECT_EQ(b.crossed(map, { s("V1"), s("X1"), s("X2"), s("X3"), s("X4") }), nullptr);
+  // Served: learned, no relearn wanted while the served map is the target.
+  b.learned(b.cutLabels());
+  EXPECT_EQ(b.list()[0].state, Blockage::State::Cut);
+  EXPECT_FALSE(b.wantsRelearn(target.fingerprint()));
+  // Found again: the same record with the new stamp, still cut.
+  EXPECT_EQ(b.add(at("X4", "X1", 7.0)).stamp, 7.0);
+  EXPECT_EQ(b.list().size(), 1u);
+  EXPECT_EQ(b.list()[0].state, Blockage::State::Cut);
+}
+
+TEST(Blockages, ABridgeHasNoDetourAndStaysInTheMap)
+{
+  const TopoMap map = TopoMap::load(kRoot + "/maps/house_loop.yaml");
+  Blockages b(map);
+  const Blockage& x = b.add(at("V2", "D3"));
+  EXPECT_EQ(x.state, Blockage::State::NoDetour);
+  EXPECT_NE(x.message.find("D3"), std::string::npos) << x.message;
+  EXPECT_TRUE(b.cutEdges().empty());
+  EXPECT_FALSE(b.wantsRelearn(map.fingerprint())) << "nothing to learn: the served map already is the target";
+  EXPECT_THROW(b.add(at("V2", "D8")), ArgumentError) << "no such edge";
+  // Both sides of the loop: the second one would cut the east side off.
+  EXPECT_EQ(b.add(at("X1", "X4")).state, Blockage::State::Relearning);
+  EXPECT_EQ(b.add(at("X2", "X3")).state, Blockage::State::NoDetour);
+  EXPECT_EQ(b.cutLabels(), std::vector<std::string>{ "X1-X4" });
+}
+
+TEST(Blockages, ReopeningOneOrAllAndAFailedRelearn)
+{
+  const TopoMap map = TopoMap::load(kRoot + "/maps/house_loop.yaml");
+  Blockages b(map);
+  b.add(at("X1", "X4"));
+  b.learned({ "X1-X4" });
+  const std::string cut_fp = b.targetFingerprint();
+  EXPECT_THROW(b.reopen("X2", "X3"), ArgumentError) << "not blocked";
+  EXPECT_EQ(b.reopen("X4", "X1"), 1);
+  EXPECT_TRUE(b.empty());
+  EXPECT_TRUE(b.wantsRelearn(cut_fp)) << "the served cut map is not the target any more";
+  EXPECT_EQ(b.targetFingerprint(), map.fingerprint()) << "nothing cut: the base's own fingerprint";
+  b.add(at("X1", "X4"));
+  b.add(at("V2", "D3"));
+  EXPECT_EQ(b.reopen("", ""), 2);
+  // A failed relearn keeps the edge in the map, listed, until it is reopened.
+  b.add(at("X1", "X4"));
+  b.failed({ "X1-X4" }, "no transfer_manager");
+  EXPECT_EQ(b.list()[0].state, Blockage::State::Failed);
+  EXPECT_NE(b.list()[0].message.find("no transfer_manager"), std::string::npos);
+  EXPECT_TRUE(b.cutEdges().empty());
+  EXPECT_FALSE(b.wantsRelearn(map.fingerprint()));
+}
