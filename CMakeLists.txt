@@ -18,8 +18,8 @@ find_package(yaml-cpp REQUIRED)
 
 catkin_python_setup()
 
-add_message_files(FILES FollowerStatus.msg)
-add_service_files(FILES Plan.srv UpdateMap.srv ResetPose.srv AddObstacle.srv RemoveObstacle.srv)
+add_message_files(FILES FollowerStatus.msg BlockedEdge.msg BlockedEdges.msg)
+add_service_files(FILES Plan.srv UpdateMap.srv ResetPose.srv AddObstacle.srv RemoveObstacle.srv Reopen.srv)
 add_action_files(FILES Navigate.action Train.action)
 generate_messages(DEPENDENCIES actionlib_msgs geometry_msgs nav_msgs std_msgs)
 

@@ -14,3 +14,4 @@ string stop_reason         # why the robot is held still (FOLLOWING, BLOCKED) or
                           # "no scan for 0.62 s on /scan", "obstacle 0.21 m ahead", "waiting for tf: ...",
                           # "the path's publisher /dqn_planner is gone (...)" (docs/ros_api.md, path_follower_node)
 float64 scan_age          # s since the newest usable scan's stamp (since start before the first); NaN: no safety stop
+float64 obstacle_range    # m from the base to the nearest scan return in the cone ahead (inf: none; NaN: not read)

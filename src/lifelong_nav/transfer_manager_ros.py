@@ -17,6 +17,7 @@ Atomic records (docs/ros_api.md): the history and map folders are checked writab
 
 import datetime
 import os
+import re
 import threading
 
 from lifelong_nav.map_update import (UpdateRefused, check_writable, clear_pending, map_for_request, recover_pending,
@@ -113,8 +114,9 @@ class TransferManager(object):
         check_writable(self.map_dir, "~map_dir")
         path, name, created = map_for_request(req.map_name, req.yaml_text, self.maps_dir, self.map_dir,
                                               self.max_yaml_bytes)
+        change = (req.change or "").strip()[:200]
         try:
-            return self._transfer(path, name, source_map)
+            return self._transfer(path, name, source_map, change)
         except BaseException:
             # The change did not happen: a map file this request added goes (the served map's never: it is
             # another file, map_update.stored_map_name); the marker goes with it.
@@ -123,15 +125,15 @@ class TransferManager(object):
             clear_pending(self.history_dir)
             raise
 
-    def _transfer(self, path, name, source_map):
+    def _transfer(self, path, name, source_map, change=""):
         import actionlib
         from actionlib_msgs.msg import GoalStatus
         from lifelong_nav.msg import TrainGoal
         from lifelong_nav.srv import UpdateMapResponse
         from lifelong_nav import transfer_metrics as tm
         beta0 = tm.beta0(source_map, path)
-        self.status("%s: beta0 %.3f against %s; transferring (%s, %s%s)" % (
-            name, beta0, source_map, self.variant, self.profile, "".join(", " + o for o in self.options)))
+        self.status("%s%s: beta0 %.3f against %s; transferring (%s, %s%s)" % (
+            name, " (%s)" % change if change else "", beta0, source_map, self.variant, self.profile, "".join(", " + o for o in self.options)))
         if not self.train.wait_for_server(self.rospy.Duration(30.0)):
             raise UpdateRefused("no planner answers on %s/train" % self.planner)
         goal = TrainGoal(map=path if path.startswith(self.map_dir) else name, profile=self.profile,
@@ -143,8 +145,8 @@ class TransferManager(object):
                            "%.3f" % f.test_success_rate if f.test_success_rate >= 0 else "-"))
 
         write_pending(self.history_dir, {
-            "map": name, "map_file": path, "source_map_file": source_map, "variant": self.variant,
-            "profile": self.profile, "options": self.options, "seed": self.seed,
+            "map": name, "map_file": path, "source_map_file": source_map, "change": change or "new map",
+            "variant": self.variant, "profile": self.profile, "options": self.options, "seed": self.seed,
             "time": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")})
         self.train.send_goal(goal, feedback_cb=feedback)
         if not self.train.wait_for_result(self.rospy.Duration(self.train_timeout)):
@@ -158,7 +160,7 @@ class TransferManager(object):
                                 % (name, result.message if result else actionlib.get_name_of_constant(
                                     GoalStatus, state)))
         try:
-            folder = self.record(name, path, source_map, beta0, result)
+            folder = self.record(name, path, source_map, beta0, result, change)
         except Exception as e:  # noqa: BLE001 -- the planner has answered: say what it serves, whatever the record
             # Only a disk that filled or changed since check_writable gets here; the pending marker stays, so the
             # next start records the change.
@@ -175,9 +177,9 @@ class TransferManager(object):
                                  swapped=result.swapped,
                                  message="%s; record in %s" % (result.message, folder))
 
-    def record(self, name, map_path, source_map, beta0, result):
+    def record(self, name, map_path, source_map, beta0, result, change=""):
         summary = {
-            "map": name, "map_file": map_path, "source_map_file": source_map,
+            "map": name, "map_file": map_path, "source_map_file": source_map, "change": change or "new map",
             "beta0_names": beta0, "beta0": result.beta0, "variant": self.variant, "profile": self.profile,
             "options": self.options, "seed": self.seed,
             "test_success_rate": result.test_success_rate, "optimal_path_rate": result.optimal_path_rate,
@@ -185,10 +187,12 @@ class TransferManager(object):
             "model": result.model_path, "message": result.message,
             "time": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
         }
-        title = "%s: %s transfer, beta0 %.3f, test success %.3f (%s)" % (
-            name, self.variant, result.beta0, result.test_success_rate,
+        title = "%s%s: %s transfer, beta0 %.3f, test success %.3f (%s)" % (
+            name, " (%s)" % change if change else "", self.variant, result.beta0, result.test_success_rate,
             "swapped in" if result.swapped else "not swapped")
-        return write_record(self.history_dir, name, result.episodes_csv, result.evaluations_csv, title, summary)
+        # The folder is named by the map and, for a change such as "blocked V1-V2", by the change too.
+        folder_name = name + ("_" + re.sub(r"[^A-Za-z0-9_]+", "_", change).strip("_") if change else "")
+        return write_record(self.history_dir, folder_name, result.episodes_csv, result.evaluations_csv, title, summary)
 
 
 def exit_after_failed_start():

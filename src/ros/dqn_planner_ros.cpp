@@ -84,6 +84,8 @@ DqnPlannerRos::DqnPlannerRos(const ros::NodeHandle& nh, const ros::NodeHandle& p
 
 DqnPlannerRos::~DqnPlannerRos()
 {
+  if (relearn_thread_.joinable())
+    relearn_thread_.detach();  // a service call cannot be interrupted; its shared state outlives this node object
   if (train_thread_.joinable())
   {
     train_cancel_->store(true);
@@ -121,9 +123,17 @@ bool DqnPlannerRos::readParameters()
             readNumber(pnh_, "follower_timeout", follower_timeout_, kNode, 0.0, false) &&
             readNumber(pnh_, "timer_rate", timer_rate_, kNode, 0.0, false, 1000.0) &&
             readNumber(pnh_, "marker_scale", marker_scale_, kNode, 0.0, false) &&
-            readNumber(pnh_, "train_memory_limit_mb", train_memory_limit_mb_, kNode, 0.0, false, 1e9);
+            readNumber(pnh_, "train_memory_limit_mb", train_memory_limit_mb_, kNode, 0.0, false, 1e9) &&
+            readParam(pnh_, "on_blocked", on_blocked_, kNode) &&
+            readParam(pnh_, "update_map_service", update_map_service_, kNode);
   if (!ok)
     return false;
+  if (on_blocked_ != "relearn" && on_blocked_ != "abort")
+  {
+    ROS_FATAL("%s: ~on_blocked is '%s'; it must be relearn or abort (docs/lifelong.md)", kNode,
+              printable(on_blocked_).c_str());
+    return false;
+  }
   if (seed_ < 0 || train_feedback_every_ <= 0)
   {
     ROS_FATAL("%s: ~seed must be >= 0 and ~train_feedback_every > 0", kNode);
@@ -242,6 +252,8 @@ void DqnPlannerRos::advertise()
   current_node_pub_ = pnh_.advertise<std_msgs::String>("current_node", 1, true);
   markers_pub_ = pnh_.advertise<visualization_msgs::MarkerArray>("topo_markers", 1, true);
   served_pub_ = pnh_.advertise<std_msgs::String>("served_map", 1, true);
+  blocked_pub_ = pnh_.advertise<BlockedEdges>("blocked_edges", 1, true);
+  reopen_srv_ = pnh_.advertiseService("reopen", &DqnPlannerRos::onReopen, this);
   plan_srv_ = pnh_.advertiseService("plan", &DqnPlannerRos::onPlan, this);
   status_sub_ = nh_.subscribe(status_topic_, 20, &DqnPlannerRos::onFollowerStatus, this);
   clicked_sub_ = nh_.subscribe("move_base_simple/goal", 1, &DqnPlannerRos::onClickedGoal, this);
@@ -258,6 +270,7 @@ void DqnPlannerRos::advertise()
   timer_ = nh_.createWallTimer(ros::WallDuration(1.0 / timer_rate_), [this](const ros::WallTimerEvent&) { onTimer(); });
   publishMarkers();
   publishServed();
+  publishBlocked();
   std_msgs::String none;
   none.data = "none";
   current_node_pub_.publish(none);
@@ -273,13 +286,18 @@ std::shared_ptr<const RoutePlanner> DqnPlannerRos::served() const
   return served_;
 }
 
-bool DqnPlannerRos::robotPose(double& x, double& y)
+bool DqnPlannerRos::robotPose(double& x, double& y, double* yaw)
 {
   try
   {
     const geometry_msgs::TransformStamped t = tf_buffer_.lookupTransform(global_frame_, base_frame_, ros::Time(0));
     x = t.transform.translation.x;
     y = t.transform.translation.y;
+    if (yaw)
+    {
+      const geometry_msgs::Quaternion& q = t.transform.rotation;
+      *yaw = std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
+    }
     return std::isfinite(x) && std::isfinite(y);
   }
   catch (const tf2::TransformException&)
@@ -332,15 +350,21 @@ void DqnPlannerRos::publishPath(const nav_msgs::Path& path)
   path_pub_.publish(path);
 }
 
-void DqnPlannerRos::stopRobot()
+ros::Time DqnPlannerRos::nextPathStamp()
 {
-  nav_msgs::Path empty;
-  empty.header.frame_id = global_frame_;
+  // Every path gets a stamp of its own: the follower's status names the path it is about by it.
   ros::Time stamp = ros::Time::now();
   if (stamp <= last_path_stamp_)
     stamp = last_path_stamp_ + ros::Duration(0, 1);
   last_path_stamp_ = stamp;
-  empty.header.stamp = stamp;
+  return stamp;
+}
+
+void DqnPlannerRos::stopRobot()
+{
+  nav_msgs::Path empty;
+  empty.header.frame_id = global_frame_;
+  empty.header.stamp = nextPathStamp();
   publishPath(empty);
 }
 
@@ -349,7 +373,10 @@ void DqnPlannerRos::stopRobot()
 void DqnPlannerRos::onNavigateGoal()
 {
   const bool was_driving = drive_.active;
+  Drive previous = std::move(drive_);
   drive_ = Drive();
+  const Detour held = detour_;  // a goal held for a relearn is replaced (holdForBlocked may hold this one instead)
+  detour_ = Detour();
   const NavigateGoalConstPtr goal = nav_server_->acceptNewGoal();
   const auto planner = served();
   RouteRequest req;
@@ -386,6 +413,8 @@ void DqnPlannerRos::onNavigateGoal()
     publishMarkers();
     return;
   }
+  if (blockages_ && holdForBlocked(goal->goal, route, *planner, std::move(previous), held, result))
+    return;
   result.node_path = stateNames(planner->map(), route.node_path);
   if (route.node_path.size() == 1)
   {
@@ -395,10 +424,7 @@ void DqnPlannerRos::onNavigateGoal()
     nav_server_->setSucceeded(result, route.message);
     return;
   }
-  ros::Time stamp = ros::Time::now();
-  if (stamp <= last_path_stamp_)
-    stamp = last_path_stamp_ + ros::Duration(0, 1);
-  last_path_stamp_ = stamp;
+  const ros::Time stamp = nextPathStamp();
   drive_.active = true;
   drive_.retracing = retracing;
   drive_.route = route;
@@ -427,6 +453,9 @@ void DqnPlannerRos::onNavigatePreempt()
   }
   NavigateResult result;
   result.message = "cancelled: the robot was stopped";
+  if (detour_.active)
+    result.message += " (it was waiting for the relearn without blocked " + detour_.edge + ")";
+  detour_ = Detour();
   if (drive_.active)
   {
     result.node_path = stateNames(drive_.planner->map(), drive_.route.node_path);
@@ -460,6 +489,7 @@ void DqnPlannerRos::onFollowerStatus(const FollowerStatus::ConstPtr& msg)
   if (!drive_.active || !nav_server_->isActive() || msg->path_stamp != drive_.path.header.stamp)
     return;
   drive_.status_seen = true;
+  drive_.target = msg->target_index;
   const TopoMap& map = drive_.planner->map();
   const PlannedRoute& route = drive_.route;
   const size_t target = std::min<size_t>(msg->target_index, route.pose_leg.size() - 1);
@@ -471,7 +501,10 @@ void DqnPlannerRos::onFollowerStatus(const FollowerStatus::ConstPtr& msg)
   if (drive_.retracing)
     retrace_.assign(route.poses.begin() + std::min<size_t>(msg->target_index, route.poses.size()), route.poses.end());
   else
+  {
     retrace_ = retraceToLastNode(route, msg->target_index);
+    retrace_toward_ = next;
+  }
   switch (msg->state)
   {
     case FollowerStatus::FOLLOWING:
@@ -484,16 +517,28 @@ void DqnPlannerRos::onFollowerStatus(const FollowerStatus::ConstPtr& msg)
       const double total = pathLength(route.poses);
       fb.progress = static_cast<float>(
           total > 0 ? std::min(1.0, std::max(0.0, 1.0 - msg->distance_remaining / total)) : 0.0);
+      if (detour_.active)
+        fb.status = relearnStatus();
       nav_server_->publishFeedback(fb);
       break;
     }
     case FollowerStatus::ARRIVED:
       last_node_ = map.stateName(route.node_path.back());
       retrace_.clear();
-      endDrive(true, "arrived at " + last_node_ + " (" + route.message + ")");
+      if (detour_.active)
+      {
+        // Back at the blocked edge's first node: the goal waits there for the relearn (continueDetour).
+        detour_.back = true;
+        drive_.active = false;
+        continueDetour();
+        break;
+      }
+      endDrive(true, "arrived at " + last_node_ + " (" + (drive_.detour.empty() ? route.message : drive_.detour) +
+                         ")");
       break;
     case FollowerStatus::BLOCKED:
-      endDrive(false, "blocked between " + prev + " and " + next + ": " + msg->message);
+      if (!onBlocked(*msg, prev, next))
+        endDrive(false, "blocked between " + prev + " and " + next + ": " + msg->message);
       break;
     default:
       endDrive(false, "the path follower dropped the path: " + msg->message);
@@ -660,6 +705,7 @@ bool DqnPlannerRos::swapIn(const TrainJobResult& result, std::string& problem)
   ROS_INFO("%s: now serving %s on map %s; the robot's node there: %s", kNode, result.model_path.c_str(),
            printable(result.planner->map().name()).c_str(),
            last_node_.empty() ? "unknown (a navigate goal needs a start)" : printable(last_node_).c_str());
+  afterSwap();
   publishMarkers();
   publishServed();
   return true;
@@ -685,6 +731,7 @@ void DqnPlannerRos::finishTrainJob()
       fb.test_success_rate = p.test_success_rate;
       train_shared_->has_progress = false;
       feedback = true;
+      last_train_feedback_ = fb;
     }
     if (train_shared_->done)
     {
@@ -744,6 +791,9 @@ void DqnPlannerRos::finishTrainJob()
 void DqnPlannerRos::onTimer()
 {
   finishTrainJob();
+  finishRelearn();
+  startRelearn();
+  continueDetour();
   // Silence for follower_timeout of sim time *and* of wall time: in lockstep at a high real-time factor, 5 s of sim
   // time can pass while a busy machine delivers the path (a fraction of a wall second), which is no silence.
   if (drive_.active && !drive_.status_seen && nav_server_->isActive() &&
@@ -845,6 +895,7 @@ void DqnPlannerRos::publishMarkers()
       route.points.push_back(point(p.x, p.y, 0.06));
     array.markers.push_back(route);
   }
+  addBlockedMarkers(array);
   markers_pub_.publish(array);
 }
 }  // namespace lifelong_nav

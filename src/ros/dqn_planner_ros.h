@@ -11,7 +11,9 @@
 #include <actionlib/client/simple_action_client.h>
 #include <actionlib/server/simple_action_server.h>
 #include <geometry_msgs/PoseStamped.h>
+#include <lifelong_nav/BlockedEdges.h>
 #include <lifelong_nav/FollowerStatus.h>
+#include <lifelong_nav/Reopen.h>
 #include <lifelong_nav/NavigateAction.h>
 #include <lifelong_nav/Plan.h>
 #include <lifelong_nav/TrainAction.h>
@@ -19,6 +21,7 @@
 #include <ros/ros.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
+#include <visualization_msgs/MarkerArray.h>
 
 #include <atomic>
 #include <memory>
@@ -27,6 +30,7 @@
 #include <thread>
 #include <vector>
 
+#include "lifelong_nav/blockages.h"
 #include "lifelong_nav/planner_service.h"
 
 namespace lifelong_nav
@@ -53,6 +57,31 @@ private:
     ros::WallTime sent_wall;  ///< the follower timeout counts both clocks (sim time can run far ahead of wall time)
     bool status_seen = false;
     bool retracing = false;  ///< the drive back to the node the robot had left (route: that node twice)
+    std::string detour;      ///< the detour's account for the result ("by the detour around blocked V1-V2 ...")
+    size_t target = 0;       ///< the pose the follower last said it drives to
+  };
+
+  /// A navigate goal held while the map without a blocked corridor is learned (planner_blocked.cpp): the robot
+  /// drives back to `node`, the blocked edge's first node, and goes on by the relearned model from there.
+  struct Detour
+  {
+    bool active = false;
+    std::string goal;          ///< the goal's node name
+    std::string node;          ///< the node the robot goes back to and routes from
+    bool back = false;         ///< the robot is at `node` (the drive back has ended, or was not needed)
+    std::string edge;          ///< the blocked edge's label, "V1-V2"
+    ros::WallTime blocked_wall;  ///< when it was found (the detour's latency is logged from it)
+  };
+
+  /// An update_map call of a relearn, made on its own thread (the transfer it starts runs on this node's train
+  /// action, which the callback thread must stay free to serve).
+  struct RelearnCall
+  {
+    std::mutex mutex;
+    bool done = false;
+    bool success = false;
+    bool swapped = false;
+    std::string message;
   };
 
   /// A train job's outcome or progress, handed from its thread to the callback thread.
@@ -78,6 +107,25 @@ private:
   void onTrainPreempt();
   void onTimer();
 
+  // Blocked corridors (planner_blocked.cpp; docs/lifelong.md, "Blocked corridors").
+  /// The follower reported BLOCKED on the leg prev → next: record the edge and drive back to relearn it, or
+  /// return false (the goal then aborts as before).
+  bool onBlocked(const FollowerStatus& msg, const std::string& prev, const std::string& next);
+  /// A route of a navigate goal crosses a blocked edge: hold the goal for the relearn or refuse it (true), or
+  /// drive it (false). `previous` is the drive the goal replaced (a drive back goes on while the goal waits).
+  bool holdForBlocked(const std::string& goal, const PlannedRoute& route, const RoutePlanner& planner,
+                      Drive previous, const Detour& held, NavigateResult& result);
+  void startRelearn();
+  void finishRelearn();
+  void continueDetour();
+  void abortDetour(const std::string& message);
+  void afterSwap();
+  bool onReopen(Reopen::Request& req, Reopen::Response& res);
+  void publishBlocked();
+  void addBlockedMarkers(visualization_msgs::MarkerArray& array) const;
+  std::string relearnStatus() const;
+  ros::Time nextPathStamp();
+
   void startTrainJob(const TrainGoalConstPtr& goal);
   void finishTrainJob();
   bool swapIn(const TrainJobResult& result, std::string& problem);
@@ -85,7 +133,7 @@ private:
   std::shared_ptr<const RoutePlanner> served() const;
   /// The robot's node on `map`: the nearest within ~node_tolerance by tf, else the last node reached; -1 if none.
   int robotNode(const TopoMap& map);
-  bool robotPose(double& x, double& y);
+  bool robotPose(double& x, double& y, double* yaw = nullptr);
   nav_msgs::Path toPath(const TopoMap& map, const PlannedRoute& route, const ros::Time& stamp) const;
   void publishPath(const nav_msgs::Path& path);
   void stopRobot();
@@ -114,7 +162,8 @@ private:
   std::unique_ptr<actionlib::SimpleActionServer<TrainAction>> train_server_;
   std::unique_ptr<actionlib::SimpleActionClient<NavigateAction>> self_client_;
   ros::ServiceServer plan_srv_;
-  ros::Publisher path_pub_, current_node_pub_, markers_pub_, served_pub_;
+  ros::Publisher path_pub_, current_node_pub_, markers_pub_, served_pub_, blocked_pub_;
+  ros::ServiceServer reopen_srv_;
   ros::Subscriber status_sub_, clicked_sub_;
   ros::WallTimer timer_;
 
@@ -132,5 +181,19 @@ private:
   TrainGoalConstPtr pending_train_;  ///< accepted while a preempted job was still stopping
   std::string train_output_dir_;     ///< the running job's folder, removed when the job writes nothing
   int train_jobs_ = 0;
+  TrainFeedback last_train_feedback_;  ///< the running job's latest progress (a held goal's feedback names it)
+
+  // Blocked corridors (planner_blocked.cpp).
+  std::string on_blocked_ = "relearn";  ///< ~on_blocked: relearn | abort
+  std::string update_map_service_ = "/transfer_manager/update_map";
+  std::unique_ptr<Blockages> blockages_;  ///< null while nothing is blocked
+  Detour detour_;
+  std::string retrace_toward_;            ///< the node the robot was heading to when retrace_ was taken
+  std::thread relearn_thread_;
+  std::shared_ptr<RelearnCall> relearn_call_;
+  std::vector<std::string> relearn_labels_;  ///< the cuts the running (or last) relearn learns
+  std::string relearn_fingerprint_;          ///< its map's fingerprint
+  std::string relearn_change_;               ///< what changed since, for the record ("blocked V1-V2")
+  std::string failed_fingerprint_;           ///< a target whose relearn failed: not retried until the cuts change
 };
 }  // namespace lifelong_nav

@@ -402,6 +402,7 @@ void PathFollowerRos::publishStatus()
                   : state == sim::FollowerState::Arrived ? std::string()
                                                          : hold_reason_;
   s.scan_age = scan_guard_ ? scan_guard_->age(ros::Time::now().toSec()) : std::numeric_limits<double>::quiet_NaN();
+  s.obstacle_range = obstacle_ahead_;
   status_pub_.publish(s);
 }
 
