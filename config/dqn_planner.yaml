@@ -18,3 +18,6 @@ train_nice: 10                   # nice value of the training thread (0-19), so 
 train_memory_limit_mb: 2000.0    # MB, the most a train goal's memory estimate may be (also at most MemAvailable); docs/ros_api.md
 timer_rate: 10.0                 # Hz (wall time): follower watchdog, current node, train progress
 marker_scale: 1.0                # size factor of ~topo_markers
+on_blocked: relearn              # a navigate goal's corridor found blocked: relearn (learn the map without it by transfer
+                                 # and go on by the detour) or abort (the goal ends "blocked between A and B"); docs/lifelong.md
+update_map_service: /transfer_manager/update_map   # where a relearn sends the map without the blocked corridors

@@ -2,7 +2,8 @@
 # make demo (docs/cli.md): validate and render the shipped maps, check the BFS oracle on every map, train the house,
 # then, as a user would through the planner stack (stack.launch, docs/ros_api.md): navigate Home->D5 and Home->D4,
 # add the cuboid to the simulator, update_map house_obstacle (beta-decay transfer by the transfer manager), navigate
-# both again around the obstacle; write $BUILD_DIR/demo/report.md with plots.
+# both again around the obstacle; then on house_loop block the hall while the robot drives (the planner finds it,
+# relearns and drives around it in the same goal, no call made) and reopen it; write $BUILD_DIR/demo/report.md.
 #
 #   BUILD_DIR=build bash tools/demo.sh
 #
@@ -31,7 +32,7 @@ export PYTHONPATH
 
 T0=$(date +%s%N)
 STEP=0
-NSTEPS=14
+NSTEPS=16
 elapsed() {
   local ds=$((($(date +%s%N) - T0) / 100000000))
   printf '%d.%d' $((ds / 10)) $((ds % 10))
@@ -170,10 +171,42 @@ done
 step "stop the stack"
 stop_groups
 
-# --- 4. the report ------------------------------------------------------------------------------------------------
+# --- 4. house_loop: a corridor blocked while driving, found, relearned and driven around (docs/lifelong.md) ------
+step "house_loop: train it, start the stack, and block the hall X1-X4 while the robot drives Home->D3"
+run train_loop rosrun lifelong_nav train --map "$MAPS/house_loop.yaml" --profile fast --seed "$SEED" \
+  --out "$OUT/house_loop.model"
+start_stack_on "$MAPS/house_loop.yaml" "$OUT/house_loop.model"
+if ! rosrun lifelong_nav stack_client navigate D3 --box hall_box 5.55 0.0 0.4 1.6 --box-when-next X1 \
+  --out "$OUT/runs/loop_blocked_D3.json" --odom-csv "$OUT/runs/loop_blocked_D3.odom.csv" \
+  > /dev/null 2> "$OUT/logs/loop_blocked_D3.log" < /dev/null; then
+  tail -n 15 "$OUT/logs/loop_blocked_D3.log" | sed 's/^/    | /' >&2
+  fail "the blocked goal did not arrive cleanly (see $OUT/runs/loop_blocked_D3.json)"
+fi
+sed -n 's/^stack_client: D3: \(\[.*\)$/  \1/p' "$OUT/logs/loop_blocked_D3.log" | while read -r line; do say "$line"; done
+say "  $(jget "$OUT/runs/loop_blocked_D3.json" '" -> ".join(j["node_path"]) + ": %.3f m from the goal, %d contacts" % (j["final_distance_m"], j["contacts"])')"
+[ "$(jget "$OUT/runs/loop_blocked_D3.json" '"detour around blocked X1-X4" in j["message"]')" = True ] \
+  || fail "the goal did not go on by the detour: $(jget "$OUT/runs/loop_blocked_D3.json" 'j["message"]')"
+BLOCKED_RECORD="$(ls -d "$OUT"/state/history/*_house_loop_blocked_X1_X4 | tail -n 1)"
+say "  the change's record: $BLOCKED_RECORD"
+
+step "house_loop: remove the box, reopen X1-X4 (dqn_planner/reopen), and go Home by the short side again"
+run loop_remove rosrun lifelong_nav stack_client remove-obstacle hall_box
+run loop_reopen rosrun lifelong_nav stack_client reopen X1 X4
+say "  $(jget "$OUT/runs/loop_reopen.json" 'j["message"]')"
+for _ in $(seq 1 120); do
+  run loop_plan rosrun lifelong_nav stack_client plan D3 Home
+  [ "$(jget "$OUT/runs/loop_plan.json" '"X4" in j["node_path"] and j["node_path"].index("X4") + 1 < len(j["node_path"]) and j["node_path"][j["node_path"].index("X4") + 1] == "X1"')" = True ] && break
+  sleep 1
+done
+drive loop_reopened_Home Home
+[ "$(jget "$OUT/runs/loop_reopened_Home.json" '"X2" not in j["node_path"]')" = True ] \
+  || fail "after reopening, Home is still reached by the boot room"
+stop_groups
+
+# --- 5. the report ------------------------------------------------------------------------------------------------
 step "write the report"
 run report "$PY" "$ROOT/tools/demo_report.py" --demo-dir "$OUT" --maps "$MAPS" --rtf "$RTF" --seed "$SEED" \
-  --record "$RECORD" --elapsed "$(elapsed)"
+  --record "$RECORD" --blocked-record "$BLOCKED_RECORD" --elapsed "$(elapsed)"
 say "  report: $OUT/report.md"
 for f in $(jget "$OUT/runs/report.json" '" ".join(j["figures"])'); do say "  figure: $f"; done
 say "demo passed in $(elapsed) s"

@@ -26,7 +26,7 @@ from matplotlib.patches import Polygon  # noqa: E402
 from lifelong_nav.render import KIND_COLOURS, KIND_EDGE  # noqa: E402
 from lifelong_nav.topomap import MapError, load_map  # noqa: E402
 from lifelong_nav.transfer_metrics import moving_success, run_metrics  # noqa: E402
-from lifelong_nav.world import WorldError, load_world  # noqa: E402
+from lifelong_nav.world import Box, WorldError, load_world  # noqa: E402
 
 DRIVE_COLOURS = {"D5": "#d93025", "D4": "#188038"}
 WINDOW = 100  # episodes of the moving training success (docs/transfer.md)
@@ -68,7 +68,7 @@ def draw_floor(ax, topo, world, extra_obstacles=()):
         ax.add_patch(Polygon(b.corners(), closed=True, fc="#f9ab00", ec="#7a4f00", lw=1.0, zorder=5, hatch="xx"))
         ax.text(b.x, b.y + b.sy / 2.0 + 0.12, b.name, color="#7a4f00", fontsize=8, ha="center", va="bottom",
                 zorder=6, fontweight="bold")
-    ax.add_collection(LineCollection([topo.edge_polyline(c) for _, c in topo.edges()], colors="#8ab4f8",
+    ax.add_collection(LineCollection(topo.edge_polylines(), colors="#8ab4f8",
                                      linewidths=0.8, alpha=0.7, zorder=2))
     for kind in ("waypoint", "destination", "home"):
         ns = [n for n in topo.nodes if n.kind == kind]
@@ -172,6 +172,48 @@ def drive_rows(drives):
     return rows
 
 
+def blocked_section(maps, runs, out, record):
+    """Section 7: house_loop, a box across the hall X1-X4 while the robot drives there, found, relearned and driven
+    around in the same goal; then the box is removed, the corridor reopened and the short side used again. Returns
+    (markdown lines, figure path, whether every drive arrived cleanly)."""
+    topo = load_map(os.path.join(maps, "house_loop.yaml"))
+    world = load_world(topo.world)
+    blocked = load_drive(runs, "loop_blocked_D3", topo)
+    back = load_drive(runs, "loop_reopened_Home", topo)
+    box = blocked["result"]["box"] or {}
+    reopen = read_json(os.path.join(runs, "loop_reopen.json"))
+    summary = read_json(os.path.join(record, "summary.json"))
+    extra = [Box(box["x"], box["y"], box["size_x"], box["size_y"], 0.0, box["name"])] if box else []
+    fig = os.path.join(out, "floor_blocked.png")
+    floor_figure(fig, "house_loop: the hall X1–X4 blocked while driving Home→D3, relearned and driven around",
+                 topo, world, [blocked], extra_obstacles=extra)
+    r = blocked["result"]
+    L = ["## 7. A corridor blocked while driving, with no call from outside (house_loop)", "",
+         "`stack.launch map:=house_loop`, then one goal `stack_client navigate D3 --box %s %.2f %.2f %.2f %.2f "
+         "--box-when-next X1`: the box goes across the hall X1–X4 (the short side of the loop) the moment the robot "
+         "heads for X1. Nothing else is called: the follower stops before the box, the planner records X1–X4, drives "
+         "back, sends the map without it to `transfer_manager/update_map` (change `%s`, record `%s`: %s transfer, "
+         "β₀ %.3f, test success %s, %s), and the same goal goes on by the boot room "
+         "(docs/lifelong.md)." % (
+             box.get("name", "?"), box.get("x", 0), box.get("y", 0), box.get("size_x", 0), box.get("size_y", 0),
+             summary.get("change"), os.path.relpath(record, out), summary.get("variant"), summary.get("beta0", 0),
+             pct(summary.get("test_success_rate")), "swapped in" if summary.get("swapped") else "NOT swapped"), "",
+         "| wall s | sim s | what happened (the goal's feedback) |", "|---|---|---|"]
+    for e in r.get("timeline", []):
+        L.append("| %.2f | %.2f | %s |" % (e["wall_s"], e["sim_s"], e["event"].replace("|", "/")))
+    L += ["", "Result: **%s**, %s; %.3f m from D3, %d contacts; route %s." % (
+        r["outcome"], r["message"], r["final_distance_m"] or 0.0, r["contacts"], " ".join(r["node_path"])), "",
+          "![the blocked drive](floor_blocked.png)", "",
+          "Then `stack_client remove-obstacle %s` and `stack_client reopen X1 X4` (%s). Back Home: %s, route %s, "
+          "%.3f m from Home, %d contacts." % (
+              box.get("name", "?"), reopen["message"], back["result"]["outcome"], " ".join(back["route"]["node_path"]),
+              back["result"]["final_distance_m"] or 0.0, back["result"]["contacts"]), ""]
+    crossed = lambda p, a, b: any({p[i], p[i + 1]} == {a, b} for i in range(len(p) - 1))  # noqa: E731
+    ok = (r["success"] and back["result"]["success"] and not crossed(r["node_path"], "X1", "X4")
+          and crossed(back["route"]["node_path"], "X1", "X4"))
+    return L, fig, ok
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="demo_report")
     ap.add_argument("--demo-dir", required=True)
@@ -180,6 +222,7 @@ def main(argv=None):
     ap.add_argument("--seed", default="0")
     ap.add_argument("--record", required=True, help="the transfer manager's folder of the change")
     ap.add_argument("--elapsed", default=None, help="wall seconds of the demo so far")
+    ap.add_argument("--blocked-record", help="the history folder of the blocked-corridor change (section 7)")
     args = ap.parse_args(argv)
     out = args.demo_dir
     runs = os.path.join(out, "runs")
@@ -321,6 +364,12 @@ def main(argv=None):
     L.append("")
     L.append("![floor plan after](floor_after.png)")
     L.append("")
+    figures = [fig_before, fig_after, fig_train]
+    if args.blocked_record:
+        lines, fig_blocked, blocked_ok = blocked_section(args.maps, runs, out, args.blocked_record)
+        L.extend(lines)
+        figures.append(fig_blocked)
+        ok = ok and blocked_ok
     L.append("## Files")
     L.append("")
     L.append("- `house.model` — the house model; the transferred one is named in `%s/summary.json`"
@@ -335,7 +384,7 @@ def main(argv=None):
     with open(report + ".tmp", "w") as f:
         f.write("\n".join(L))
     os.replace(report + ".tmp", report)
-    print(json.dumps({"report": report, "figures": [fig_before, fig_after, fig_train], "success": ok}))
+    print(json.dumps({"report": report, "figures": figures, "success": ok}))
     return 0 if ok else 1
 
 

@@ -29,4 +29,7 @@ size_t firstInvalidUtf8(const std::string& text);
 
 /// Whether `text` holds a control character (bytes 0x00-0x1f or 0x7f; tab included).
 bool hasControlCharacter(const std::string& text);
+
+/// `value` with `digits` digits after the point ("10.00", "0.21"), for messages; "nan"/"inf" as printf writes them.
+std::string fixedDecimal(double value, int digits);
 }  // namespace lifelong_nav

@@ -14,6 +14,7 @@
 
 #include "lifelong_nav/evaluation.h"
 #include "lifelong_nav/exceptions.h"
+#include "lifelong_nav/map_edit.h"
 #include "lifelong_nav/mdp.h"
 #include "lifelong_nav/model_file.h"
 #include "lifelong_nav/package_paths.h"
@@ -362,6 +363,12 @@ void bindRoutes(py::module_& m)
       "state_names", [](const TopoMap& map, const std::vector<int>& path) { return texts(stateNames(map, path)); },
       py::arg("map"), py::arg("path"));
   m.def("path_to_home", &pathToHome, py::arg("map"), py::arg("state"));
+  m.def("edge_named", &edgeNamed, py::arg("map"), py::arg("a"), py::arg("b"),
+        "edge id of the edge between two named nodes (map_edit.h); ArgumentError when there is none");
+  m.def("cut_off_without", &cutOffWithout, py::arg("map"), py::arg("cut"),
+        "states left without a way to Home when the edges `cut` (ids) are taken out (map_edit.h)");
+  m.def("map_yaml_without", &mapYamlWithout, py::arg("map"), py::arg("cut"), py::arg("comment") = "",
+        "YAML text of the map without the edges `cut`, as a graph map with the nodes in the same order (map_edit.h)");
   m.def("resolve_map_argument", &resolveMapArgument, py::arg("argument"),
         "A map argument as the tools take it: a path, or a bare name of a map in the package's maps/.");
 }

@@ -1,5 +1,6 @@
 #include "lifelong_nav/text.h"
 
+#include <algorithm>
 #include <cstdio>
 
 namespace lifelong_nav
@@ -112,5 +113,12 @@ bool hasControlCharacter(const std::string& text)
     if (c < 0x20 || c == 0x7f)
       return true;
   return false;
+}
+
+std::string fixedDecimal(double value, int digits)
+{
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", std::max(0, std::min(digits, 17)), value);
+  return buf;
 }
 }  // namespace lifelong_nav

@@ -44,12 +44,6 @@ std::string namesOf(const TopoMap& map, const std::vector<int>& path)
   return s;
 }
 
-std::string metres(double v)
-{
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.2f", v);
-  return buf;
-}
 }  // namespace
 
 bool DqnPlannerRos::onBlocked(const FollowerStatus& msg, const std::string& prev, const std::string& next)
@@ -94,7 +88,7 @@ bool DqnPlannerRos::onBlocked(const FollowerStatus& msg, const std::string& prev
   }
   const std::string edge = listed->label();
   ROS_WARN("%s: blocked %s (obstacle %s m ahead, robot at %.2f, %.2f): %s", kNode, edge.c_str(),
-           metres(b.range).c_str(), b.x, b.y, listed->message.c_str());
+           fixedDecimal(b.range, 2).c_str(), b.x, b.y, listed->message.c_str());
   publishBlocked();
   publishMarkers();
   if (listed->state == Blockage::State::NoDetour || listed->state == Blockage::State::Failed)

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "lifelong_nav/exceptions.h"
+#include "lifelong_nav/text.h"
 
 namespace lifelong_nav
 {
@@ -312,8 +313,8 @@ BodyVelocity FollowerController::update(const Pose2D& robot, double now, MotionL
   }
   else if (now - last_progress_time_ > params_.blocked_timeout)
   {
-    return stopAndHold(FollowerState::Blocked, "blocked: no progress for " + std::to_string(params_.blocked_timeout) +
-                                                   " s, " + std::to_string(remaining_) + " m from the goal");
+    return stopAndHold(FollowerState::Blocked, "blocked: no progress for " + fixedDecimal(params_.blocked_timeout, 1) +
+                                                   " s, " + fixedDecimal(remaining_, 2) + " m from the goal");
   }
 
   const double error = wrapAngle(std::atan2(dy, dx) - robot.yaw);

@@ -123,3 +123,18 @@ def test_path_to_home_and_the_view_agree():
     m = view.core
     for n in view.nodes:
         assert _core.state_names(m, _core.path_to_home(m, n.index)) == view.path(n.name, "Home")
+
+
+def test_a_corridor_cut_out_by_the_core_loads_back_without_it():
+    loop = _core.TopoMap.load(os.path.join(MAPS, "house_loop.yaml"))
+    e = _core.edge_named(loop, "X4", "X1")
+    assert _core.cut_off_without(loop, [e]) == []
+    cut = topomap.from_yaml(_core.map_yaml_without(loop, [e], "without X1-X4"), "cut")
+    assert cut.num_edges == loop.edges.__len__() - 1 and cut.num_cycles == 0
+    assert ("X1", "X4") not in cut.edges() and ("X4", "X1") not in cut.edges()
+    bridge = _core.edge_named(loop, "V2", "D3")
+    assert [loop.state_name(s) for s in _core.cut_off_without(loop, [bridge])] == ["D3"]
+    with pytest.raises(ValueError, match="D3"):
+        _core.map_yaml_without(loop, [bridge])
+    with pytest.raises(ValueError, match="no edge X1-D8"):
+        _core.edge_named(loop, "X1", "D8")

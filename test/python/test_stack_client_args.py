@@ -30,3 +30,23 @@ def test_a_yaml_over_the_limit_or_not_utf8_is_refused_before_sending(tmp_path):
     bad.write_bytes(b"name: caf\xe9\n")
     with pytest.raises(sc.ClientError, match="UTF-8"):
         sc.update_map(sc.parse_args(["update-map", "--yaml", str(bad)]))
+
+
+def test_a_box_and_its_trigger_go_together_and_are_numbers():
+    box = ["--box", "hall_box", "5.55", "0", "0.4", "1.6"]
+    args = sc.parse_args(["navigate", "D3", "--box-when-next", "X1"] + box)
+    assert args.box == ["hall_box", "5.55", "0", "0.4", "1.6"] and args.box_when_next == "X1"
+    with pytest.raises(sc.ClientError, match="go together"):
+        sc.parse_args(["navigate", "D3"] + box)
+    with pytest.raises(sc.ClientError, match="go together"):
+        sc.parse_args(["navigate", "D3", "--box-when-next", "X1"])
+    for bad in (["b", "nan", "0", "1", "1"], ["b", "0", "0", "0", "1"], ["b", "x", "0", "1", "1"]):
+        with pytest.raises(sc.ClientError, match="finite numbers"):
+            sc.parse_args(["navigate", "D3", "--box-when-next", "X1", "--box"] + bad)
+
+
+def test_reopen_takes_both_nodes_or_none():
+    assert sc.parse_args(["reopen"]).from_node == ""
+    assert sc.parse_args(["reopen", "X1", "X4"]).to_node == "X4"
+    with pytest.raises(sc.ClientError, match="both nodes"):
+        sc.parse_args(["reopen", "X1"])
