@@ -13,4 +13,4 @@ options: [warm-start=1]          # further transfer/training options, "name=valu
 episodes: 0                      # 0: the profile's cap for the map (the fast profile stops at 100 % optimal)
 seed: 0
 max_yaml_bytes: 1048576          # bytes, largest yaml_text accepted
-train_timeout: 3600.0            # s (ROS time) to wait for the transfer before cancelling it
+train_timeout: 3600.0            # s (wall time) to wait for the transfer before cancelling it

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "lifelong_nav/map_edit.h"
 #include "lifelong_nav/profiles.h"
 #include "lifelong_nav/model_file.h"
 #include "lifelong_nav/transfer_trainer.h"
@@ -102,6 +103,31 @@ TEST(SourceGreedyPolicy, RefusesANetworkOfAnotherMap)
   const TopoMap obstacle = TopoMap::load(kMaps + "house_obstacle.yaml");
   EXPECT_THROW(greedyPolicy(house, randomNetwork(obstacle, 8, 1)), ModelError);
   EXPECT_NO_THROW(greedyPolicy(house, randomNetwork(house, 8, 1)));
+}
+
+TEST(WarmStart, CopiesAGraphMapsOutputLayerWhereTheSlotsMeanTheSameMoves)
+{
+  // house_loop without the hall X1-X4 (docs/lifelong.md): every slot leads where it did except at X1 and X4.
+  const TopoMap loop = TopoMap::load(kMaps + "house_loop.yaml");
+  const TopoMap cut = TopoMap::fromYaml(mapYamlWithout(loop, { edgeNamed(loop, "X1", "X4") }, ""), "cut");
+  const StateMatching m(loop, cut);
+  EXPECT_DOUBLE_EQ(sameSlotLayout(loop, cut, m), 16.0 / 18.0);
+  EXPECT_DOUBLE_EQ(sameSlotLayout(loop, loop, StateMatching(loop, loop)), 1.0);
+  const Mlp src = randomNetwork(loop, 6, 3);
+  Rng rng(9);
+  const Mlp t = warmStartNetwork(loop, src, cut, m, rng);
+  EXPECT_TRUE(std::equal(src.params().begin() + static_cast<long>(src.layout().b1), src.params().end(),
+                         t.params().begin() + static_cast<long>(t.layout().b1)))
+      << "the hidden and the output layers are the source's";
+  // A tree map's actions (left, right, forward, backward) are not a graph map's slots: no output layer from there.
+  const TopoMap house = TopoMap::load(kMaps + "house.yaml");
+  EXPECT_EQ(sameSlotLayout(house, loop, StateMatching(house, loop)), 0.0);
+  const Mlp tree_src = randomNetwork(house, 6, 3);
+  Rng rng2(9);
+  const Mlp t2 = warmStartNetwork(house, tree_src, loop, StateMatching(house, loop), rng2);
+  EXPECT_FALSE(std::equal(tree_src.params().begin() + static_cast<long>(tree_src.layout().w3),
+                          tree_src.params().begin() + static_cast<long>(tree_src.layout().w3) + 6,
+                          t2.params().begin() + static_cast<long>(t2.layout().w3)));
 }
 
 TEST(WarmStart, CopiesSharedColumnsAndDeeperLayers)

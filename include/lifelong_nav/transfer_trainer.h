@@ -88,8 +88,19 @@ struct TransferResult
   EvaluationResult final_evaluation;
 };
 
+/// The share of the matched nodes at which every action slot of `target_map` leads to the node of the same name as
+/// the source's slot of that index, between two graph maps (0 when either is a tree map or the numbers of actions
+/// differ). 1 between a map and the
+/// same map with a corridor cut out, except at the corridor's two ends (docs/lifelong.md).
+double sameSlotLayout(const TopoMap& source_map, const TopoMap& target_map, const StateMatching& matching);
+
+/// Warm start copies a graph map's output layer when sameSlotLayout() is at least this: the slots then mean the same
+/// moves at nearly every node, and only the nodes where they differ are relearned.
+constexpr double kWarmOutputLayerShare = 0.75;
+
 /// Warm start: a target network of `target_shape` (hidden must equal the source's) with the source's weights copied
-/// for matched states and goals and for every deeper layer; other first-layer columns from `rng` (Glorot).
+/// for matched states and goals and for the hidden layers; the output layer too between two tree maps, and between
+/// graph maps whose slots mean the same moves (kWarmOutputLayerShare); other weights from `rng` (Glorot).
 Mlp warmStartNetwork(const TopoMap& source_map, const Mlp& source_network, const TopoMap& target_map,
                      const StateMatching& matching, Rng& rng);
 

@@ -49,6 +49,33 @@ int timeToConverge(const std::vector<EvalRecord>& evals)
   return -1;
 }
 
+double sameSlotLayout(const TopoMap& source_map, const TopoMap& target_map, const StateMatching& matching)
+{
+  if (!source_map.isGraph() || !target_map.isGraph() || source_map.numActions() != target_map.numActions())
+    return 0.0;
+  int matched = 0, same = 0;
+  for (int t = 0; t < target_map.numNodes(); ++t)
+  {
+    const int s = matching.sourceState(t);
+    if (s < 0 || s >= source_map.numNodes())
+      continue;
+    ++matched;
+    const std::vector<int>& ts = target_map.slots(t);
+    const std::vector<int>& ss = source_map.slots(s);
+    bool equal = ts.size() == ss.size();
+    for (size_t k = 0; equal && k < ts.size(); ++k)
+    {
+      if ((ts[k] < 0) != (ss[k] < 0))
+        equal = false;
+      else if (ts[k] >= 0)
+        equal = target_map.stateName(target_map.edges()[static_cast<size_t>(ts[k])].other(t)) ==
+                source_map.stateName(source_map.edges()[static_cast<size_t>(ss[k])].other(s));
+    }
+    same += equal ? 1 : 0;
+  }
+  return matched > 0 ? static_cast<double>(same) / matched : 0.0;
+}
+
 Mlp warmStartNetwork(const TopoMap& source_map, const Mlp& source_network, const TopoMap& target_map,
                      const StateMatching& matching, Rng& rng)
 {
@@ -82,9 +109,11 @@ Mlp warmStartNetwork(const TopoMap& source_map, const Mlp& source_network, const
       copy_column(source_map.numStates() + source_map.goalIndex(sg), target_map.numStates() + gi);
   }
   // b1, W2 and b2 have the same shape in both networks. W3 and b3 too between two tree maps, whose actions share
-  // their names; a graph map's outputs are its edge slots (docs/mdp.md), which mean other moves at every node, so
-  // there the output layer starts from its own initialisation.
-  const bool same_actions = !source_map.isGraph() && !target_map.isGraph();
+  // their names. A graph map's outputs are its edge slots (docs/mdp.md): the output layer is copied only where the
+  // slots mean the same moves at most matched nodes (sameSlotLayout), as on a map with a corridor cut out
+  // (docs/lifelong.md); elsewhere it starts from its own initialisation.
+  const bool same_actions = (!source_map.isGraph() && !target_map.isGraph()) ||
+                            sameSlotLayout(source_map, target_map, matching) >= kWarmOutputLayerShare;
   std::copy(sp.begin() + static_cast<long>(sl.b1), same_actions ? sp.end() : sp.begin() + static_cast<long>(sl.w3),
             tp.begin() + static_cast<long>(tl.b1));
   return net;

@@ -19,6 +19,7 @@ import datetime
 import os
 import re
 import threading
+import time
 
 from lifelong_nav.map_update import (UpdateRefused, check_writable, clear_pending, map_for_request, recover_pending,
                                      write_pending, write_record)
@@ -149,10 +150,17 @@ class TransferManager(object):
             "variant": self.variant, "profile": self.profile, "options": self.options, "seed": self.seed,
             "time": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")})
         self.train.send_goal(goal, feedback_cb=feedback)
-        if not self.train.wait_for_result(self.rospy.Duration(self.train_timeout)):
-            self.train.cancel_goal()
-            raise UpdateRefused("the transfer onto %s did not end within %.0f s; cancelled, nothing swapped"
-                                % (name, self.train_timeout))
+        # Wall time: on a simulator in lockstep, ROS time runs many times faster than the training it waits for.
+        deadline = time.monotonic() + self.train_timeout
+        ended = None  # the terminal status can arrive before the result: up to 10 s more for it
+        while self.train.get_result() is None and (ended is None or time.monotonic() < ended + 10.0):
+            time.sleep(0.05)
+            if ended is None and self.train.get_state() not in (GoalStatus.PENDING, GoalStatus.ACTIVE):
+                ended = time.monotonic()
+            if time.monotonic() > deadline or self.rospy.is_shutdown():
+                self.train.cancel_goal()
+                raise UpdateRefused("the transfer onto %s did not end within %.0f s (wall); cancelled, nothing "
+                                    "swapped" % (name, self.train_timeout))
         result = self.train.get_result()
         state = self.train.get_state()
         if state != GoalStatus.SUCCEEDED or result is None or not result.success:

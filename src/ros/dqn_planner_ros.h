@@ -71,6 +71,7 @@ private:
     bool back = false;         ///< the robot is at `node` (the drive back has ended, or was not needed)
     std::string edge;          ///< the blocked edge's label, "V1-V2"
     ros::WallTime blocked_wall;  ///< when it was found (the detour's latency is logged from it)
+    uint32_t reported_episode = 0;  ///< the training episode its feedback last named
   };
 
   /// An update_map call of a relearn, made on its own thread (the transfer it starts runs on this node's train

@@ -354,7 +354,18 @@ void DqnPlannerRos::continueDetour()
   // Still learning (the feedback of the drive back says so). The goal goes on once the relearned model is served,
   // not only once its record is written; a failed relearn aborts it (finishRelearn).
   if (blockages_ && blockages_->wantsRelearn(planner->map().fingerprint()))
+  {
+    // While it waits at the node the follower says nothing: the feedback follows the training instead.
+    if (detour_.back && last_train_feedback_.episode != detour_.reported_episode)
+    {
+      detour_.reported_episode = last_train_feedback_.episode;
+      NavigateFeedback fb;
+      fb.current_node = fb.next_node = detour_.node;
+      fb.status = "blocked " + detour_.edge + "; waiting at " + detour_.node + "; " + relearnStatus();
+      nav_server_->publishFeedback(fb);
+    }
     return;
+  }
   const TopoMap& map = planner->map();
   RouteRequest req;
   req.goal = detour_.goal;
