@@ -54,4 +54,49 @@ open(sys.argv[2] + ".tmp", "w").write("\n".join(md) + "\n")
 os.replace(sys.argv[2] + ".tmp", sys.argv[2])
 PY
 echo "bench: wrote docs/bench_soak.md" >&2
+stop_groups
+
+# Part 2: blocked corridors (docs/lifelong.md). SOAK_BLOCKED_GOALS goals (default 200) on SOAK_BLOCKED_MAP (default
+# maps/house_loop.yaml; the stated target is on maps/willow.yaml, whose start-up training takes its own time), a box
+# across a random corridor on a loop every SOAK_BLOCK_EVERY goals (default 20), the one before removed and reopened.
+BMAP="${SOAK_BLOCKED_MAP:-$ROOT/maps/house_loop.yaml}"
+BGOALS="${SOAK_BLOCKED_GOALS:-200}"
+BEVERY="${SOAK_BLOCK_EVERY:-20}"
+STACK_PIDS=()
+stack_env "$BUILD_DIR" "$OUT/blocked"
+start_stack "$OUT/stack_blocked.log" map:="$BMAP" real_time_factor:=0 state_dir:="$OUT/blocked/state"
+wait_services 3000 /transfer_manager/update_map /dqn_planner/plan \
+  || { tail -n 20 "$OUT/stack_blocked.log" >&2; echo "bench: the stack did not come up" >&2; exit 1; }
+echo "bench: soak of blocked corridors, $BGOALS goals on $(basename "$BMAP"), a box every $BEVERY" >&2
+bstatus=0
+/usr/bin/python3 "$HERE/soak_blocked.py" "$BMAP" "$BGOALS" "$BEVERY" > "$OUT/soak_blocked.out" \
+  2> "$OUT/soak_blocked.log" || bstatus=$?
+tail -n 1 "$OUT/soak_blocked.out" > "$OUT/soak_blocked.json"
+/usr/bin/python3 - "$OUT/soak_blocked.json" "$ROOT/docs/bench_soak.md" <<'PY'
+import json, os, sys
+j = json.load(open(sys.argv[1]))
+c = j["counts"]
+ok = not j["failures"] and j["growth"] and all(g["growth"] <= 0.10 for g in j["growth"].values())
+md = ["", "## Blocked corridors", "",
+      "Written by `bench/run_soak.sh` (`bench/soak_blocked.py`, docs/lifelong.md): %d navigate goals on `%s` in "
+      "lockstep, in %.0f s of wall time; every %d goals a box across the middle of a random corridor on a loop, "
+      "the box before removed and every blocked corridor reopened." % (
+          j["goals"], os.path.basename(j["map"]), j["wall_s"], j["block_every"]), "",
+      "| goals | boxes | arrived (0.1 m, no contact) | of them by a detour | aborted naming a corridor that cuts the "
+      "goal off | failures |", "|---|---|---|---|---|---|",
+      "| %d | %d | %d | %d | %d | %d |" % (c["goals"], c["boxes"], c["arrived"], c["detours"], c["aborted_cut_off"],
+                                         len(j["failures"])), "",
+      "| node | resident memory after the second period | at the end | growth |", "|---|---|---|---|"]
+for n, g in sorted(j["growth"].items()):
+    md.append("| `%s` | %.1f MB | %.1f MB | %+.1f %% |" % (n, g["first_kb"] / 1024.0, g["last_kb"] / 1024.0,
+                                                       100.0 * g["growth"]))
+md += ["", "Targets (every goal arrives or aborts naming a corridor that cuts it off; no node grows by more than "
+       "10 %%): **%s**." % ("met" if ok else "NOT met"), ""]
+md += ["- goal %(goal)s: %(what)s — %(state)s: %(message)s" % f for f in j["failures"]]
+with open(sys.argv[2]) as f:
+    text = f.read()
+open(sys.argv[2] + ".tmp", "w").write(text.rstrip("\n") + "\n" + "\n".join(md) + "\n")
+os.replace(sys.argv[2] + ".tmp", sys.argv[2])
+PY
+[ "$bstatus" -eq 0 ] || status=$bstatus
 exit $status

@@ -66,8 +66,10 @@ bool DqnPlannerRos::onBlocked(const FollowerStatus& msg, const std::string& prev
   if (from.empty() || from == to || goal_name.empty())
     return false;
   const TopoMap& drive_map = drive_.planner->map();
+  // The first blockage's base is the map served now (the drive may have begun on a model swapped out since, such
+  // as the cut map before a reopen's relearn).
   if (!blockages_)
-    blockages_ = std::make_unique<Blockages>(drive_map);
+    blockages_ = std::make_unique<Blockages>(served()->map());
   Blockage b;
   b.from = from;
   b.to = to;
