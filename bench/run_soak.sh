@@ -86,10 +86,11 @@ md = ["", "## Blocked corridors", "",
       "goal off | failures |", "|---|---|---|---|---|---|",
       "| %d | %d | %d | %d | %d | %d |" % (c["goals"], c["boxes"], c["arrived"], c["detours"], c["aborted_cut_off"],
                                          len(j["failures"])), "",
-      "| node | resident memory after the second period | at the end | growth |", "|---|---|---|---|"]
+      "| node | resident memory at the start | half-way | at the end | growth over the second half |",
+      "|---|---|---|---|---|"]
 for n, g in sorted(j["growth"].items()):
-    md.append("| `%s` | %.1f MB | %.1f MB | %+.1f %% |" % (n, g["first_kb"] / 1024.0, g["last_kb"] / 1024.0,
-                                                       100.0 * g["growth"]))
+    md.append("| `%s` | %.1f MB | %.1f MB | %.1f MB | %+.1f %% |" % (
+        n, g["start_kb"] / 1024.0, g["half_kb"] / 1024.0, g["last_kb"] / 1024.0, 100.0 * g["growth"]))
 md += ["", "Targets (every goal arrives or aborts naming a corridor that cuts it off; no node grows by more than "
        "10 %%): **%s**." % ("met" if ok else "NOT met"), ""]
 md += ["- goal %(goal)s: %(what)s — %(state)s: %(message)s" % f for f in j["failures"]]

@@ -63,7 +63,8 @@ def main():
     box = None
     for k in range(goals_total):
         if k % every == 0:
-            memory.append({"goal": k, "wall_s": round(time.time() - t0, 1), "rss_kb": {n: rss_kb(n) for n in NODES}})
+            memory.append({"goal": k, "wall_s": round(time.time() - t0, 1), "detours": counts["detours"],
+                           "rss_kb": {n: rss_kb(n) for n in NODES}})
             if box:
                 remove(name="box")
                 r = reopen(from_node="", to_node="")
@@ -112,10 +113,12 @@ def main():
     growth = {}
     for n in NODES:
         series = [m["rss_kb"][n] for m in memory if m["rss_kb"][n]]
-        if len(series) >= 4:
-            # From the end of the second period to the end: by then a relearn has run (a second model loaded, the
-            # manager's first record plotted), so what grows after it is what a long run would keep growing.
-            growth[n] = {"first_kb": series[2], "last_kb": series[-1], "growth": series[-1] / series[2] - 1.0}
+        half = [m["rss_kb"][n] for m in memory if m["rss_kb"][n] and m["goal"] >= goals_total // 2]
+        if len(series) >= 3 and len(half) >= 2:
+            # Over the second half: by then relearns have run (a second model loaded, the manager's first record
+            # plotted), so what still grows is what a longer run would keep growing.
+            growth[n] = {"start_kb": series[0], "half_kb": half[0], "last_kb": half[-1],
+                         "growth": half[-1] / half[0] - 1.0}
     print(json.dumps({"map": map_path, "goals": goals_total, "block_every": every, "counts": counts,
                       "boxes": boxes, "failures": failures, "memory": memory, "growth": growth,
                       "wall_s": time.time() - t0}))
