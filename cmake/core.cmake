@@ -8,6 +8,7 @@ add_library(lifelong_nav_core
   src/core/mdp.cpp
   src/core/evaluation.cpp
   src/core/route.cpp
+  src/core/free_space.cpp
   src/core/package_paths.cpp
   src/core/respawn_backoff.cpp
   src/core/map_edit.cpp
@@ -26,6 +27,7 @@ ln_add_gtest(file_io_test SOURCES test/file_io_test.cpp LIBRARIES lifelong_nav_c
 ln_add_gtest(topo_map_test SOURCES test/topo_map_test.cpp LIBRARIES lifelong_nav_core)
 ln_add_gtest(mdp_test SOURCES test/mdp_test.cpp LIBRARIES lifelong_nav_core)
 ln_add_gtest(evaluation_test SOURCES test/evaluation_test.cpp LIBRARIES lifelong_nav_core)
+ln_add_gtest(free_space_test SOURCES test/free_space_test.cpp LIBRARIES lifelong_nav_core)
 ln_add_gtest(respawn_backoff_test SOURCES test/respawn_backoff_test.cpp LIBRARIES lifelong_nav_core)
 ln_add_gtest(map_edit_test SOURCES test/map_edit_test.cpp test/blockages_test.cpp LIBRARIES lifelong_nav_core)
 

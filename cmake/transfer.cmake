@@ -5,7 +5,8 @@ add_library(lifelong_nav_transfer
   src/core/beta_schedule.cpp
   src/core/transfer.cpp
   src/core/transfer_trainer.cpp
-  src/core/planner_service.cpp)
+  src/core/planner_service.cpp
+  src/core/goal_routes.cpp)
 target_link_libraries(lifelong_nav_transfer PUBLIC lifelong_nav_dqn)
 set_target_properties(lifelong_nav_transfer PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

@@ -4,12 +4,14 @@
 
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
 #include <memory>
 #include <string>
 
 #include "lifelong_nav/exceptions.h"
+#include "lifelong_nav/goal_routes.h"
 #include "lifelong_nav/planner_service.h"
 #include "lifelong_nav/profiles.h"
 #include "lifelong_nav/route.h"
@@ -90,7 +92,6 @@ TEST_F(PlannerServiceTest, BadRequestsNameTheCulprit)
   };
   const Case cases[] = {
     { request("Kitchen9", "", home), { "unknown goal", "Kitchen9" } },
-    { request("V1", "", home), { "V1", "waypoint" } },
     { request("U", "", home), { "'U'", "unknown state" } },
     { request("", "", home), { "empty goal" } },
     { request("D5", "Attic", home), { "unknown start", "Attic" } },
@@ -431,4 +432,132 @@ TEST(ServedRecord, RestoredOnlyForTheSameRunMapAndModel)
   EXPECT_FALSE(recordRestores(out, "", "/pkg/maps/house.yaml", ""));
   std::ofstream(path) << "run: run-1\nmap: /a.yaml\nmodel: /b.model\n";  // a record without its launch
   EXPECT_FALSE(readServedRecord(path, out));
+}
+
+// ---- goals beyond a destination (goal_routes.h) ----------------------------------------------------------------
+
+TEST_F(PlannerServiceTest, AWaypointGoalIsTheModelsRouteToADestinationCutThere)
+{
+  const TopoMap& map = house_->map();
+  // Home -> V3: the model's routes to D4 and D5 both pass V3; the part up to it is the tree path.
+  const PlannedRoute r = planRoute(*house_, request("V3", "", map.home()));
+  ASSERT_TRUE(r.success) << r.message;
+  EXPECT_EQ(r.node_path, house_->distances().path(map.home(), map.find("V3")));
+  EXPECT_NE(r.message.find("the model's route"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("cut at V3"), std::string::npos) << r.message;
+  EXPECT_EQ(r.poses.size(), r.pose_leg.size());
+  const WaypointRoute w = waypointRoute(*house_, map.find("D5"), map.find("V1"));
+  EXPECT_TRUE(w.by_model) << w.message;
+  EXPECT_EQ(w.node_path, house_->distances().path(map.find("D5"), map.find("V1")));
+  // An untrained model's routes loop: no route of it passes the waypoint, so the shortest route is driven.
+  DqnConfig c = resolveConfig("fast", map);
+  c.episodes = 1;
+  c.stop_when_optimal = false;
+  TrainedModel t = trainModel(map, c, 3);
+  const std::string path = dir_ + "/untrained_waypoint.model";
+  saveModel(path, t.model.info, t.model.network);
+  const auto bad = RoutePlanner::load(house_->mapPtr(), path);
+  const int v5 = map.find("V5");
+  const WaypointRoute fallback = waypointRoute(*bad, map.find("D1"), v5);
+  EXPECT_EQ(fallback.node_path.front(), map.find("D1"));
+  EXPECT_EQ(fallback.node_path.back(), v5);
+  for (int d : map.goals())
+  {
+    const Rollout ro = bad->route(map.find("D1"), d);
+    const bool passes = ro.success() && std::find(ro.path.begin(), ro.path.end(), v5) != ro.path.end();
+    if (passes)
+    {
+      EXPECT_TRUE(fallback.by_model);
+    }
+  }
+  if (!fallback.by_model)
+  {
+    EXPECT_EQ(fallback.node_path, bad->distances().path(map.find("D1"), v5));
+    EXPECT_NE(fallback.message.find("shortest route"), std::string::npos) << fallback.message;
+  }
+  // The waypoint the robot is at is "already at" it.
+  EXPECT_EQ(planRoute(*house_, request("V2", "V2")).node_path.size(), 1u);
+}
+
+TEST_F(PlannerServiceTest, ALeadInFromOffTheGraphIsDrivenFirst)
+{
+  const TopoMap& map = house_->map();
+  PlannedRoute r = planRoute(*house_, request("D5", "D1"));
+  ASSERT_TRUE(r.success) << r.message;
+  const size_t poses = r.poses.size();
+  const Point2 robot{ 0.0, 3.4 };
+  prependLeadIn(r, { robot, { map.node(map.find("D1")).x, map.node(map.find("D1")).y } });  // the node's pose dropped
+  ASSERT_EQ(r.poses.size(), poses + 1);
+  EXPECT_EQ(r.poses.front().x, robot.x);
+  EXPECT_EQ(r.pose_leg.front(), 0u);
+  EXPECT_EQ(r.node_path.front(), map.find("D1"));
+  ASSERT_EQ(r.pose_leg.size(), r.poses.size());
+  // Stopped on the lead-in, the way "back" ends at the off-graph start, not at a node: never usable.
+  const std::vector<Point2> back = retraceToLastNode(r, 1);
+  const TopoNode& d1 = map.node(map.find("D1"));
+  EXPECT_FALSE(retraceUsable(back, { d1.x, d1.y }, robot, robot, 0.3));
+  // A route of one node: the node twice, every pose on leg 1 (as the drive back to a node left mid-leg).
+  PlannedRoute one = planRoute(*house_, request("D1", "D1"));
+  ASSERT_EQ(one.node_path.size(), 1u);
+  prependLeadIn(one, { robot });
+  EXPECT_EQ(one.node_path, std::vector<int>({ map.find("D1"), map.find("D1") }));
+  ASSERT_EQ(one.poses.size(), 2u);
+  EXPECT_EQ(one.pose_leg, std::vector<size_t>({ 1u, 1u }));
+  EXPECT_EQ(one.poses.back().x, d1.x);
+}
+
+TEST_F(PlannerServiceTest, TheWayBackIsUsableOnlyWhereTheRobotStopped)
+{
+  const TopoMap& map = house_->map();
+  const PlannedRoute r = planRoute(*house_, request("D5", "Home"));
+  ASSERT_TRUE(r.success);
+  const std::vector<Point2> back = retraceToLastNode(r, 2);  // on the leg V1 -> V2
+  const TopoNode& v1 = map.node(map.find("V1"));
+  const Point2 stopped{ 5.0, 0.0 };
+  EXPECT_TRUE(retraceUsable(back, { v1.x, v1.y }, stopped, { 5.1, 0.05 }, 0.3));
+  EXPECT_FALSE(retraceUsable(back, { v1.x, v1.y }, stopped, { 5.0, 3.0 }, 0.3));  // teleported since
+  const TopoNode& home = map.node(map.home());
+  EXPECT_FALSE(retraceUsable(back, { home.x, home.y }, stopped, stopped, 0.3));  // not the way to that node
+  EXPECT_FALSE(retraceUsable({}, { v1.x, v1.y }, stopped, stopped, 0.3));
+}
+
+TEST_F(PlannerServiceTest, APoseGoalEndsAtThePoseAndAFinalTurnRepeatsTheLastPose)
+{
+  const TopoMap& map = house_->map();
+  PlannedRoute r = planRoute(*house_, request("D1", "Home"));
+  ASSERT_TRUE(r.success);
+  const size_t nodes = r.node_path.size(), poses = r.poses.size();
+  appendPose(r, { 2.0, 4.0 });
+  appendFinalTurn(r);
+  EXPECT_EQ(r.node_path.size(), nodes + 1);
+  EXPECT_EQ(r.node_path[nodes], map.find("D1"));  // D1 twice: the drive goes on from it to the pose
+  ASSERT_EQ(r.poses.size(), poses + 2);
+  EXPECT_EQ(r.poses[poses].x, 2.0);
+  EXPECT_EQ(r.poses.back().x, r.poses[poses].x);
+  EXPECT_EQ(r.poses.back().y, r.poses[poses].y);
+  ASSERT_EQ(r.pose_leg.size(), r.poses.size());
+  EXPECT_EQ(r.pose_leg.back(), nodes);
+  // At the node already: the node twice, its pose repeated.
+  PlannedRoute here = planRoute(*house_, request("D1", "D1"));
+  appendFinalTurn(here);
+  EXPECT_EQ(here.node_path.size(), 2u);
+  ASSERT_EQ(here.poses.size(), 2u);
+  EXPECT_EQ(here.pose_leg, std::vector<size_t>({ 1u, 1u }));
+
+  // The node a pose goal leaves the graph at: the nearest from which the pose is in a straight line.
+  const std::vector<Point2> none;
+  FreeSpaceView view;
+  view.scan_points = &none;
+  view.scan_origin = { 3.0, 3.4 };
+  view.scan_range = 3.5;
+  const PoseGoalNode p = poseGoalNode(map, { 2.0, 4.0 }, view);
+  EXPECT_EQ(p.node, map.find("D1")) << p.message;
+  EXPECT_TRUE(p.to_pose) << p.message;
+  // A lidar point on the way: not on to the pose; the nearest node all the same (a wall between the others).
+  const std::vector<Point2> box = { { 2.5, 3.7 } };
+  view.scan_points = &box;
+  const PoseGoalNode q = poseGoalNode(map, { 2.0, 4.0 }, view, 1);
+  EXPECT_EQ(q.node, map.find("D1"));
+  EXPECT_FALSE(q.to_pose);
+  EXPECT_NE(q.message.find("not on to the pose"), std::string::npos) << q.message;
 }

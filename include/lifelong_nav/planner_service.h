@@ -20,7 +20,7 @@ namespace lifelong_nav
 /// A navigate or plan request.
 struct RouteRequest
 {
-  std::string goal;      ///< a destination, or Home
+  std::string goal;      ///< any node: a destination, Home or a waypoint (waypointRoute, goal_routes.h)
   std::string start;     ///< a node name; empty: `robot_state`
   int robot_state = -1;  ///< the robot's node (nearest within tolerance, else the last one reached); -1: unknown
   /// A route to drive (navigate): when a named start is not the robot's node, the robot first goes there along the
@@ -41,7 +41,8 @@ struct PlannedRoute
 
 /// The model's greedy route (RoutePlanner::route) between the named nodes, or the parent chain when the goal is Home
 /// (preceded, for `from_robot`, by the tree path from the robot's node to a named start that differs from it).
-/// Refused with a message naming the culprit: an unknown goal or start, a waypoint or U as the goal, an unknown robot
+/// A waypoint goal is routed by waypointRoute (goal_routes.h).
+/// Refused with a message naming the culprit: an unknown goal or start, U as the goal, an unknown robot
 /// node, a route that loops, reaches U or runs past |S| steps (never driven). Never throws for a bad request.
 PlannedRoute planRoute(const RoutePlanner& planner, const RouteRequest& request);
 

@@ -14,6 +14,7 @@
 
 #include "lifelong_nav/exceptions.h"
 #include "lifelong_nav/file_io.h"
+#include "lifelong_nav/goal_routes.h"
 #include "lifelong_nav/route.h"
 #include "lifelong_nav/training.h"
 #include "lifelong_nav/training_log.h"
@@ -58,11 +59,9 @@ PlannedRoute planRoute(const RoutePlanner& planner, const RouteRequest& request)
   std::string error;
   const int goal = namedNode(map, request.goal, "goal", error);
   if (goal < 0)
-    return refused(request.goal.empty() ? "empty goal: name a destination of map " + map.name() + " or Home" : error);
+    return refused(request.goal.empty() ? "empty goal: name a node of map " + map.name() + " (a destination, Home or a waypoint)" : error);
   const bool home = goal == map.home();
-  if (!home && map.goalIndex(goal) < 0)
-    return refused("goal '" + request.goal + "' is a waypoint of map " + map.name() +
-                   "; a goal is a destination or Home");
+  const bool waypoint = !home && map.goalIndex(goal) < 0;  // routed by waypointRoute (goal_routes.h)
   int start = request.robot_state;
   if (!request.start.empty())
     start = namedNode(map, request.start, "start", error);
@@ -83,6 +82,12 @@ PlannedRoute planRoute(const RoutePlanner& planner, const RouteRequest& request)
     r.by_parent_chain = true;
     r.message = std::string(map.isGraph() ? "Home by the shortest route" : "Home by the parent chain") +
                 " (the one route that needs no learning): " + joined(map, r.node_path);
+  }
+  else if (waypoint)
+  {
+    WaypointRoute w = waypointRoute(planner, start, goal);
+    r.node_path = std::move(w.node_path);
+    r.message = w.message;
   }
   else
   {

@@ -1,0 +1,155 @@
+#include "lifelong_nav/goal_routes.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "lifelong_nav/evaluation.h"
+#include "lifelong_nav/route.h"
+#include "lifelong_nav/text.h"
+
+namespace lifelong_nav
+{
+namespace
+{
+std::string metres(double v)
+{
+  char buf[40];
+  std::snprintf(buf, sizeof(buf), "%.2f", v);
+  return buf;
+}
+
+std::string joined(const TopoMap& map, const std::vector<int>& path)
+{
+  std::string s;
+  for (const std::string& n : stateNames(map, path))
+    s += (s.empty() ? "" : " ") + n;
+  return s;
+}
+
+bool samePoint(const Point2& a, const Point2& b)
+{
+  return std::fabs(a.x - b.x) < 1e-9 && std::fabs(a.y - b.y) < 1e-9;
+}
+}  // namespace
+
+WaypointRoute waypointRoute(const RoutePlanner& planner, int start, int waypoint)
+{
+  const TopoMap& map = planner.map();
+  WaypointRoute best;
+  double best_length = 0.0;
+  int best_goal = -1;
+  for (int d : map.goals())
+  {
+    const Rollout ro = planner.route(start, d);
+    if (!ro.success())
+      continue;
+    const auto at = std::find(ro.path.begin(), ro.path.end(), waypoint);
+    if (at == ro.path.end())
+      continue;
+    std::vector<int> prefix(ro.path.begin(), at + 1);
+    const double length = routeLength(map, prefix);
+    if (best_goal < 0 || length < best_length - kOptimalToleranceM)
+    {
+      best.node_path = std::move(prefix);
+      best_length = length;
+      best_goal = d;
+    }
+  }
+  const std::string to = " from " + map.stateName(start) + " to the waypoint " + map.stateName(waypoint);
+  if (best_goal >= 0)
+  {
+    best.by_model = true;
+    best.message = "the model's route" + to + " (its route towards " + map.stateName(best_goal) + ", cut at " +
+                   map.stateName(waypoint) + "): " + joined(map, best.node_path);
+    return best;
+  }
+  best.node_path = planner.distances().path(start, waypoint);
+  best.message = "the shortest route" + to + " (no route of the model to a destination passes it; the shortest needs "
+                 "no learning): " + joined(map, best.node_path);
+  return best;
+}
+
+bool retraceUsable(const std::vector<Point2>& retrace, const Point2& node_pose, const Point2& stopped_at,
+                   const Point2& robot, double tolerance)
+{
+  return !retrace.empty() && samePoint(retrace.back(), node_pose) &&
+         std::hypot(robot.x - stopped_at.x, robot.y - stopped_at.y) <= tolerance;
+}
+
+void prependLeadIn(PlannedRoute& route, const std::vector<Point2>& lead_in)
+{
+  if (route.poses.empty() || route.node_path.empty())
+    return;
+  std::vector<Point2> in = lead_in;
+  while (!in.empty() && samePoint(in.back(), route.poses.front()))
+    in.pop_back();
+  if (route.node_path.size() == 1)
+  {
+    route.node_path.push_back(route.node_path.front());
+    in.push_back(route.poses.front());
+    route.poses = std::move(in);
+    route.pose_leg.assign(route.poses.size(), 1);
+    return;
+  }
+  route.poses.insert(route.poses.begin(), in.begin(), in.end());
+  route.pose_leg.insert(route.pose_leg.begin(), in.size(), 0);
+}
+
+void appendPose(PlannedRoute& route, const Point2& pose)
+{
+  if (route.node_path.empty() || route.poses.empty())
+    return;
+  route.node_path.push_back(route.node_path.back());
+  route.poses.push_back(pose);
+  route.pose_leg.push_back(route.node_path.size() - 1);
+}
+
+void appendFinalTurn(PlannedRoute& route)
+{
+  if (route.node_path.empty() || route.poses.empty())
+    return;
+  if (route.node_path.size() == 1)
+  {
+    route.node_path.push_back(route.node_path.front());
+    route.pose_leg.assign(route.poses.size(), 1);
+  }
+  route.poses.push_back(route.poses.back());
+  route.pose_leg.push_back(route.pose_leg.back());
+}
+
+PoseGoalNode poseGoalNode(const TopoMap& map, const Point2& pose, const FreeSpaceView& view, size_t max_tries)
+{
+  PoseGoalNode out;
+  std::vector<std::pair<double, int>> by_distance;
+  for (int s = 0; s < map.numNodes(); ++s)
+    by_distance.emplace_back(std::hypot(map.node(s).x - pose.x, map.node(s).y - pose.y), s);
+  std::sort(by_distance.begin(), by_distance.end());
+  if (by_distance.empty())
+    return out;
+  std::string first_block;
+  for (size_t k = 0; k < std::min(max_tries, by_distance.size()); ++k)
+  {
+    const auto [d, s] = by_distance[k];
+    const SegmentCheck c = checkSegment({ map.node(s).x, map.node(s).y }, pose, view);
+    if (c.clear)
+    {
+      out.node = s;
+      out.to_pose = true;
+      out.distance = d;
+      out.message = "to " + printable(map.node(s).name) + ", the nearest node from which the pose (" + metres(pose.x) +
+                    ", " + metres(pose.y) + ") is reached in a straight line, then " + metres(d) + " m to it";
+      return out;
+    }
+    if (k == 0)
+      first_block = c.describe();
+  }
+  out.node = by_distance.front().second;
+  out.distance = by_distance.front().first;
+  out.message = "to " + printable(map.node(out.node).name) + ", the nearest node to the pose (" + metres(pose.x) +
+                ", " + metres(pose.y) + "), " + metres(out.distance) +
+                " m from it; not on to the pose: no straight drive to it is known to be clear (from " +
+                printable(map.node(out.node).name) + ": " + first_block + ")";
+  return out;
+}
+}  // namespace lifelong_nav
