@@ -11,6 +11,10 @@ served_record: ""                # what is served, for a restart of the same lau
 global_frame: map                # frame of the robot pose looked up in tf2
 base_frame: base_footprint       # robot frame
 node_tolerance: 0.3              # m, the robot is at a node within this distance of its pose
+footprint_radius: 0.105          # m, the base's circumscribed radius (TurtleBot3 Burger; Waffle 0.26, docs/real_robot.md)
+clearance_margin: 0.05           # m, added to footprint_radius: a straight drive onto the graph (or to a pose goal) keeps this far from what the lidar and `map` show
+scan_max_age: 1.0                # s, an older scan is not used to check a straight drive (the robot off the graph is then refused)
+tf_max_age: 1.0                  # s, the robot's transform older than this is a WARN on /diagnostics
 follower_status_topic: path_follower/status   # the path follower's ~status (lifelong_nav/FollowerStatus)
 follower_timeout: 5.0            # s (of both sim and wall time), no follower status for a new path within this -> goal aborted
 train_feedback_every: 50         # episodes between train feedback messages

@@ -13,6 +13,8 @@ max_linear_acceleration: 1.0     # m/s^2
 max_angular_acceleration: 3.0    # rad/s^2
 waypoint_tolerance: 0.10         # m, an intermediate pose counts as passed within this
 goal_tolerance: 0.05             # m, the last pose counts as reached within this
+yaw_tolerance: 0.1               # rad, a path whose last two poses share a position ends turned to the last one's
+                                 # orientation within this (the planner's final yaw, docs/ros_api.md)
 heading_gain: 2.5                # 1/s, w = gain * heading error
 linear_gain: 1.0                 # 1/s, v <= gain * distance when slowing for a corner or the goal
 rotate_in_place_angle: 0.6       # rad, turn on the spot when the heading error is larger

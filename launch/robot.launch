@@ -28,6 +28,8 @@
     <arg name="model" value="$(arg model)"/>
     <arg name="train_dir" value="$(arg state_dir)"/>
     <arg name="extra_map_dirs" value="[$(arg state_dir)/maps]"/>
+    <arg name="scan_topic" value="$(arg scan_topic)"/>
+    <arg name="footprint_radius" value="$(eval 0.105 if arg('tb3_model') == 'burger' else 0.26)"/>
   </include>
   <node pkg="lifelong_nav" type="transfer_manager" name="transfer_manager" output="screen" respawn="true">
     <rosparam command="load" file="$(find lifelong_nav)/config/transfer_manager.yaml"/>

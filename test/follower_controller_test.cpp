@@ -62,6 +62,28 @@ TEST(FollowerController, ReachesTheEndOfAStraightPath)
   EXPECT_LT(world.time(), 2.0 / 0.22 + 3.0);  // close to full speed most of the way
 }
 
+TEST(FollowerController, AFinalHeadingIsTurnedToOnTheSpotAtTheEnd)
+{
+  // Along +x to (2, 0), then a turn to face -y (yaw -pi/2): a repeated last pose with its yaw.
+  World world(loadWorldFile(fixture("open_field.yaml")));
+  FollowerController follower;
+  ASSERT_TRUE(follower.setPath({{0, 0, 0}, {2.0, 0, 0}, {2.0, 0, -M_PI / 2}}, world.time(), true));
+  EXPECT_EQ(drive(world, follower, 30.0), FollowerState::Arrived);
+  const Pose2D end = world.robot().pose;
+  EXPECT_LT(distanceTo(world, {2.0, 0, 0}), follower.params().goal_tolerance + 0.01);  // turned on the spot
+  EXPECT_LE(std::fabs(wrapAngle(end.yaw + M_PI / 2)), follower.params().yaw_tolerance + 0.02) << end.yaw;
+  EXPECT_NE(follower.message().find("heading"), std::string::npos) << follower.message();
+  // Without final_heading the same path ends facing the way it came.
+  World plain(loadWorldFile(fixture("open_field.yaml")));
+  FollowerController no_turn;
+  ASSERT_TRUE(no_turn.setPath({{0, 0, 0}, {2.0, 0, 0}, {2.0, 0, -M_PI / 2}}, plain.time()));
+  EXPECT_EQ(drive(plain, no_turn, 30.0), FollowerState::Arrived);
+  EXPECT_LT(std::fabs(wrapAngle(plain.robot().pose.yaw)), 0.3);
+  // A non-finite final heading is refused.
+  FollowerController bad;
+  EXPECT_FALSE(bad.setPath({{0, 0, 0}, {1.0, 0, NAN}}, 0.0, true));
+}
+
 TEST(FollowerController, TurnsCornersInsideACorridor)
 {
   // An L-shaped corridor 0.6 m wide: the follower must turn without touching its walls.

@@ -1,6 +1,7 @@
 #!/usr/bin/python3
 """rostest of the planner stack on the house (test/planner_navigate.test): Home->D5 and Home->D4 arrive within
-0.1 m with zero contacts; unknown goals, waypoint goals and unknown starts are refused naming the culprit; a cancel
+0.1 m with zero contacts; unknown goals and unknown starts are refused naming the culprit (a waypoint is a goal:
+test/planner_off_graph.test); a cancel
 mid-route stops the robot within 1 s of sim time; the plan service agrees with plan_route on every pair."""
 import json
 import math
@@ -58,7 +59,6 @@ class PlannerNavigate(unittest.TestCase):
 
     def test_2_bad_goals_name_the_culprit(self):
         for goal, start, words in (("Garage7", "", ["unknown goal", "Garage7"]),
-                                   ("V2", "", ["V2", "waypoint"]),
                                    ("D5", "Cellar", ["unknown start", "Cellar"]),
                                    ("U", "", ["'U'"])):
             state, result, _ = self.stack.navigate(goal, start)
@@ -122,7 +122,7 @@ class PlannerNavigate(unittest.TestCase):
         self.assertEqual(pairs, 64)  # (1 + 8 destinations) x 8 goals, minus start == goal
 
 
-    def test_5_a_pose_clicked_in_rviz_goes_to_the_nearest_destination(self):
+    def test_5_a_pose_clicked_in_rviz_goes_to_its_nearest_node_then_to_the_pose(self):
         from geometry_msgs.msg import PoseStamped
         pub = rospy.Publisher("/move_base_simple/goal", PoseStamped, queue_size=1, latch=True)
         wait_until(lambda: pub.get_num_connections() > 0, 30, "dqn_planner to subscribe to move_base_simple/goal")
@@ -131,15 +131,16 @@ class PlannerNavigate(unittest.TestCase):
         click.header.frame_id = "map"
         click.pose.position.x = self.nodes["D5"]["x"] + 0.4  # near D5, not on it
         click.pose.position.y = self.nodes["D5"]["y"] - 0.3
-        click.pose.orientation.w = 1.0
+        click.pose.orientation.w = 1.0  # facing +x
         pub.publish(click)
-        # current_node turns D5 within the node tolerance (0.3 m), before the robot has stopped at D5.
+        # current_node turns D5 within the node tolerance (0.3 m) on the way: the route ends at D5, the nearest node.
         wait_until(lambda: self.stack.current_node == "D5", what="the robot at D5")
 
-        def at_d5():
-            x, y = self.stack.position()
-            return math.hypot(x - self.nodes["D5"]["x"], y - self.nodes["D5"]["y"]) < ARRIVAL_TOLERANCE
-        wait_until(at_d5, 30, "the robot within %.2f m of D5" % ARRIVAL_TOLERANCE)
+        def at_the_pose():
+            e = self.stack.odom_log[-1]
+            return e[3] < 1e-3 and math.hypot(e[1] - click.pose.position.x, e[2] - click.pose.position.y) < \
+                ARRIVAL_TOLERANCE and abs(math.remainder(e[4], 2 * math.pi)) < 0.15
+        wait_until(at_the_pose, 60, "the robot at rest within %.2f m of the clicked pose, facing +x" % ARRIVAL_TOLERANCE)
         self.assertEqual(self.stack.collisions, contacts)
 
     def test_6_a_goal_of_the_node_just_left_drives_back_to_it(self):

@@ -489,9 +489,14 @@ TEST_F(PlannerServiceTest, ALeadInFromOffTheGraphIsDrivenFirst)
   prependLeadIn(r, { robot, { map.node(map.find("D1")).x, map.node(map.find("D1")).y } });  // the node's pose dropped
   ASSERT_EQ(r.poses.size(), poses + 1);
   EXPECT_EQ(r.poses.front().x, robot.x);
-  EXPECT_EQ(r.pose_leg.front(), 0u);
-  EXPECT_EQ(r.node_path.front(), map.find("D1"));
+  // The lead-in is a leg of its own, D1 to D1: no edge of the map is taken for it.
+  ASSERT_GE(r.node_path.size(), 3u);
+  EXPECT_EQ(r.node_path[0], map.find("D1"));
+  EXPECT_EQ(r.node_path[1], map.find("D1"));
   ASSERT_EQ(r.pose_leg.size(), r.poses.size());
+  EXPECT_EQ(r.pose_leg[0], 1u);
+  EXPECT_EQ(r.pose_leg[1], 1u);  // D1's pose
+  EXPECT_EQ(r.pose_leg.back(), r.node_path.size() - 1);
   // Stopped on the lead-in, the way "back" ends at the off-graph start, not at a node: never usable.
   const std::vector<Point2> back = retraceToLastNode(r, 1);
   const TopoNode& d1 = map.node(map.find("D1"));

@@ -31,9 +31,9 @@ bool retraceUsable(const std::vector<Point2>& retrace, const Point2& node_pose, 
                    const Point2& robot, double tolerance);
 
 /// `route` driven from off its first node: the `lead_in` poses (from the robot's pose to, but not including, the
-/// first node's pose; one equal to it at the end is dropped) are driven first. A route of one node (the robot goes
-/// to the node only) becomes that node twice, every pose on leg 1, as the drive back to a node left mid-leg is;
-/// otherwise the lead-in poses are on leg 0.
+/// first node's pose; one equal to it at the end is dropped) are driven first, as a leg of their own: node_path starts
+/// with the first node twice, the lead-in and that node's pose are on leg 1 and every later leg is one more (a route
+/// of one node becomes that node twice, every pose on leg 1, as the drive back to a node left mid-leg is).
 void prependLeadIn(PlannedRoute& route, const std::vector<Point2>& lead_in);
 
 /// `route` driven on past its last node to `pose` (a pose goal): node_path ends with that node twice, the pose is

@@ -65,6 +65,8 @@ std::string SegmentCheck::describe() const
 {
   if (clear)
     return "clear";
+  if (what == "no usable scan")
+    return "not checked: no usable scan";
   return "blocked " + metres(along) + " m along it by " + what + " at (" + metres(at.x) + ", " + metres(at.y) + ")";
 }
 

@@ -84,16 +84,13 @@ void prependLeadIn(PlannedRoute& route, const std::vector<Point2>& lead_in)
   std::vector<Point2> in = lead_in;
   while (!in.empty() && samePoint(in.back(), route.poses.front()))
     in.pop_back();
-  if (route.node_path.size() == 1)
-  {
-    route.node_path.push_back(route.node_path.front());
-    in.push_back(route.poses.front());
-    route.poses = std::move(in);
-    route.pose_leg.assign(route.poses.size(), 1);
-    return;
-  }
+  // The first node twice: the lead-in is a leg of its own (leg 1, from off the graph to that node), so that no edge
+  // of the map is taken for the way the robot drives onto it.
+  route.node_path.insert(route.node_path.begin(), route.node_path.front());
+  for (size_t& leg : route.pose_leg)
+    ++leg;
   route.poses.insert(route.poses.begin(), in.begin(), in.end());
-  route.pose_leg.insert(route.pose_leg.begin(), in.size(), 0);
+  route.pose_leg.insert(route.pose_leg.begin(), in.size(), 1);
 }
 
 void appendPose(PlannedRoute& route, const Point2& pose)

@@ -95,7 +95,9 @@ DqnPlannerRos::~DqnPlannerRos()
 
 bool DqnPlannerRos::init()
 {
-  if (!readParameters() || !loadOrTrain())
+  goals_ = std::make_unique<PlannerGoals>(nh_, pnh_, tf_buffer_, kNode);
+  if (!readParameters() || !goals_->init(global_frame_, base_frame_) ||
+      !readNumber(pnh_, "tf_max_age", tf_max_age_, kNode, 0.0, false, 3600.0) || !loadOrTrain())
     return false;
   advertise();
   return true;
@@ -267,6 +269,7 @@ void DqnPlannerRos::advertise()
   train_server_->registerPreemptCallback([this] { onTrainPreempt(); });
   train_server_->start();
   self_client_ = std::make_unique<actionlib::SimpleActionClient<NavigateAction>>(pnh_, "navigate", false);
+  diagnostics_ = std::make_unique<PlannerDiagnostics>(nh_, pnh_, [this] { return health(); }, tf_max_age_);
   timer_ = nh_.createWallTimer(ros::WallDuration(1.0 / timer_rate_), [this](const ros::WallTimerEvent&) { onTimer(); });
   publishMarkers();
   publishServed();
@@ -304,22 +307,6 @@ bool DqnPlannerRos::robotPose(double& x, double& y, double* yaw)
   {
     return false;
   }
-}
-
-int DqnPlannerRos::robotNode(const TopoMap& map)
-{
-  double x, y;
-  if (robotPose(x, y))
-  {
-    const int s = nearestNode(map, x, y, node_tolerance_);
-    if (s >= 0)
-    {
-      last_node_ = map.stateName(s);
-      return s;
-    }
-  }
-  const int s = map.find(last_node_);
-  return s >= 0 && s < map.numNodes() ? s : -1;
 }
 
 nav_msgs::Path DqnPlannerRos::toPath(const TopoMap& map, const PlannedRoute& route, const ros::Time& stamp) const
@@ -379,36 +366,21 @@ void DqnPlannerRos::onNavigateGoal()
   detour_ = Detour();
   const NavigateGoalConstPtr goal = nav_server_->acceptNewGoal();
   const auto planner = served();
-  RouteRequest req;
-  req.goal = goal->goal;
-  req.start = goal->start;
-  req.robot_state = robotNode(planner->map());
-  req.from_robot = true;
-  PlannedRoute route = planRoute(*planner, req);
-  bool retracing = false;
-  if (route.success && route.node_path.size() == 1 && !retrace_.empty() &&
-      planner->map().stateName(route.node_path[0]) == last_node_)
-  {
-    // The robot's node is the goal only because it was the last one passed: off it, drive back the way it came.
-    double x, y;
-    const int at = robotPose(x, y) ? nearestNode(planner->map(), x, y, node_tolerance_) : route.node_path[0];
-    if (at != route.node_path[0])
-    {
-      route.node_path.push_back(route.node_path[0]);
-      route.poses = retrace_;
-      route.pose_leg.assign(retrace_.size(), 1);
-      route.message = "back to " + last_node_ + ", which the robot had left, the way it came";
-      retracing = true;
-    }
-  }
+  if (was_driving)
+    goals_->noteDriveEnded(false, "preempted by a new goal");  // where the robot left the old route
+  // The robot's node, the way back to the node it left, or the nearest node it can reach (planner_goals.h).
+  PlannerGoals::GoalPlan plan = goals_->plan(*goal, *planner, last_node_, retrace_, node_tolerance_);
+  PlannedRoute& route = plan.route;
+  const bool retracing = plan.retracing;
   NavigateResult result;
   result.message = route.message;
   if (!route.success)
   {
     if (was_driving)
       stopRobot();  // the goal it replaced is over; this one is never driven
-    ROS_WARN("%s: navigate to '%s' refused: %s", kNode, printable(goal->goal).c_str(),
+    ROS_WARN("%s: navigate to '%s' refused: %s", kNode, goal->use_pose ? "a pose" : printable(goal->goal).c_str(),
              printable(route.message, 2000).c_str());
+    goals_->noteRefused(route.message);
     nav_server_->setAborted(result, route.message);
     publishMarkers();
     return;
@@ -430,10 +402,13 @@ void DqnPlannerRos::onNavigateGoal()
   drive_.route = route;
   drive_.planner = planner;
   drive_.path = toPath(planner->map(), route, stamp);
+  if (plan.final_yaw)
+    PlannerGoals::setFinalYaw(drive_.path, plan.yaw);
   drive_.sent = ros::Time::now();
   drive_.sent_wall = ros::WallTime::now();
   publishPath(drive_.path);
-  ROS_INFO("%s: navigate to %s: %s", kNode, printable(goal->goal).c_str(), printable(route.message, 2000).c_str());
+  ROS_INFO("%s: navigate to %s: %s", kNode, goal->use_pose ? "a pose" : printable(goal->goal).c_str(),
+           printable(route.message, 2000).c_str());
   NavigateFeedback fb;
   fb.current_node = result.node_path.front();
   fb.next_node = result.node_path[1];
@@ -452,10 +427,11 @@ void DqnPlannerRos::onNavigatePreempt()
     ROS_INFO("%s: navigate goal cancelled: sent the follower an empty path", kNode);
   }
   NavigateResult result;
-  result.message = "cancelled: the robot was stopped";
+  result.message = goals_->withHoldReason("cancelled: the robot was stopped");
   if (detour_.active)
     result.message += " (it was waiting for the relearn without blocked " + detour_.edge + ")";
   detour_ = Detour();
+  goals_->noteDriveEnded(true, result.message);
   if (drive_.active)
   {
     result.node_path = stateNames(drive_.planner->map(), drive_.route.node_path);
@@ -470,7 +446,8 @@ void DqnPlannerRos::endDrive(bool success, const std::string& message)
 {
   NavigateResult result;
   result.success = success;
-  result.message = message;
+  result.message = success ? message : goals_->withHoldReason(message);
+  goals_->noteDriveEnded(success, result.message);
   result.node_path = stateNames(drive_.planner->map(), drive_.route.node_path);
   result.path = drive_.path;
   drive_ = Drive();
@@ -478,8 +455,8 @@ void DqnPlannerRos::endDrive(bool success, const std::string& message)
     nav_server_->setSucceeded(result, message);
   else
   {
-    ROS_WARN("%s: navigate aborted: %s", kNode, message.c_str());
-    nav_server_->setAborted(result, message);
+    ROS_WARN("%s: navigate aborted: %s", kNode, result.message.c_str());
+    nav_server_->setAborted(result, result.message);
   }
   publishMarkers();
 }
@@ -490,6 +467,7 @@ void DqnPlannerRos::onFollowerStatus(const FollowerStatus::ConstPtr& msg)
     return;
   drive_.status_seen = true;
   drive_.target = msg->target_index;
+  goals_->noteFollowerStatus(*msg);
   const TopoMap& map = drive_.planner->map();
   const PlannedRoute& route = drive_.route;
   const size_t target = std::min<size_t>(msg->target_index, route.pose_leg.size() - 1);
@@ -548,29 +526,24 @@ void DqnPlannerRos::onFollowerStatus(const FollowerStatus::ConstPtr& msg)
 
 void DqnPlannerRos::onClickedGoal(const geometry_msgs::PoseStamped::ConstPtr& msg)
 {
-  const auto planner = served();
-  const int d = nearestDestination(planner->map(), msg->pose.position.x, msg->pose.position.y);
-  if (d < 0 || !std::isfinite(msg->pose.position.x) || !std::isfinite(msg->pose.position.y))
-    return;
-  if (!msg->header.frame_id.empty() && msg->header.frame_id != planner->map().frameId())
-    ROS_WARN("%s: clicked goal in frame %s, taken as %s", kNode, msg->header.frame_id.c_str(),
-             planner->map().frameId().c_str());
+  // A pose goal (planner_goals.h): transformed into the map frame by tf2 when the goal is planned, then its nearest
+  // node, the pose itself where a straight drive to it is clear, and its yaw.
   NavigateGoal goal;
-  goal.goal = planner->map().stateName(d);
-  ROS_INFO("%s: clicked (%.2f, %.2f): navigate to the nearest destination, %s", kNode, msg->pose.position.x,
-           msg->pose.position.y, goal.goal.c_str());
+  goal.use_pose = true;
+  goal.pose = *msg;
+  ROS_INFO("%s: clicked (%.2f, %.2f) in %s: a pose goal", kNode, msg->pose.position.x, msg->pose.position.y,
+           msg->header.frame_id.empty() ? "the map frame" : printable(msg->header.frame_id).c_str());
   self_client_->sendGoal(goal);
 }
 
 bool DqnPlannerRos::onPlan(Plan::Request& req, Plan::Response& res)
 {
   const auto planner = served();
-  RouteRequest r;
-  r.goal = req.goal;
-  r.start = req.start;
-  if (r.start.empty())
-    r.robot_state = robotNode(planner->map());
-  const PlannedRoute route = planRoute(*planner, r);
+  NavigateGoal goal;
+  goal.goal = req.goal;
+  goal.start = req.start;
+  // From the named start as it is; with none, from where the robot is (planner_goals.h), as a drive would go.
+  const PlannedRoute route = goals_->plan(goal, *planner, last_node_, retrace_, node_tolerance_, false).route;
   res.success = route.success;
   res.message = route.message;
   if (route.success)
@@ -579,6 +552,52 @@ bool DqnPlannerRos::onPlan(Plan::Request& req, Plan::Response& res)
     res.path = toPath(planner->map(), route, ros::Time::now());
   }
   return true;
+}
+
+// ---- diagnostics (rules in docs/ros_api.md) ---------------------------------------------------------------------
+
+PlannerHealth DqnPlannerRos::health()
+{
+  PlannerHealth h;
+  h.served = served();
+  h.training = train_thread_.joinable();
+  if (train_shared_)
+  {
+    std::lock_guard<std::mutex> lock(train_shared_->mutex);
+    if (h.training)
+    {
+      h.episode = train_shared_->progress.episode;
+      h.episodes = train_shared_->progress.episodes;
+      h.train_test_success = train_shared_->progress.test_success_rate;
+    }
+    else if (train_shared_->done)
+    {
+      // The job has been joined (finishTrainJob): its outcome stays until the next job starts.
+      h.has_last_job = true;
+      const bool cancelled = train_cancel_ && train_cancel_->load();
+      h.last_job_ok = train_shared_->result.success || cancelled;
+      h.last_job_message = cancelled ? std::string("cancelled") : train_shared_->result.message;
+    }
+  }
+  Point2 robot;
+  h.has_pose = goals_->robotPose(robot, h.tf_age, h.tf_error);
+  if (h.has_pose && h.served)
+  {
+    const TopoMap& map = h.served->map();
+    const int at = nearestNode(map, robot.x, robot.y, node_tolerance_);
+    const int nearest = nearestNode(map, robot.x, robot.y, 1e18);
+    h.node = at >= 0 ? map.stateName(at) : "";
+    if (nearest >= 0)
+    {
+      h.nearest = map.stateName(nearest);
+      h.nearest_distance = std::hypot(map.node(nearest).x - robot.x, map.node(nearest).y - robot.y);
+    }
+  }
+  h.driving = drive_.active;
+  h.hold_reason = drive_.active ? goals_->holdReason() : std::string();
+  h.last_outcome = goals_->lastOutcome();
+  h.last_outcome_ok = goals_->lastOutcomeOk();
+  return h;
 }
 
 // ---- train ----------------------------------------------------------------------------------------------------
@@ -794,6 +813,7 @@ void DqnPlannerRos::onTimer()
   finishRelearn();
   startRelearn();
   continueDetour();
+  diagnostics_->update();
   // Silence for follower_timeout of sim time *and* of wall time: in lockstep at a high real-time factor, 5 s of sim
   // time can pass while a busy machine delivers the path (a fraction of a wall second), which is no silence.
   if (drive_.active && !drive_.status_seen && nav_server_->isActive() &&

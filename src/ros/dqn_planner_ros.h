@@ -5,7 +5,9 @@
 /// swap floor); service ~plan (lifelong_nav/Plan); latched ~path (nav_msgs/Path, for the follower), ~current_node
 /// (std_msgs/String), ~served_map (std_msgs/String: the served map file) and ~topo_markers
 /// (visualization_msgs/MarkerArray); subscribes the follower's status and
-/// move_base_simple/goal (a pose clicked in rviz becomes a goal to the nearest destination).
+/// move_base_simple/goal (a pose clicked in rviz, in any tf frame, becomes a pose goal: planner_goals.h), the scan
+/// and `map` (the occupancy grid) for the straight drive onto the graph of a robot that is off it; publishes
+/// /diagnostics (planner_diagnostics.h).
 #pragma once
 
 #include <actionlib/client/simple_action_client.h>
@@ -32,6 +34,8 @@
 
 #include "lifelong_nav/blockages.h"
 #include "lifelong_nav/planner_service.h"
+#include "planner_diagnostics.h"
+#include "planner_goals.h"
 
 namespace lifelong_nav
 {
@@ -132,8 +136,6 @@ private:
   bool swapIn(const TrainJobResult& result, std::string& problem);
 
   std::shared_ptr<const RoutePlanner> served() const;
-  /// The robot's node on `map`: the nearest within ~node_tolerance by tf, else the last node reached; -1 if none.
-  int robotNode(const TopoMap& map);
   bool robotPose(double& x, double& y, double* yaw = nullptr);
   nav_msgs::Path toPath(const TopoMap& map, const PlannedRoute& route, const ros::Time& stamp) const;
   void publishPath(const nav_msgs::Path& path);
@@ -141,11 +143,17 @@ private:
   void endDrive(bool success, const std::string& message);
   void publishMarkers();
   void publishServed();
+  /// What /diagnostics reports (planner_diagnostics.h).
+  PlannerHealth health();
   void updateCurrentNode();
 
   ros::NodeHandle nh_, pnh_;
   tf2_ros::Buffer tf_buffer_;
   tf2_ros::TransformListener tf_listener_;
+  /// Goals beyond "a destination from the robot's node": off the graph, poses, waypoints, final yaw (planner_goals.h).
+  std::unique_ptr<PlannerGoals> goals_;
+  std::unique_ptr<PlannerDiagnostics> diagnostics_;  ///< /diagnostics (planner_diagnostics.h)
+  double tf_max_age_ = 1.0;  ///< s, an older robot transform is a WARN on /diagnostics
 
   // Parameters (config/dqn_planner.yaml has every default with its unit).
   std::string launch_model_;  ///< ~model as launched (model_path_ becomes the start-up training's output)

@@ -69,6 +69,7 @@ bool PathFollowerRos::init()
       readParam(pnh_, "max_angular_acceleration", p.max_angular_acceleration, kNode) &&
       readParam(pnh_, "waypoint_tolerance", p.waypoint_tolerance, kNode) &&
       readParam(pnh_, "goal_tolerance", p.goal_tolerance, kNode) &&
+      readParam(pnh_, "yaw_tolerance", p.yaw_tolerance, kNode) &&
       readParam(pnh_, "heading_gain", p.heading_gain, kNode) && readParam(pnh_, "linear_gain", p.linear_gain, kNode) &&
       readParam(pnh_, "rotate_in_place_angle", p.rotate_in_place_angle, kNode) &&
       readParam(pnh_, "corner_angle", p.corner_angle, kNode) &&
@@ -140,12 +141,23 @@ void PathFollowerRos::onPath(const ros::MessageEvent<nav_msgs::Path const>& even
     points.reserve(msg->poses.size());
     for (const auto& ps : msg->poses)
       points.push_back({ps.pose.position.x, ps.pose.position.y, yawOf(ps.pose.orientation)});
+    // A path whose last two poses share a position ends with a turn on the spot to the last one's orientation
+    // (docs/ros_api.md; the planner's final yaw): unless that orientation is unset (all zero).
+    bool final_heading = false;
+    if (msg->poses.size() >= 2)
+    {
+      const geometry_msgs::Pose& a = msg->poses[msg->poses.size() - 2].pose;
+      const geometry_msgs::Pose& b = msg->poses.back().pose;
+      const geometry_msgs::Quaternion& q = b.orientation;
+      final_heading = a.position.x == b.position.x && a.position.y == b.position.y &&
+                      q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w > 1e-6;
+    }
     path_frame_ = msg->header.frame_id.empty() ? global_frame_ : msg->header.frame_id;
     path_stamp_ = msg->header.stamp;
     path_owner_ = owner;
     stop_reason_.clear();
     const double now = ros::Time::now().toSec();
-    if (!controller_->setPath(points, now))
+    if (!controller_->setPath(points, now, final_heading))
       ROS_WARN("%s: %s", kNode, controller_->message().c_str());
     else if (points.empty())
       ROS_INFO("%s: empty path from %s: stopping", kNode, owner.c_str());

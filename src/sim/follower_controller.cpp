@@ -170,6 +170,7 @@ void FollowerParams::validate() const
       {"max_angular_speed", max_angular_speed},
       {"waypoint_tolerance", waypoint_tolerance},
       {"goal_tolerance", goal_tolerance},
+      {"yaw_tolerance", yaw_tolerance},
       {"heading_gain", heading_gain},
       {"linear_gain", linear_gain},
       {"rotate_in_place_angle", rotate_in_place_angle},
@@ -197,7 +198,7 @@ FollowerController::FollowerController(const FollowerParams& params) : params_(p
   limits_.max_angular_acceleration = params_.max_angular_acceleration;
 }
 
-bool FollowerController::setPath(const std::vector<Pose2D>& points, double now)
+bool FollowerController::setPath(const std::vector<Pose2D>& points, double now, bool final_heading)
 {
   for (const auto& p : points)
     if (!std::isfinite(p.x) || !std::isfinite(p.y))
@@ -205,6 +206,11 @@ bool FollowerController::setPath(const std::vector<Pose2D>& points, double now)
       clear("path refused: it has a non-finite point");
       return false;
     }
+  if (final_heading && !points.empty() && !std::isfinite(points.back().yaw))
+  {
+    clear("path refused: its final heading is not finite");
+    return false;
+  }
   if (points.empty())
   {
     clear("empty path: stopped");
@@ -223,6 +229,8 @@ bool FollowerController::setPath(const std::vector<Pose2D>& points, double now)
   path_ = points;
   tail_length_ = std::move(tail);
   target_ = 0;
+  final_heading_ = final_heading;
+  turning_ = false;
   state_ = FollowerState::Following;
   message_ = "following a path of " + std::to_string(path_.size()) + " poses";
   remaining_ = tail_length_[0];
@@ -299,8 +307,34 @@ BodyVelocity FollowerController::update(const Pose2D& robot, double now, MotionL
   const double dist = std::hypot(dx, dy);
   remaining_ = remainingFrom(robot);
 
-  if (target_ == last && dist < params_.goal_tolerance)
-    return stopAndHold(FollowerState::Arrived, "arrived within " + std::to_string(dist) + " m of the last pose");
+  if (target_ == last && (dist < params_.goal_tolerance || turning_))
+  {
+    const double yaw_error = final_heading_ ? wrapAngle(path_[last].yaw - robot.yaw) : 0.0;
+    if (std::fabs(yaw_error) <= params_.yaw_tolerance)
+      return stopAndHold(FollowerState::Arrived,
+                         "arrived within " + std::to_string(dist) + " m of the last pose" +
+                             (final_heading_ ? " and " + std::to_string(std::fabs(yaw_error)) + " rad of its heading"
+                                             : std::string()));
+    // At the last position: turn on the spot to the final heading (a turn never counts as blocked progress: the
+    // timeout still bounds it, as a robot that cannot turn must end).
+    turning_ = true;
+    message_ = "turning to the final heading";
+    if (now - last_progress_time_ > params_.blocked_timeout)
+      return stopAndHold(FollowerState::Blocked, "blocked: could not turn to the final heading within " +
+                                                     std::to_string(params_.blocked_timeout) + " s");
+    BodyVelocity turn;
+    const double w_stop = std::sqrt(2.0 * params_.max_angular_acceleration * std::fabs(yaw_error));
+    turn.angular = std::copysign(
+        std::min({ params_.heading_gain * std::fabs(yaw_error), w_stop, params_.max_angular_speed }), yaw_error);
+    output_ = dt > 0.0 ? rampVelocity(limits_, output_, turn, dt) : turn;
+    output_.linear = 0.0;
+    BodyVelocity clamped;
+    clampCommand(limits_, output_, clamped);
+    output_ = clamped;
+    if (limit == MotionLimit::Stop)
+      output_ = BodyVelocity();
+    return output_;
+  }
 
   // Progress is a finite remaining distance that shrank by progress_epsilon. A remaining distance that is not
   // finite (a robot pose far out of the path's range) never counts as progress, so the blocked timeout still fires.

@@ -23,6 +23,7 @@ struct FollowerParams
   double max_angular_acceleration = 3.0;  ///< rad/s²
   double waypoint_tolerance = 0.10;       ///< m, an intermediate point counts as passed within this
   double goal_tolerance = 0.05;           ///< m, the last point counts as reached within this
+  double yaw_tolerance = 0.1;             ///< rad, a final heading (setPath's final_heading) counts as reached within this
   double heading_gain = 2.5;              ///< 1/s, ω = gain · heading error
   double linear_gain = 1.0;               ///< 1/s, v ≤ gain · distance when slowing for a point
   double rotate_in_place_angle = 0.6;     ///< rad, turn on the spot when the heading error is larger
@@ -60,8 +61,9 @@ public:
 
   /// Replace the path (points in the same frame as the poses given to update()). An empty path stops
   /// and goes Idle. Non-finite points, and finite ones so far apart that the path's length overflows, are
-  /// refused: returns false and goes Idle with a message.
-  bool setPath(const std::vector<Pose2D>& points, double now);
+  /// refused: returns false and goes Idle with a message. With `final_heading`, the path ends with a turn on the spot
+  /// to the last point's yaw once its position is reached: Arrived only within yaw_tolerance of it.
+  bool setPath(const std::vector<Pose2D>& points, double now, bool final_heading = false);
   /// Drop the path and go Idle.
   void clear(const std::string& why);
 
@@ -109,6 +111,8 @@ private:
   std::vector<Pose2D> path_;
   std::vector<double> tail_length_;  ///< path length from point i to the end, m
   size_t target_ = 0;
+  bool final_heading_ = false;  ///< turn to path_.back().yaw at the end
+  bool turning_ = false;        ///< the last position is reached: turning to the final heading
   FollowerState state_ = FollowerState::Idle;
   std::string message_ = "no path";
   double remaining_ = 0.0;

@@ -1,0 +1,113 @@
+/// @file planner_goals.h
+/// What dqn_planner needs to turn a navigate goal into a route beyond "from the node the robot is at"
+/// (docs/ros_api.md, "Goals" and "Off the graph"): where the robot is (tf), what the lidar sees now (the scan the
+/// follower uses) and the occupancy grid on `map`, so that a robot off the graph first drives straight to the nearest
+/// node it can reach collision-free; pose goals in any tf frame, waypoint goals and a final yaw; and why the follower
+/// holds the robot, for the goal's result. The geometry and the routes are the ROS-free core's (free_space.h,
+/// goal_routes.h); this class only gathers the data.
+#pragma once
+
+#include <geometry_msgs/PoseStamped.h>
+#include <lifelong_nav/FollowerStatus.h>
+#include <lifelong_nav/NavigateAction.h>
+#include <nav_msgs/OccupancyGrid.h>
+#include <nav_msgs/Path.h>
+#include <ros/ros.h>
+#include <sensor_msgs/LaserScan.h>
+#include <tf2_ros/buffer.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "lifelong_nav/free_space.h"
+#include "lifelong_nav/goal_routes.h"
+#include "lifelong_nav/planner_service.h"
+
+namespace lifelong_nav
+{
+class PlannerGoals
+{
+public:
+  PlannerGoals(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, tf2_ros::Buffer& tf, const std::string& node);
+
+  /// Read ~footprint_radius, ~clearance_margin, ~scan_max_age (config/dqn_planner.yaml) and subscribe `scan` and
+  /// `map`. Logs a FATAL and returns false for a value it cannot use.
+  bool init(const std::string& global_frame, const std::string& base_frame);
+
+  /// A route and how to drive it.
+  struct GoalPlan
+  {
+    PlannedRoute route;
+    bool retracing = false;  ///< the drive back to the node the robot had left, the way it came
+    bool final_yaw = false;  ///< end with a turn on the spot to `yaw` (the path's last pose is repeated)
+    double yaw = 0.0;        ///< rad, map frame
+  };
+
+  /// The route of a navigate goal (or, with `from_robot` false, of a plan request: a named start is taken as it is).
+  /// The robot's start: the node within `node_tolerance` of its pose; else, off the graph, the way back to
+  /// `last_node` when `retrace` is still usable (retraceUsable), else the nearest node reachable in a straight line
+  /// (nearestReachableNode); never a remembered node the robot is not at. With no pose at all the goal is refused.
+  GoalPlan plan(const NavigateGoal& goal, const RoutePlanner& planner, const std::string& last_node,
+                const std::vector<Point2>& retrace, double node_tolerance, bool from_robot = true);
+
+  /// The drive has ended (cancelled, preempted, blocked, arrived) with `message`: where the robot stood, so that a
+  /// later goal can tell whether the way back still starts there.
+  void noteDriveEnded(bool success, const std::string& message);
+  /// A goal refused before it was driven.
+  void noteRefused(const std::string& message)
+  {
+    last_outcome_ = message;
+    last_outcome_ok_ = false;
+  }
+  const std::string& lastOutcome() const
+  {
+    return last_outcome_;
+  }
+  bool lastOutcomeOk() const
+  {
+    return last_outcome_ok_;
+  }
+
+  /// A status of the follower about the path being driven: keeps why it holds the robot (FollowerStatus.stop_reason).
+  void noteFollowerStatus(const FollowerStatus& status);
+  /// Why the follower held the robot at its last status of this drive; empty when it drove.
+  const std::string& holdReason() const
+  {
+    return hold_reason_;
+  }
+  /// `message` naming why the follower held the robot, when it did and the message does not say so already.
+  std::string withHoldReason(const std::string& message) const;
+
+  /// Turn the path's last pose to `yaw` (the repeated pose of appendFinalTurn).
+  static void setFinalYaw(nav_msgs::Path& path, double yaw);
+
+  /// A pose in any frame into the global frame by tf2 (at its stamp, else the latest); false with `error` set.
+  bool toGlobal(const geometry_msgs::PoseStamped& pose, Point2& xy, double& yaw, bool& has_yaw, std::string& error);
+
+  /// The robot's pose in the global frame (latest tf), with the transform's age in s; false with `error` set.
+  bool robotPose(Point2& xy, double& age, std::string& error);
+
+private:
+  void onScan(const sensor_msgs::LaserScan::ConstPtr& msg);
+  void onMap(const nav_msgs::OccupancyGrid::ConstPtr& msg);
+  /// The scan's returns and the grid in the global frame, for one decision. False (with `error`) without a fresh
+  /// scan or a transform for it.
+  bool freeSpace(std::vector<Point2>& points, OccupancyGrid2D& grid, bool& has_grid, FreeSpaceView& view,
+                 std::string& error);
+
+  ros::NodeHandle nh_, pnh_;
+  tf2_ros::Buffer& tf_;
+  std::string node_, global_frame_, base_frame_;
+  double footprint_radius_ = 0.105, clearance_margin_ = 0.05, scan_max_age_ = 1.0;
+  ros::Subscriber scan_sub_, map_sub_;
+  sensor_msgs::LaserScan::ConstPtr scan_;
+  nav_msgs::OccupancyGrid::ConstPtr map_;
+  OccupancyGrid2D grid_;  ///< map_ in its own frame (origin from its info)
+  bool stopped_known_ = false;
+  Point2 stopped_at_;
+  std::string hold_reason_;
+  std::string last_outcome_;
+  bool last_outcome_ok_ = true;
+};
+}  // namespace lifelong_nav
