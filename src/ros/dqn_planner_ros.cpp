@@ -367,7 +367,7 @@ void DqnPlannerRos::onNavigateGoal()
   const NavigateGoalConstPtr goal = nav_server_->acceptNewGoal();
   const auto planner = served();
   if (was_driving)
-    goals_->noteDriveEnded(false, "preempted by a new goal");  // where the robot left the old route
+    goals_->noteDriveEnded(true, "preempted by a new goal");  // where the robot left the old route
   // The robot's node, the way back to the node it left, or the nearest node it can reach (planner_goals.h).
   PlannerGoals::GoalPlan plan = goals_->plan(*goal, *planner, last_node_, retrace_, node_tolerance_);
   PlannedRoute& route = plan.route;

@@ -228,7 +228,8 @@ PlannerGoals::GoalPlan PlannerGoals::plan(const NavigateGoal& goal, const RouteP
 {
   const TopoMap& map = planner.map();
   GoalPlan out;
-  hold_reason_.clear();
+  if (from_robot)
+    hold_reason_.clear();  // a new drive (a plan request leaves the one being driven as it is)
   auto refuse = [&](const std::string& why) {
     out.route = PlannedRoute();
     out.route.message = why;
