@@ -497,6 +497,8 @@ void DqnPlannerRos::onFollowerStatus(const FollowerStatus::ConstPtr& msg)
           total > 0 ? std::min(1.0, std::max(0.0, 1.0 - msg->distance_remaining / total)) : 0.0);
       if (detour_.active)
         fb.status = relearnStatus();
+      else if (!msg->stop_reason.empty())
+        fb.status = "the follower holds the robot: " + msg->stop_reason;
       nav_server_->publishFeedback(fb);
       break;
     }
@@ -597,6 +599,16 @@ PlannerHealth DqnPlannerRos::health()
   h.hold_reason = drive_.active ? goals_->holdReason() : std::string();
   h.last_outcome = goals_->lastOutcome();
   h.last_outcome_ok = goals_->lastOutcomeOk();
+  if (blockages_)
+    for (const Blockage& b : blockages_->list())
+    {
+      ++h.blocked_count;
+      const char* state = b.state == Blockage::State::Relearning ? "relearning"
+                           : b.state == Blockage::State::Cut     ? "cut"
+                           : b.state == Blockage::State::NoDetour ? "no detour"
+                                                                  : "failed";
+      h.blocked_detail += (h.blocked_detail.empty() ? "" : ", ") + b.label() + " (" + state + ")";
+    }
   return h;
 }
 

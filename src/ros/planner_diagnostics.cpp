@@ -36,12 +36,6 @@ void PlannerDiagnostics::update()
   updater_.update();
 }
 
-void PlannerDiagnostics::setBlockedEdges(int count, const std::string& detail)
-{
-  blocked_count_ = count;
-  blocked_detail_ = detail;
-}
-
 void PlannerDiagnostics::diagModel(diagnostic_updater::DiagnosticStatusWrapper& stat)
 {
   using diagnostic_msgs::DiagnosticStatus;
@@ -140,12 +134,12 @@ void PlannerDiagnostics::diagDrive(diagnostic_updater::DiagnosticStatusWrapper& 
 void PlannerDiagnostics::diagBlocked(diagnostic_updater::DiagnosticStatusWrapper& stat)
 {
   using diagnostic_msgs::DiagnosticStatus;
-  stat.add("count", blocked_count_);
-  if (!blocked_detail_.empty())
-    stat.add("edges", blocked_detail_);
-  if (blocked_count_ > 0)
-    stat.summary(DiagnosticStatus::WARN, std::to_string(blocked_count_) + " blocked edge(s)" +
-                                             (blocked_detail_.empty() ? "" : " (" + blocked_detail_ + ")"));
+  stat.add("count", health_.blocked_count);
+  if (!health_.blocked_detail.empty())
+    stat.add("edges", health_.blocked_detail);
+  if (health_.blocked_count > 0)
+    stat.summary(DiagnosticStatus::WARN, std::to_string(health_.blocked_count) + " blocked edge(s)" +
+                                             (health_.blocked_detail.empty() ? "" : " (" + health_.blocked_detail + ")"));
   else
     stat.summary(DiagnosticStatus::OK, "no blocked edges");
 }

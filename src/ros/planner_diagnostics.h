@@ -38,6 +38,9 @@ struct PlannerHealth
   std::string hold_reason;      ///< why the follower holds the robot now (FollowerStatus.stop_reason)
   std::string last_outcome;     ///< the last navigate goal's result message
   bool last_outcome_ok = true;
+  // blocked corridors (Blockages, blockages.h)
+  int blocked_count = 0;
+  std::string blocked_detail;   ///< "V1-V2 (relearning), V3-D5 (cut)"
 };
 
 class PlannerDiagnostics
@@ -50,10 +53,6 @@ public:
 
   /// Publish when the updater's period (~diagnostic_period, 1 s) has passed; call it often.
   void update();
-
-  /// Edges the planner knows to be blocked, for the "blocked edges" status: OK with none, WARN with some
-  /// (`detail` names them, e.g. "V2-V3 (since 12.4 s)").
-  void setBlockedEdges(int count, const std::string& detail);
 
 private:
   void diagModel(diagnostic_updater::DiagnosticStatusWrapper& stat);
@@ -69,7 +68,5 @@ private:
   const RoutePlanner* evaluated_ = nullptr;  ///< the planner whose test success is cached
   double test_success_ = 0.0;
   int test_pairs_ = 0, test_successes_ = 0;
-  int blocked_count_ = 0;
-  std::string blocked_detail_;
 };
 }  // namespace lifelong_nav
