@@ -385,7 +385,8 @@ void DqnPlannerRos::onNavigateGoal()
     publishMarkers();
     return;
   }
-  if (blockages_ && holdForBlocked(goal->goal, route, *planner, std::move(previous), held, result))
+  const std::string goal_name = goal->use_pose ? planner->map().stateName(route.node_path.back()) : goal->goal;
+  if (blockages_ && holdForBlocked(goal_name, route, *planner, std::move(previous), held, result))
     return;
   result.node_path = stateNames(planner->map(), route.node_path);
   if (route.node_path.size() == 1)
