@@ -313,7 +313,7 @@ BodyVelocity FollowerController::update(const Pose2D& robot, double now, MotionL
     if (std::fabs(yaw_error) <= params_.yaw_tolerance)
       return stopAndHold(FollowerState::Arrived,
                          "arrived within " + std::to_string(dist) + " m of the last pose" +
-                             (final_heading_ ? " and " + std::to_string(std::fabs(yaw_error)) + " rad of its heading"
+                             (final_heading_ ? " and " + fixedDecimal(std::fabs(yaw_error), 3) + " rad of its heading"
                                              : std::string()));
     // At the last position: turn on the spot to the final heading (a turn never counts as blocked progress: the
     // timeout still bounds it, as a robot that cannot turn must end).
@@ -321,7 +321,7 @@ BodyVelocity FollowerController::update(const Pose2D& robot, double now, MotionL
     message_ = "turning to the final heading";
     if (now - last_progress_time_ > params_.blocked_timeout)
       return stopAndHold(FollowerState::Blocked, "blocked: could not turn to the final heading within " +
-                                                     std::to_string(params_.blocked_timeout) + " s");
+                                                     fixedDecimal(params_.blocked_timeout, 1) + " s");
     BodyVelocity turn;
     const double w_stop = std::sqrt(2.0 * params_.max_angular_acceleration * std::fabs(yaw_error));
     turn.angular = std::copysign(
