@@ -116,7 +116,10 @@ class PlannerBlocked(unittest.TestCase):
         self.assertTrue(plan.success, plan.message)
         self.assertFalse(crosses(list(plan.node_path), "X1", "X4"), list(plan.node_path))
         # The change is in the history as one of its own, with the curves of the transfer.
-        folders = glob.glob(os.path.join(self.state_dir, "history", "*_house_loop_blocked_X1_X4"))
+        # The manager writes the record after the planner has swapped the model in, so wait for it.
+        pattern = os.path.join(self.state_dir, "history", "*_house_loop_blocked_X1_X4", "summary.json")
+        wait_until(lambda: glob.glob(pattern), 60, "the history record of blocked X1-X4")
+        folders = [os.path.dirname(p) for p in glob.glob(pattern)]
         self.assertEqual(len(folders), 1, os.listdir(os.path.join(self.state_dir, "history")))
         with open(os.path.join(folders[0], "summary.json")) as f:
             summary = json.load(f)

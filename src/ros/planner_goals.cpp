@@ -15,6 +15,8 @@ namespace lifelong_nav
 {
 namespace
 {
+constexpr double kPoseWait = 0.5;  // s (wall) a goal waits for the robot's transform before it is refused
+
 std::string fixed2(double v)
 {
   char buf[40];
@@ -279,7 +281,16 @@ PlannerGoals::GoalPlan PlannerGoals::plan(const NavigateGoal& goal, const RouteP
     Point2 robot;
     double age = 0.0;
     std::string error;
-    if (!robotPose(robot, age, error))
+    // Just after start-up the transform chain may not have a common time yet: wait for it a moment (wall time,
+    // so that a stalled sim clock cannot hang the goal) before refusing.
+    const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(kPoseWait);
+    bool known = robotPose(robot, age, error);
+    while (!known && ros::ok() && ros::WallTime::now() < give_up)
+    {
+      ros::WallDuration(0.02).sleep();
+      known = robotPose(robot, age, error);
+    }
+    if (!known)
       return refuse("the robot's pose is unknown (no transform " + global_frame_ + " -> " + base_frame_ + ": " +
                     error + "), so is the node it is at: not driven");
     req.robot_state = nearestNode(map, robot.x, robot.y, node_tolerance);
