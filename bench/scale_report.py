@@ -17,7 +17,7 @@ import time
 ROOT = os.path.abspath(os.path.join(os.path.dirname(os.path.realpath(__file__)), ".."))
 sys.path.insert(0, os.path.join(ROOT, "src"))
 
-from lifelong_nav.experiments import write_atomic  # noqa: E402
+from lifelong_nav.sweeps.outputs import write_atomic  # noqa: E402
 from lifelong_nav.transfer_metrics import mean_ci  # noqa: E402
 import machine  # noqa: E402  (bench/machine.py)
 

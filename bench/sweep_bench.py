@@ -28,7 +28,12 @@ import time
 ROOT = os.path.abspath(os.path.join(os.path.dirname(os.path.realpath(__file__)), ".."))
 sys.path.insert(0, os.path.join(ROOT, "src"))
 
-from lifelong_nav import experiments as ex  # noqa: E402
+from lifelong_nav.sweeps import SweepError  # noqa: E402
+from lifelong_nav.sweeps.outputs import load_results, write_atomic  # noqa: E402
+from lifelong_nav.sweeps.runner import dask_client, run_sweep  # noqa: E402
+from lifelong_nav.sweeps.spec import OUTPUTS, load_sweep, select  # noqa: E402
+from lifelong_nav.sweeps.tools import tool_command  # noqa: E402
+from lifelong_nav.sweeps.worker import OUTPUT_FILES  # noqa: E402
 import machine  # noqa: E402  (bench/machine.py)
 
 TINY = os.path.join(ROOT, "test", "fixtures", "dqn", "tiny.yaml")
@@ -95,9 +100,9 @@ def one_by_one(runs, sweep, work):
         os.makedirs(d)
         inputs = {role: f["path"] for role, f in r.inputs.items()}
         for role, up in r.deps.items():
-            inputs[role] = os.path.join(work, up.name, ex.OUTPUT_FILES["out"])
-        outputs = {role: os.path.join(d, ex.OUTPUT_FILES[role]) for role in ex.OUTPUTS[info.name]}
-        cmd = ex.tool_command(info.path, sorted(r.options.items()), inputs, outputs, "quiet" in info.options)
+            inputs[role] = os.path.join(work, up.name, OUTPUT_FILES["out"])
+        outputs = {role: os.path.join(d, OUTPUT_FILES[role]) for role in OUTPUTS[info.name]}
+        cmd = tool_command(info.path, sorted(r.options.items()), inputs, outputs, "quiet" in info.options)
         p = subprocess.run(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
         if p.returncode != 0:
             raise SystemExit("%s failed: %s" % (" ".join(cmd), p.stderr.decode()[-500:]))
@@ -109,7 +114,7 @@ def one_by_one(runs, sweep, work):
 
 def swept_models(out_dir):
     models = {}
-    for r in ex.load_results(out_dir):
+    for r in load_results(out_dir):
         if r["files"].get("out"):
             with open(r["files"]["out"], "rb") as f:
                 models[r["run"]] = hashlib.sha256(f.read()).hexdigest()
@@ -184,8 +189,8 @@ def measure_overhead(n, build_dir, work):
     """On a running cluster with one worker, after a warm-up sweep (imports, first connections): n runs."""
     import distributed
     os.makedirs(work)
-    sweep = ex.load_sweep(_sweep_file(work, "overhead", range(n)), build_dir)
-    warm = ex.load_sweep(_sweep_file(work, "warmup", range(n, n + 5)), build_dir, sweep.tools)
+    sweep = load_sweep(_sweep_file(work, "overhead", range(n)), build_dir)
+    warm = load_sweep(_sweep_file(work, "warmup", range(n, n + 5)), build_dir, sweep.tools)
     out = {"runs": n, "command": "train --map test/fixtures/dqn/tiny.yaml --episodes 1 --seed S (S = 0..%d)" % (n - 1)}
     seq, seq_cpu, _ = one_by_one(sweep.runs, sweep, os.path.join(work, "seq"))
     out["one_by_one_s"], out["one_by_one_cpu_s"] = seq, seq_cpu
@@ -193,16 +198,16 @@ def measure_overhead(n, build_dir, work):
         load0 = load()
         with contextlib.ExitStack() as stack:
             if label == "local":
-                client = stack.enter_context(ex.dask_client(None, 1))
+                client = stack.enter_context(dask_client(None, 1))
             else:
                 c = stack.enter_context(LoopbackCluster(os.path.join(work, "cluster_dir")))
                 client = stack.enter_context(distributed.Client(c.address, timeout="60s"))
                 client.wait_for_workers(1)
-            ex.run_sweep(warm, os.path.join(work, label + "_warmup"), client=client, progress=False,
-                         cache_dir=os.path.join(work, label + "_cache"))
+            run_sweep(warm, os.path.join(work, label + "_warmup"), client=client, progress=False,
+                      cache_dir=os.path.join(work, label + "_cache"))
             c0 = cpu_now()
-            s = ex.run_sweep(sweep, os.path.join(work, label), client=client, progress=False,
-                             cache_dir=os.path.join(work, label + "_cache"))
+            s = run_sweep(sweep, os.path.join(work, label), client=client, progress=False,
+                          cache_dir=os.path.join(work, label + "_cache"))
             cpu = cpu_now() - c0
         busy = s["loop_s"]
         out[label] = {"sweep_s": busy, "wall_s": s["wall_s"], "tool_s": s["tool_s"], "tool_cpu_s": s["tool_cpu_s"],
@@ -216,8 +221,8 @@ def measure_overhead(n, build_dir, work):
 
 def measure_speedup(sweep_file, only, workers, build_dir, work):
     os.makedirs(work)
-    sweep = ex.load_sweep(sweep_file, build_dir)
-    runs = ex.select(sweep, only)
+    sweep = load_sweep(sweep_file, build_dir)
+    runs = select(sweep, only)
     out = {"sweep": os.path.relpath(sweep_file, ROOT), "only": only or [], "runs": len(runs), "workers": workers}
     out["load_before_sequential"] = load()
     seq, seq_cpu, seq_models = one_by_one(runs, sweep, os.path.join(work, "seq"))
@@ -225,8 +230,8 @@ def measure_speedup(sweep_file, only, workers, build_dir, work):
     out["load_before_sweep"] = load()
     c0 = cpu_self_and_children()
     t0 = time.time()
-    s = ex.run_sweep(sweep, os.path.join(work, "sweep"), runs, cache_dir=os.path.join(work, "cache"),
-                     workers=workers, progress=False)
+    s = run_sweep(sweep, os.path.join(work, "sweep"), runs, cache_dir=os.path.join(work, "cache"),
+                  workers=workers, progress=False)
     out["sweep_s"] = time.time() - t0
     out["sweep_cpu_s"] = cpu_self_and_children() - c0
     out["sweep_tool_cpu_s"] = s["tool_cpu_s"]
@@ -319,13 +324,13 @@ def main():
         if not a.skip_speedup:
             sys.stderr.write("sweep_bench: speed-up, %s %s\n" % (a.sweep, " ".join(a.only or [])))
             res["speedup"] = measure_speedup(a.sweep, a.only, a.workers, a.build_dir, os.path.join(work, "speedup"))
-    except ex.SweepError as e:
+    except SweepError as e:
         raise SystemExit("sweep_bench: %s" % e)
     finally:
         shutil.rmtree(work, ignore_errors=True)
     if a.json:
-        ex.write_atomic(a.json, json.dumps(res, indent=1, sort_keys=True))
-    ex.write_atomic(a.out, markdown(res))
+        write_atomic(a.json, json.dumps(res, indent=1, sort_keys=True))
+    write_atomic(a.out, markdown(res))
     print(json.dumps(res))
 
 

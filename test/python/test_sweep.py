@@ -1,4 +1,4 @@
-"""The experiment runner (lifelong_nav.experiments, scripts/sweep; docs/sweeps.md) on a local Dask cluster:
+"""The experiment runner (lifelong_nav.sweeps, scripts/sweep; docs/sweeps.md) on a local Dask cluster:
 same results as the tools run one by one, failures recorded, the cache keyed by build, options and inputs."""
 import json
 import os
@@ -8,7 +8,11 @@ import sys
 
 import pytest
 
-from lifelong_nav import experiments as ex
+from lifelong_nav.sweeps import SweepError
+from lifelong_nav.sweeps.cache import run_key
+from lifelong_nav.sweeps.spec import MAPS, load_sweep, select
+from lifelong_nav.sweeps.tools import ROOT, ToolInfo, build_id, project_libraries
+from lifelong_nav.sweeps.worker import execute_run
 from test_sweep_helpers import (FIXTURES, assert_same_as_tool, copy_map, private_tmp, read_bytes,  # noqa: F401
                                 results_by_run, results_csv, run_sweep, run_tool, start, stop, wait_for, write)
 
@@ -153,12 +157,12 @@ fixed: {episodes: 60}
 
 
 def test_an_interrupted_sweep_resumes_where_it_stopped(tmp_path):
-    house = copy_map(os.path.join(ex.MAPS, "house.yaml"), tmp_path, "flat.yaml")
+    house = copy_map(os.path.join(MAPS, "house.yaml"), tmp_path, "flat.yaml")
     sweep = write(tmp_path / "s.yaml", "tool: train\ngrid: {seed: [0, 1, 2, 3, 4, 5, 6, 7]}\n"
                   "fixed: {map: %s, profile: paper}\n" % house)
     out = tmp_path / "out"
     cache = tmp_path / "cache"
-    proc = start([sys.executable, os.path.join(ex.ROOT, "scripts", "sweep"), sweep, "--out", str(out), "--cache",
+    proc = start([sys.executable, os.path.join(ROOT, "scripts", "sweep"), sweep, "--out", str(out), "--cache",
                   str(cache), "--workers", "1", "--no-progress"], tmp_path / "first.log")
     try:
         def finished():
@@ -222,49 +226,49 @@ stages:
       seed: [0, 1, 2]
     fixed: {source-map: house, source-model: {from: src}, map: house_obstacle}
 """)
-    sweep = ex.load_sweep(path)
+    sweep = load_sweep(path)
     assert [r.name for r in sweep.runs][:4] == ["src_seed-0", "src_seed-1", "src_seed-2", "tl_config-plain_seed-0"]
     warm1 = [r for r in sweep.runs if r.name == "tl_config-warm_seed-1"][0]
     assert warm1.options["variant"] == "beta-decay" and warm1.options["warm-start"] == "1"  # flags are 0|1
     assert warm1.deps["source-model"].name == "src_seed-1" and warm1.depth == 2
-    assert warm1.inputs["map"]["path"] == os.path.join(ex.MAPS, "house_obstacle.yaml")
-    chosen = ex.select(sweep, ["stage=tl", "config=warm", "seed=1,2"])
+    assert warm1.inputs["map"]["path"] == os.path.join(MAPS, "house_obstacle.yaml")
+    chosen = select(sweep, ["stage=tl", "config=warm", "seed=1,2"])
     assert sorted(r.name for r in chosen) == ["src_seed-1", "src_seed-2", "tl_config-warm_seed-1",
                                               "tl_config-warm_seed-2"]
-    with pytest.raises(ex.SweepError, match="'variant' is not a grid key"):
-        ex.select(sweep, ["variant=none"])
+    with pytest.raises(SweepError, match="'variant' is not a grid key"):
+        select(sweep, ["variant=none"])
 
 
 def test_the_key_follows_build_options_and_input_contents(tmp_path, tool):
     train = tool("train")
-    bid = ex.build_id(train)
-    libs = [os.path.basename(p) for p in ex.project_libraries(train)]
+    bid = build_id(train)
+    libs = [os.path.basename(p) for p in project_libraries(train)]
     assert "liblifelong_nav_dqn.so" in libs and "liblifelong_nav_core.so" in libs
-    key = ex.run_key("train", bid, {"seed": "0", "map": {"input": "map"}}, {"map": "aa"})
-    assert key == ex.run_key("train", bid, {"map": {"input": "map"}, "seed": "0"}, {"map": "aa"})
-    assert key != ex.run_key("train", bid, {"seed": "1", "map": {"input": "map"}}, {"map": "aa"})
-    assert key != ex.run_key("train", bid, {"seed": "0", "map": {"input": "map"}}, {"map": "ab"})
-    assert key != ex.run_key("transfer", bid, {"seed": "0", "map": {"input": "map"}}, {"map": "aa"})
+    key = run_key("train", bid, {"seed": "0", "map": {"input": "map"}}, {"map": "aa"})
+    assert key == run_key("train", bid, {"map": {"input": "map"}, "seed": "0"}, {"map": "aa"})
+    assert key != run_key("train", bid, {"seed": "1", "map": {"input": "map"}}, {"map": "aa"})
+    assert key != run_key("train", bid, {"seed": "0", "map": {"input": "map"}}, {"map": "ab"})
+    assert key != run_key("transfer", bid, {"seed": "0", "map": {"input": "map"}}, {"map": "aa"})
     # A rebuilt library is another build, even with the same tool binary.
     devel = tmp_path / "devel" / "lib"
     (devel / "lifelong_nav").mkdir(parents=True)
     shutil.copy(train, str(devel / "lifelong_nav" / "train"))
-    for lib in ex.project_libraries(train):
+    for lib in project_libraries(train):
         shutil.copy(lib, str(devel))
     copy = str(devel / "lifelong_nav" / "train")
-    assert ex.build_id(copy) == bid
+    assert build_id(copy) == bid
     with open(str(devel / "liblifelong_nav_core.so"), "ab") as f:
         f.write(b"\0")
-    assert ex.build_id(copy) != bid
+    assert build_id(copy) != bid
     assert read_bytes(copy) == read_bytes(train)
 
 
 def test_a_worker_with_another_build_refuses_the_run(tmp_path, tool):
     payload = {"tool": "train", "tool_path": tool("train"), "build_id": "0" * 64, "key": "k", "topic": None,
                "options": [], "inputs": {}, "outputs": [], "nice": 0, "quiet": True}
-    out = ex.execute_run(payload)
+    out = execute_run(payload)
     assert out["status"] == "failed" and "another build" in out["error"]
-    out = ex.execute_run(dict(payload, tool="no_such_tool", tool_path=str(tmp_path / "no_such_tool")))
+    out = execute_run(dict(payload, tool="no_such_tool", tool_path=str(tmp_path / "no_such_tool")))
     assert out["status"] == "failed" and "no 'no_such_tool' tool" in out["error"]
 
 
@@ -285,8 +289,8 @@ def test_results_json_and_csv_name_every_grid_key(tmp_path, maps):
 
 
 def test_option_names_and_flags_come_from_the_tools_help(build_dir):
-    train = ex.ToolInfo("train", build_dir)
-    transfer = ex.ToolInfo("transfer", build_dir)
+    train = ToolInfo("train", build_dir)
+    transfer = ToolInfo("transfer", build_dir)
     assert {"map", "seed", "episodes", "explore-safe", "fixed-goal", "double-dqn"} <= train.options
     assert "double-dqn" not in train.flags and "quiet" in train.flags
     assert "quiet" in transfer.flags  # the 0|1 options take a value (true/false in a sweep become 1/0)

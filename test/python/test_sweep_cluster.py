@@ -9,7 +9,7 @@ import sys
 import psutil
 import pytest
 
-from lifelong_nav import experiments as ex
+from lifelong_nav.sweeps.spec import MAPS
 from test_sweep_helpers import (assert_same_as_tool, copy_map, private_tmp, results_by_run, run_tool,  # noqa: F401
                                 start, stop, wait_for, write, SWEEP)
 
@@ -68,7 +68,7 @@ def cluster(tmp_path, private_tmp):
 
 
 def test_loopback_cluster_with_a_worker_killed_mid_run(tmp_path, cluster, tool):
-    house = copy_map(os.path.join(ex.MAPS, "house.yaml"), tmp_path, "villa.yaml")
+    house = copy_map(os.path.join(MAPS, "house.yaml"), tmp_path, "villa.yaml")
     seeds = list(range(8))
     sweep = write(tmp_path / "s.yaml", "tool: train\nname: \"villa_s{seed}\"\ngrid: {seed: %s}\n"
                   "fixed: {map: %s, profile: paper, episodes: 2200}\n" % (seeds, house))

@@ -23,7 +23,7 @@ import numpy as np  # noqa: E402
 import yaml  # noqa: E402
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.realpath(__file__)), "..", "..", "src"))
-from lifelong_nav.experiments import write_atomic  # noqa: E402
+from lifelong_nav.sweeps.outputs import write_atomic  # noqa: E402
 from lifelong_nav.transfer_metrics import save_figure  # noqa: E402
 
 PAPER_TEST = {"house": 1.0, "hospital": 0.984, "maze": 0.983}

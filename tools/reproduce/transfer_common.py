@@ -13,7 +13,7 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 sys.path.insert(0, os.path.join(ROOT, "src"))
 
 from lifelong_nav import transfer_metrics as tm  # noqa: E402
-from lifelong_nav.experiments import load_results, write_atomic  # noqa: E402,F401
+from lifelong_nav.sweeps.outputs import load_results, write_atomic  # noqa: E402,F401
 
 MAPS = os.path.join(ROOT, "maps")
 RESULTS = os.path.join(ROOT, "docs", "results", "transfer")
