@@ -23,9 +23,11 @@ def test_core_sim_and_tools_include_no_ros(repo_root):
 def test_ros_free_python_modules_do_not_import_rospy(repo_root):
     pkg = os.path.join(repo_root, "src", "lifelong_nav")
     offenders = []
-    for f in sorted(os.listdir(pkg)):
-        if f.endswith(".py") and not f.endswith("_ros.py"):
-            with open(os.path.join(pkg, f)) as fh:
-                if re.search(r"^\s*(import|from)\s+(rospy|actionlib|tf2_ros)\b", fh.read(), re.M):
-                    offenders.append(f)
+    for dirpath, _, files in os.walk(pkg):  # subpackages too (sweeps/)
+        for f in sorted(files):
+            if f.endswith(".py") and not f.endswith("_ros.py"):
+                path = os.path.join(dirpath, f)
+                with open(path) as fh:
+                    if re.search(r"^\s*(import|from)\s+(rospy|actionlib|tf2_ros)\b", fh.read(), re.M):
+                        offenders.append(os.path.relpath(path, pkg))
     assert offenders == [], "ROS imports belong in *_ros.py modules"
