@@ -3,8 +3,8 @@
 
 For each map and seed: train the map from scratch with `fast` (the served model); take out the corridor that the
 most test routes use among those whose loss leaves every node joined (the middle of the far routes, the same edge
-for every seed); then learn the cut map (a) by the transfer the transfer manager runs (config/transfer_manager.yaml:
-beta-decay, warm start, fast) from the served model and (b) from scratch, both to the profile's stop (100 % optimal)
+for every seed); then learn the cut map (a) by the transfer the transfer manager runs for a blocked corridor
+(config/transfer_manager.yaml: beta-decay, fast, `options` and `change_options`) from the served model and (b) from scratch, both to the profile's stop (100 % optimal)
 or its episode cap. Reports wall times, episodes and optimal rates over the seeds: the mean, its 95 % interval and
 the spread, and the ratio transfer / scratch that the target (<= 10 %) is stated in.
 
@@ -36,6 +36,21 @@ def seeds_of(text):
         a, _, b = part.partition("-")
         out += list(range(int(a), int(b or a) + 1))
     return out
+
+
+def manager_options(cut_path):
+    """The transfer options the transfer manager runs a blocked corridor of this map with
+    (config/transfer_manager.yaml: `options`, then `change_options` where they apply), as flags of `transfer`."""
+    import yaml
+    from lifelong_nav.map_update import options_for_change
+    with open(os.path.join(ROOT, "config", "transfer_manager.yaml")) as f:
+        cfg = yaml.safe_load(f)
+    flags = {}
+    for o in [str(o) for o in cfg.get("options", [])] + options_for_change(
+            "blocked", cut_path, cfg.get("change_options", []), int(cfg.get("change_options_min_states", 100))):
+        name, _, value = o.partition("=")
+        flags[name.lstrip("-")] = value  # a later option of the same name wins, as in the planner's train goal
+    return [x for name, value in flags.items() for x in ("--" + name, value)]
 
 
 def busiest_loop_edge(core):
@@ -109,8 +124,9 @@ def main():
                               base + ".source.log")
             transfer = run_json([os.path.join(tools, "transfer"), "--source-map", os.path.abspath(map_path),
                                  "--source-model", base + ".source.model", "--map", cut_path, "--variant",
-                                 "beta-decay", "--warm-start", "1", "--profile", "fast", "--seed", str(seed),
-                                 "--out", base + ".transfer.model", "--quiet"] + cap, base + ".transfer.log")
+                                 "beta-decay", "--profile", "fast", "--seed", str(seed),
+                                 "--out", base + ".transfer.model", "--quiet"] + manager_options(cut_path) + cap,
+                                base + ".transfer.log")
             scratch = run_json([os.path.join(tools, "train"), "--map", cut_path, "--profile", "fast", "--seed",
                                 str(seed), "--out", base + ".scratch.model", "--quiet"] + cap, base + ".scratch.log")
             run = {"seed": seed, "source": source, "transfer": transfer, "scratch": scratch,
@@ -122,24 +138,25 @@ def main():
                       transfer["episodes"], transfer["optimal_path_rate"], scratch["wall_s"], scratch["episodes"],
                       scratch["optimal_path_rate"], run["ratio"]), flush=True)
         rows.append({"map": map_path, "name": core.name, "states": core.num_states, "cycles": core.num_cycles,
-                     "edge": label, "routes_over_edge": uses, "runs": runs})
+                     "edge": label, "routes_over_edge": uses, "options": " ".join(manager_options(cut_path)),
+                     "runs": runs})
         write_atomic([(os.path.join(args.out, "results.json"), json.dumps(rows, indent=1) + "\n")])
     if args.report:
         lines = ["# Transfer at scale: one blocked corridor", "",
                  "Written by `bench/blocked_transfer.py` (docs/lifelong.md, \"Blocked corridors\"): per map, the "
                  "corridor the most test routes use among those with a detour is taken out; the cut map is learned "
-                 "by the transfer manager's transfer (beta-decay, warm start, `fast`) from a `fast` model of the "
-                 "whole map, and from scratch, with the same seed. Figures over seeds: mean [95 % interval] "
+                 "by the transfer manager's transfer for a blocked corridor (beta-decay, `fast`, the options of "
+                 "config/transfer_manager.yaml for the map, in the table) from a `fast` model of the whole map, and from scratch, with the same seed. Figures over seeds: mean [95 % interval] "
                  "(min–max). Target: transfer wall time ≤ 10 % of scratch, at 100 % optimal.", "",
                  "Machine: %s, %d cores; %s." % (platform.platform(), os.cpu_count() or 0,
                                                    time.strftime("%Y-%m-%d", time.gmtime())), "",
-                 "| map | states | cycles | cut | seeds | transfer s | scratch s | transfer / scratch | "
-                 "transfer optimal | scratch optimal |", "|---|---|---|---|---|---|---|---|---|---|"]
+                 "| map | states | cycles | cut | transfer options | seeds | transfer s | scratch s | "
+                 "transfer / scratch | transfer optimal | scratch optimal |", "|---|---|---|---|---|---|---|---|---|---|---|"]
         for r in rows:
             t = [x["transfer"] for x in r["runs"]]
             s = [x["scratch"] for x in r["runs"]]
-            lines.append("| %s | %d | %d | %s | %d | %s | %s | %s | %s | %s |" % (
-                r["name"], r["states"], r["cycles"], r["edge"], len(r["runs"]),
+            lines.append("| %s | %d | %d | %s | `%s` | %d | %s | %s | %s | %s | %s |" % (
+                r["name"], r["states"], r["cycles"], r["edge"], r["options"], len(r["runs"]),
                 fmt([x["wall_s"] for x in t]), fmt([x["wall_s"] for x in s]),
                 fmt([x["ratio"] for x in r["runs"]], 3),
                 fmt([x["optimal_path_rate"] for x in t], 3),

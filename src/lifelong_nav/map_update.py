@@ -131,6 +131,16 @@ def write_record(history_dir, name, episodes_csv, evaluations_csv, title, summar
     return folder
 
 
+def options_for_change(change, map_path, change_options, min_states):
+    """The transfer manager's ``~change_options`` where they apply: a labelled change (the planner's blocked or
+    reopened corridor, one corridor less or more than the served map) onto a map of ``min_states`` states or more,
+    else none (docs/lifelong.md, "Transfer at scale")."""
+    if not change or not change_options:
+        return []
+    from lifelong_nav import _core
+    return [str(o) for o in change_options] if _core.TopoMap.load(map_path).num_states >= min_states else []
+
+
 PENDING = "pending.json"
 
 

@@ -21,8 +21,8 @@ import re
 import threading
 import time
 
-from lifelong_nav.map_update import (UpdateRefused, check_writable, clear_pending, map_for_request, recover_pending,
-                                     write_pending, write_record)
+from lifelong_nav.map_update import (UpdateRefused, check_writable, clear_pending, map_for_request, options_for_change,
+                                     recover_pending, write_pending, write_record)
 
 NAME = "transfer_manager"
 
@@ -49,6 +49,11 @@ class TransferManager(object):
         self.episodes = int(rospy.get_param("~episodes", 0))
         self.seed = int(rospy.get_param("~seed", 0))
         self.options = [str(o) for o in rospy.get_param("~options", [])]
+        # Added for a labelled change (the planner's blocked or reopened corridor) of a map of at least
+        # ~change_options_min_states states: a small edit of a large served map is fine-tuned at a lower learning
+        # rate (docs/lifelong.md, "Transfer at scale").
+        self.change_options = [str(o) for o in rospy.get_param("~change_options", [])]
+        self.change_options_min_states = int(rospy.get_param("~change_options_min_states", 100))
         self.max_yaml_bytes = int(rospy.get_param("~max_yaml_bytes", 1048576))
         self.train_timeout = float(rospy.get_param("~train_timeout", 3600.0))
         for name, value in (("~episodes", self.episodes), ("~seed", self.seed)):
@@ -133,12 +138,14 @@ class TransferManager(object):
         from lifelong_nav.srv import UpdateMapResponse
         from lifelong_nav import transfer_metrics as tm
         beta0 = tm.beta0(source_map, path)
+        options = self.options + options_for_change(change, path, self.change_options, self.change_options_min_states)
         self.status("%s%s: beta0 %.3f against %s; transferring (%s, %s%s)" % (
-            name, " (%s)" % change if change else "", beta0, source_map, self.variant, self.profile, "".join(", " + o for o in self.options)))
+            name, " (%s)" % change if change else "", beta0, source_map, self.variant, self.profile,
+            "".join(", " + o for o in options)))
         if not self.train.wait_for_server(self.rospy.Duration(30.0)):
             raise UpdateRefused("no planner answers on %s/train" % self.planner)
         goal = TrainGoal(map=path if path.startswith(self.map_dir) else name, profile=self.profile,
-                         episodes=self.episodes, variant=self.variant, seed=self.seed, options=self.options)
+                         episodes=self.episodes, variant=self.variant, seed=self.seed, options=options)
 
         def feedback(f):
             self.status("%s: episode %d/%d, beta %.3f, training success %.2f, test success %s"
@@ -147,7 +154,7 @@ class TransferManager(object):
 
         write_pending(self.history_dir, {
             "map": name, "map_file": path, "source_map_file": source_map, "change": change or "new map",
-            "variant": self.variant, "profile": self.profile, "options": self.options, "seed": self.seed,
+            "variant": self.variant, "profile": self.profile, "options": options, "seed": self.seed,
             "time": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")})
         self.train.send_goal(goal, feedback_cb=feedback)
         # Wall time: on a simulator in lockstep, ROS time runs many times faster than the training it waits for.
@@ -168,7 +175,7 @@ class TransferManager(object):
                                 % (name, result.message if result else actionlib.get_name_of_constant(
                                     GoalStatus, state)))
         try:
-            folder = self.record(name, path, source_map, beta0, result, change)
+            folder = self.record(name, path, source_map, beta0, result, change, options)
         except Exception as e:  # noqa: BLE001 -- the planner has answered: say what it serves, whatever the record
             # Only a disk that filled or changed since check_writable gets here; the pending marker stays, so the
             # next start records the change.
@@ -185,11 +192,11 @@ class TransferManager(object):
                                  swapped=result.swapped,
                                  message="%s; record in %s" % (result.message, folder))
 
-    def record(self, name, map_path, source_map, beta0, result, change=""):
+    def record(self, name, map_path, source_map, beta0, result, change="", options=None):
         summary = {
             "map": name, "map_file": map_path, "source_map_file": source_map, "change": change or "new map",
             "beta0_names": beta0, "beta0": result.beta0, "variant": self.variant, "profile": self.profile,
-            "options": self.options, "seed": self.seed,
+            "options": self.options if options is None else options, "seed": self.seed,
             "test_success_rate": result.test_success_rate, "optimal_path_rate": result.optimal_path_rate,
             "served_success_rate": result.served_success_rate, "swapped": result.swapped,
             "model": result.model_path, "message": result.message,

@@ -4,8 +4,8 @@ import os
 
 import pytest
 
-from lifelong_nav.map_update import (UpdateRefused, check_writable, map_for_request, recover_pending, stored_map_name,
-                                     write_pending, write_record)
+from lifelong_nav.map_update import (UpdateRefused, check_writable, map_for_request, options_for_change,
+                                     recover_pending, stored_map_name, write_pending, write_record)
 
 SMALL = """name: corridor
 nodes:
@@ -132,3 +132,13 @@ def test_the_record_of_a_change(tmp_path):
         assert os.path.getsize(os.path.join(first, f)) > 0
     assert open(os.path.join(first, "curves.png"), "rb").read(8) == b"\x89PNG\r\n\x1a\n"
     assert json.load(open(os.path.join(second, "summary.json"))) == {"swapped": False}
+
+
+def test_change_options_apply_to_a_labelled_change_of_a_large_map(repo_root):
+    house_loop = os.path.join(repo_root, "maps", "house_loop.yaml")  # 19 states
+    hospital = os.path.join(repo_root, "maps", "hospital.yaml")
+    extra = ["lr=0.0005"]
+    assert options_for_change("blocked X1-X4", house_loop, extra, 19) == extra
+    assert options_for_change("blocked X1-X4", house_loop, extra, 20) == []  # too small
+    assert options_for_change("", house_loop, extra, 1) == []  # a new map from a person: `options` alone
+    assert options_for_change("reopened X1-X4", hospital, [], 1) == []
