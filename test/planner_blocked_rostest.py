@@ -17,6 +17,7 @@ from stack_testing import StackClient, load_nodes, result_of, state_name, wait_u
 import rospy  # noqa: E402
 import rostest  # noqa: E402
 from actionlib_msgs.msg import GoalStatus  # noqa: E402
+from geometry_msgs.msg import PoseStamped  # noqa: E402
 from lifelong_nav.msg import BlockedEdge, BlockedEdges, NavigateGoal  # noqa: E402
 from lifelong_nav.srv import RemoveObstacle, Reopen  # noqa: E402
 from visualization_msgs.msg import MarkerArray  # noqa: E402
@@ -24,6 +25,7 @@ from visualization_msgs.msg import MarkerArray  # noqa: E402
 ARRIVAL_TOLERANCE = 0.1  # m
 HALL_BOX = dict(name="hall_box", x=5.55, y=0.0, size_x=0.4, size_y=1.6, yaw=0.0)   # across X1 - X4
 D3_BOX = dict(name="d3_box", x=10.0, y=0.0, size_x=0.4, size_y=1.6, yaw=0.0)       # across V2 - D3
+HELD_POSE, HELD_YAW = (11.3, 3.5), math.pi / 2  # in the kitchen, 0.4 m past D4, facing north
 D3_NEAR_BOX = dict(name="d3_near_box", x=11.45, y=0.0, size_x=0.3, size_y=1.2, yaw=0.0)
 
 
@@ -45,6 +47,36 @@ class PlannerBlocked(unittest.TestCase):
         cls.reopen = rospy.ServiceProxy("/dqn_planner/reopen", Reopen)
         cls.remove = rospy.ServiceProxy("/tb3_sim/remove_obstacle", RemoveObstacle)
         wait_until(lambda: cls.blocked, 60, "dqn_planner/blocked_edges (latched)")
+
+    def setUp(self):
+        # Every test starts from the same place: no box, nothing blocked (a reopen relearns the whole map), the robot
+        # at Home; whatever an earlier test left, passed or not.
+        rospy.wait_for_service("/tb3_sim/remove_obstacle", 30.0)
+        for box in (HALL_BOX, D3_BOX, D3_NEAR_BOX):
+            self.remove(name=box["name"])  # fails harmlessly where there is no such box
+        if self.edges():
+            self.assertTrue(self.reopen(**{"from_node": "", "to_node": ""}).success)
+        wait_until(lambda: not self.edges(), 120, "nothing blocked before the test")
+        x, y = self.stack.position()
+        if math.hypot(x - self.nodes["Home"]["x"], y - self.nodes["Home"]["y"]) > ARRIVAL_TOLERANCE:
+            state, result, _ = self.go("Home")
+            self.assertEqual(state, GoalStatus.SUCCEEDED, "back Home before the test: %s" % result.message)
+
+    def block_the_hall_on_the_way_to_d3(self):
+        """Home -> D3 with the box put across the hall X1-X4 while the robot drives towards it: (state, result,
+        feedback) of the goal."""
+        plan = self.stack.plan("Home", "D3")
+        self.assertEqual(list(plan.node_path), ["Home", "V1", "X1", "X4", "V2", "D3"], plan.message)
+        added = []
+
+        def box_once_driving(f):
+            # The box goes across the hall while the robot drives towards it (on the leg to V1 or X1).
+            if not added and f.next_node in ("V1", "X1"):
+                added.append(self.stack.add_obstacle(**HALL_BOX))
+
+        state, result, feedback = self.go("D3", box_once_driving)
+        self.assertTrue(added and added[0].success, "the box was placed while driving")
+        return state, result, feedback
 
     def edges(self):
         return {(e.from_node, e.to_node): e for e in self.blocked[-1].edges} if self.blocked else {}
@@ -82,17 +114,9 @@ class PlannerBlocked(unittest.TestCase):
 
     def test_1_blocked_hall_is_relearned_and_driven_around(self):
         contacts = self.stack.collisions
-        plan = self.stack.plan("Home", "D3")
-        self.assertEqual(list(plan.node_path), ["Home", "V1", "X1", "X4", "V2", "D3"], plan.message)
-        added = []
-
-        def box_once_driving(f):
-            # The box goes across the hall while the robot drives towards it (on the leg to V1 or X1).
-            if not added and f.next_node in ("V1", "X1"):
-                added.append(self.stack.add_obstacle(**HALL_BOX))
-
-        state, result, feedback = self.go("D3", box_once_driving)
-        self.assertTrue(added and added[0].success, "the box was placed while driving")
+        pattern = os.path.join(self.state_dir, "history", "*_house_loop_blocked_X1_X4", "summary.json")
+        before = set(glob.glob(pattern))
+        state, result, feedback = self.block_the_hall_on_the_way_to_d3()
         self.assertEqual(state, GoalStatus.SUCCEEDED, "%s: %s" % (state_name(state), result.message))
         self.assertIn("detour around blocked X1-X4", result.message)
         route = list(result.node_path)
@@ -117,9 +141,8 @@ class PlannerBlocked(unittest.TestCase):
         self.assertFalse(crosses(list(plan.node_path), "X1", "X4"), list(plan.node_path))
         # The change is in the history as one of its own, with the curves of the transfer.
         # The manager writes the record after the planner has swapped the model in, so wait for it.
-        pattern = os.path.join(self.state_dir, "history", "*_house_loop_blocked_X1_X4", "summary.json")
-        wait_until(lambda: glob.glob(pattern), 60, "the history record of blocked X1-X4")
-        folders = [os.path.dirname(p) for p in glob.glob(pattern)]
+        wait_until(lambda: set(glob.glob(pattern)) - before, 60, "the history record of blocked X1-X4")
+        folders = [os.path.dirname(p) for p in set(glob.glob(pattern)) - before]
         self.assertEqual(len(folders), 1, os.listdir(os.path.join(self.state_dir, "history")))
         with open(os.path.join(folders[0], "summary.json")) as f:
             summary = json.load(f)
@@ -130,6 +153,10 @@ class PlannerBlocked(unittest.TestCase):
             self.assertTrue(os.path.getsize(os.path.join(folders[0], name)) > 0, name)
 
     def test_2_reopen_brings_the_short_side_back(self):
+        state, result, _ = self.block_the_hall_on_the_way_to_d3()
+        self.assertEqual(state, GoalStatus.SUCCEEDED, "%s: %s" % (state_name(state), result.message))
+        wait_until(lambda: ("X1", "X4") in self.edges() and self.edges()[("X1", "X4")].state == BlockedEdge.CUT, 30,
+                   "X1-X4 listed as cut")
         self.remove_box("hall_box")
         r = self.reopen(**{"from_node": "X4", "to_node": "X1"})
         self.assertTrue(r.success, r.message)
@@ -150,9 +177,14 @@ class PlannerBlocked(unittest.TestCase):
         self.add_box(HALL_BOX)
         first, held = [], []
         self.stack.nav.send_goal(NavigateGoal(goal="D3"), feedback_cb=first.append)
-        # The moment the relearn starts, another goal across the hall replaces the first.
+        # The moment the relearn starts, another goal across the hall replaces the first: a pose in the kitchen
+        # (0.4 m past D4, facing north), which the detour must still end at, turned to its yaw.
         wait_until(lambda: any("relearning" in f.status for f in first), 240, "the relearn to start")
-        self.stack.nav.send_goal(NavigateGoal(goal="D4"), feedback_cb=held.append)
+        target = PoseStamped()
+        target.header.frame_id = "map"
+        target.pose.position.x, target.pose.position.y = HELD_POSE
+        target.pose.orientation.z, target.pose.orientation.w = math.sin(HELD_YAW / 2), math.cos(HELD_YAW / 2)
+        self.stack.nav.send_goal(NavigateGoal(use_pose=True, pose=target), feedback_cb=held.append)
         wait_until(lambda: self.stack.nav.get_state() not in (GoalStatus.PENDING, GoalStatus.ACTIVE), 240,
                    "the held goal D4")
         result = result_of(self.stack.nav)
@@ -162,7 +194,13 @@ class PlannerBlocked(unittest.TestCase):
                         [f.status for f in held])
         self.assertIn("detour around blocked X1-X4", result.message)
         self.assertFalse(crosses(list(result.node_path), "X1", "X4"), list(result.node_path))
-        self.assert_at("D4")
+        self.assertEqual(result.node_path[-1], "D4", list(result.node_path))
+        wait_until(lambda: self.stack.odom_log[-1][3] < 1e-3, what="the robot to stand still")
+        x, y = self.stack.position()
+        d = math.hypot(x - HELD_POSE[0], y - HELD_POSE[1])
+        self.assertLess(d, ARRIVAL_TOLERANCE, "stopped %.3f m from the held pose: %s" % (d, result.message))
+        turn = abs(math.remainder(self.stack.odom_log[-1][4] - HELD_YAW, 2.0 * math.pi))
+        self.assertLess(turn, 0.3, "ended %.2f rad off the held pose's yaw (the last leg heads east, 1.57 rad off)" % turn)
         self.assertEqual(self.stack.collisions, contacts)
         self.remove_box("hall_box")
         self.assertTrue(self.reopen(**{"from_node": "", "to_node": ""}).success)

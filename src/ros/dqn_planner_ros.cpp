@@ -386,7 +386,7 @@ void DqnPlannerRos::onNavigateGoal()
     return;
   }
   const std::string goal_name = goal->use_pose ? planner->map().stateName(route.node_path.back()) : goal->goal;
-  if (blockages_ && holdForBlocked(goal_name, route, *planner, std::move(previous), held, result))
+  if (blockages_ && holdForBlocked(goal_name, route, plan.end, *planner, std::move(previous), held, result))
     return;
   result.node_path = stateNames(planner->map(), route.node_path);
   if (route.node_path.size() == 1)
@@ -403,8 +403,9 @@ void DqnPlannerRos::onNavigateGoal()
   drive_.route = route;
   drive_.planner = planner;
   drive_.path = toPath(planner->map(), route, stamp);
-  if (plan.final_yaw)
-    PlannerGoals::setFinalYaw(drive_.path, plan.yaw);
+  drive_.end = plan.end;
+  if (plan.end.final_yaw)
+    PlannerGoals::setFinalYaw(drive_.path, plan.end.yaw);
   drive_.sent = ros::Time::now();
   drive_.sent_wall = ros::WallTime::now();
   publishPath(drive_.path);

@@ -63,6 +63,7 @@ private:
     bool retracing = false;  ///< the drive back to the node the robot had left (route: that node twice)
     std::string detour;      ///< the detour's account for the result ("by the detour around blocked V1-V2 ...")
     size_t target = 0;       ///< the pose the follower last said it drives to
+    PlannerGoals::GoalEnd end;  ///< how the goal ends beyond its node (a pose, a final yaw)
   };
 
   /// A navigate goal held while the map without a blocked corridor is learned (planner_blocked.cpp): the robot
@@ -76,6 +77,7 @@ private:
     std::string edge;          ///< the blocked edge's label, "V1-V2"
     ros::WallTime blocked_wall;  ///< when it was found (the detour's latency is logged from it)
     uint32_t reported_episode = 0;  ///< the training episode its feedback last named
+    PlannerGoals::GoalEnd end;      ///< how the goal ends beyond its node: the detour ends the same way
   };
 
   /// An update_map call of a relearn, made on its own thread (the transfer it starts runs on this node's train
@@ -118,8 +120,8 @@ private:
   bool onBlocked(const FollowerStatus& msg, const std::string& prev, const std::string& next);
   /// A route of a navigate goal crosses a blocked edge: hold the goal for the relearn or refuse it (true), or
   /// drive it (false). `previous` is the drive the goal replaced (a drive back goes on while the goal waits).
-  bool holdForBlocked(const std::string& goal, const PlannedRoute& route, const RoutePlanner& planner,
-                      Drive previous, const Detour& held, NavigateResult& result);
+  bool holdForBlocked(const std::string& goal, const PlannedRoute& route, const PlannerGoals::GoalEnd& end,
+                      const RoutePlanner& planner, Drive previous, const Detour& held, NavigateResult& result);
   void startRelearn();
   void finishRelearn();
   void continueDetour();

@@ -117,6 +117,7 @@ bool DqnPlannerRos::onBlocked(const FollowerStatus& msg, const std::string& prev
   detour_.node = from;
   detour_.edge = edge;
   detour_.blocked_wall = ros::WallTime::now();
+  detour_.end = drive_.end;
   // The drive back: the way it came (retrace_), or on a drive back the rest of the corridor to the other node.
   std::vector<Point2> back = retrace_;
   if (retracing)
@@ -179,8 +180,9 @@ bool DqnPlannerRos::onBlocked(const FollowerStatus& msg, const std::string& prev
   return true;
 }
 
-bool DqnPlannerRos::holdForBlocked(const std::string& goal, const PlannedRoute& route, const RoutePlanner& planner,
-                                   Drive previous, const Detour& held, NavigateResult& result)
+bool DqnPlannerRos::holdForBlocked(const std::string& goal, const PlannedRoute& route,
+                                   const PlannerGoals::GoalEnd& end, const RoutePlanner& planner, Drive previous,
+                                   const Detour& held, NavigateResult& result)
 {
   const Blockage* crossed = blockages_->crossed(planner.map(), route.node_path);
   if (!crossed)
@@ -201,6 +203,7 @@ bool DqnPlannerRos::holdForBlocked(const std::string& goal, const PlannedRoute& 
   detour_.goal = goal;
   detour_.edge = crossed->label();
   detour_.blocked_wall = ros::WallTime::now();
+  detour_.end = end;
   if (held.active)
   {
     // The goal it replaced was held too: the robot goes on back to where that one waited.
@@ -379,6 +382,7 @@ void DqnPlannerRos::continueDetour()
     abortDetour("blocked " + detour_.edge + "; after relearning: " + route.message);
     return;
   }
+  PlannerGoals::finishRoute(route, detour_.end);  // a pose goal goes on to its pose, a final yaw is turned to
   if (blockages_)
     if (const Blockage* still = blockages_->crossed(map, route.node_path))
     {
@@ -408,6 +412,9 @@ void DqnPlannerRos::continueDetour()
   drive_.route = route;
   drive_.planner = planner;
   drive_.path = toPath(map, route, nextPathStamp());
+  drive_.end = detour_.end;
+  if (drive_.end.final_yaw)
+    PlannerGoals::setFinalYaw(drive_.path, drive_.end.yaw);
   drive_.sent = ros::Time::now();
   drive_.sent_wall = ros::WallTime::now();
   drive_.detour = "by the detour around blocked " + edge + ": " + names;

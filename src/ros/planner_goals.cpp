@@ -262,15 +262,17 @@ PlannerGoals::GoalPlan PlannerGoals::plan(const NavigateGoal& goal, const RouteP
     if (pose_node.node < 0)
       return refuse("pose goal refused: map " + printable(map.name()) + " has no node");
     req.goal = map.stateName(pose_node.node);
-    out.final_yaw = has_yaw;
-    out.yaw = yaw;
+    out.end.to_pose = pose_node.to_pose;
+    out.end.pose = pose_xy;
+    out.end.final_yaw = has_yaw;
+    out.end.yaw = yaw;
   }
   if (goal.use_yaw)
   {
     if (!std::isfinite(goal.yaw))
       return refuse("the goal's yaw is not finite");
-    out.final_yaw = true;
-    out.yaw = goal.yaw;
+    out.end.final_yaw = true;
+    out.end.yaw = goal.yaw;
   }
 
   // The start: the robot's node, the way back to the node it left, or the nearest node it can reach.
@@ -341,17 +343,20 @@ PlannerGoals::GoalPlan PlannerGoals::plan(const NavigateGoal& goal, const RouteP
     out.retracing = out.retracing && back_only;
   }
   if (goal.use_pose)
-  {
-    if (pose_node.to_pose)
-      appendPose(route, pose_xy);
     route.message += "; pose goal: " + pose_node.message;
-  }
-  if (out.final_yaw)
+  finishRoute(route, out.end);
+  return out;
+}
+
+void PlannerGoals::finishRoute(PlannedRoute& route, const GoalEnd& end)
+{
+  if (end.to_pose)
+    appendPose(route, end.pose);
+  if (end.final_yaw)
   {
     appendFinalTurn(route);
-    route.message += "; ending at yaw " + fixed2(out.yaw) + " rad";
+    route.message += "; ending at yaw " + fixed2(end.yaw) + " rad";
   }
-  return out;
 }
 
 void PlannerGoals::noteDriveEnded(bool success, const std::string& message)

@@ -35,14 +35,26 @@ public:
   /// `map`. Logs a FATAL and returns false for a value it cannot use.
   bool init(const std::string& global_frame, const std::string& base_frame);
 
+  /// How a goal ends beyond its node: a straight drive on to a pose, then a turn on the spot to a yaw. Kept with a
+  /// drive, so that a detour around a blocked corridor ends the same way (planner_blocked.cpp).
+  struct GoalEnd
+  {
+    bool to_pose = false;    ///< from the goal's node straight on to `pose`
+    Point2 pose;             ///< map frame
+    bool final_yaw = false;  ///< end with a turn on the spot to `yaw` (the path's last pose is repeated)
+    double yaw = 0.0;        ///< rad, map frame
+  };
+
   /// A route and how to drive it.
   struct GoalPlan
   {
     PlannedRoute route;
     bool retracing = false;  ///< the drive back to the node the robot had left, the way it came
-    bool final_yaw = false;  ///< end with a turn on the spot to `yaw` (the path's last pose is repeated)
-    double yaw = 0.0;        ///< rad, map frame
+    GoalEnd end;
   };
+
+  /// Append `end` to a route that ends at the goal's node: the pose, then the final turn (and say so in its message).
+  static void finishRoute(PlannedRoute& route, const GoalEnd& end);
 
   /// The route of a navigate goal (or, with `from_robot` false, of a plan request: a named start is taken as it is).
   /// The robot's start: the node within `node_tolerance` of its pose; else, off the graph, the way back to
