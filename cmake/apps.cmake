@@ -8,8 +8,9 @@ set_target_properties(lifelong_nav_plan_route PROPERTIES OUTPUT_NAME plan_route)
 target_link_libraries(lifelong_nav_plan_route lifelong_nav_cli)
 
 # dqn_planner_node: the planner service of lifelong_nav_transfer behind actions, a service and topics (src/ros).
-add_executable(lifelong_nav_dqn_planner_node src/ros/dqn_planner_ros.cpp src/ros/planner_blocked.cpp
-  src/ros/planner_goals.cpp src/ros/planner_diagnostics.cpp src/ros/dqn_planner_node.cpp)
+add_executable(lifelong_nav_dqn_planner_node src/ros/dqn_planner_ros.cpp src/ros/planner_train.cpp
+  src/ros/planner_markers.cpp src/ros/planner_blocked.cpp src/ros/planner_goals.cpp src/ros/planner_diagnostics.cpp
+  src/ros/dqn_planner_node.cpp)
 set_target_properties(lifelong_nav_dqn_planner_node PROPERTIES OUTPUT_NAME dqn_planner_node)
 target_include_directories(lifelong_nav_dqn_planner_node SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
 # lifelong_nav_sim: the lidar's reading rules (sim::scanPoints), the follower's own, for the drive onto the graph.

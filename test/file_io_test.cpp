@@ -302,3 +302,22 @@ TEST(YamlRules, NumbersAreUnquotedFiniteDecimals)
   EXPECT_EQ(error("null"), "f.yaml: 'v' is null; a number is expected");
   EXPECT_EQ(error("[1]"), "f.yaml: 'v' is a list; a number is expected");
 }
+
+TEST(MakeDirectories, CreatesMissingParentsAndRefusesAFileInTheWay)
+{
+  TempDir dir;
+  EXPECT_TRUE(makeDirectories(dir / "a/b/c"));
+  struct stat st;
+  EXPECT_TRUE(::stat((dir / "a/b/c").c_str(), &st) == 0 && S_ISDIR(st.st_mode));
+  EXPECT_TRUE(makeDirectories(dir / "a/b/c"));  // already there
+  EXPECT_TRUE(makeDirectories(dir / "a/b/"));   // a trailing slash
+  {
+    std::ofstream f(dir / "file");
+  }
+  EXPECT_FALSE(makeDirectories(dir / "file"));
+  EXPECT_FALSE(makeDirectories(dir / "file/sub"));
+  EXPECT_FALSE(makeDirectories(""));
+  ::rmdir((dir / "a/b/c").c_str());
+  ::rmdir((dir / "a/b").c_str());
+  ::rmdir((dir / "a").c_str());
+}

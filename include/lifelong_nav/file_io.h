@@ -97,4 +97,7 @@ void commitAll(const std::vector<AtomicFile*>& files);
 
 /// Writes `contents` to `path` atomically (an AtomicFile committed at once); throws FileError.
 void writeFileAtomically(const std::string& path, const std::string& contents, const std::string& label);
+
+/// Creates `path` and its missing parents (mode 0755), as `mkdir -p`. True when `path` is a directory afterwards.
+bool makeDirectories(const std::string& path);
 }  // namespace lifelong_nav

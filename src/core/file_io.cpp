@@ -306,4 +306,14 @@ void writeFileAtomically(const std::string& path, const std::string& contents, c
   f.write(contents);
   f.commit();
 }
+
+bool makeDirectories(const std::string& path)
+{
+  for (size_t i = 1; i <= path.size(); ++i)
+    if (i == path.size() || path[i] == '/')
+      if (::mkdir(path.substr(0, i).c_str(), 0755) != 0 && errno != EEXIST)
+        return false;
+  struct stat st;
+  return !path.empty() && ::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
+}
 }  // namespace lifelong_nav

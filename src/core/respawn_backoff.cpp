@@ -19,9 +19,9 @@ namespace
 {
 void makeParents(const std::string& file)
 {
-  for (size_t i = 1; i < file.size(); ++i)
-    if (file[i] == '/')
-      ::mkdir(file.substr(0, i).c_str(), 0755);  // errors show when the file is written
+  const size_t slash = file.rfind('/');
+  if (slash != std::string::npos && slash > 0)
+    makeDirectories(file.substr(0, slash));  // errors show when the file is written
 }
 }  // namespace
 
