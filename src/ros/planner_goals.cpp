@@ -15,7 +15,7 @@ namespace lifelong_nav
 {
 namespace
 {
-constexpr double kPoseWait = 0.5;  // s (wall) a goal waits for the robot's transform before it is refused
+constexpr double kPoseWait = 0.5;  // s (wall) a goal waits for the robot's transform, or a scan, before it is refused
 
 std::string fixed2(double v)
 {
@@ -68,13 +68,24 @@ bool PlannerGoals::init(const std::string& global_frame, const std::string& base
       !readNumber(pnh_, "clearance_margin", clearance_margin_, n, 0.0, true, 10.0) ||
       !readNumber(pnh_, "scan_max_age", scan_max_age_, n, 0.0, false, 3600.0))
     return false;
-  scan_sub_ = nh_.subscribe("scan", 1, &PlannerGoals::onScan, this);
-  map_sub_ = nh_.subscribe("map", 1, &PlannerGoals::onMap, this);
+  ros::NodeHandle sensors(nh_);
+  sensors.setCallbackQueue(&sensor_queue_);
+  scan_sub_ = sensors.subscribe("scan", 1, &PlannerGoals::onScan, this);
+  map_sub_ = sensors.subscribe("map", 1, &PlannerGoals::onMap, this);
+  sensor_spinner_.reset(new ros::AsyncSpinner(1, &sensor_queue_));
+  sensor_spinner_->start();
   return true;
+}
+
+PlannerGoals::~PlannerGoals()
+{
+  if (sensor_spinner_)
+    sensor_spinner_->stop();
 }
 
 void PlannerGoals::onScan(const sensor_msgs::LaserScan::ConstPtr& msg)
 {
+  std::lock_guard<std::mutex> lock(sensor_mutex_);
   scan_ = msg;
 }
 
@@ -96,6 +107,7 @@ void PlannerGoals::onMap(const nav_msgs::OccupancyGrid::ConstPtr& msg)
     ROS_WARN("%s: occupancy grid on %s ignored: %s", node_.c_str(), map_sub_.getTopic().c_str(), e.what());
     return;
   }
+  std::lock_guard<std::mutex> lock(sensor_mutex_);
   map_ = msg;
   grid_ = std::move(g);
 }
@@ -161,10 +173,18 @@ bool PlannerGoals::freeSpace(std::vector<Point2>& points, OccupancyGrid2D& grid,
 {
   has_grid = false;
   view.clearance = footprint_radius_ + clearance_margin_;
-  if (map_)
+  sensor_msgs::LaserScan::ConstPtr scan;
+  nav_msgs::OccupancyGrid::ConstPtr map;
   {
-    const std::string frame = map_->header.frame_id.empty() ? global_frame_ : map_->header.frame_id;
-    grid = grid_;
+    std::lock_guard<std::mutex> lock(sensor_mutex_);
+    scan = scan_;
+    map = map_;
+    if (map)
+      grid = grid_;
+  }
+  if (map)
+  {
+    const std::string frame = map->header.frame_id.empty() ? global_frame_ : map->header.frame_id;
     bool ok = true;
     if (frame != global_frame_)
     {
@@ -186,35 +206,35 @@ bool PlannerGoals::freeSpace(std::vector<Point2>& points, OccupancyGrid2D& grid,
     has_grid = ok;
   }
   view.grid = has_grid ? &grid : nullptr;
-  if (!scan_)
+  if (!scan)
   {
     error = "no scan received on " + scan_sub_.getTopic();
     return false;
   }
-  const double age = (ros::Time::now() - scan_->header.stamp).toSec();
-  if (scan_->header.stamp.isZero() || age > scan_max_age_)
+  const double age = (ros::Time::now() - scan->header.stamp).toSec();
+  if (scan->header.stamp.isZero() || age > scan_max_age_)
   {
     error = "the newest scan on " + scan_sub_.getTopic() + " is " + fixed2(age) + " s old (~scan_max_age " +
             fixed2(scan_max_age_) + " s)";
     return false;
   }
-  const std::string frame = scan_->header.frame_id.empty() ? base_frame_ : scan_->header.frame_id;
+  const std::string frame = scan->header.frame_id.empty() ? base_frame_ : scan->header.frame_id;
   try
   {
-    const geometry_msgs::TransformStamped t = lookup(tf_, global_frame_, frame, scan_->header.stamp);
+    const geometry_msgs::TransformStamped t = lookup(tf_, global_frame_, frame, scan->header.stamp);
     const sim::Pose2D scanner{ t.transform.translation.x, t.transform.translation.y, yawOf(t.transform.rotation) };
     sim::LaserScanReadings r;
-    r.ranges = scan_->ranges;
-    r.angle_min = scan_->angle_min;
-    r.angle_increment = scan_->angle_increment;
-    r.range_min = scan_->range_min;
-    r.range_max = scan_->range_max;
+    r.ranges = scan->ranges;
+    r.angle_min = scan->angle_min;
+    r.angle_increment = scan->angle_increment;
+    r.range_min = scan->range_min;
+    r.range_max = scan->range_max;
     points.clear();
     for (const sim::Point2D& p : sim::scanPoints(r, scanner))
       points.push_back({ p.x, p.y });
     view.scan_points = &points;
     view.scan_origin = { scanner.x, scanner.y };
-    view.scan_range = scan_->range_max;
+    view.scan_range = scan->range_max;
     return true;
   }
   catch (const std::exception& e)
@@ -242,7 +262,7 @@ PlannerGoals::GoalPlan PlannerGoals::plan(const NavigateGoal& goal, const RouteP
   bool has_grid = false;
   FreeSpaceView view;
   std::string space_error;
-  const bool have_space = freeSpace(points, grid, has_grid, view, space_error);
+  bool have_space = freeSpace(points, grid, has_grid, view, space_error);
 
   // The goal: a node by name, or a pose (transformed into the map frame) and the node nearest to it.
   RouteRequest req;
@@ -312,6 +332,13 @@ PlannerGoals::GoalPlan PlannerGoals::plan(const NavigateGoal& goal, const RouteP
       }
       else
       {
+        // A planner just (re)started may not have its first scan yet: wait for one a moment (wall time).
+        const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(kPoseWait);
+        while (!have_space && ros::ok() && ros::WallTime::now() < give_up)
+        {
+          ros::WallDuration(0.02).sleep();
+          have_space = freeSpace(points, grid, has_grid, view, space_error);
+        }
         if (!have_space)
         {
           const int nearest = nearestNode(map, robot.x, robot.y, 1e18);

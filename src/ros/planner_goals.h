@@ -12,11 +12,14 @@
 #include <lifelong_nav/NavigateAction.h>
 #include <nav_msgs/OccupancyGrid.h>
 #include <nav_msgs/Path.h>
+#include <ros/callback_queue.h>
 #include <ros/ros.h>
+#include <ros/spinner.h>
 #include <sensor_msgs/LaserScan.h>
 #include <tf2_ros/buffer.h>
 
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -30,6 +33,7 @@ class PlannerGoals
 {
 public:
   PlannerGoals(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, tf2_ros::Buffer& tf, const std::string& node);
+  ~PlannerGoals();
 
   /// Read ~footprint_radius, ~clearance_margin, ~scan_max_age (config/dqn_planner.yaml) and subscribe `scan` and
   /// `map`. Logs a FATAL and returns false for a value it cannot use.
@@ -112,6 +116,11 @@ private:
   tf2_ros::Buffer& tf_;
   std::string node_, global_frame_, base_frame_;
   double footprint_radius_ = 0.105, clearance_margin_ = 0.05, scan_max_age_ = 1.0;
+  // The scan and the grid come in on a spinner of their own, so that a goal waiting for a first scan (a planner just
+  // restarted) does not hold up the callback that brings it; sensor_mutex_ guards what they write.
+  ros::CallbackQueue sensor_queue_;
+  std::unique_ptr<ros::AsyncSpinner> sensor_spinner_;
+  std::mutex sensor_mutex_;
   ros::Subscriber scan_sub_, map_sub_;
   sensor_msgs::LaserScan::ConstPtr scan_;
   nav_msgs::OccupancyGrid::ConstPtr map_;
