@@ -66,6 +66,19 @@ TEST(Blockages, ABridgeHasNoDetourAndStaysInTheMap)
   EXPECT_EQ(b.cutLabels(), std::vector<std::string>{ "X1-X4" });
 }
 
+TEST(Blockages, ABlockedEdgeOfATreeMapNeverAsksForARelearn)
+{
+  // Every edge of a tree is a bridge. With nothing cut the target is the served map itself, not its graph-form copy
+  // (whose fingerprint differs): a relearn of it would swap the same map in under another file (a bug once).
+  const TopoMap map = TopoMap::load(kRoot + "/maps/house.yaml");
+  ASSERT_FALSE(map.isGraph());
+  Blockages b(map);
+  EXPECT_EQ(b.add(at("V1", "V2")).state, Blockage::State::NoDetour);
+  EXPECT_TRUE(b.cutEdges().empty());
+  EXPECT_EQ(b.targetFingerprint(), map.fingerprint());
+  EXPECT_FALSE(b.wantsRelearn(map.fingerprint()));
+}
+
 TEST(Blockages, ReopeningOneOrAllAndAFailedRelearn)
 {
   const TopoMap map = TopoMap::load(kRoot + "/maps/house_loop.yaml");

@@ -114,6 +114,10 @@ std::string Blockages::targetYaml() const
 
 std::string Blockages::targetFingerprint() const
 {
+  // Nothing cut: the target is the base itself (a tree map's YAML written by mapYamlWithout is its graph form, another
+  // map by fingerprint, and relearning it would serve the same building under another file).
+  if (cutEdges().empty())
+    return base_.fingerprint();
   return TopoMap::fromYaml(targetYaml(), "blocked map").fingerprint();
 }
 
