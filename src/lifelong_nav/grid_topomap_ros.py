@@ -9,6 +9,7 @@ import math
 import numpy as np
 
 from lifelong_nav.grid_topomap import Grid, GridError
+from lifelong_nav.stack_client_ros import yaw_of
 
 FREE_MAX = 25  # map_saver's threshold_free
 OCCUPIED_MIN = 65  # map_saver's threshold_occupied
@@ -24,9 +25,7 @@ def grid_from_message(msg, source):
     if len(msg.data) != w * h:
         raise GridError("%s: %d cells of data for a %d x %d grid" % (source, len(msg.data), w, h))
     v = np.asarray(msg.data, dtype=np.int16).reshape(h, w)[::-1]
-    q = info.origin.orientation
-    yaw = math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
-    origin = (float(info.origin.position.x), float(info.origin.position.y), yaw)
+    origin = (float(info.origin.position.x), float(info.origin.position.y), yaw_of(info.origin.orientation))
     if not all(math.isfinite(o) for o in origin):
         raise GridError("%s: the grid's origin is not finite" % source)
     free = (v >= 0) & (v <= FREE_MAX)

@@ -15,6 +15,7 @@
 #include "lifelong_nav/file_io.h"
 #include "lifelong_nav/route.h"
 #include "lifelong_nav/text.h"
+#include "ros_geometry.h"
 #include "ros_params.h"
 
 namespace lifelong_nav
@@ -22,14 +23,6 @@ namespace lifelong_nav
 namespace
 {
 const char* kNode = "dqn_planner";
-
-geometry_msgs::Quaternion yawQuaternion(double yaw)
-{
-  geometry_msgs::Quaternion q;
-  q.z = std::sin(0.5 * yaw);
-  q.w = std::cos(0.5 * yaw);
-  return q;
-}
 
 std::string rosHome()
 {
@@ -168,10 +161,7 @@ bool DqnPlannerRos::robotPose(double& x, double& y, double* yaw)
     x = t.transform.translation.x;
     y = t.transform.translation.y;
     if (yaw)
-    {
-      const geometry_msgs::Quaternion& q = t.transform.rotation;
-      *yaw = std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
-    }
+      *yaw = yawOf(t.transform.rotation);
     return std::isfinite(x) && std::isfinite(y);
   }
   catch (const tf2::TransformException&)
@@ -198,7 +188,7 @@ nav_msgs::Path DqnPlannerRos::toPath(const TopoMap& map, const PlannedRoute& rou
     ps.header = path.header;
     ps.pose.position.x = pts[i].x;
     ps.pose.position.y = pts[i].y;
-    ps.pose.orientation = yawQuaternion(yaw);
+    ps.pose.orientation = quaternionOfYaw(yaw);
     path.poses.push_back(ps);
   }
   return path;

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <limits>
 
+#include "ros_geometry.h"
 #include "ros_params.h"
 
 namespace lifelong_nav
@@ -15,11 +16,6 @@ namespace lifelong_nav
 namespace
 {
 constexpr const char* kNode = "path_follower";
-
-double yawOf(const geometry_msgs::Quaternion& q)
-{
-  return std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
-}
 
 sim::Pose2D poseOf(const geometry_msgs::TransformStamped& t)
 {

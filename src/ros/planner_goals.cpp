@@ -9,6 +9,7 @@
 
 #include "lifelong_nav/sim/follower_controller.h"
 #include "lifelong_nav/text.h"
+#include "ros_geometry.h"
 #include "ros_params.h"
 
 namespace lifelong_nav
@@ -22,11 +23,6 @@ std::string fixed2(double v)
   char buf[40];
   std::snprintf(buf, sizeof(buf), "%.2f", v);
   return buf;
-}
-
-double yawOf(const geometry_msgs::Quaternion& q)
-{
-  return std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
 }
 
 tf2::Transform toTf(const geometry_msgs::Transform& t)
@@ -163,8 +159,7 @@ bool PlannerGoals::toGlobal(const geometry_msgs::PoseStamped& pose, Point2& xy, 
     }
   }
   xy = { in.getOrigin().x(), in.getOrigin().y() };
-  const tf2::Quaternion r = in.getRotation();
-  yaw = std::atan2(2.0 * (r.w() * r.z() + r.x() * r.y()), 1.0 - 2.0 * (r.y() * r.y() + r.z() * r.z()));
+  yaw = yawOf(in.getRotation());
   return true;
 }
 
@@ -192,9 +187,8 @@ bool PlannerGoals::freeSpace(std::vector<Point2>& points, OccupancyGrid2D& grid,
       {
         const tf2::Transform t = toTf(lookup(tf_, global_frame_, frame, ros::Time(0)).transform);
         const tf2::Vector3 o = t * tf2::Vector3(grid.origin.x, grid.origin.y, 0.0);
-        const tf2::Quaternion r = t.getRotation();
         grid.origin = { o.x(), o.y() };
-        grid.origin_yaw += std::atan2(2.0 * (r.w() * r.z() + r.x() * r.y()), 1.0 - 2.0 * (r.y() * r.y() + r.z() * r.z()));
+        grid.origin_yaw += yawOf(t.getRotation());
       }
       catch (const tf2::TransformException& e)
       {
@@ -411,9 +405,6 @@ void PlannerGoals::setFinalYaw(nav_msgs::Path& path, double yaw)
 {
   if (path.poses.empty())
     return;
-  geometry_msgs::Quaternion& q = path.poses.back().pose.orientation;
-  q.x = q.y = 0.0;
-  q.z = std::sin(0.5 * yaw);
-  q.w = std::cos(0.5 * yaw);
+  path.poses.back().pose.orientation = quaternionOfYaw(yaw);
 }
 }  // namespace lifelong_nav
