@@ -8,7 +8,8 @@ add_library(lifelong_nav_sim
   src/sim/diff_drive.cpp
   src/sim/world.cpp
   src/sim/follower_controller.cpp
-  src/sim/occupancy.cpp)
+  src/sim/occupancy.cpp
+  src/sim/pacing.cpp)
 target_include_directories(lifelong_nav_sim PUBLIC include)
 target_include_directories(lifelong_nav_sim SYSTEM PUBLIC ${BULLET_INCLUDE_DIRS})
 # lifelong_nav_core: the world loader reads files and YAML values by the core's rules (file_io.h, yaml_rules.h).
@@ -32,6 +33,7 @@ add_dependencies(lifelong_nav_path_follower_node ${${PROJECT_NAME}_EXPORTED_TARG
 ln_add_gtest(world_test SOURCES test/world_test.cpp LIBRARIES lifelong_nav_sim)
 ln_add_gtest(world_file_sim_test SOURCES test/world_file_sim_test.cpp LIBRARIES lifelong_nav_sim)
 ln_add_gtest(follower_controller_test SOURCES test/follower_controller_test.cpp LIBRARIES lifelong_nav_sim)
+ln_add_gtest(pacing_test SOURCES test/pacing_test.cpp LIBRARIES lifelong_nav_sim)
 ln_add_gtest(sim_ros_free_test SOURCES test/sim_ros_free_test.cpp)
 
 # Real-time factor benchmark (ROS-free); bench/run_sim_bench.sh runs it and writes docs/bench_sim.md.

@@ -14,6 +14,7 @@
 #include "lifelong_nav/sim/follower_controller.h"
 #include "lifelong_nav/sim/occupancy.h"
 #include "lifelong_nav/topo_map.h"
+#include "ros_geometry.h"
 #include "ros_params.h"
 #include <thread>
 
@@ -21,14 +22,6 @@ namespace lifelong_nav
 {
 namespace
 {
-geometry_msgs::Quaternion yawToQuaternion(double yaw)
-{
-  geometry_msgs::Quaternion q;
-  q.z = std::sin(0.5 * yaw);
-  q.w = std::cos(0.5 * yaw);
-  return q;
-}
-
 geometry_msgs::TransformStamped makeTransform(const std::string& parent, const std::string& child, double x, double y,
                                               double z, double yaw, const ros::Time& stamp)
 {
@@ -39,7 +32,7 @@ geometry_msgs::TransformStamped makeTransform(const std::string& parent, const s
   t.transform.translation.x = x;
   t.transform.translation.y = y;
   t.transform.translation.z = z;
-  t.transform.rotation = yawToQuaternion(yaw);
+  t.transform.rotation = quaternionOfYaw(yaw);
   return t;
 }
 
@@ -108,6 +101,7 @@ bool Tb3SimRos::init()
       !readParam(pnh_, "odom_frame", odom_frame_, kNode) || !readParam(pnh_, "base_frame", base_frame_, kNode) ||
       !readParam(pnh_, "scan_frame", scan_frame_, kNode))
     return false;
+  lockstep_controllers_.setPeriod(std::llround(lockstep_period_ * 1e9));
   // Stamps follow /use_sim_time: sim time on /clock when it is true; wall time (no /clock) when it is false, which
   // only agrees with the physics at real-time factor 1.
   bool use_sim_time = false;
@@ -122,9 +116,8 @@ bool Tb3SimRos::init()
   {
     pnh_.getParam("clock_resume_wall", resume_wall);
     pnh_.getParam("clock_resume_pace", resume_pace);
-    const double since = std::max(0.0, ros::WallTime::now().toSec() - resume_wall);
-    const double start = resume + 2.0 * std::min(since, 60.0) * std::max(0.0, std::min(resume_pace, 1e5)) + 1.0;
-    if (std::isfinite(start))
+    const double start = sim::resumeStart(resume, resume_wall, resume_pace, ros::WallTime::now().toSec());
+    if (start > 0.0)
       clock_offset_ns_ = std::llround(start * 1e9);
     ROS_WARN("tb3_sim_node: continuing the clock of a previous simulator (%.3f s at its last save) at %.3f s; the "
              "robot respawns", resume, start);
@@ -280,7 +273,7 @@ void Tb3SimRos::publishOdom(const ros::Time& now)
     truth.child_frame_id = base_frame_;
     truth.pose.pose.position.x = s.pose.x;
     truth.pose.pose.position.y = s.pose.y;
-    truth.pose.pose.orientation = yawToQuaternion(s.pose.yaw);
+    truth.pose.pose.orientation = quaternionOfYaw(s.pose.yaw);
     truth.twist.twist.linear.x = s.velocity.linear;
     truth.twist.twist.angular.z = s.velocity.angular;
     truth_pub_.publish(truth);
@@ -300,7 +293,7 @@ void Tb3SimRos::publishOdom(const ros::Time& now)
   odom.child_frame_id = base_frame_;
   odom.pose.pose.position.x = s.pose.x;
   odom.pose.pose.position.y = s.pose.y;
-  odom.pose.pose.orientation = yawToQuaternion(s.pose.yaw);
+  odom.pose.pose.orientation = quaternionOfYaw(s.pose.yaw);
   odom.twist.twist.linear.x = s.velocity.linear;
   odom.twist.twist.angular.z = s.velocity.angular;
   // Planar robot: x, y, yaw are known well; z, roll, pitch are not estimated at all (large variance).
@@ -420,8 +413,7 @@ void Tb3SimRos::onCmdVel(const ros::MessageEvent<const geometry_msgs::Twist>& ev
 {
   const geometry_msgs::Twist::ConstPtr& msg = event.getMessage();
   // Lockstep: this controller has answered up to now.
-  controllers_[event.getPublisherName()] = world_->timeNanoseconds();
-  quiet_.erase(event.getPublisherName());
+  lockstep_controllers_.commanded(event.getPublisherName(), world_->timeNanoseconds());
   try
   {
     const sim::CommandResult r = world_->setCommand(msg->linear.x, msg->angular.z);
@@ -527,53 +519,38 @@ bool Tb3SimRos::onRemoveObstacle(RemoveObstacle::Request& req, RemoveObstacle::R
 
 void Tb3SimRos::waitForControllers(int64_t step_ns, ros::CallbackQueue* queue)
 {
-  // Lockstep (real_time_factor 0): the next step may not take sim time more than ~lockstep_period past the last
-  // command of any controller that commands the robot (a publisher of cmd_vel that has sent one). A controller
-  // that stays quiet for ~lockstep_timeout of wall time (idle, or gone) is not waited for until it commands again.
+  // Lockstep (real_time_factor 0; the rules are sim::Lockstep's, sim/pacing.h): a controller that stays quiet for
+  // ~lockstep_timeout of wall time (idle, or gone) is not waited for until it commands again.
   const int publishers = static_cast<int>(cmd_sub_.getNumPublishers());
-  if (publishers == 0)
-    controllers_.clear();
-  if (publishers > static_cast<int>(controllers_.size()) && publishers != waited_for_publishers_)
+  if (lockstep_controllers_.newcomers(publishers))
   {
     // A publisher connected but has not commanded yet (a controller starting, or reconnecting to a restarted
     // simulator): give it lockstep_timeout of wall time to send its first command before running without it.
-    waited_for_publishers_ = publishers;
     publishClock(simNow());
     const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(lockstep_timeout_);
-    while (ros::ok() && static_cast<int>(controllers_.size()) < publishers && ros::WallTime::now() < until)
+    while (ros::ok() && static_cast<int>(lockstep_controllers_.controllers()) < publishers &&
+           ros::WallTime::now() < until)
       queue->callAvailable(ros::WallDuration(0.0002));
   }
-  const int64_t period_ns = std::llround(lockstep_period_ * 1e9);
-  auto lagging = [&] {
-    const int64_t next = world_->timeNanoseconds() + step_ns;
-    for (const auto& kv : controllers_)
-      if (!quiet_.count(kv.first) && next - kv.second > period_ns)
-        return true;
-    return false;
-  };
-  if (!lagging())
+  auto next = [&] { return world_->timeNanoseconds() + step_ns; };
+  if (!lockstep_controllers_.lagging(next()))
     return;
   publishClock(simNow());  // the controllers must see the time they are due at, whatever the /clock cap skipped
   const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(lockstep_timeout_);
-  while (ros::ok() && lagging() && ros::WallTime::now() < deadline)
+  while (ros::ok() && lockstep_controllers_.lagging(next()) && ros::WallTime::now() < deadline)
     queue->callAvailable(ros::WallDuration(0.0002));
-  if (!lagging())
-    return;
-  const int64_t next = world_->timeNanoseconds() + step_ns;
-  for (const auto& kv : controllers_)
-    if (!quiet_.count(kv.first) && next - kv.second > period_ns)
+  for (const std::string& who : lockstep_controllers_.giveUp(next()))
+  {
+    ROS_INFO("tb3_sim_node: lockstep: %s sent no cmd_vel for %g s (wall); not waiting for it until it commands "
+             "again", who.c_str(), lockstep_timeout_);
+    if (who == commander_)
     {
-      quiet_.insert(kv.first);
-      ROS_INFO("tb3_sim_node: lockstep: %s sent no cmd_vel for %g s (wall); not waiting for it until it commands "
-               "again", kv.first.c_str(), lockstep_timeout_);
-      if (kv.first == commander_)
-      {
-        // Its last command would otherwise drive the robot on, unwatched, until the cmd_vel watchdog while the clock
-        // runs without it (a controller starved on a loaded machine, or killed): stop until it commands again.
-        stopCommanded();
-        ROS_INFO("tb3_sim_node: lockstep: stopped the robot, whose last command came from %s", kv.first.c_str());
-      }
+      // Its last command would otherwise drive the robot on, unwatched, until the cmd_vel watchdog while the clock
+      // runs without it (a controller starved on a loaded machine, or killed): stop until it commands again.
+      stopCommanded();
+      ROS_INFO("tb3_sim_node: lockstep: stopped the robot, whose last command came from %s", who.c_str());
     }
+  }
 }
 
 void Tb3SimRos::stopCommanded()
@@ -592,9 +569,7 @@ void Tb3SimRos::run()
   const int64_t timeout_ns = std::llround(cmd_vel_timeout_ * 1e9);
   // The cap only matters when the configured pace would exceed it; below that /clock ticks every step,
   // even when a loaded machine makes the loop catch up in bursts.
-  const bool cap_clock = clock_max_wall_rate_ > 0.0 &&
-                         (real_time_factor_ == 0.0 || real_time_factor_ * physics_rate_ > clock_max_wall_rate_);
-  const double clock_min_wall = cap_clock ? 1.0 / clock_max_wall_rate_ : 0.0;
+  const double clock_min_wall = sim::clockMinWallPeriod(clock_max_wall_rate_, real_time_factor_, physics_rate_);
   ros::CallbackQueue* queue = ros::getGlobalCallbackQueue();
 
   publishStatic();
@@ -605,15 +580,15 @@ void Tb3SimRos::run()
     publishLocalisation(simNow());
   publishScan(simNow());
   publishCounters();
-  int64_t next_scan = scan_ns, next_odom = odom_ns, last_joint_ns = world_->timeNanoseconds();
+  int64_t last_joint_ns = world_->timeNanoseconds();
   const int64_t loc_ns = std::llround(localisation_period_ * 1e9), slip_ns = std::llround(odom_slip_period_ * 1e9);
-  int64_t next_loc = world_->timeNanoseconds() + loc_ns, next_slip = world_->timeNanoseconds() + slip_ns;
+  sim::Periodic scan(scan_ns, scan_ns), odom(odom_ns, odom_ns);
+  sim::Periodic localisation(loc_ns, world_->timeNanoseconds() + loc_ns);
+  sim::Periodic slip(slip_ns, world_->timeNanoseconds() + slip_ns);
 
-  // Pacing anchor: sim time `anchor_sim` should be reached at wall time `anchor_wall`.
-  ros::WallTime anchor_wall = ros::WallTime::now();
-  int64_t anchor_sim = world_->timeNanoseconds();
-  ros::WallTime last_clock_wall = anchor_wall, last_resume_wall = anchor_wall;
-  double last_resume_sim = simNow().toSec();
+  ros::WallTime last_clock_wall = ros::WallTime::now();
+  sim::Pacer pacer(real_time_factor_, world_->timeNanoseconds(), last_clock_wall.toSec());
+  sim::ResumeSaver resume(simNow().toSec(), last_clock_wall.toSec());
 
   const bool lockstep = lockstep_ && real_time_factor_ == 0.0 && !wall_stamps_;
   if (lockstep && clock_offset_ns_ > 0)
@@ -636,7 +611,7 @@ void Tb3SimRos::run()
     world_->step(dt);
     const int64_t t = world_->timeNanoseconds();
     const ros::Time stamp = stampOf(t);
-    const bool odom_due = t >= next_odom, scan_due = t >= next_scan;
+    const bool odom_due = odom.due(t), scan_due = scan.due(t);
     const ros::WallTime wall = ros::WallTime::now();
     // /clock every step, but never faster than clock_max_wall_rate in wall time (when far faster than
     // real time, rospy subscribers could not keep up); always before an odom or scan with that stamp.
@@ -645,57 +620,46 @@ void Tb3SimRos::run()
       publishClock(stamp);
       last_clock_wall = wall;
     }
-    if (drifting() && odom_slip_ != 0.0 && t >= next_slip)
+    if (drifting() && odom_slip_ != 0.0 && slip.due(t))
     {
       // A wheel slips: odometry jumps, and the next correction of map -> odom takes it back.
       slip_state_ = slip_state_ * 6364136223846793005ULL + 1442695040888963407ULL;
       const double a = 2.0 * M_PI * static_cast<double>((slip_state_ >> 11) % 1000003) / 1000003.0;
       odom_error_.x += odom_slip_ * std::cos(a);
       odom_error_.y += odom_slip_ * std::sin(a);
-      next_slip += slip_ns * ((t - next_slip) / slip_ns + 1);
+      slip.ran(t);
     }
-    if (drifting() && t >= next_loc)
+    if (drifting() && localisation.due(t))
     {
       publishLocalisation(stamp);
-      next_loc += loc_ns * ((t - next_loc) / loc_ns + 1);
+      localisation.ran(t);
     }
     if (odom_due)
     {
       publishOdom(stamp);
       publishJointStates(stamp, static_cast<double>(t - last_joint_ns) * 1e-9);
       last_joint_ns = t;
-      next_odom += odom_ns * ((t - next_odom) / odom_ns + 1);
+      odom.ran(t);
     }
     if (scan_due)
     {
       publishScan(stamp);
-      next_scan += scan_ns * ((t - next_scan) / scan_ns + 1);
+      scan.ran(t);
     }
     publishCounters();
-    if (!wall_stamps_ && (wall - last_resume_wall).toSec() >= 0.5)
+    if (!wall_stamps_ && resume.due(wall.toSec()))
     {
       const double sim_s = stampOf(t).toSec();
-      pnh_.setParam("clock_resume_pace", (sim_s - last_resume_sim) / (wall - last_resume_wall).toSec());
+      pnh_.setParam("clock_resume_pace", resume.save(sim_s, wall.toSec()));
       pnh_.setParam("clock_resume_wall", wall.toSec());
       pnh_.setParam("clock_resume", sim_s);
-      last_resume_wall = wall;
-      last_resume_sim = sim_s;
     }
 
-    if (real_time_factor_ > 0.0)
-    {
-      const double ahead =
-          static_cast<double>(t - anchor_sim) * 1e-9 / real_time_factor_ - (ros::WallTime::now() - anchor_wall).toSec();
-      if (ahead > 0.0)
-        ros::WallDuration(ahead).sleep();
-      else if (ahead < -0.25)
-      {
-        // Too slow to keep up (CPU starved): re-anchor instead of racing to catch up in a burst.
-        ROS_WARN_THROTTLE(10.0, "tb3_sim_node: cannot keep real-time factor %g; running behind", real_time_factor_);
-        anchor_wall = ros::WallTime::now();
-        anchor_sim = t;
-      }
-    }
+    const sim::Pacer::Decision pace = pacer.after(t, ros::WallTime::now().toSec());
+    if (pace.sleep_s > 0.0)
+      ros::WallDuration(pace.sleep_s).sleep();
+    else if (pace.behind)  // too slow to keep up (CPU starved): re-anchored instead of racing to catch up
+      ROS_WARN_THROTTLE(10.0, "tb3_sim_node: cannot keep real-time factor %g; running behind", real_time_factor_);
   }
 }
 }  // namespace lifelong_nav

@@ -16,12 +16,11 @@
 #include <tf2_ros/transform_broadcaster.h>
 
 #include <cstdint>
-#include <map>
-#include <set>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "lifelong_nav/sim/pacing.h"
 #include "lifelong_nav/sim/world.h"
 
 namespace lifelong_nav
@@ -78,10 +77,8 @@ private:
   bool lockstep_ = true;             ///< at real_time_factor 0, wait for the cmd_vel publishers
   double lockstep_period_ = 0.06;    ///< s (sim), how far ahead of a controller's last command time may run
   double lockstep_timeout_ = 0.5;    ///< s (wall), after which a quiet controller is not waited for
-  std::map<std::string, int64_t> controllers_;  ///< cmd_vel publisher -> sim ns of its last command
-  std::set<std::string> quiet_;                 ///< controllers not waited for until they command again
+  sim::Lockstep lockstep_controllers_;  ///< the cmd_vel publishers lockstep waits for (sim/pacing.h)
   std::string commander_;  ///< cmd_vel publisher whose command is moving the robot (empty: none, or stopped)
-  int waited_for_publishers_ = 0;  ///< cmd_vel publisher count whose silent newcomers were last waited for
   std::string map_frame_, odom_frame_, base_frame_, scan_frame_;
 
   ros::Publisher clock_pub_, odom_pub_, scan_pub_, collisions_pub_, dropped_pub_, clamped_pub_, joints_pub_, map_pub_;
