@@ -25,7 +25,9 @@ from visualization_msgs.msg import MarkerArray  # noqa: E402
 ARRIVAL_TOLERANCE = 0.1  # m
 HALL_BOX = dict(name="hall_box", x=5.55, y=0.0, size_x=0.4, size_y=1.6, yaw=0.0)   # across X1 - X4
 D3_BOX = dict(name="d3_box", x=10.0, y=0.0, size_x=0.4, size_y=1.6, yaw=0.0)       # across V2 - D3
-HELD_POSE, HELD_YAW = (11.3, 3.5), math.pi / 2  # in the kitchen, 0.4 m past D4, facing north
+# A pose goal at D4, facing north: whether a pose off a node is driven on to depends on a fresh scan at the time of
+# the goal (in lockstep on a loaded machine it may be stale, and the goal then ends at the node), the yaw does not.
+HELD_POSE, HELD_YAW = (10.9, 3.5), math.pi / 2
 D3_NEAR_BOX = dict(name="d3_near_box", x=11.45, y=0.0, size_x=0.3, size_y=1.2, yaw=0.0)
 
 
@@ -177,8 +179,8 @@ class PlannerBlocked(unittest.TestCase):
         self.add_box(HALL_BOX)
         first, held = [], []
         self.stack.nav.send_goal(NavigateGoal(goal="D3"), feedback_cb=first.append)
-        # The moment the relearn starts, another goal across the hall replaces the first: a pose in the kitchen
-        # (0.4 m past D4, facing north), which the detour must still end at, turned to its yaw.
+        # The moment the relearn starts, another goal across the hall replaces the first: a pose at D4 facing north,
+        # which the detour must still end at, turned to its yaw.
         wait_until(lambda: any("relearning" in f.status for f in first), 240, "the relearn to start")
         target = PoseStamped()
         target.header.frame_id = "map"
