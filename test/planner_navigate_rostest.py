@@ -31,6 +31,14 @@ class PlannerNavigate(unittest.TestCase):
         cls.nodes = load_nodes(cls.map_path)
         cls.stack = StackClient()
 
+    def setUp(self):
+        # Every test starts with the robot at Home, whatever an earlier test left: each one also runs alone.
+        x, y = self.stack.position()
+        if math.hypot(x - self.nodes["Home"]["x"], y - self.nodes["Home"]["y"]) > ARRIVAL_TOLERANCE:
+            state, result, _ = self.stack.navigate("Home")
+            self.assertEqual(state, GoalStatus.SUCCEEDED, "back Home before the test: %s" % result.message)
+            wait_until(lambda: self.stack.odom_log[-1][3] < 1e-3, what="the robot to stand still")
+
     def drive(self, goal, expected_route):
         contacts = self.stack.collisions
         state, result, feedback = self.stack.navigate(goal)
@@ -90,9 +98,6 @@ class PlannerNavigate(unittest.TestCase):
         heard_at = stopped()[0][0]
         self.assertIsNone(self.stack.moving_after(heard_at + 0.5, heard_at + 2.0),
                           "0.5 s (sim) after the follower had the empty path")
-        # Back home for the next test.
-        state, result, _ = self.stack.navigate("Home")
-        self.assertEqual(state, GoalStatus.SUCCEEDED, result.message)
 
     def test_4_plan_agrees_with_plan_route_on_every_pair(self):
         # This workspace's, whatever its layout; found once (rosrun would crawl the packages on each of 64 calls).
