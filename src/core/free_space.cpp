@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 
 #include "lifelong_nav/exceptions.h"
 #include "lifelong_nav/text.h"
@@ -11,13 +10,6 @@ namespace lifelong_nav
 {
 namespace
 {
-std::string metres(double v)
-{
-  char buf[40];
-  std::snprintf(buf, sizeof(buf), "%.2f", v);
-  return buf;
-}
-
 /// Distance along a–b of the projection of p, clamped to the segment.
 double alongSegment(const Point2& p, const Point2& a, const Point2& b)
 {
@@ -67,7 +59,7 @@ std::string SegmentCheck::describe() const
     return "clear";
   if (what == "no usable scan")
     return "not checked: no usable scan";
-  return "blocked " + metres(along) + " m along it by " + what + " at (" + metres(at.x) + ", " + metres(at.y) + ")";
+  return "blocked " + fixedDecimal(along, 2) + " m along it by " + what + " at (" + fixedDecimal(at.x, 2) + ", " + fixedDecimal(at.y, 2) + ")";
 }
 
 SegmentCheck checkSegmentAgainstPoints(const Point2& a, const Point2& b, const std::vector<Point2>& points,
@@ -184,16 +176,16 @@ GraphEntry nearestReachableNode(const TopoMap& map, const Point2& robot, const F
     {
       entry.node = s;
       entry.distance = d;
-      entry.message = "off the graph (" + metres(entry.nearest_distance) + " m from the nearest node, " +
+      entry.message = "off the graph (" + fixedDecimal(entry.nearest_distance, 2) + " m from the nearest node, " +
                       printable(map.node(entry.nearest).name) + "): first straight to " + printable(n.name) +
-                      ", the nearest node reachable in a straight line, " + metres(d) + " m away";
+                      ", the nearest node reachable in a straight line, " + fixedDecimal(d, 2) + " m away";
       return entry;
     }
     if (k < 3)
-      refusals += std::string(refusals.empty() ? "" : "; ") + printable(n.name) + " at " + metres(d) + " m: " +
+      refusals += std::string(refusals.empty() ? "" : "; ") + printable(n.name) + " at " + fixedDecimal(d, 2) + " m: " +
                   check.describe();
   }
-  entry.message = "the robot is off the graph, " + metres(entry.nearest_distance) + " m from the nearest node " +
+  entry.message = "the robot is off the graph, " + fixedDecimal(entry.nearest_distance, 2) + " m from the nearest node " +
                   printable(map.node(entry.nearest).name) + ", and no node (of the " + std::to_string(tries) +
                   " nearest) can be reached in a straight line: " + refusals;
   return entry;

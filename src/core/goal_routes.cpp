@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 
 #include "lifelong_nav/evaluation.h"
 #include "lifelong_nav/route.h"
@@ -12,13 +11,6 @@ namespace lifelong_nav
 {
 namespace
 {
-std::string metres(double v)
-{
-  char buf[40];
-  std::snprintf(buf, sizeof(buf), "%.2f", v);
-  return buf;
-}
-
 std::string joined(const TopoMap& map, const std::vector<int>& path)
 {
   std::string s;
@@ -134,8 +126,8 @@ PoseGoalNode poseGoalNode(const TopoMap& map, const Point2& pose, const FreeSpac
       out.node = s;
       out.to_pose = true;
       out.distance = d;
-      out.message = "to " + printable(map.node(s).name) + ", the nearest node from which the pose (" + metres(pose.x) +
-                    ", " + metres(pose.y) + ") is reached in a straight line, then " + metres(d) + " m to it";
+      out.message = "to " + printable(map.node(s).name) + ", the nearest node from which the pose (" + fixedDecimal(pose.x, 2) +
+                    ", " + fixedDecimal(pose.y, 2) + ") is reached in a straight line, then " + fixedDecimal(d, 2) + " m to it";
       return out;
     }
     if (k == 0)
@@ -143,8 +135,8 @@ PoseGoalNode poseGoalNode(const TopoMap& map, const Point2& pose, const FreeSpac
   }
   out.node = by_distance.front().second;
   out.distance = by_distance.front().first;
-  out.message = "to " + printable(map.node(out.node).name) + ", the nearest node to the pose (" + metres(pose.x) +
-                ", " + metres(pose.y) + "), " + metres(out.distance) +
+  out.message = "to " + printable(map.node(out.node).name) + ", the nearest node to the pose (" + fixedDecimal(pose.x, 2) +
+                ", " + fixedDecimal(pose.y, 2) + "), " + fixedDecimal(out.distance, 2) +
                 " m from it; not on to the pose: no straight drive to it is known to be clear (from " +
                 printable(map.node(out.node).name) + ": " + first_block + ")";
   return out;

@@ -5,9 +5,9 @@
 #include <tf2/exceptions.h>
 
 #include <cmath>
-#include <cstdio>
 #include <limits>
 
+#include "lifelong_nav/text.h"
 #include "ros_geometry.h"
 #include "ros_params.h"
 
@@ -20,13 +20,6 @@ constexpr const char* kNode = "path_follower";
 sim::Pose2D poseOf(const geometry_msgs::TransformStamped& t)
 {
   return {t.transform.translation.x, t.transform.translation.y, yawOf(t.transform.rotation)};
-}
-
-std::string seconds(double s)
-{
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.2f", s);
-  return buf;
 }
 
 const char* stateName(sim::FollowerState s)
@@ -116,7 +109,7 @@ bool PathFollowerRos::init()
            kNode, path_sub_.getTopic().c_str(), global_frame_.c_str(), base_frame_.c_str(),
            odom_frame_.empty() ? "the path's frame" : odom_frame_.c_str(), limits_.control_rate, p.max_linear_speed,
            limits_.obstacle_stop_distance, limits_.scan_timeout,
-           path_timeout_ > 0.0 ? (seconds(path_timeout_) + " s").c_str() : "off");
+           path_timeout_ > 0.0 ? (fixedDecimal(path_timeout_, 2) + " s").c_str() : "off");
   return true;
 }
 
@@ -243,7 +236,7 @@ void PathFollowerRos::onScan(const sensor_msgs::LaserScan::ConstPtr& msg)
       base = tf_buffer_.lookupTransform(carry_frame, base_frame_, ros::Time(0));
       const double gap = std::fabs((msg->header.stamp - base.header.stamp).toSec());
       if (!base.header.stamp.isZero() && gap > transform_tolerance_)
-        throw std::runtime_error(carry_frame + " -> " + base_frame_ + " is " + seconds(gap) +
+        throw std::runtime_error(carry_frame + " -> " + base_frame_ + " is " + fixedDecimal(gap, 2) +
                                  " s from the scan's stamp");
     }
     sim::LaserScanReadings r;
@@ -272,7 +265,7 @@ sim::MotionLimit PathFollowerRos::safetyLimit()
   if (!scan_guard_->fresh(now))
   {
     obstacle_ahead_ = std::numeric_limits<double>::quiet_NaN();
-    hold_reason_ = "no scan for " + seconds(scan_guard_->age(now)) + " s on " + scan_sub_.getTopic();
+    hold_reason_ = "no scan for " + fixedDecimal(scan_guard_->age(now), 2) + " s on " + scan_sub_.getTopic();
     if (!scan_problem_.empty())
       hold_reason_ += " (the last could not be used: " + scan_problem_ + ")";
     return sim::MotionLimit::Stop;
@@ -292,7 +285,7 @@ sim::MotionLimit PathFollowerRos::safetyLimit()
   obstacle_ahead_ = scan_guard_->ahead(robot, now);
   if (obstacle_ahead_ < limits_.obstacle_stop_distance)
   {
-    hold_reason_ = "obstacle " + seconds(obstacle_ahead_) + " m ahead";
+    hold_reason_ = "obstacle " + fixedDecimal(obstacle_ahead_, 2) + " m ahead";
     return sim::MotionLimit::NoForward;
   }
   return sim::MotionLimit::None;
@@ -308,7 +301,7 @@ bool PathFollowerRos::lookupRobot(sim::Pose2D& pose)
     const double age = (ros::Time::now() - t.header.stamp).toSec();
     if (transform_tolerance_ > 0.0 && !t.header.stamp.isZero() && age > transform_tolerance_)
     {
-      tf_problem_ = "transform " + path_frame_ + " -> " + base_frame_ + " is " + seconds(age) + " s old";
+      tf_problem_ = "transform " + path_frame_ + " -> " + base_frame_ + " is " + fixedDecimal(age, 2) + " s old";
       return false;
     }
     pose = poseOf(t);
@@ -337,7 +330,7 @@ void PathFollowerRos::onTimer(const ros::TimerEvent&)
     if (path_timeout_ > 0.0 && (ros::Time::now() - last_path_msg_).toSec() > path_timeout_)
     {
       failSafeStop("no message on " + path_sub_.getTopic() + " for " +
-                   seconds((ros::Time::now() - last_path_msg_).toSec()) + " s (~path_timeout " + seconds(path_timeout_) +
+                   fixedDecimal((ros::Time::now() - last_path_msg_).toSec(), 2) + " s (~path_timeout " + fixedDecimal(path_timeout_, 2) +
                    " s)");
       return;
     }
@@ -426,19 +419,19 @@ void PathFollowerRos::diagScan(diagnostic_updater::DiagnosticStatusWrapper& stat
   }
   const double age = scan_guard_->age(ros::Time::now().toSec());
   stat.add("topic", scan_sub_.getTopic());
-  stat.add("age (s)", seconds(age));
-  stat.add("scan_timeout (s)", seconds(limits_.scan_timeout));
-  stat.add("nearest ahead (m)", seconds(obstacle_ahead_));
+  stat.add("age (s)", fixedDecimal(age, 2));
+  stat.add("scan_timeout (s)", fixedDecimal(limits_.scan_timeout, 2));
+  stat.add("nearest ahead (m)", fixedDecimal(obstacle_ahead_, 2));
   if (!scan_problem_.empty())
     stat.add("last scan not used", scan_problem_);
   if (age > limits_.scan_timeout)
-    stat.summary(DiagnosticStatus::ERROR, "no scan for " + seconds(age) + " s: the robot is held still");
+    stat.summary(DiagnosticStatus::ERROR, "no scan for " + fixedDecimal(age, 2) + " s: the robot is held still");
   else if (!scan_problem_.empty())
     stat.summary(DiagnosticStatus::WARN, "the last scan could not be used: " + scan_problem_);
   else if (age > 0.5 * limits_.scan_timeout)
-    stat.summary(DiagnosticStatus::WARN, "scan " + seconds(age) + " s old, over half of ~scan_timeout");
+    stat.summary(DiagnosticStatus::WARN, "scan " + fixedDecimal(age, 2) + " s old, over half of ~scan_timeout");
   else
-    stat.summary(DiagnosticStatus::OK, "scan " + seconds(age) + " s old");
+    stat.summary(DiagnosticStatus::OK, "scan " + fixedDecimal(age, 2) + " s old");
 }
 
 void PathFollowerRos::diagTf(diagnostic_updater::DiagnosticStatusWrapper& stat)
@@ -457,20 +450,20 @@ void PathFollowerRos::diagTf(diagnostic_updater::DiagnosticStatusWrapper& stat)
     problem = e.what();
   }
   stat.add("transform", frame + " -> " + base_frame_);
-  stat.add("transform_tolerance (s)", seconds(transform_tolerance_));
+  stat.add("transform_tolerance (s)", fixedDecimal(transform_tolerance_, 2));
   if (age < 0.0)
   {
     stat.add("error", problem);
     stat.summary(DiagnosticStatus::ERROR, "no transform " + frame + " -> " + base_frame_);
     return;
   }
-  stat.add("age (s)", seconds(age));
+  stat.add("age (s)", fixedDecimal(age, 2));
   if (transform_tolerance_ > 0.0 && age > transform_tolerance_)
-    stat.summary(DiagnosticStatus::ERROR, "transform " + seconds(age) + " s old: a path is not driven");
+    stat.summary(DiagnosticStatus::ERROR, "transform " + fixedDecimal(age, 2) + " s old: a path is not driven");
   else if (transform_tolerance_ > 0.0 && age > 0.5 * transform_tolerance_)
-    stat.summary(DiagnosticStatus::WARN, "transform " + seconds(age) + " s old, over half of ~transform_tolerance");
+    stat.summary(DiagnosticStatus::WARN, "transform " + fixedDecimal(age, 2) + " s old, over half of ~transform_tolerance");
   else
-    stat.summary(DiagnosticStatus::OK, "transform " + seconds(age) + " s old");
+    stat.summary(DiagnosticStatus::OK, "transform " + fixedDecimal(age, 2) + " s old");
 }
 
 void PathFollowerRos::diagFollower(diagnostic_updater::DiagnosticStatusWrapper& stat)
@@ -481,7 +474,7 @@ void PathFollowerRos::diagFollower(diagnostic_updater::DiagnosticStatusWrapper& 
   stat.add("message", controller_->message());
   stat.add("path from", path_owner_.empty() ? "-" : path_owner_);
   stat.add("poses", static_cast<int>(controller_->numPoints()));
-  stat.add("distance remaining (m)", seconds(controller_->distanceRemaining()));
+  stat.add("distance remaining (m)", fixedDecimal(controller_->distanceRemaining(), 2));
   if (state == sim::FollowerState::Blocked)
     stat.summary(DiagnosticStatus::ERROR, controller_->message());
   else if (state == sim::FollowerState::Idle && !stop_reason_.empty())

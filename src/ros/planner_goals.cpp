@@ -5,7 +5,6 @@
 #include <tf2/exceptions.h>
 
 #include <cmath>
-#include <cstdio>
 
 #include "lifelong_nav/sim/follower_controller.h"
 #include "lifelong_nav/text.h"
@@ -17,13 +16,6 @@ namespace lifelong_nav
 namespace
 {
 constexpr double kPoseWait = 0.5;  // s (wall) a goal waits for the robot's transform, or a scan, before it is refused
-
-std::string fixed2(double v)
-{
-  char buf[40];
-  std::snprintf(buf, sizeof(buf), "%.2f", v);
-  return buf;
-}
 
 tf2::Transform toTf(const geometry_msgs::Transform& t)
 {
@@ -208,8 +200,8 @@ bool PlannerGoals::freeSpace(std::vector<Point2>& points, OccupancyGrid2D& grid,
   const double age = (ros::Time::now() - scan->header.stamp).toSec();
   if (scan->header.stamp.isZero() || age > scan_max_age_)
   {
-    error = "the newest scan on " + scan_sub_.getTopic() + " is " + fixed2(age) + " s old (~scan_max_age " +
-            fixed2(scan_max_age_) + " s)";
+    error = "the newest scan on " + scan_sub_.getTopic() + " is " + fixedDecimal(age, 2) + " s old (~scan_max_age " +
+            fixedDecimal(scan_max_age_, 2) + " s)";
     return false;
   }
   const std::string frame = scan->header.frame_id.empty() ? base_frame_ : scan->header.frame_id;
@@ -337,7 +329,7 @@ PlannerGoals::GoalPlan PlannerGoals::plan(const NavigateGoal& goal, const RouteP
         {
           const int nearest = nearestNode(map, robot.x, robot.y, 1e18);
           return refuse("the robot is off the graph, " +
-                        fixed2(std::hypot(map.node(nearest).x - robot.x, map.node(nearest).y - robot.y)) +
+                        fixedDecimal(std::hypot(map.node(nearest).x - robot.x, map.node(nearest).y - robot.y), 2) +
                         " m from the nearest node " + printable(map.node(nearest).name) +
                         ", and no straight drive to a node can be checked: " + space_error);
         }
@@ -376,7 +368,7 @@ void PlannerGoals::finishRoute(PlannedRoute& route, const GoalEnd& end)
   if (end.final_yaw)
   {
     appendFinalTurn(route);
-    route.message += "; ending at yaw " + fixed2(end.yaw) + " rad";
+    route.message += "; ending at yaw " + fixedDecimal(end.yaw, 2) + " rad";
   }
 }
 
