@@ -59,10 +59,7 @@ class PlannerBlocked(unittest.TestCase):
         if self.edges():
             self.assertTrue(self.reopen(**{"from_node": "", "to_node": ""}).success)
         wait_until(lambda: not self.edges(), 120, "nothing blocked before the test")
-        x, y = self.stack.position()
-        if math.hypot(x - self.nodes["Home"]["x"], y - self.nodes["Home"]["y"]) > ARRIVAL_TOLERANCE:
-            state, result, _ = self.go("Home")
-            self.assertEqual(state, GoalStatus.SUCCEEDED, "back Home before the test: %s" % result.message)
+        self.stack.back_to("Home", (self.nodes["Home"]["x"], self.nodes["Home"]["y"]), ARRIVAL_TOLERANCE)
 
     def block_the_hall_on_the_way_to_d3(self):
         """Home -> D3 with the box put across the hall X1-X4 while the robot drives towards it: (state, result,
@@ -93,20 +90,7 @@ class PlannerBlocked(unittest.TestCase):
 
     def go(self, goal, on_feedback=None, timeout=300.0):
         """Send a goal; `on_feedback(f)` may act while it runs. (state, result, feedback list)."""
-        feedback = []
-
-        def fb(f):
-            feedback.append(f)
-            if on_feedback:
-                on_feedback(f)
-
-        self.stack.nav.send_goal(NavigateGoal(goal=goal), feedback_cb=fb)
-        wait_until(lambda: self.stack.nav.get_state() not in (GoalStatus.PENDING, GoalStatus.ACTIVE), timeout,
-                   "the navigate goal %s" % goal)
-        result = result_of(self.stack.nav)
-        self.stack.ended_at = max(self.stack.ended_at,
-                                  self.stack.nav.gh.comm_state_machine.latest_result.header.stamp.to_sec())
-        return self.stack.nav.get_state(), result, feedback
+        return self.stack.navigate(goal, timeout=timeout, on_feedback=on_feedback)
 
     def assert_at(self, goal):
         wait_until(lambda: self.stack.odom_log[-1][3] < 1e-3, what="the robot to stand still")

@@ -2,9 +2,9 @@
 """rostest of the navigate result naming why the follower held the robot (test/planner_hold_reason.test): with the
 lidar relay silent mid-drive, a cancel's result and a BLOCKED goal's result both say "no scan for ... on
 /relay_scan"."""
-import threading
+import os
 import sys
-import time
+import threading
 import unittest
 
 import actionlib
@@ -14,16 +14,14 @@ from actionlib_msgs.msg import GoalStatus
 from lifelong_nav.msg import FollowerStatus, NavigateAction, NavigateGoal
 from sensor_msgs.msg import LaserScan
 
-WALL_TIMEOUT = 60.0
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import stack_testing  # noqa: E402
+
+WALL_TIMEOUT = 60.0  # s of wall time for a wait here
 
 
 def wait_until(predicate, timeout=WALL_TIMEOUT, what="condition"):
-    deadline = time.time() + timeout
-    while time.time() < deadline and not rospy.is_shutdown():
-        if predicate():
-            return
-        time.sleep(0.02)
-    raise AssertionError("timed out after %.0f s waiting for %s" % (timeout, what))
+    stack_testing.wait_until(predicate, timeout, what)
 
 
 class PlannerHoldReason(unittest.TestCase):

@@ -33,11 +33,7 @@ class PlannerNavigate(unittest.TestCase):
 
     def setUp(self):
         # Every test starts with the robot at Home, whatever an earlier test left: each one also runs alone.
-        x, y = self.stack.position()
-        if math.hypot(x - self.nodes["Home"]["x"], y - self.nodes["Home"]["y"]) > ARRIVAL_TOLERANCE:
-            state, result, _ = self.stack.navigate("Home")
-            self.assertEqual(state, GoalStatus.SUCCEEDED, "back Home before the test: %s" % result.message)
-            wait_until(lambda: self.stack.odom_log[-1][3] < 1e-3, what="the robot to stand still")
+        self.stack.back_to("Home", (self.nodes["Home"]["x"], self.nodes["Home"]["y"]), ARRIVAL_TOLERANCE)
 
     def drive(self, goal, expected_route):
         contacts = self.stack.collisions

@@ -142,6 +142,17 @@ class StackClient(object):
         self.ended_at = max(self.ended_at, self.nav.gh.comm_state_machine.latest_result.header.stamp.to_sec())
         return self.nav.get_state(), result, feedback
 
+    def back_to(self, node, p, tolerance):
+        """Drive to `node` (at p, an (x, y) pair) unless the robot already stands within `tolerance` (m) of it, then
+        wait for it to stand still: where a test starts, whatever an earlier one left."""
+        x, y = self.position()
+        if math.hypot(x - p[0], y - p[1]) <= tolerance:
+            return
+        state, result, _ = self.navigate(node)
+        if state != GoalStatus.SUCCEEDED:
+            raise AssertionError("back to %s before the test: %s" % (node, result.message))
+        wait_until(lambda: self.odom_log[-1][3] < 1e-3, what="the robot to stand still")
+
     def plan(self, start, goal):
         rospy.wait_for_service("/dqn_planner/plan", 30.0)
         return self.plan_srv(start=start, goal=goal)
