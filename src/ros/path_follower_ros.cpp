@@ -17,11 +17,6 @@ namespace
 {
 constexpr const char* kNode = "path_follower";
 
-sim::Pose2D poseOf(const geometry_msgs::TransformStamped& t)
-{
-  return {t.transform.translation.x, t.transform.translation.y, yawOf(t.transform.rotation)};
-}
-
 const char* stateName(sim::FollowerState s)
 {
   switch (s)
@@ -239,13 +234,8 @@ void PathFollowerRos::onScan(const sensor_msgs::LaserScan::ConstPtr& msg)
         throw std::runtime_error(carry_frame + " -> " + base_frame_ + " is " + fixedDecimal(gap, 2) +
                                  " s from the scan's stamp");
     }
-    sim::LaserScanReadings r;
-    r.ranges = msg->ranges;
-    r.angle_min = msg->angle_min;
-    r.angle_increment = msg->angle_increment;
-    r.range_min = msg->range_min;
-    r.range_max = msg->range_max;
-    scan_guard_->setScan(sim::scanPoints(r, sim::compose(poseOf(base), poseOf(mount))), msg->header.stamp.toSec());
+    scan_guard_->setScan(sim::scanPoints(readingsOf(*msg), sim::compose(poseOf(base), poseOf(mount))),
+                         msg->header.stamp.toSec());
     scan_problem_.clear();
   }
   catch (const std::exception& e)

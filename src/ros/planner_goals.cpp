@@ -208,15 +208,9 @@ bool PlannerGoals::freeSpace(std::vector<Point2>& points, OccupancyGrid2D& grid,
   try
   {
     const geometry_msgs::TransformStamped t = lookup(tf_, global_frame_, frame, scan->header.stamp);
-    const sim::Pose2D scanner{ t.transform.translation.x, t.transform.translation.y, yawOf(t.transform.rotation) };
-    sim::LaserScanReadings r;
-    r.ranges = scan->ranges;
-    r.angle_min = scan->angle_min;
-    r.angle_increment = scan->angle_increment;
-    r.range_min = scan->range_min;
-    r.range_max = scan->range_max;
+    const sim::Pose2D scanner = poseOf(t);
     points.clear();
-    for (const sim::Point2D& p : sim::scanPoints(r, scanner))
+    for (const sim::Point2D& p : sim::scanPoints(readingsOf(*scan), scanner))
       points.push_back({ p.x, p.y });
     view.scan_points = &points;
     view.scan_origin = { scanner.x, scanner.y };
