@@ -58,8 +58,7 @@ class PlannerHoldReason(unittest.TestCase):
         wait_until(self.held, what="the follower to hold the robot for want of a scan")
         self.nav.cancel_goal()
         wait_until(lambda: self.nav.get_state() == GoalStatus.PREEMPTED, what="the cancel")
-        wait_until(lambda: self.nav.get_result() is not None, 10, "the result")
-        message = self.nav.get_result().message
+        message = stack_testing.result_of(self.nav).message
         self.assertIn("cancelled", message)
         self.assertIn("the follower was holding the robot: no scan for", message)
         self.assertIn("/relay_scan", message)
@@ -67,8 +66,7 @@ class PlannerHoldReason(unittest.TestCase):
         self.nav.send_goal(NavigateGoal(goal="Home"))
         wait_until(lambda: self.nav.get_state() not in (GoalStatus.PENDING, GoalStatus.ACTIVE), what="the block")
         self.assertEqual(self.nav.get_state(), GoalStatus.ABORTED)
-        wait_until(lambda: self.nav.get_result() is not None, 10, "the result")
-        message = self.nav.get_result().message
+        message = stack_testing.result_of(self.nav).message
         self.assertIn("blocked", message)
         self.assertIn("no scan for", message)
         self.assertIn("/relay_scan", message)
@@ -76,7 +74,7 @@ class PlannerHoldReason(unittest.TestCase):
         self.relaying.set()
         self.nav.send_goal(NavigateGoal(goal="Home"))
         wait_until(lambda: self.nav.get_state() not in (GoalStatus.PENDING, GoalStatus.ACTIVE), what="Home")
-        self.assertEqual(self.nav.get_state(), GoalStatus.SUCCEEDED, self.nav.get_result().message)
+        self.assertEqual(self.nav.get_state(), GoalStatus.SUCCEEDED, stack_testing.result_of(self.nav).message)
 
 
 if __name__ == "__main__":

@@ -13,7 +13,7 @@ import threading
 import unittest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from stack_testing import StackClient, load_nodes, state_name, wait_until  # noqa: E402
+from stack_testing import StackClient, load_nodes, result_of, state_name, wait_until  # noqa: E402
 
 import rospy  # noqa: E402
 import rostest  # noqa: E402
@@ -127,7 +127,7 @@ class PlannerOffGraph(unittest.TestCase):
         # A destination with a final yaw: D2 is reached heading south; it must end facing north.
         self.stack.nav.send_goal(NavigateGoal(goal="D2", use_yaw=True, yaw=math.pi / 2))
         wait_until(lambda: self.stack.nav.get_state() not in (GoalStatus.PENDING, GoalStatus.ACTIVE), what="D2")
-        self.assertEqual(self.stack.nav.get_state(), GoalStatus.SUCCEEDED, self.stack.nav.get_result().message)
+        self.assertEqual(self.stack.nav.get_state(), GoalStatus.SUCCEEDED, result_of(self.stack.nav).message)
         wait_until(lambda: self.stack.odom_log[-1][3] < 1e-3, what="the robot to stand still")
         self.assertLess(self.at("D2"), ARRIVAL_TOLERANCE)
         yaw = self.stack.odom_log[-1][4]
