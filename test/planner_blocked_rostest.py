@@ -28,6 +28,7 @@ D3_BOX = dict(name="d3_box", x=10.0, y=0.0, size_x=0.4, size_y=1.6, yaw=0.0)    
 # A pose goal at D4, facing north: whether a pose off a node is driven on to depends on a fresh scan at the time of
 # the goal (in lockstep on a loaded machine it may be stale, and the goal then ends at the node), the yaw does not.
 HELD_POSE, HELD_YAW = (10.9, 3.5), math.pi / 2
+CHANGE_RULE = ("/transfer_manager/change_options", "/transfer_manager/change_options_min_states")
 D3_NEAR_BOX = dict(name="d3_near_box", x=11.45, y=0.0, size_x=0.3, size_y=1.2, yaw=0.0)
 
 
@@ -49,6 +50,7 @@ class PlannerBlocked(unittest.TestCase):
         cls.reopen = rospy.ServiceProxy("/dqn_planner/reopen", Reopen)
         cls.remove = rospy.ServiceProxy("/tb3_sim/remove_obstacle", RemoveObstacle)
         wait_until(lambda: cls.blocked, 60, "dqn_planner/blocked_edges (latched)")
+        cls.change_rule = [rospy.get_param(name) for name in CHANGE_RULE]
 
     def setUp(self):
         # Every test starts from the same place: no box, nothing blocked (a reopen relearns the whole map), the robot
@@ -60,6 +62,10 @@ class PlannerBlocked(unittest.TestCase):
             self.assertTrue(self.reopen(**{"from_node": "", "to_node": ""}).success)
         wait_until(lambda: not self.edges(), 120, "nothing blocked before the test")
         self.stack.back_to("Home", (self.nodes["Home"]["x"], self.nodes["Home"]["y"]), ARRIVAL_TOLERANCE)
+
+    def tearDown(self):
+        for name, value in zip(CHANGE_RULE, self.change_rule):
+            rospy.set_param(name, value)
 
     def block_the_hall_on_the_way_to_d3(self):
         """Home -> D3 with the box put across the hall X1-X4 while the robot drives towards it: (state, result,
@@ -160,6 +166,11 @@ class PlannerBlocked(unittest.TestCase):
 
     def test_3_a_goal_sent_during_the_relearn_is_held_and_arrives(self):
         contacts = self.stack.collisions
+        # A relearn of house_loop stops at 100 % optimal after about 600 episodes, 1-2 s of wall time: too short to be
+        # sure the second goal reaches the planner before the swap. This one runs a fixed 5000 episodes (the manager
+        # reads ~change_options at every change); tearDown puts the rule back.
+        rospy.set_param(CHANGE_RULE[0], ["stop-when-optimal=0", "episodes=5000"])
+        rospy.set_param(CHANGE_RULE[1], 0)
         self.add_box(HALL_BOX)
         first, held = [], []
         self.stack.nav.send_goal(NavigateGoal(goal="D3"), feedback_cb=first.append)

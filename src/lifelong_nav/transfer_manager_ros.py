@@ -52,8 +52,8 @@ class TransferManager(object):
         # Added for a labelled change (the planner's blocked or reopened corridor) of a map of at least
         # ~change_options_min_states states: a small edit of a large served map is fine-tuned at a lower learning
         # rate (docs/lifelong.md, "Transfer at scale").
-        self.change_options = [str(o) for o in rospy.get_param("~change_options", [])]
-        self.change_options_min_states = int(rospy.get_param("~change_options_min_states", 100))
+        # Both are read again at every change, so `rosparam set` changes them on a running manager.
+        self.change_options, self.change_options_min_states = self._change_rule()
         self.max_yaml_bytes = int(rospy.get_param("~max_yaml_bytes", 1048576))
         self.train_timeout = float(rospy.get_param("~train_timeout", 3600.0))
         for name, value in (("~episodes", self.episodes), ("~seed", self.seed)):
@@ -131,6 +131,11 @@ class TransferManager(object):
             clear_pending(self.history_dir)
             raise
 
+    def _change_rule(self):
+        """(~change_options, ~change_options_min_states) as the parameter server holds them now."""
+        return ([str(o) for o in self.rospy.get_param("~change_options", [])],
+                int(self.rospy.get_param("~change_options_min_states", 100)))
+
     def _transfer(self, path, name, source_map, change=""):
         import actionlib
         from actionlib_msgs.msg import GoalStatus
@@ -138,6 +143,7 @@ class TransferManager(object):
         from lifelong_nav.srv import UpdateMapResponse
         from lifelong_nav import transfer_metrics as tm
         beta0 = tm.beta0(source_map, path)
+        self.change_options, self.change_options_min_states = self._change_rule()
         options = self.options + options_for_change(change, path, self.change_options, self.change_options_min_states)
         self.status("%s%s: beta0 %.3f against %s; transferring (%s, %s%s)" % (
             name, " (%s)" % change if change else "", beta0, source_map, self.variant, self.profile,
