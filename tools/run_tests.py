@@ -74,6 +74,16 @@ def run(cmd, env, timeout, log_path, cwd=ROOT):
     return rc
 
 
+def rostest_kill_after(launch):
+    """Seconds after which a rostest file is killed: 300, or its longest <test time-limit> (rostest's default 60 s)
+    and 60 s for the launch and the teardown, so that rostest's own limit ends a slow test first and names it."""
+    try:
+        limits = [float(t.get("time-limit", 60.0)) for t in ET.parse(launch).getroot().iter("test")]
+    except (ET.ParseError, OSError, ValueError):
+        limits = []
+    return max(300.0, max(limits or [60.0]) + 60.0)
+
+
 class Tally:
     def __init__(self):
         self.passed = self.failed = self.skipped = 0
@@ -158,7 +168,7 @@ def main():
             tenv = dict(env, ROS_TEST_RESULTS_DIR=out_dir)
             log = os.path.join(results, "rostest_%s.log" % name)
             t0 = time.time()
-            rc = run(["/usr/bin/rostest", launch], tenv, 300, log)
+            rc = run(["/usr/bin/rostest", launch], tenv, rostest_kill_after(launch), log)
             # rostest writes one summary file (rostest-*.xml) that repeats the test nodes' own cases.
             xmls = [x for x in glob.glob(os.path.join(out_dir, "**", "*.xml"), recursive=True)
                     if not os.path.basename(x).startswith("rostest-")]
