@@ -17,7 +17,7 @@ target_link_libraries(lifelong_nav_sim PUBLIC lifelong_nav_core ${BULLET_LIBRARI
 set_target_properties(lifelong_nav_sim PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # ROS nodes: classes in src/ros, thin mains.
-add_executable(lifelong_nav_tb3_sim_node src/ros/tb3_sim_ros.cpp src/ros/tb3_sim_node.cpp)
+add_executable(lifelong_nav_tb3_sim_node src/ros/tb3_sim_ros.cpp src/ros/tb3_sim_commands.cpp src/ros/tb3_sim_node.cpp)
 set_target_properties(lifelong_nav_tb3_sim_node PROPERTIES OUTPUT_NAME tb3_sim_node)
 target_include_directories(lifelong_nav_tb3_sim_node SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(lifelong_nav_tb3_sim_node lifelong_nav_sim lifelong_nav_core ${catkin_LIBRARIES})

@@ -57,6 +57,32 @@ Tb3SimRos::Tb3SimRos(const ros::NodeHandle& nh, const ros::NodeHandle& pnh) : nh
 
 bool Tb3SimRos::init()
 {
+  sim::WorldConfig config;
+  int seed = 0;
+  if (!readWorldPath() || !readPacing() || !readRobot(config, seed) || !readLidarMount(config.lidar.beams))
+    return false;
+  if (seed < 0)
+  {
+    ROS_FATAL("tb3_sim_node: ~seed must be >= 0, got %d", seed);
+    return false;
+  }
+  config.seed = static_cast<uint64_t>(seed);
+  if (!makeWorld(config))
+    return false;
+  advertise();
+  ROS_INFO(
+      "tb3_sim_node: world %s (%zu walls, %zu obstacles), physics %g Hz, scan %g Hz, odom %g Hz, "
+      "real-time factor %g%s",
+      world_path_.c_str(), world_->spec().walls.size(), world_->spec().obstacles.size(), physics_rate_, scan_rate_,
+      odom_rate_, real_time_factor_,
+      real_time_factor_ > 0.0 ? (wall_stamps_ ? " (wall-clock stamps, no /clock)" : "")
+      : lockstep_ ? " (as fast as the cmd_vel publishers allow: lockstep)" : " (as fast as possible)");
+  return true;
+}
+
+/// ~world, or the world the topological map names with `world:` (docs/map_format.md).
+bool Tb3SimRos::readWorldPath()
+{
   pnh_.getParam("world", world_path_);
   if (world_path_.empty())
   {
@@ -83,6 +109,12 @@ bool Tb3SimRos::init()
       return false;
     }
   }
+  return true;
+}
+
+/// The rates, lockstep, frames and clock parameters (docs/sim.md, "Time").
+bool Tb3SimRos::readPacing()
+{
   // Bounds keep every period at least a microsecond and every count finite (a 1e10 Hz step would be 0 ns).
   odom_frame_ = "odom";
   base_frame_ = "base_footprint";
@@ -130,9 +162,13 @@ bool Tb3SimRos::init()
     return false;
   }
 
-  sim::WorldConfig config;
+  return true;
+}
+
+/// The robot's drive, lidar, noise and odometry faults (docs/real_robot.md), and the seed.
+bool Tb3SimRos::readRobot(sim::WorldConfig& config, int& seed)
+{
   auto& drive = config.robot.drive;
-  int seed = 0;
   if (!readParam(pnh_, "wheel_radius", drive.wheel_radius, kNode) ||
       !readParam(pnh_, "wheel_separation", drive.wheel_separation, kNode) ||
       !readParam(pnh_, "max_linear_speed", drive.max_linear_speed, kNode) ||
@@ -159,11 +195,17 @@ bool Tb3SimRos::init()
   // Seeded: the drift's direction and every slip's are the same run after run.
   slip_state_ = 0x9E3779B97F4A7C15ULL * (static_cast<uint64_t>(seed) + 1);
   drift_direction_ = 2.0 * M_PI * static_cast<double>((slip_state_ >> 11) % 1000003) / 1000003.0;
+  return true;
+}
+
+/// ~lidar_yaw, which must be a whole number of the scanner's beams.
+bool Tb3SimRos::readLidarMount(int beams_total)
+{
   // A scanner mounted turned on the base: the world casts its beams from the base's heading, the published scan
   // starts lidar_yaw further round, and base_scan is turned by as much in tf. Only whole beams keep the two exact.
-  if (config.lidar.beams > 0)
+  if (beams_total > 0)
   {
-    const double step = 2.0 * M_PI / config.lidar.beams;
+    const double step = 2.0 * M_PI / beams_total;
     const double beams = std::isfinite(lidar_yaw_) ? lidar_yaw_ / step : 0.5;
     lidar_shift_ = static_cast<int>(std::llround(beams));
     if (!std::isfinite(lidar_yaw_) || std::fabs(beams - lidar_shift_) > 1e-6 || std::fabs(lidar_yaw_) > 2.0 * M_PI)
@@ -176,13 +218,11 @@ bool Tb3SimRos::init()
       ROS_WARN("tb3_sim_node: ~lidar_yaw %g rad with ~publish_body_frames false: the URDF's base_scan joint must be "
                "turned by as much", lidar_yaw_);
   }
-  if (seed < 0)
-  {
-    ROS_FATAL("tb3_sim_node: ~seed must be >= 0, got %d", seed);
-    return false;
-  }
-  config.seed = static_cast<uint64_t>(seed);
+  return true;
+}
 
+bool Tb3SimRos::makeWorld(const sim::WorldConfig& config)
+{
   try
   {
     const sim::WorldSpec spec = sim::loadWorldFile(world_path_);
@@ -196,7 +236,11 @@ bool Tb3SimRos::init()
   map_frame_ = world_->spec().frame_id;
   if (scan_rate_ > physics_rate_ || odom_rate_ > physics_rate_)
     ROS_WARN("tb3_sim_node: ~scan_rate and ~odom_rate above ~physics_rate (%g Hz) are capped to it", physics_rate_);
+  return true;
+}
 
+void Tb3SimRos::advertise()
+{
   clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
   odom_pub_ = nh_.advertise<nav_msgs::Odometry>("odom", 10);
   scan_pub_ = nh_.advertise<sensor_msgs::LaserScan>("scan", 5);
@@ -215,15 +259,6 @@ bool Tb3SimRos::init()
   suspend_tf_srv_ = pnh_.advertiseService("suspend_tf", &Tb3SimRos::onSuspendTf, this);
   add_srv_ = pnh_.advertiseService("add_obstacle", &Tb3SimRos::onAddObstacle, this);
   remove_srv_ = pnh_.advertiseService("remove_obstacle", &Tb3SimRos::onRemoveObstacle, this);
-
-  ROS_INFO(
-      "tb3_sim_node: world %s (%zu walls, %zu obstacles), physics %g Hz, scan %g Hz, odom %g Hz, "
-      "real-time factor %g%s",
-      world_path_.c_str(), world_->spec().walls.size(), world_->spec().obstacles.size(), physics_rate_, scan_rate_,
-      odom_rate_, real_time_factor_,
-      real_time_factor_ > 0.0 ? (wall_stamps_ ? " (wall-clock stamps, no /clock)" : "")
-      : lockstep_ ? " (as fast as the cmd_vel publishers allow: lockstep)" : " (as fast as possible)");
-  return true;
 }
 
 ros::Time Tb3SimRos::simNow() const
@@ -409,169 +444,80 @@ void Tb3SimRos::publishCounters()
   }
 }
 
-void Tb3SimRos::onCmdVel(const ros::MessageEvent<const geometry_msgs::Twist>& event)
+/// run()'s timers: what is due when, in sim time, and the wall time of the last /clock.
+struct Tb3SimRos::Schedule
 {
-  const geometry_msgs::Twist::ConstPtr& msg = event.getMessage();
-  // Lockstep: this controller has answered up to now.
-  lockstep_controllers_.commanded(event.getPublisherName(), world_->timeNanoseconds());
-  try
-  {
-    const sim::CommandResult r = world_->setCommand(msg->linear.x, msg->angular.z);
-    if (r == sim::CommandResult::Rejected)
-    {
-      ++dropped_commands_;
-      counters_dirty_ = true;
-      ROS_WARN_THROTTLE(1.0, "tb3_sim_node: dropped a non-finite cmd_vel (v=%g, w=%g); %u dropped so far",
-                        msg->linear.x, msg->angular.z, dropped_commands_);
-      return;
-    }
-    if (r == sim::CommandResult::Clamped)
-    {
-      ++clamped_commands_;
-      counters_dirty_ = true;
-      ROS_WARN_THROTTLE(5.0, "tb3_sim_node: clamped cmd_vel (v=%g, w=%g) to |v|<=%g, |w|<=%g; %u clamped so far",
-                        msg->linear.x, msg->angular.z, world_->config().robot.drive.max_linear_speed,
-                        world_->config().robot.drive.max_angular_speed, clamped_commands_);
-    }
-    last_cmd_ns_ = world_->timeNanoseconds();
-    if (msg->linear.x != 0.0 || msg->angular.z != 0.0)
-      commander_ = event.getPublisherName();
-    else
-      commander_.clear();
-  }
-  catch (const std::exception& e)
-  {
-    ROS_ERROR_THROTTLE(1.0, "tb3_sim_node: cmd_vel ignored: %s", e.what());
-  }
+  int64_t step_ns;
+  int64_t timeout_ns;     ///< the cmd_vel watchdog
+  double clock_min_wall;  ///< s (wall) between two /clock messages at most once per step
+  sim::Periodic scan, odom, localisation, slip;
+  int64_t last_joint_ns;
+  ros::WallTime last_clock_wall;
+};
+
+Tb3SimRos::Schedule Tb3SimRos::makeSchedule() const
+{
+  const int64_t step_ns = std::llround(1e9 / physics_rate_);
+  const int64_t scan_ns = std::max(step_ns, static_cast<int64_t>(std::llround(1e9 / scan_rate_)));
+  const int64_t odom_ns = std::max(step_ns, static_cast<int64_t>(std::llround(1e9 / odom_rate_)));
+  const int64_t loc_ns = std::llround(localisation_period_ * 1e9), slip_ns = std::llround(odom_slip_period_ * 1e9);
+  const int64_t now = world_->timeNanoseconds();
+  // The cap only matters when the configured pace would exceed it; below that /clock ticks every step,
+  // even when a loaded machine makes the loop catch up in bursts.
+  return Schedule{step_ns,
+                  std::llround(cmd_vel_timeout_ * 1e9),
+                  sim::clockMinWallPeriod(clock_max_wall_rate_, real_time_factor_, physics_rate_),
+                  sim::Periodic(scan_ns, scan_ns),
+                  sim::Periodic(odom_ns, odom_ns),
+                  sim::Periodic(loc_ns, now + loc_ns),
+                  sim::Periodic(slip_ns, now + slip_ns),
+                  now,
+                  ros::WallTime::now()};
 }
 
-bool Tb3SimRos::onSuspendTf(std_srvs::SetBool::Request& req, std_srvs::SetBool::Response& res)
+void Tb3SimRos::publishDue(Schedule& due, int64_t t, const ros::WallTime& wall)
 {
-  // Fault injection for the nodes downstream: without odom -> base_footprint they must stop and recover.
-  tf_suspended_ = req.data;
-  res.success = true;
-  res.message = tf_suspended_ ? "tf odom -> base_footprint suspended" : "tf odom -> base_footprint published again";
-  ROS_WARN("tb3_sim_node: %s", res.message.c_str());
-  return true;
-}
-
-bool Tb3SimRos::onResetPose(ResetPose::Request& req, ResetPose::Response& res)
-{
-  try
+  const ros::Time stamp = stampOf(t);
+  const bool odom_due = due.odom.due(t), scan_due = due.scan.due(t);
+  // /clock every step, but never faster than clock_max_wall_rate in wall time (when far faster than
+  // real time, rospy subscribers could not keep up); always before an odom or scan with that stamp.
+  if (odom_due || scan_due || (wall - due.last_clock_wall).toSec() >= due.clock_min_wall)
   {
-    world_->resetRobot({req.x, req.y, req.yaw});
-    last_cmd_ns_ = -1;
-    res.success = true;
-    res.message =
-        "robot at (" + std::to_string(req.x) + ", " + std::to_string(req.y) + ", " + std::to_string(req.yaw) + ")";
+    publishClock(stamp);
+    due.last_clock_wall = wall;
   }
-  catch (const std::exception& e)
+  if (drifting() && odom_slip_ != 0.0 && due.slip.due(t))
   {
-    res.success = false;
-    res.message = e.what();
-    ROS_WARN("tb3_sim_node: reset_pose refused: %s", e.what());
+    // A wheel slips: odometry jumps, and the next correction of map -> odom takes it back.
+    slip_state_ = slip_state_ * 6364136223846793005ULL + 1442695040888963407ULL;
+    const double a = 2.0 * M_PI * static_cast<double>((slip_state_ >> 11) % 1000003) / 1000003.0;
+    odom_error_.x += odom_slip_ * std::cos(a);
+    odom_error_.y += odom_slip_ * std::sin(a);
+    due.slip.ran(t);
   }
-  return true;
-}
-
-bool Tb3SimRos::onAddObstacle(AddObstacle::Request& req, AddObstacle::Response& res)
-{
-  try
+  if (drifting() && due.localisation.due(t))
   {
-    sim::BoxSpec box;
-    box.name = req.name;
-    box.x = req.x;
-    box.y = req.y;
-    box.size_x = req.size_x;
-    box.size_y = req.size_y;
-    box.yaw = req.yaw;
-    const bool replaced = world_->addObstacle(box);
-    publishOccupancy();
-    res.success = true;
-    res.message = std::string(replaced ? "replaced" : "added") + " obstacle '" + req.name + "'";
-    ROS_INFO("tb3_sim_node: %s", res.message.c_str());
+    publishLocalisation(stamp);
+    due.localisation.ran(t);
   }
-  catch (const std::exception& e)
+  if (odom_due)
   {
-    res.success = false;
-    res.message = e.what();
-    ROS_WARN("tb3_sim_node: add_obstacle refused: %s", e.what());
+    publishOdom(stamp);
+    publishJointStates(stamp, static_cast<double>(t - due.last_joint_ns) * 1e-9);
+    due.last_joint_ns = t;
+    due.odom.ran(t);
   }
-  return true;
-}
-
-bool Tb3SimRos::onRemoveObstacle(RemoveObstacle::Request& req, RemoveObstacle::Response& res)
-{
-  try
+  if (scan_due)
   {
-    res.success = world_->removeObstacle(req.name);
-    if (res.success)
-      publishOccupancy();
-    res.message = res.success ? "removed obstacle '" + req.name + "'" : "no obstacle named '" + req.name + "'";
+    publishScan(stamp);
+    due.scan.ran(t);
   }
-  catch (const std::exception& e)
-  {
-    res.success = false;
-    res.message = e.what();
-  }
-  return true;
-}
-
-void Tb3SimRos::waitForControllers(int64_t step_ns, ros::CallbackQueue* queue)
-{
-  // Lockstep (real_time_factor 0; the rules are sim::Lockstep's, sim/pacing.h): a controller that stays quiet for
-  // ~lockstep_timeout of wall time (idle, or gone) is not waited for until it commands again.
-  const int publishers = static_cast<int>(cmd_sub_.getNumPublishers());
-  if (lockstep_controllers_.newcomers(publishers))
-  {
-    // A publisher connected but has not commanded yet (a controller starting, or reconnecting to a restarted
-    // simulator): give it lockstep_timeout of wall time to send its first command before running without it.
-    publishClock(simNow());
-    const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(lockstep_timeout_);
-    while (ros::ok() && static_cast<int>(lockstep_controllers_.controllers()) < publishers &&
-           ros::WallTime::now() < until)
-      queue->callAvailable(ros::WallDuration(0.0002));
-  }
-  auto next = [&] { return world_->timeNanoseconds() + step_ns; };
-  if (!lockstep_controllers_.lagging(next()))
-    return;
-  publishClock(simNow());  // the controllers must see the time they are due at, whatever the /clock cap skipped
-  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(lockstep_timeout_);
-  while (ros::ok() && lockstep_controllers_.lagging(next()) && ros::WallTime::now() < deadline)
-    queue->callAvailable(ros::WallDuration(0.0002));
-  for (const std::string& who : lockstep_controllers_.giveUp(next()))
-  {
-    ROS_INFO("tb3_sim_node: lockstep: %s sent no cmd_vel for %g s (wall); not waiting for it until it commands "
-             "again", who.c_str(), lockstep_timeout_);
-    if (who == commander_)
-    {
-      // Its last command would otherwise drive the robot on, unwatched, until the cmd_vel watchdog while the clock
-      // runs without it (a controller starved on a loaded machine, or killed): stop until it commands again.
-      stopCommanded();
-      ROS_INFO("tb3_sim_node: lockstep: stopped the robot, whose last command came from %s", who.c_str());
-    }
-  }
-}
-
-void Tb3SimRos::stopCommanded()
-{
-  world_->stop();
-  last_cmd_ns_ = -1;
-  commander_.clear();
+  publishCounters();
 }
 
 void Tb3SimRos::run()
 {
-  const int64_t step_ns = std::llround(1e9 / physics_rate_);
-  const double dt = static_cast<double>(step_ns) * 1e-9;
-  const int64_t scan_ns = std::max(step_ns, static_cast<int64_t>(std::llround(1e9 / scan_rate_)));
-  const int64_t odom_ns = std::max(step_ns, static_cast<int64_t>(std::llround(1e9 / odom_rate_)));
-  const int64_t timeout_ns = std::llround(cmd_vel_timeout_ * 1e9);
-  // The cap only matters when the configured pace would exceed it; below that /clock ticks every step,
-  // even when a loaded machine makes the loop catch up in bursts.
-  const double clock_min_wall = sim::clockMinWallPeriod(clock_max_wall_rate_, real_time_factor_, physics_rate_);
   ros::CallbackQueue* queue = ros::getGlobalCallbackQueue();
-
   publishStatic();
   publishOccupancy();
   publishClock(simNow());
@@ -580,15 +526,10 @@ void Tb3SimRos::run()
     publishLocalisation(simNow());
   publishScan(simNow());
   publishCounters();
-  int64_t last_joint_ns = world_->timeNanoseconds();
-  const int64_t loc_ns = std::llround(localisation_period_ * 1e9), slip_ns = std::llround(odom_slip_period_ * 1e9);
-  sim::Periodic scan(scan_ns, scan_ns), odom(odom_ns, odom_ns);
-  sim::Periodic localisation(loc_ns, world_->timeNanoseconds() + loc_ns);
-  sim::Periodic slip(slip_ns, world_->timeNanoseconds() + slip_ns);
-
-  ros::WallTime last_clock_wall = ros::WallTime::now();
-  sim::Pacer pacer(real_time_factor_, world_->timeNanoseconds(), last_clock_wall.toSec());
-  sim::ResumeSaver resume(simNow().toSec(), last_clock_wall.toSec());
+  Schedule due = makeSchedule();
+  const double dt = static_cast<double>(due.step_ns) * 1e-9;
+  sim::Pacer pacer(real_time_factor_, world_->timeNanoseconds(), due.last_clock_wall.toSec());
+  sim::ResumeSaver resume(simNow().toSec(), due.last_clock_wall.toSec());
 
   const bool lockstep = lockstep_ && real_time_factor_ == 0.0 && !wall_stamps_;
   if (lockstep && clock_offset_ns_ > 0)
@@ -602,51 +543,13 @@ void Tb3SimRos::run()
   {
     queue->callAvailable();
     if (lockstep)
-      waitForControllers(step_ns, queue);
-    const int64_t now_ns = world_->timeNanoseconds();
-    if (last_cmd_ns_ >= 0 && now_ns - last_cmd_ns_ > timeout_ns)
-    {
+      waitForControllers(due.step_ns, queue);
+    if (last_cmd_ns_ >= 0 && world_->timeNanoseconds() - last_cmd_ns_ > due.timeout_ns)
       stopCommanded();  // cmd_vel watchdog: no command for cmd_vel_timeout (sim time) → stop
-    }
     world_->step(dt);
     const int64_t t = world_->timeNanoseconds();
-    const ros::Time stamp = stampOf(t);
-    const bool odom_due = odom.due(t), scan_due = scan.due(t);
     const ros::WallTime wall = ros::WallTime::now();
-    // /clock every step, but never faster than clock_max_wall_rate in wall time (when far faster than
-    // real time, rospy subscribers could not keep up); always before an odom or scan with that stamp.
-    if (odom_due || scan_due || (wall - last_clock_wall).toSec() >= clock_min_wall)
-    {
-      publishClock(stamp);
-      last_clock_wall = wall;
-    }
-    if (drifting() && odom_slip_ != 0.0 && slip.due(t))
-    {
-      // A wheel slips: odometry jumps, and the next correction of map -> odom takes it back.
-      slip_state_ = slip_state_ * 6364136223846793005ULL + 1442695040888963407ULL;
-      const double a = 2.0 * M_PI * static_cast<double>((slip_state_ >> 11) % 1000003) / 1000003.0;
-      odom_error_.x += odom_slip_ * std::cos(a);
-      odom_error_.y += odom_slip_ * std::sin(a);
-      slip.ran(t);
-    }
-    if (drifting() && localisation.due(t))
-    {
-      publishLocalisation(stamp);
-      localisation.ran(t);
-    }
-    if (odom_due)
-    {
-      publishOdom(stamp);
-      publishJointStates(stamp, static_cast<double>(t - last_joint_ns) * 1e-9);
-      last_joint_ns = t;
-      odom.ran(t);
-    }
-    if (scan_due)
-    {
-      publishScan(stamp);
-      scan.ran(t);
-    }
-    publishCounters();
+    publishDue(due, t, wall);
     if (!wall_stamps_ && resume.due(wall.toSec()))
     {
       const double sim_s = stampOf(t).toSec();
@@ -654,7 +557,6 @@ void Tb3SimRos::run()
       pnh_.setParam("clock_resume_wall", wall.toSec());
       pnh_.setParam("clock_resume", sim_s);
     }
-
     const sim::Pacer::Decision pace = pacer.after(t, ros::WallTime::now().toSec());
     if (pace.sleep_s > 0.0)
       ros::WallDuration(pace.sleep_s).sleep();

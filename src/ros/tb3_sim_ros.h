@@ -46,6 +46,16 @@ private:
   bool onRemoveObstacle(RemoveObstacle::Request& req, RemoveObstacle::Response& res);
   bool onSuspendTf(std_srvs::SetBool::Request& req, std_srvs::SetBool::Response& res);
 
+  // init()'s steps, in order; each names what it refuses with ROS_FATAL and returns false.
+  bool readWorldPath();
+  bool readPacing();
+  bool readRobot(sim::WorldConfig& config, int& seed);
+  bool readLidarMount(int beams_total);
+  bool makeWorld(const sim::WorldConfig& config);
+  void advertise();
+  struct Schedule;
+  Schedule makeSchedule() const;
+  void publishDue(Schedule& due, int64_t t, const ros::WallTime& wall);  ///< what is due after a step at t
   void publishStatic();
   void publishClock(const ros::Time& now);
   void publishOdom(const ros::Time& now);
