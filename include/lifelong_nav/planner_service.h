@@ -93,7 +93,7 @@ std::string nodeAfterSwap(const TopoMap& previous, const TopoMap& next, const st
 struct TrainJob
 {
   std::string map_path;     ///< the map to train for (a resolved, checked path)
-  std::string profile = "fast";
+  std::string profile = kServedProfile;
   int64_t episodes = 0;     ///< 0: the profile's; at most kMaxTrainEpisodes
   std::string variant;      ///< "" or "none": from scratch; otherwise a transfer from the served model
   uint64_t seed = 0;

@@ -21,6 +21,11 @@ int paperHiddenSize(const TopoMap& map);
 /// A recipe names it as `{of: paper_episodes}`.
 int paperEpisodes(const TopoMap& map);
 
+/// The profile the command-line tools (train, transfer) train with when --profile is not given: the paper's.
+inline constexpr const char* kToolProfile = "paper";
+/// The profile the planner node, its train goals and the transfer manager train with when none is named.
+inline constexpr const char* kServedProfile = "fast";
+
 /// The recipe `paper` for a map (resolveConfig("paper", map)).
 DqnConfig paperProfile(const TopoMap& map);
 /// The recipe `fast` for a map: on maps of 200 states or more it resolves to `fast_large` (fast.yaml's

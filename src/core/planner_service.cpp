@@ -210,135 +210,200 @@ double evaluationSteps(const TopoMap& map)
   return (1.0 + goals) * goals * map.numStates();
 }
 
+namespace
+{
+/// Bounded work: a train goal's map is refused before anything is allocated or trained (docs/ros_api.md).
+void checkTrainBounds(const TrainJob& job, const TopoMap& map)
+{
+  if (map.numNodes() > job.max_nodes)
+    throw ArgumentError("map '" + map.name() + "' (" + job.map_path + ") has " + std::to_string(map.numNodes()) +
+                        " nodes, more than the " + std::to_string(job.max_nodes) +
+                        " a train goal may have (its evaluations would not be bounded); train it with the train "
+                        "tool");
+  if (evaluationSteps(map) > job.max_eval_steps)
+  {
+    char steps[160];
+    std::snprintf(steps, sizeof steps, "%.0f rollout steps in the worst case ((1 + %d goals) x %d goals x %d states)",
+                  evaluationSteps(map), map.numGoals(), map.numGoals(), map.numStates());
+    throw ArgumentError("map '" + map.name() + "' (" + job.map_path + "): one test evaluation would take up to " +
+                        steps + ", more than the " + std::to_string(static_cast<long>(job.max_eval_steps)) +
+                        " a train goal may take (its cancel and its time would not be bounded); train it with the "
+                        "train tool");
+  }
+}
+
+/// The training's memory against what is free now (MemAvailable) or the goal's limit, whichever is smaller.
+void checkTrainMemory(const TrainJob& job, const TopoMap& map, const DqnConfig& config, bool transfer)
+{
+  const double free_bytes = freeMemoryBytes();
+  const bool free_smaller = free_bytes > 0.0 && free_bytes < job.memory_limit_bytes;
+  const TrainingMemory need = estimateTrainingMemory(map, config, transfer ? 1 : 0);
+  if (need.total() > (free_smaller ? free_bytes : job.memory_limit_bytes))
+  {
+    char limit[96];
+    std::snprintf(limit, sizeof limit, free_smaller ? "%.2f GB free now (MemAvailable)" :
+                                                      "%.2f GB a train goal may use (~train_memory_limit_mb)",
+                  (free_smaller ? free_bytes : job.memory_limit_bytes) / 1e9);
+    throw ArgumentError("training map '" + map.name() + "' would need at least " + need.describe() +
+                        ", more than the " + limit + "; use a smaller replay or hidden");
+  }
+}
+
+/// What a training or a transfer leaves: the model, its run, its logs and its final evaluation.
+struct TrainOutcome
+{
+  Model model{ ModelInfo(), Mlp(MlpShape{ 1, 1, 1 }) };
+  TrainingRun result;
+  std::vector<EpisodeRecord> log;
+  std::vector<EvalRecord> evals;
+  EvaluationResult evaluation;
+  double beta0 = 0.0;
+};
+
+/// Progress every `callbacks.every` episodes, with the moving success and the last test.
+class ProgressReporter
+{
+public:
+  ProgressReporter(const TrainJobCallbacks& callbacks, int episodes) : callbacks_(callbacks), window_(100)
+  {
+    progress_.episodes = episodes;
+  }
+  void episode(const EpisodeRecord& r)
+  {
+    window_.add(r.success);
+    progress_.episode = r.episode;
+    progress_.epsilon = r.epsilon;
+    progress_.beta = r.beta;
+    progress_.moving_success = window_.rate();
+    if (callbacks_.progress && callbacks_.every > 0 && r.episode % callbacks_.every == 0)
+      callbacks_.progress(progress_);
+  }
+  void evaluation(const EvalRecord& e)
+  {
+    progress_.test_success_rate = e.test_success_rate;
+  }
+
+private:
+  const TrainJobCallbacks& callbacks_;
+  MovingSuccess window_;
+  TrainProgress progress_;
+};
+
+TrainOutcome transferFrom(const RoutePlanner& served, const std::shared_ptr<const TopoMap>& map,
+                          const DqnConfig& config, const TransferConfig& tc, const TrainJob& job,
+                          ProgressReporter& reporter, const TrainJobCallbacks& callbacks)
+{
+  TransferTrainer trainer(served.map(), served.network(), *map, config, tc, job.seed);
+  trainer.setEpisodeCallback([&](const EpisodeRecord& r) { reporter.episode(r); });
+  trainer.setEvalCallback([&](const EvalRecord& e) { reporter.evaluation(e); });
+  if (callbacks.should_stop)
+    trainer.setStopCondition(callbacks.should_stop);
+  TransferResult res = trainer.run();
+  TrainOutcome o;
+  o.beta0 = trainer.beta0();
+  o.result = res.train;
+  o.log = std::move(res.log);
+  o.evals = std::move(res.evals);
+  o.evaluation = std::move(res.final_evaluation);
+  o.model.network = trainer.agent().network();
+  o.model.info = trainedModelInfo(*map, o.model.network, trainer.targetConfig(), job.seed, o.result,
+                                  o.evaluation.testSuccessRate());
+  return o;
+}
+
+TrainOutcome trainFromScratch(const TopoMap& map, const DqnConfig& config, const TrainJob& job,
+                              ProgressReporter& reporter, const TrainJobCallbacks& callbacks)
+{
+  TrainingCallbacks cb;
+  cb.on_episode = [&](const EpisodeRecord& r) { reporter.episode(r); };
+  cb.on_eval = [&](const EvalRecord& e) { reporter.evaluation(e); };
+  cb.should_stop = callbacks.should_stop;
+  TrainedModel t = trainModel(map, config, job.seed, cb);
+  TrainOutcome o;
+  o.result = t.result;
+  o.log = o.result.episodes_log;
+  o.evals = o.result.evals;
+  o.evaluation = std::move(t.evaluation);
+  o.model = std::move(t.model);
+  return o;
+}
+
+/// The model and its two logs into job.output_dir, all three or none (atomic files).
+void writeTrainOutputs(const TrainJob& job, const TopoMap& map, const TrainOutcome& o, TrainJobResult& out)
+{
+  out.model_path = job.output_dir + "/model.model";
+  out.episodes_csv = job.output_dir + "/episodes.csv";
+  out.evaluations_csv = job.output_dir + "/evaluations.csv";
+  AtomicFile episodes_file(out.episodes_csv, "episode log"), evals_file(out.evaluations_csv, "evaluation log"),
+      model_file(out.model_path, "model");
+  episodes_file.write(episodeCsv(map, o.log));
+  evals_file.write(evaluationCsv(o.evals));
+  model_file.write(serializeModel(o.model.info, o.model.network));
+  commitAll({ &episodes_file, &evals_file, &model_file });
+}
+
+/// Whether the new model replaces the served one: its test success against the swap floor (swapFloor).
+void judgeSwap(const std::shared_ptr<const RoutePlanner>& served, const TopoMap& map, TrainJobResult& out)
+{
+  out.served_success_rate = served ? successOnMap(*served, map) : 0.0;
+  const bool same_map = served && served->map().fingerprint() == map.fingerprint();
+  const double served_own = served && !same_map ? successOnMap(*served, served->map()) : out.served_success_rate;
+  out.swap_floor = served ? swapFloor(same_map, out.served_success_rate, served_own) : 0.0;
+  out.swap = out.test_success_rate >= out.swap_floor;
+}
+
+/// runTrainJob's work; what it throws ends the job with the message, keeping what `out` holds by then.
+void runTrainJobInto(const TrainJob& job, const std::shared_ptr<const RoutePlanner>& served,
+                     const TrainJobCallbacks& callbacks, TrainJobResult& out)
+{
+  if (job.episodes < 0 || job.episodes > kMaxTrainEpisodes)
+    throw ArgumentError("episodes " + std::to_string(job.episodes) + " is out of range (0: the profile's, at most " +
+                        std::to_string(kMaxTrainEpisodes) + ")");
+  const auto map = std::make_shared<const TopoMap>(TopoMap::load(job.map_path));
+  checkTrainBounds(job, *map);
+  ConfigOverrides options = job.options;
+  if (job.episodes > 0)
+    options["episodes"] = std::to_string(job.episodes);
+  const bool transfer = !job.variant.empty() && job.variant != "none";
+  const TransferConfig tc = resolveTransferConfig(transfer ? job.variant : "none", options);
+  const DqnConfig config =
+      resolveConfig(job.profile.empty() ? kServedProfile : job.profile, *map, trainingOptions(options));
+  if (transfer && !served)
+    throw ArgumentError("a transfer (variant " + job.variant + ") needs a served model to transfer from");
+  checkTrainMemory(job, *map, config, transfer);
+
+  ProgressReporter reporter(callbacks, config.episodes);
+  TrainOutcome o = transfer ? transferFrom(*served, map, config, tc, job, reporter, callbacks) :
+                              trainFromScratch(*map, config, job, reporter, callbacks);
+  out.beta0 = o.beta0;
+  if (o.result.stopped)
+  {
+    out.message = "cancelled after " + std::to_string(o.result.episodes) + " episodes; the served model is unchanged";
+    return;
+  }
+  writeTrainOutputs(job, *map, o, out);
+  out.test_success_rate = o.evaluation.testSuccessRate();
+  out.optimal_path_rate = o.evaluation.optimalPathRate();
+  judgeSwap(served, *map, out);
+  out.planner = std::make_shared<const RoutePlanner>(map, std::move(o.model), out.model_path);
+  std::ostringstream msg;
+  msg.precision(4);
+  msg << (transfer ? "transfer (" + job.variant + ") " : std::string("training ")) << "on map " << map->name()
+      << ": " << o.result.episodes << " episodes, " << o.result.wall_s << " s; test success " << out.test_success_rate
+      << " (served model on this map: " << out.served_success_rate << ", swap floor " << out.swap_floor << ") -> "
+      << (out.swap ? "swapped in" : "not swapped (below the swap floor)");
+  out.message = msg.str();
+  out.success = true;
+}
+}  // namespace
+
 TrainJobResult runTrainJob(const TrainJob& job, const std::shared_ptr<const RoutePlanner>& served,
                            const TrainJobCallbacks& callbacks)
 {
   TrainJobResult out;
   try
   {
-    if (job.episodes < 0 || job.episodes > kMaxTrainEpisodes)
-      throw ArgumentError("episodes " + std::to_string(job.episodes) + " is out of range (0: the profile's, at most " +
-                          std::to_string(kMaxTrainEpisodes) + ")");
-    const auto map = std::make_shared<const TopoMap>(TopoMap::load(job.map_path));
-    // Bounded work: refused before anything is allocated or trained (docs/ros_api.md).
-    if (map->numNodes() > job.max_nodes)
-      throw ArgumentError("map '" + map->name() + "' (" + job.map_path + ") has " + std::to_string(map->numNodes()) +
-                          " nodes, more than the " + std::to_string(job.max_nodes) +
-                          " a train goal may have (its evaluations would not be bounded); train it with the train "
-                          "tool");
-    if (evaluationSteps(*map) > job.max_eval_steps)
-    {
-      char steps[160];
-      std::snprintf(steps, sizeof steps, "%.0f rollout steps in the worst case ((1 + %d goals) x %d goals x %d states)",
-                    evaluationSteps(*map), map->numGoals(), map->numGoals(), map->numStates());
-      throw ArgumentError("map '" + map->name() + "' (" + job.map_path + "): one test evaluation would take up to " +
-                          steps + ", more than the " + std::to_string(static_cast<long>(job.max_eval_steps)) +
-                          " a train goal may take (its cancel and its time would not be bounded); train it with the "
-                          "train tool");
-    }
-    ConfigOverrides options = job.options;
-    if (job.episodes > 0)
-      options["episodes"] = std::to_string(job.episodes);
-    const bool transfer = !job.variant.empty() && job.variant != "none";
-    const TransferConfig tc = resolveTransferConfig(transfer ? job.variant : "none", options);
-    const DqnConfig config = resolveConfig(job.profile.empty() ? "fast" : job.profile, *map, trainingOptions(options));
-    if (transfer && !served)
-      throw ArgumentError("a transfer (variant " + job.variant + ") needs a served model to transfer from");
-    {
-      const double free_bytes = freeMemoryBytes();
-      const bool free_smaller = free_bytes > 0.0 && free_bytes < job.memory_limit_bytes;
-      const TrainingMemory need = estimateTrainingMemory(*map, config, transfer ? 1 : 0);
-      if (need.total() > (free_smaller ? free_bytes : job.memory_limit_bytes))
-      {
-        char limit[96];
-        std::snprintf(limit, sizeof limit, free_smaller ? "%.2f GB free now (MemAvailable)" :
-                                                          "%.2f GB a train goal may use (~train_memory_limit_mb)",
-                      (free_smaller ? free_bytes : job.memory_limit_bytes) / 1e9);
-        throw ArgumentError("training map '" + map->name() + "' would need at least " + need.describe() +
-                            ", more than the " + limit + "; use a smaller replay or hidden");
-      }
-    }
-
-    // Progress every `every` episodes, with the moving success and the last test.
-    MovingSuccess window(100);
-    TrainProgress progress;
-    progress.episodes = config.episodes;
-    const auto on_episode = [&](const EpisodeRecord& r) {
-      window.add(r.success);
-      progress.episode = r.episode;
-      progress.epsilon = r.epsilon;
-      progress.beta = r.beta;
-      progress.moving_success = window.rate();
-      if (callbacks.progress && callbacks.every > 0 && r.episode % callbacks.every == 0)
-        callbacks.progress(progress);
-    };
-    const auto on_eval = [&](const EvalRecord& e) { progress.test_success_rate = e.test_success_rate; };
-
-    Model model{ ModelInfo(), Mlp(MlpShape{ 1, 1, 1 }) };
-    TrainingRun result;
-    std::vector<EpisodeRecord> log;
-    std::vector<EvalRecord> evals;
-    EvaluationResult evaluation;
-    if (transfer)
-    {
-      TransferTrainer trainer(served->map(), served->network(), *map, config, tc, job.seed);
-      trainer.setEpisodeCallback(on_episode);
-      trainer.setEvalCallback(on_eval);
-      if (callbacks.should_stop)
-        trainer.setStopCondition(callbacks.should_stop);
-      TransferResult res = trainer.run();
-      out.beta0 = trainer.beta0();
-      result = res.train;
-      log = std::move(res.log);
-      evals = std::move(res.evals);
-      evaluation = std::move(res.final_evaluation);
-      model.network = trainer.agent().network();
-      model.info = trainedModelInfo(*map, model.network, trainer.targetConfig(), job.seed, result,
-                                    evaluation.testSuccessRate());
-    }
-    else
-    {
-      TrainingCallbacks cb;
-      cb.on_episode = on_episode;
-      cb.on_eval = on_eval;
-      cb.should_stop = callbacks.should_stop;
-      TrainedModel t = trainModel(*map, config, job.seed, cb);
-      result = t.result;
-      log = result.episodes_log;
-      evals = result.evals;
-      evaluation = std::move(t.evaluation);
-      model = std::move(t.model);
-    }
-    if (result.stopped)
-    {
-      out.message = "cancelled after " + std::to_string(result.episodes) + " episodes; the served model is unchanged";
-      return out;
-    }
-    out.model_path = job.output_dir + "/model.model";
-    out.episodes_csv = job.output_dir + "/episodes.csv";
-    out.evaluations_csv = job.output_dir + "/evaluations.csv";
-    AtomicFile episodes_file(out.episodes_csv, "episode log"), evals_file(out.evaluations_csv, "evaluation log"),
-        model_file(out.model_path, "model");
-    episodes_file.write(episodeCsv(*map, log));
-    evals_file.write(evaluationCsv(evals));
-    model_file.write(serializeModel(model.info, model.network));
-    commitAll({ &episodes_file, &evals_file, &model_file });
-    out.test_success_rate = evaluation.testSuccessRate();
-    out.optimal_path_rate = evaluation.optimalPathRate();
-    out.served_success_rate = served ? successOnMap(*served, *map) : 0.0;
-    const bool same_map = served && served->map().fingerprint() == map->fingerprint();
-    const double served_own = served && !same_map ? successOnMap(*served, served->map()) : out.served_success_rate;
-    out.swap_floor = served ? swapFloor(same_map, out.served_success_rate, served_own) : 0.0;
-    out.swap = out.test_success_rate >= out.swap_floor;
-    out.planner = std::make_shared<const RoutePlanner>(map, std::move(model), out.model_path);
-    std::ostringstream msg;
-    msg.precision(4);
-    msg << (transfer ? "transfer (" + job.variant + ") " : std::string("training ")) << "on map " << map->name()
-        << ": " << result.episodes << " episodes, " << result.wall_s << " s; test success " << out.test_success_rate
-        << " (served model on this map: " << out.served_success_rate << ", swap floor " << out.swap_floor << ") -> "
-        << (out.swap ? "swapped in" : "not swapped (below the swap floor)");
-    out.message = msg.str();
-    out.success = true;
+    runTrainJobInto(job, served, callbacks, out);
   }
   catch (const std::exception& e)
   {

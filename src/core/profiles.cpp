@@ -54,12 +54,12 @@ int paperEpisodes(const TopoMap& map)
 
 DqnConfig paperProfile(const TopoMap& map)
 {
-  return resolveConfig("paper", map);
+  return resolveConfig(kToolProfile, map);
 }
 
 DqnConfig fastProfile(const TopoMap& map)
 {
-  return resolveConfig("fast", map);
+  return resolveConfig(kServedProfile, map);
 }
 
 DqnConfig profileByName(const std::string& name, const TopoMap& map)

@@ -66,7 +66,7 @@ bool DqnPlannerRos::readParameters()
     ROS_FATAL("%s: the parameter ~map (a topological map file, docs/map_format.md) is required", kNode);
     return false;
   }
-  profile_ = "fast";
+  profile_ = kServedProfile;
   status_topic_ = "path_follower/status";
   bool ok = readParam(pnh_, "model", model_path_, kNode) && readParam(pnh_, "model_out", model_out_, kNode) &&
             readParam(pnh_, "profile", profile_, kNode) && readParam(pnh_, "seed", seed_, kNode) &&

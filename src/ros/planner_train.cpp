@@ -154,7 +154,7 @@ void DqnPlannerRos::startTrainJob(const TrainGoalConstPtr& goal)
   try
   {
     job.map_path = goal->map.empty() ? planner->map().source() : resolveMapName(goal->map, maps_dir_, extra_map_dirs_);
-    job.profile = goal->profile.empty() ? "fast" : goal->profile;
+    job.profile = goal->profile.empty() ? kServedProfile : goal->profile;
     job.episodes = static_cast<int64_t>(goal->episodes);  // runTrainJob refuses what it cannot run
     job.memory_limit_bytes = train_memory_limit_mb_ * 1e6;
     job.variant = goal->variant;

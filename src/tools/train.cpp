@@ -107,7 +107,7 @@ int main(int argc, char** argv)
     const TopoMap map = TopoMap::load(resolveMapArgument(args.required("map")));
     args.required("out");
     cli::OutputFiles out(args, { "out", "log", "curve" }, cli::mapInputs("--map", map));
-    const DqnConfig c = resolveConfig(args.str("profile", "paper"), map, cli::optionValues(args));
+    const DqnConfig c = resolveConfig(args.str("profile", kToolProfile), map, cli::optionValues(args));
     const uint64_t seed = static_cast<uint64_t>(args.integer("seed", 0, 0, (1LL << 62)));
     checkTrainingFits(map, c);  // a refusal is the one line on stderr, before the recipe note (trainModel checks too)
     if (!recipeNote(c).empty() && !args.flag("quiet"))

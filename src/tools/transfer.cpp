@@ -173,7 +173,7 @@ int main(int argc, char** argv)
     checkModelMatchesMap(source.info, source_map, source_model_path);
     if (source.info.fixed_goal >= 0)
       throw ModelError(source_model_path + ": a single-goal model (fixed goal) cannot guide a transfer");
-    const DqnConfig c = resolveConfig(args.str("profile", "paper"), map, trainingOptions(options));
+    const DqnConfig c = resolveConfig(args.str("profile", kToolProfile), map, trainingOptions(options));
     const uint64_t seed = static_cast<uint64_t>(args.integer("seed", 0, 0, (1LL << 62)));
 
     if (!recipeNote(c).empty() && !args.flag("quiet"))
