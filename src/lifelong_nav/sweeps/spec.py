@@ -167,8 +167,28 @@ def _cross(items):
 
 def load_sweep(path, build_dir=None, tools=None):
     """Parse and check a sweep file; every run's options and inputs resolved. Raises SweepError."""
-    import yaml
     path = os.path.abspath(path)
+    doc = _read_sweep_file(path)
+    wanted = set()
+    stages = _parse_stages(doc, path, wanted)
+    tools = dict(tools or {})
+    for t in sorted(wanted):
+        if t not in tools:
+            tools[t] = ToolInfo(t, build_dir)
+    expander = _Expander(path, stages, tools)
+    for s in stages:
+        expander.expand(s, [])
+    sweep = Sweep(path, stages, tools)
+    _check_run_names(sweep)
+    for i, r in enumerate(sweep.runs):
+        r.index = i
+    _validate_maps(sweep)
+    return sweep
+
+
+def _read_sweep_file(path):
+    """The YAML document of a sweep file, a mapping."""
+    import yaml
     try:
         with open(path) as f:
             doc = yaml.safe_load(f)
@@ -176,113 +196,129 @@ def load_sweep(path, build_dir=None, tools=None):
         raise SweepError("%s: cannot read the sweep file: %s" % (path, str(e).replace("\n", " ")))
     if not isinstance(doc, dict):
         raise SweepError("%s: a sweep file is a mapping (tool, grid, fixed) or a mapping of stages" % path)
-    wanted = set()
+    return doc
+
+
+def _parse_stages(doc, path, wanted):
+    """The stages of a sweep file, in file order: those under `stages`, or the file itself as its one stage."""
     if "stages" in doc:
         if set(doc) - {"stages"}:
             raise SweepError("%s: with stages, every other key goes inside a stage (found '%s')"
                              % (path, sorted(set(doc) - {"stages"})[0]))
         if not isinstance(doc["stages"], dict) or not doc["stages"]:
             raise SweepError("%s: stages must be a non-empty mapping of stage names to stages" % path)
-        stages = [_parse_stage(str(n), d, "%s: stage '%s'" % (path, n), wanted) for n, d in doc["stages"].items()]
-    else:
-        stages = [_parse_stage(str(doc.get("tool")), doc, path, wanted)]
-    tools = dict(tools or {})
-    for t in sorted(wanted):
-        if t not in tools:
-            tools[t] = ToolInfo(t, build_dir)
-    by_name = {s.name: s for s in stages}
-    done, runs, base = set(), [], os.path.dirname(path)
+        return [_parse_stage(str(n), d, "%s: stage '%s'" % (path, n), wanted) for n, d in doc["stages"].items()]
+    return [_parse_stage(str(doc.get("tool")), doc, path, wanted)]
 
-    def expand(stage, chain):
-        if stage.name in done:
-            return
-        if stage.name in chain:
-            raise SweepError("%s: stage '%s' depends on itself through %s" % (path, stage.name, " -> ".join(chain)))
-        info = tools[stage.tool]
-        where0 = "%s: stage '%s'" % (path, stage.name) if len(stages) > 1 else path
-        inherited = None
-        if stage.grid is None:
-            opt = [k for k, v in stage.fixed.items() if isinstance(v, dict) and "from" in v][0]
-            if opt not in MODEL_OPTIONS:
-                raise SweepError("%s: fixed: %s: only %s can come {from: STAGE}"
-                                 % (where0, opt, " or ".join(MODEL_OPTIONS)))
-            up = _upstream(stage.fixed[opt], [], by_name, stage, "%s: fixed: %s" % (where0, opt), expand,
-                           chain + [stage.name], every=True)
-            inherited = [(opt, u) for u in up]
-            stage.grid = [(k, []) for k, _ in up[0].stage.grid] if up else []
-            combos = [list(u.labels.items()) for u in up]
-        else:
-            combos = _cross(stage.grid)
-        for n_combo, combo in enumerate(combos):
-            where = where0
-            opts, sources, labels = {}, {}, []
-            if inherited:
-                labels = list(combo)
-                combo = []
-            for key, value in combo:
-                if isinstance(value, dict):
-                    labels.append((key, str(value["name"])))
-                    for k, v in value.items():
-                        if k != "name":
-                            _set_option(opts, sources, str(k), v, "grid '%s' (%s)" % (key, value["name"]), where)
-                else:
-                    labels.append((key, value))
-                    _set_option(opts, sources, key, value, "grid", where)
-            for k, v in stage.fixed.items():
-                _set_option(opts, sources, k, v, "fixed", where)
-            options, inputs, deps = {}, {}, {}
-            for opt in sorted(opts):
-                value, origin = opts[opt], sources[opt]
-                if opt in RUNNER_OPTIONS:
-                    raise SweepError("%s: %s: option '%s' is set by the runner" % (where, origin, opt))
-                if opt not in info.options:
-                    raise SweepError("%s: %s: unknown option '%s' for %s (see %s --help)"
-                                     % (where, origin, opt, stage.tool, stage.tool))
-                if inherited and opt == inherited[n_combo][0]:
-                    deps[opt] = inherited[n_combo][1]
-                    options[opt] = {"input": opt}
-                elif opt in MAP_OPTIONS:
-                    inputs[opt] = {"path": _resolve_map(value, "%s: %s: %s" % (where, origin, opt), base),
-                                   "label": str(value)}
-                    options[opt] = {"input": opt}
-                elif opt in MODEL_OPTIONS:
-                    if isinstance(value, dict):
-                        deps[opt] = _upstream(value, labels, by_name, stage, "%s: %s: %s" % (where, origin, opt),
-                                              expand, chain + [stage.name])
-                    else:
-                        p = str(value) if os.path.isabs(str(value)) else os.path.join(base, str(value))
-                        if not os.path.isfile(p) and os.path.isfile(str(value)):
-                            p = str(value)  # relative to the current directory
-                        if not os.path.isfile(p):
-                            raise SweepError("%s: %s: %s '%s': no such file" % (where, origin, opt, value))
-                        inputs[opt] = {"path": os.path.abspath(p), "label": str(value)}
-                    options[opt] = {"input": opt}
-                else:
-                    if isinstance(value, (dict, list)):
-                        raise SweepError("%s: %s: option '%s' needs a plain value, not %r"
-                                         % (where, origin, opt, value))
-                    s = _option_string(value, opt, opt in info.flags, "%s: %s" % (where, origin))
-                    if s is not False:
-                        options[opt] = s
-            name = _name_for(stage.template, stage, labels, stage.fixed, where)
-            stage.runs.append(Run(len(runs), stage, dict(labels), options, inputs, deps, name))
-            runs.append(stage.runs[-1])
-        done.add(stage.name)
 
-    for s in stages:
-        expand(s, [])
-    sweep = Sweep(path, stages, tools)
+def _check_run_names(sweep):
     names = {}
     for r in sweep.runs:
         if r.name in names:
             raise SweepError("%s: runs %s and %s of stage '%s' are both named '%s'; give the stage a name template "
-                             "that uses every grid key" % (path, _describe(names[r.name]), _describe(r),
+                             "that uses every grid key" % (sweep.path, _describe(names[r.name]), _describe(r),
                                                            r.stage.name, r.name))
         names[r.name] = r
-    for i, r in enumerate(sweep.runs):
-        r.index = i
-    _validate_maps(sweep)
-    return sweep
+
+
+class _Expander(object):
+    """Expands the stages of one sweep file into runs, each stage after the stages it takes models from."""
+
+    def __init__(self, path, stages, tools):
+        self.path, self.stages, self.tools = path, stages, tools
+        self.by_name = {s.name: s for s in stages}
+        self.done, self.runs, self.base = set(), [], os.path.dirname(path)
+
+    def expand(self, stage, chain):
+        if stage.name in self.done:
+            return
+        if stage.name in chain:
+            raise SweepError("%s: stage '%s' depends on itself through %s"
+                             % (self.path, stage.name, " -> ".join(chain)))
+        where0 = "%s: stage '%s'" % (self.path, stage.name) if len(self.stages) > 1 else self.path
+        if stage.grid is None:
+            inherited, combos = self._inherit(stage, chain, where0)
+        else:
+            inherited, combos = None, _cross(stage.grid)
+        for n_combo, combo in enumerate(combos):
+            self._add_run(stage, chain, where0, combo, inherited[n_combo] if inherited else None)
+        self.done.add(stage.name)
+
+    def _inherit(self, stage, chain, where0):
+        """A stage without a grid: one run per run of the stage its one {from: STAGE} names, with that run's grid
+        labels. Returns ([(option, upstream run)], [labels])."""
+        opt = [k for k, v in stage.fixed.items() if isinstance(v, dict) and "from" in v][0]
+        if opt not in MODEL_OPTIONS:
+            raise SweepError("%s: fixed: %s: only %s can come {from: STAGE}"
+                             % (where0, opt, " or ".join(MODEL_OPTIONS)))
+        up = _upstream(stage.fixed[opt], [], self.by_name, stage, "%s: fixed: %s" % (where0, opt), self.expand,
+                       chain + [stage.name], every=True)
+        stage.grid = [(k, []) for k, _ in up[0].stage.grid] if up else []
+        return [(opt, u) for u in up], [list(u.labels.items()) for u in up]
+
+    def _add_run(self, stage, chain, where, combo, inherited):
+        """The run of one grid combination (or, with `inherited`, of one upstream run's labels)."""
+        opts, sources, labels = {}, {}, []
+        if inherited:
+            labels = list(combo)
+            combo = []
+        for key, value in combo:
+            if isinstance(value, dict):
+                labels.append((key, str(value["name"])))
+                for k, v in value.items():
+                    if k != "name":
+                        _set_option(opts, sources, str(k), v, "grid '%s' (%s)" % (key, value["name"]), where)
+            else:
+                labels.append((key, value))
+                _set_option(opts, sources, key, value, "grid", where)
+        for k, v in stage.fixed.items():
+            _set_option(opts, sources, k, v, "fixed", where)
+        options, inputs, deps = {}, {}, {}
+        for opt in sorted(opts):
+            self._resolve_option(stage, chain, where, opt, opts[opt], sources[opt], labels, inherited,
+                                 options, inputs, deps)
+        name = _name_for(stage.template, stage, labels, stage.fixed, where)
+        stage.runs.append(Run(len(self.runs), stage, dict(labels), options, inputs, deps, name))
+        self.runs.append(stage.runs[-1])
+
+    def _resolve_option(self, stage, chain, where, opt, value, origin, labels, inherited, options, inputs, deps):
+        """One option of a run into its options, and its inputs (a map or model file) or deps (an upstream run)."""
+        info = self.tools[stage.tool]
+        if opt in RUNNER_OPTIONS:
+            raise SweepError("%s: %s: option '%s' is set by the runner" % (where, origin, opt))
+        if opt not in info.options:
+            raise SweepError("%s: %s: unknown option '%s' for %s (see %s --help)"
+                             % (where, origin, opt, stage.tool, stage.tool))
+        if inherited and opt == inherited[0]:
+            deps[opt] = inherited[1]
+            options[opt] = {"input": opt}
+        elif opt in MAP_OPTIONS:
+            inputs[opt] = {"path": _resolve_map(value, "%s: %s: %s" % (where, origin, opt), self.base),
+                           "label": str(value)}
+            options[opt] = {"input": opt}
+        elif opt in MODEL_OPTIONS:
+            if isinstance(value, dict):
+                deps[opt] = _upstream(value, labels, self.by_name, stage, "%s: %s: %s" % (where, origin, opt),
+                                      self.expand, chain + [stage.name])
+            else:
+                inputs[opt] = {"path": self._model_file(value, where, origin, opt), "label": str(value)}
+            options[opt] = {"input": opt}
+        else:
+            if isinstance(value, (dict, list)):
+                raise SweepError("%s: %s: option '%s' needs a plain value, not %r" % (where, origin, opt, value))
+            s = _option_string(value, opt, opt in info.flags, "%s: %s" % (where, origin))
+            if s is not False:
+                options[opt] = s
+
+    def _model_file(self, value, where, origin, opt):
+        """The absolute path of a model given as a path: relative to the sweep file, else to the current
+        directory."""
+        p = str(value) if os.path.isabs(str(value)) else os.path.join(self.base, str(value))
+        if not os.path.isfile(p) and os.path.isfile(str(value)):
+            p = str(value)  # relative to the current directory
+        if not os.path.isfile(p):
+            raise SweepError("%s: %s: %s '%s': no such file" % (where, origin, opt, value))
+        return os.path.abspath(p)
 
 
 def _describe(run):
