@@ -214,6 +214,10 @@ def blocked_section(maps, runs, out, record):
     return L, fig, ok
 
 
+DRIVE_HEADER = ["| route | node path | optimal | outcome | final distance | contacts | path / driven | sim time | "
+                "wall time |", "|---|---|---|---|---|---|---|---|---|"]
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="demo_report")
     ap.add_argument("--demo-dir", required=True)
@@ -227,64 +231,100 @@ def main(argv=None):
     out = args.demo_dir
     runs = os.path.join(out, "runs")
     try:
-        house = load_map(os.path.join(args.maps, "house.yaml"))
-        obst = load_map(os.path.join(args.maps, "house_obstacle.yaml"))
-        house_world = load_world(house.world)
-        obst_world = load_world(obst.world)
-        train = read_json(os.path.join(runs, "train_house.json"))
-        ev_before = read_json(os.path.join(runs, "eval_house.json"))
-        ev_after = read_json(os.path.join(runs, "eval_house_obstacle.json"))
-        cuboid = read_json(os.path.join(runs, "add_cuboid.json"))
-        update = read_json(os.path.join(runs, "update_map.json"))
-        before = [load_drive(runs, "drive_before_D5", house), load_drive(runs, "drive_before_D4", house)]
-        after = [load_drive(runs, "drive_after_D5", obst), load_drive(runs, "drive_after_D4", obst)]
-        house_eps = read_csv(os.path.join(runs, "train_house.episodes.csv"))
-        house_curve = read_csv(os.path.join(runs, "train_house.curve.csv"))
-        tr_eps = read_csv(os.path.join(args.record, "episodes.csv"))
-        tr_curve = read_csv(os.path.join(args.record, "evaluations.csv"))
-        summary = read_json(os.path.join(args.record, "summary.json"))
-        transfer = dict(summary, **run_metrics(os.path.join(args.record, "episodes.csv"),
-                                               os.path.join(args.record, "evaluations.csv")))
-        transfer["wall_s"] = float(tr_curve[-1]["wall_s"]) if tr_curve else 0.0
-        scratch = read_json(os.path.join(runs, "scratch.json"))
-        scratch_curve = read_csv(os.path.join(runs, "scratch.curve.csv"))
-        maps = {}
-        for m in ("house", "house_obstacle", "hospital", "maze"):
-            maps[m] = (read_json(os.path.join(runs, "validate_%s.json" % m)),
-                       read_json(os.path.join(runs, "oracle_%s.json" % m)))
+        d = load_inputs(args.maps, runs, args.record)
     except (ReportError, MapError, WorldError) as e:
         sys.stderr.write("demo_report: %s\n" % e)
         return 2
+    figures = demo_figures(out, args.rtf, d)
+    all_drives = d["before"] + d["after"]
+    ok = all(r["result"]["success"] for r in all_drives)
+    L = head_lines(args, d, ok)
+    L += maps_section(d["maps"])
+    L += training_section(args.seed, d["train"], d["ev_before"])
+    L += before_section(args.rtf, d["before"])
+    L += cuboid_section(d["cuboid"])
+    L += transfer_section(args, out, d)
+    L += after_section(d["after"])
+    if args.blocked_record:
+        lines, fig_blocked, blocked_ok = blocked_section(args.maps, runs, out, args.blocked_record)
+        L.extend(lines)
+        figures.append(fig_blocked)
+        ok = ok and blocked_ok
+    L += files_section(os.path.relpath(args.record, out))
+    report = os.path.join(out, "report.md")
+    with open(report + ".tmp", "w") as f:
+        f.write("\n".join(L))
+    os.replace(report + ".tmp", report)
+    print(json.dumps({"report": report, "figures": figures, "success": ok}))
+    return 0 if ok else 1
 
+
+def load_inputs(maps_dir, runs, record):
+    """Everything the report reads (a dict); raises ReportError, MapError or WorldError on the first input missing
+    or malformed."""
+    d = {"house": load_map(os.path.join(maps_dir, "house.yaml")),
+         "obst": load_map(os.path.join(maps_dir, "house_obstacle.yaml"))}
+    d["house_world"] = load_world(d["house"].world)
+    d["obst_world"] = load_world(d["obst"].world)
+    d["train"] = read_json(os.path.join(runs, "train_house.json"))
+    d["ev_before"] = read_json(os.path.join(runs, "eval_house.json"))
+    d["ev_after"] = read_json(os.path.join(runs, "eval_house_obstacle.json"))
+    d["cuboid"] = read_json(os.path.join(runs, "add_cuboid.json"))
+    d["update"] = read_json(os.path.join(runs, "update_map.json"))
+    d["before"] = [load_drive(runs, "drive_before_D5", d["house"]), load_drive(runs, "drive_before_D4", d["house"])]
+    d["after"] = [load_drive(runs, "drive_after_D5", d["obst"]), load_drive(runs, "drive_after_D4", d["obst"])]
+    d["house_eps"] = read_csv(os.path.join(runs, "train_house.episodes.csv"))
+    d["house_curve"] = read_csv(os.path.join(runs, "train_house.curve.csv"))
+    d["tr_eps"] = read_csv(os.path.join(record, "episodes.csv"))
+    d["tr_curve"] = read_csv(os.path.join(record, "evaluations.csv"))
+    summary = read_json(os.path.join(record, "summary.json"))
+    d["transfer"] = dict(summary, **run_metrics(os.path.join(record, "episodes.csv"),
+                                                os.path.join(record, "evaluations.csv")))
+    d["transfer"]["wall_s"] = float(d["tr_curve"][-1]["wall_s"]) if d["tr_curve"] else 0.0
+    d["scratch"] = read_json(os.path.join(runs, "scratch.json"))
+    d["scratch_curve"] = read_csv(os.path.join(runs, "scratch.curve.csv"))
+    d["maps"] = {}
+    for m in ("house", "house_obstacle", "hospital", "maze"):
+        d["maps"][m] = (read_json(os.path.join(runs, "validate_%s.json" % m)),
+                        read_json(os.path.join(runs, "oracle_%s.json" % m)))
+    return d
+
+
+def demo_figures(out, rtf, d):
+    """The floor plans before and after the change and the training curves; returns their paths."""
     fig_before = os.path.join(out, "floor_before.png")
     fig_after = os.path.join(out, "floor_after.png")
     fig_train = os.path.join(out, "training.png")
     floor_figure(fig_before, "Before: house, routes of the house model, driven in tb3_sim_node (real-time factor %s)"
-                 % args.rtf, house, house_world, before)
-    old = [("old route Home→%s (house model): through the cuboid" % d["goal"], d["route"]["poses"]) for d in before[:1]]
+                 % rtf, d["house"], d["house_world"], d["before"])
+    old = [("old route Home→%s (house model): through the cuboid" % r["goal"], r["route"]["poses"])
+           for r in d["before"][:1]]
     floor_figure(fig_after, "After: cuboid added, routes of the β-decay transferred model on house_obstacle",
-                 obst, obst_world, after, old_routes=old)
-    training_figure(fig_train, house_eps, house_curve, tr_eps, tr_curve, train, transfer, scratch_curve)
+                 d["obst"], d["obst_world"], d["after"], old_routes=old)
+    training_figure(fig_train, d["house_eps"], d["house_curve"], d["tr_eps"], d["tr_curve"], d["train"],
+                    d["transfer"], d["scratch_curve"])
+    return [fig_before, fig_after, fig_train]
 
-    all_drives = before + after
-    ok = all(d["result"]["success"] for d in all_drives)
-    L = []
-    L.append("# lifelong_nav demo report")
-    L.append("")
-    L.append("Generated by `make demo` (`tools/demo.sh`)%s. Everything below was measured in this run; the raw "
-             "tool outputs are in `runs/`, the logs in `logs/`." % (
-                 " in %s s" % args.elapsed if args.elapsed else ""))
-    L.append("")
-    L.append("**Result: %s** — %d/%d drives arrived within %.2f m of their goal with zero contacts; test success "
-             "%s on house before the change, %s on house_obstacle after the β-decay transfer." % (
-                 "PASS" if ok else "FAIL", sum(d["result"]["success"] for d in all_drives), len(all_drives),
-                 all_drives[0]["result"]["tolerance_m"], pct(ev_before["test_success_rate"]),
-                 pct(ev_after["test_success_rate"])))
-    L.append("")
-    L.append("## 1. Shipped maps")
-    L.append("")
-    L.append("| map | nodes + U = states | destinations | waypoints | depth | BFS oracle: pairs, success, optimal |")
-    L.append("|---|---|---|---|---|---|")
+
+def head_lines(args, d, ok):
+    """The title and the one-line result."""
+    all_drives = d["before"] + d["after"]
+    return ["# lifelong_nav demo report", "",
+            "Generated by `make demo` (`tools/demo.sh`)%s. Everything below was measured in this run; the raw "
+            "tool outputs are in `runs/`, the logs in `logs/`." % (
+                " in %s s" % args.elapsed if args.elapsed else ""), "",
+            "**Result: %s** — %d/%d drives arrived within %.2f m of their goal with zero contacts; test success "
+            "%s on house before the change, %s on house_obstacle after the β-decay transfer." % (
+                "PASS" if ok else "FAIL", sum(r["result"]["success"] for r in all_drives), len(all_drives),
+                all_drives[0]["result"]["tolerance_m"], pct(d["ev_before"]["test_success_rate"]),
+                pct(d["ev_after"]["test_success_rate"])), ""]
+
+
+def maps_section(maps):
+    """Section 1: the shipped maps, validated, and their BFS oracle."""
+    L = ["## 1. Shipped maps", "",
+         "| map | nodes + U = states | destinations | waypoints | depth | BFS oracle: pairs, success, optimal |",
+         "|---|---|---|---|---|---|"]
     for m, (v, o) in maps.items():
         L.append("| `%s` | %d + U = %d | %d | %d | %d | %d, %s, %s |" % (
             m, v["nodes"], v["states"], v["goals"], v["waypoints"], v["depth"], o["pairs"],
@@ -293,52 +333,58 @@ def main(argv=None):
     L.append("All four validated (`validate_map`) and rendered (`render_map`): " + ", ".join(
         "`%s` ([tree](maps/%s_tree.png), [floor plan](maps/%s_plan.png))" % (m, m, m) for m in maps) + ".")
     L.append("")
-    L.append("## 2. Training on the house")
-    L.append("")
-    L.append("`train --map maps/house.yaml --profile fast --seed %s`: %d episodes, %d environment steps, %d updates "
-             "in %.2f s; `evaluate`: **test success %s, optimal paths %s** over %d pairs." % (
-                 args.seed, train["episodes"], train["env_steps"], train["updates"], train["wall_s"],
-                 pct(ev_before["test_success_rate"]), pct(ev_before["optimal_path_rate"]), ev_before["pairs"]))
-    L.append("")
-    L.append("## 3. Driving the house (before the change)")
-    L.append("")
-    L.append("Everything below went through the planner stack as a user runs it: `roslaunch lifelong_nav stack.launch "
-             "map:=house model:=house.model real_time_factor:=%s`, then `stack_client navigate` sends "
-             "`dqn_planner/navigate` goals. The planner rolls its model out greedily, publishes the route's poses "
-             "(through the corridors' `via` corners) on `dqn_planner/path`, and `path_follower_node` drives it; the "
-             "robot goes back Home (by the parent chain) between goals. Contacts are the change of "
-             "`tb3_sim/collisions` during the drive." % args.rtf)
-    L.append("")
-    header = ("| route | node path | optimal | outcome | final distance | contacts | path / driven | sim time | "
-              "wall time |")
-    L.append(header)
-    L.append("|---|---|---|---|---|---|---|---|---|")
+    return L
+
+
+def training_section(seed, train, ev_before):
+    """Section 2: training on the house and its evaluation."""
+    return ["## 2. Training on the house", "",
+            "`train --map maps/house.yaml --profile fast --seed %s`: %d episodes, %d environment steps, %d updates "
+            "in %.2f s; `evaluate`: **test success %s, optimal paths %s** over %d pairs." % (
+                seed, train["episodes"], train["env_steps"], train["updates"], train["wall_s"],
+                pct(ev_before["test_success_rate"]), pct(ev_before["optimal_path_rate"]), ev_before["pairs"]), ""]
+
+
+def before_section(rtf, before):
+    """Section 3: the drives on the house before the change."""
+    L = ["## 3. Driving the house (before the change)", "",
+         "Everything below went through the planner stack as a user runs it: `roslaunch lifelong_nav stack.launch "
+         "map:=house model:=house.model real_time_factor:=%s`, then `stack_client navigate` sends "
+         "`dqn_planner/navigate` goals. The planner rolls its model out greedily, publishes the route's poses "
+         "(through the corridors' `via` corners) on `dqn_planner/path`, and `path_follower_node` drives it; the "
+         "robot goes back Home (by the parent chain) between goals. Contacts are the change of "
+         "`tb3_sim/collisions` during the drive." % rtf, ""]
+    L += DRIVE_HEADER
     L.extend(drive_rows(before))
-    L.append("")
-    L.append("![floor plan before](floor_before.png)")
-    L.append("")
-    L.append("## 4. The house changes: the cuboid")
-    L.append("")
-    L.append("`~add_obstacle` on the running simulator: `%s` at (%.2f, %.2f), %.2f × %.2f m, yaw %.2f, the pose of "
-             "`maps/house_obstacle_world.yaml` — across the hall between V1 and V2, on the old routes." % (
-                 cuboid["obstacle"], cuboid["x"], cuboid["y"], cuboid["size_x"], cuboid["size_y"], cuboid["yaw"]))
-    L.append("")
-    L.append("## 5. β-decay transfer onto house_obstacle")
-    L.append("")
-    L.append("`stack_client update-map house_obstacle` (`transfer_manager/update_map`): the manager ran a %s transfer "
-             "(profile %s, options %s, seed %s) from the served house model onto `maps/house_obstacle.yaml` (%d states, "
-             "detour X1–X4 through the boot room) through `dqn_planner/train`, and the planner swapped the new model "
-             "in (%s: it tests %s on the new map, the house model's routes %s). Its record: `%s`." % (
-                 transfer["variant"], transfer["profile"], " ".join(transfer["options"]) or "none", transfer["seed"],
-                 maps["house_obstacle"][0]["states"], "swapped" if update["swapped"] else "NOT swapped",
-                 pct(transfer["test_success_rate"]), pct(transfer["served_success_rate"]),
-                 os.path.relpath(args.record, out)))
-    L.append("")
-    L.append("| run | β₀ | episodes | wall | jumpstart | time to threshold | time to converge | test success | "
-             "optimal |")
-    L.append("|---|---|---|---|---|---|---|---|---|")
+    L += ["", "![floor plan before](floor_before.png)", ""]
+    return L
+
+
+def cuboid_section(cuboid):
+    """Section 4: the cuboid added to the running simulator."""
+    return ["## 4. The house changes: the cuboid", "",
+            "`~add_obstacle` on the running simulator: `%s` at (%.2f, %.2f), %.2f × %.2f m, yaw %.2f, the pose of "
+            "`maps/house_obstacle_world.yaml` — across the hall between V1 and V2, on the old routes." % (
+                cuboid["obstacle"], cuboid["x"], cuboid["y"], cuboid["size_x"], cuboid["size_y"], cuboid["yaw"]),
+            ""]
+
+
+def transfer_section(args, out, d):
+    """Section 5: the β-decay transfer of the map change against training from scratch."""
+    transfer, tr_curve = d["transfer"], d["tr_curve"]
+    L = ["## 5. β-decay transfer onto house_obstacle", "",
+         "`stack_client update-map house_obstacle` (`transfer_manager/update_map`): the manager ran a %s transfer "
+         "(profile %s, options %s, seed %s) from the served house model onto `maps/house_obstacle.yaml` (%d states, "
+         "detour X1–X4 through the boot room) through `dqn_planner/train`, and the planner swapped the new model "
+         "in (%s: it tests %s on the new map, the house model's routes %s). Its record: `%s`." % (
+             transfer["variant"], transfer["profile"], " ".join(transfer["options"]) or "none", transfer["seed"],
+             d["maps"]["house_obstacle"][0]["states"], "swapped" if d["update"]["swapped"] else "NOT swapped",
+             pct(transfer["test_success_rate"]), pct(transfer["served_success_rate"]),
+             os.path.relpath(args.record, out)), "",
+         "| run | β₀ | episodes | wall | jumpstart | time to threshold | time to converge | test success | "
+         "optimal |", "|---|---|---|---|---|---|---|---|---|"]
     for label, r in (("**β-decay transfer** (update_map)", transfer), ("from scratch (`transfer --variant none`)",
-                                                                      scratch)):
+                                                                      d["scratch"])):
         L.append("| %s | %.3f | %d | %.2f s | %s | %s | %s | %s | %s |" % (
             label, r["beta0"], r["episodes"], r["wall_s"], fmt(r.get("jumpstart"), "%.3f"),
             fmt(r.get("time_to_threshold")), fmt(r.get("time_to_converge")), pct(r["test_success_rate"]),
@@ -352,40 +398,28 @@ def main(argv=None):
     L.append("")
     L.append("Test success (`evaluate`, every (start, goal) pair): **before %s** (house model on house), "
              "**after %s** (transferred model on house_obstacle)." % (
-                 pct(ev_before["test_success_rate"]), pct(ev_after["test_success_rate"])))
-    L.append("")
-    L.append("![training curves](training.png)")
-    L.append("")
-    L.append("## 6. Driving around the cuboid (after the change)")
-    L.append("")
-    L.append(header)
-    L.append("|---|---|---|---|---|---|---|---|---|")
+                 pct(d["ev_before"]["test_success_rate"]), pct(d["ev_after"]["test_success_rate"])))
+    L += ["", "![training curves](training.png)", ""]
+    return L
+
+
+def after_section(after):
+    """Section 6: the drives around the cuboid after the change."""
+    L = ["## 6. Driving around the cuboid (after the change)", ""]
+    L += DRIVE_HEADER
     L.extend(drive_rows(after))
-    L.append("")
-    L.append("![floor plan after](floor_after.png)")
-    L.append("")
-    figures = [fig_before, fig_after, fig_train]
-    if args.blocked_record:
-        lines, fig_blocked, blocked_ok = blocked_section(args.maps, runs, out, args.blocked_record)
-        L.extend(lines)
-        figures.append(fig_blocked)
-        ok = ok and blocked_ok
-    L.append("## Files")
-    L.append("")
-    L.append("- `house.model` — the house model; the transferred one is named in `%s/summary.json`"
-             % os.path.relpath(args.record, out))
-    L.append("- `runs/drive_*.json` — navigate results (node path, poses, outcome); `runs/drive_*.odom.csv` — /odom "
-             "trajectories (t, x, y, yaw)")
-    L.append("- `runs/train_house.*.csv`, `%s/*.csv` — per-episode logs and evaluation curves"
-             % os.path.relpath(args.record, out))
-    L.append("- `maps/` — the shipped maps rendered; `logs/` — every tool's stderr and roslaunch's output")
-    L.append("")
-    report = os.path.join(out, "report.md")
-    with open(report + ".tmp", "w") as f:
-        f.write("\n".join(L))
-    os.replace(report + ".tmp", report)
-    print(json.dumps({"report": report, "figures": figures, "success": ok}))
-    return 0 if ok else 1
+    L += ["", "![floor plan after](floor_after.png)", ""]
+    return L
+
+
+def files_section(record):
+    """Where the demo's files are; `record` is the change's record relative to the demo folder."""
+    return ["## Files", "",
+            "- `house.model` — the house model; the transferred one is named in `%s/summary.json`" % record,
+            "- `runs/drive_*.json` — navigate results (node path, poses, outcome); `runs/drive_*.odom.csv` — /odom "
+            "trajectories (t, x, y, yaw)",
+            "- `runs/train_house.*.csv`, `%s/*.csv` — per-episode logs and evaluation curves" % record,
+            "- `maps/` — the shipped maps rendered; `logs/` — every tool's stderr and roslaunch's output", ""]
 
 
 if __name__ == "__main__":
