@@ -175,72 +175,133 @@ def run_sweep(sweep, out_dir, runs=None, cache_dir=None, scheduler=None, workers
     # package (worker.py). Only these two modules: everything their functions use is standard library.
     for module in (tools, worker):
         cloudpickle.register_pickle_by_value(module)
+    state = _SweepRun(sweep, runs, cache, runs_dir, scheduler, workers, rerun, nice, progress, client, stream)
+    t_loop = state.execute()
+    results = [state.outcomes[r.index] for r in runs if r.index in state.outcomes]
+    paths = write_outputs(sweep, results, out_dir)
+    failed = sum(1 for o in results if o.record.get("status") != "ok")
+    timing = state.timing
+    return {"runs": len(results), "failed": failed, "cached": sum(1 for o in results if o.cached),
+            "results": paths["results"], "summary": paths["summary"], "plots": paths["plots"],
+            "wall_s": round(time.time() - t_start, 3), "loop_s": round(t_loop, 3),
+            "startup_s": round(timing["startup_s"], 3),
+            "tool_s": round(timing["tool_s"], 3), "tool_cpu_s": round(timing["tool_cpu_s"], 3),
+            "fresh_runs": timing["fresh"]}
 
-    dependents = {r.index: [] for r in runs}
-    for r in runs:
-        for d in r.deps.values():
-            dependents[d.index].append(r)
-    outcomes = {}
-    file_cache = {}
-    prog = Progress(len(runs), stream, progress)
-    topic = "lifelong_nav-sweep-%s" % uuid.uuid4().hex
-    timing = {"tool_s": 0.0, "tool_cpu_s": 0.0, "fresh": 0, "startup_s": 0.0}
 
-    def read(path):
-        if path not in file_cache:
+class _SweepRun(object):
+    """One run_sweep call: takes each run from the cache or submits it to the workers once its upstream runs are
+    done, stores what the workers send back and exports every finished run to the runs folder."""
+
+    def __init__(self, sweep, runs, cache, runs_dir, scheduler, workers, rerun, nice, progress, client, stream):
+        self.sweep, self.runs, self.cache, self.runs_dir = sweep, runs, cache, runs_dir
+        self.scheduler, self.workers, self.rerun, self.nice, self.progress = scheduler, workers, rerun, nice, progress
+        self.dependents = {r.index: [] for r in runs}
+        for r in runs:
+            for d in r.deps.values():
+                self.dependents[d.index].append(r)
+        self.outcomes = {}
+        self.file_cache = {}
+        self.prog = Progress(len(runs), stream, progress)
+        self.topic = "lifelong_nav-sweep-%s" % uuid.uuid4().hex
+        self.timing = {"tool_s": 0.0, "tool_cpu_s": 0.0, "fresh": 0, "startup_s": 0.0}
+        self.inflight = {}     # key -> [runs]
+        self.client, self.subscribed = client, False
+        self.stack = contextlib.ExitStack()
+        import queue
+        self.done, self.pending = queue.Queue(), 0   # finished futures (put by Dask's callback thread), in flight
+
+    def execute(self):
+        """Start the runs that need no upstream run and complete runs as the workers finish them, until none is in
+        flight; returns the wall seconds of that loop."""
+        with self.stack:
+            self.prog.start()
+            t_loop = time.time()
+            try:
+                for r in self.runs:
+                    if not r.deps and r.index not in self.outcomes:
+                        self.start(r)
+                while self.pending:
+                    fut = self.done.get()
+                    self.pending -= 1
+                    self.complete(fut)
+            finally:
+                self.prog.close()
+                if self.subscribed:
+                    with contextlib.suppress(Exception):
+                        self.client.unsubscribe_topic(self.topic)
+            t_loop = time.time() - t_loop
+        return t_loop
+
+    def read(self, path):
+        if path not in self.file_cache:
             with open(path, "rb") as f:
-                file_cache[path] = f.read()
-        return file_cache[path]
+                self.file_cache[path] = f.read()
+        return self.file_cache[path]
 
-    def prepare(run):
+    def prepare(self, run):
         """(key, payload) of a run whose upstream runs are done."""
-        info = sweep.tools[run.stage.tool]
+        info = self.sweep.tools[run.stage.tool]
         inputs, digests = {}, {}
         for role, f in run.inputs.items():
-            data = read(f["path"])
+            data = self.read(f["path"])
             inputs[role] = {"name": os.path.basename(f["path"]), "data": data}
             digests[role] = _sha256(data)
         for role, up in run.deps.items():
-            data = read(cache.file(outcomes[up.index].record["key"], "out"))
+            data = self.read(self.cache.file(self.outcomes[up.index].record["key"], "out"))
             inputs[role] = {"name": up.name + ".model", "data": data}
             digests[role] = _sha256(data)
         key = run_key(info.name, info.build_id, run.options, digests)
-        payload = {"tool": info.name, "tool_path": info.path, "build_id": info.build_id, "key": key, "topic": topic,
-                   "options": [(k, v) for k, v in sorted(run.options.items())], "inputs": inputs,
-                   "outputs": list(OUTPUTS[info.name]), "nice": nice, "quiet": "quiet" in info.options}
+        payload = {"tool": info.name, "tool_path": info.path, "build_id": info.build_id, "key": key,
+                   "topic": self.topic, "options": [(k, v) for k, v in sorted(run.options.items())],
+                   "inputs": inputs, "outputs": list(OUTPUTS[info.name]), "nice": self.nice,
+                   "quiet": "quiet" in info.options}
         return key, payload
 
-    inflight = {}     # key -> [runs]
-
-    def finish(run, record, cached):
-        outcomes[run.index] = _Outcome(run, record, cached)
-        _export_run(run, record, cache, runs_dir)
+    def finish(self, run, record, cached):
+        """Record a finished run, then start (or fail) each dependent run whose upstream runs are all done."""
+        self.outcomes[run.index] = _Outcome(run, record, cached)
+        _export_run(run, record, self.cache, self.runs_dir)
         ok = record.get("status") == "ok"
-        prog.finish(record.get("key") if not cached else None, ok, cached)
-        for j in dependents[run.index]:
-            if all(d.index in outcomes for d in j.deps.values()):
-                bad = [d for d in j.deps.values() if outcomes[d.index].record.get("status") != "ok"]
+        self.prog.finish(record.get("key") if not cached else None, ok, cached)
+        for j in self.dependents[run.index]:
+            if all(d.index in self.outcomes for d in j.deps.values()):
+                bad = [d for d in j.deps.values() if self.outcomes[d.index].record.get("status") != "ok"]
                 if bad:
-                    finish(j, {"status": "failed", "error": "upstream run %s failed" % bad[0].name, "key": None,
-                               "stderr": ""}, False)
+                    self.finish(j, {"status": "failed", "error": "upstream run %s failed" % bad[0].name, "key": None,
+                                    "stderr": ""}, False)
                 else:
-                    start(j)
+                    self.start(j)
 
-    def start(run):
-        key, payload = prepare(run)
-        rec = None if (rerun or not run.stage.reuse) else cache.lookup(key)
+    def start(self, run):
+        """A run from the cache, joined to an identical run in flight, or submitted."""
+        key, payload = self.prepare(run)
+        rec = None if (self.rerun or not run.stage.reuse) else self.cache.lookup(key)
         if rec is not None:
-            finish(run, rec, True)
-        elif key in inflight:
-            inflight[key].append(run)
+            self.finish(run, rec, True)
+        elif key in self.inflight:
+            self.inflight[key].append(run)
         else:
-            inflight[key] = [run]
-            fut = submit(payload, "lifelong_nav-run-" + key, run.depth)
-            pending[0] += 1
-            fut.add_done_callback(done.put)
+            self.inflight[key] = [run]
+            fut = self.submit(payload, "lifelong_nav-run-" + key, run.depth)
+            self.pending += 1
+            fut.add_done_callback(self.done.put)
 
-    def complete(fut):
+    def complete(self, fut):
+        """Store what a finished future brought back and finish every run waiting for it."""
         key = fut.key[len("lifelong_nav-run-"):]
+        base, files = self._record_of(fut, key)
+        group = self.inflight.pop(key)
+        first = group[0]
+        info = self.sweep.tools[first.stage.tool]
+        base.update({"tool": info.name, "build_id": info.build_id,
+                     "options": {k: v for k, v in sorted(first.options.items()) if not isinstance(v, dict)}})
+        rec = self.cache.store(key, base, files)
+        for run in group:
+            self.finish(run, rec, False)
+
+    def _record_of(self, fut, key):
+        """(record, output files) of a finished future; its tool time goes to the timing of fresh runs."""
         try:
             res = fut.result()
         except Exception as e:  # a worker lost too often (KilledWorker), or a bug on the worker side
@@ -254,57 +315,18 @@ def run_sweep(sweep, out_dir, runs=None, cache_dir=None, scheduler=None, workers
                 "cpu_s": res.get("cpu_s"),
                 "finished": time.time()}
         if res.get("status") == "ok":
-            timing["tool_s"] += res.get("run_s") or 0.0
-            timing["tool_cpu_s"] += res.get("cpu_s") or 0.0
-            timing["fresh"] += 1
-        group = inflight.pop(key)
-        first = group[0]
-        info = sweep.tools[first.stage.tool]
-        base.update({"tool": info.name, "build_id": info.build_id,
-                     "options": {k: v for k, v in sorted(first.options.items()) if not isinstance(v, dict)}})
-        rec = cache.store(key, base, files)
-        for run in group:
-            finish(run, rec, False)
+            self.timing["tool_s"] += res.get("run_s") or 0.0
+            self.timing["tool_cpu_s"] += res.get("cpu_s") or 0.0
+            self.timing["fresh"] += 1
+        return base, files
 
-    conn = {"client": client}
-    stack = contextlib.ExitStack()
-
-    def submit(payload, key, priority):
+    def submit(self, payload, key, priority):
         """The cluster starts with the first run that is not cached."""
-        if conn["client"] is None:
+        if self.client is None:
             t0 = time.time()
-            conn["client"] = stack.enter_context(dask_client(scheduler, workers))
-            timing["startup_s"] = time.time() - t0
-        if progress and not conn.get("subscribed"):
-            conn["client"].subscribe_topic(topic, prog.event)
-            conn["subscribed"] = True
-        return conn["client"].submit(execute_run, payload, key=key, pure=False, priority=priority)
-
-    import queue
-    done, pending = queue.Queue(), [0]   # finished futures (put by Dask's callback thread), futures in flight
-    with stack:
-        prog.start()
-        t_loop = time.time()
-        try:
-            for r in runs:
-                if not r.deps and r.index not in outcomes:
-                    start(r)
-            while pending[0]:
-                fut = done.get()
-                pending[0] -= 1
-                complete(fut)
-        finally:
-            prog.close()
-            if conn.get("subscribed"):
-                with contextlib.suppress(Exception):
-                    conn["client"].unsubscribe_topic(topic)
-        t_loop = time.time() - t_loop
-    results = [outcomes[r.index] for r in runs if r.index in outcomes]
-    paths = write_outputs(sweep, results, out_dir)
-    failed = sum(1 for o in results if o.record.get("status") != "ok")
-    return {"runs": len(results), "failed": failed, "cached": sum(1 for o in results if o.cached),
-            "results": paths["results"], "summary": paths["summary"], "plots": paths["plots"],
-            "wall_s": round(time.time() - t_start, 3), "loop_s": round(t_loop, 3),
-            "startup_s": round(timing["startup_s"], 3),
-            "tool_s": round(timing["tool_s"], 3), "tool_cpu_s": round(timing["tool_cpu_s"], 3),
-            "fresh_runs": timing["fresh"]}
+            self.client = self.stack.enter_context(dask_client(self.scheduler, self.workers))
+            self.timing["startup_s"] = time.time() - t0
+        if self.progress and not self.subscribed:
+            self.client.subscribe_topic(self.topic, self.prog.event)
+            self.subscribed = True
+        return self.client.submit(execute_run, payload, key=key, pure=False, priority=priority)
