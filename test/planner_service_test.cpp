@@ -566,3 +566,20 @@ TEST_F(PlannerServiceTest, APoseGoalEndsAtThePoseAndAFinalTurnRepeatsTheLastPose
   EXPECT_FALSE(q.to_pose);
   EXPECT_NE(q.message.find("not on to the pose"), std::string::npos) << q.message;
 }
+
+TEST(RestOfPolyline, GoesOnFromTheFarEndOfTheSegmentTheRobotIsOn)
+{
+  const std::vector<Point2> line = { { 0.0, 0.0 }, { 2.0, 0.0 }, { 2.0, 2.0 }, { 4.0, 2.0 } };
+  // Part-way along the second segment: its far end (2, 2) on.
+  std::vector<Point2> rest = restOfPolyline(line, Point2{ 2.1, 0.7 });
+  ASSERT_EQ(rest.size(), 2u);
+  EXPECT_DOUBLE_EQ(rest[0].y, 2.0);
+  EXPECT_DOUBLE_EQ(rest[1].x, 4.0);
+  // Before the first point: the first segment's far end on; past the last: the last point alone.
+  EXPECT_EQ(restOfPolyline(line, Point2{ -1.0, 0.0 }).size(), 3u);
+  rest = restOfPolyline(line, Point2{ 9.0, 2.0 });
+  ASSERT_EQ(rest.size(), 1u);
+  EXPECT_DOUBLE_EQ(rest[0].x, 4.0);
+  EXPECT_TRUE(restOfPolyline({}, Point2{ 0.0, 0.0 }).empty());
+  EXPECT_EQ(restOfPolyline({ Point2{ 1.0, 1.0 } }, Point2{ 0.0, 0.0 }).size(), 1u);
+}

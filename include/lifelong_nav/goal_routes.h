@@ -24,6 +24,11 @@ struct WaypointRoute
 };
 WaypointRoute waypointRoute(const RoutePlanner& planner, int start, int waypoint);
 
+/// The rest of the polyline `line` past the point of it nearest to `at`: from the far end of the segment that point
+/// lies on (a robot stopped part-way along a corridor drives on along it, never back over the segment it is on).
+/// Empty for an empty line; the last point alone for a line of one point.
+std::vector<Point2> restOfPolyline(const std::vector<Point2>& line, const Point2& at);
+
 /// Whether `retrace` (the way back to the node last passed, retraceToLastNode) is still the way back from where the
 /// robot is: it is non-empty, it ends at `node_pose`, and the robot stands within `tolerance` of `stopped_at`, where
 /// it was when its drive ended (a robot moved since, teleported or pushed, is not on that way any more).

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "lifelong_nav/evaluation.h"
 #include "lifelong_nav/route.h"
@@ -60,6 +61,29 @@ WaypointRoute waypointRoute(const RoutePlanner& planner, int start, int waypoint
   best.message = "the shortest route" + to + " (no route of the model to a destination passes it; the shortest needs "
                  "no learning): " + joined(map, best.node_path);
   return best;
+}
+
+std::vector<Point2> restOfPolyline(const std::vector<Point2>& line, const Point2& at)
+{
+  if (line.empty())
+    return {};
+  size_t start = line.size() - 1;
+  double best = std::numeric_limits<double>::infinity();
+  for (size_t k = 1; k < line.size(); ++k)
+  {
+    const double dx = line[k].x - line[k - 1].x, dy = line[k].y - line[k - 1].y;
+    const double len2 = dx * dx + dy * dy;
+    const double t =
+        len2 > 0 ? std::max(0.0, std::min(1.0, ((at.x - line[k - 1].x) * dx + (at.y - line[k - 1].y) * dy) / len2)) :
+                   0;
+    const double d = std::hypot(line[k - 1].x + t * dx - at.x, line[k - 1].y + t * dy - at.y);
+    if (d < best)
+    {
+      best = d;
+      start = k;
+    }
+  }
+  return std::vector<Point2>(line.begin() + static_cast<long>(start), line.end());
 }
 
 bool retraceUsable(const std::vector<Point2>& retrace, const Point2& node_pose, const Point2& stopped_at,

@@ -118,6 +118,13 @@ private:
   /// The follower reported BLOCKED on the leg prev → next: record the edge and drive back to relearn it, or
   /// return false (the goal then aborts as before).
   bool onBlocked(const FollowerStatus& msg, const std::string& prev, const std::string& next);
+  // onBlocked's steps: the blockage into the list (nullptr: not an edge), the goal ended where nothing goes round
+  // it, the way back to the corridor's first node and the drive along it.
+  const Blockage* recordBlockage(const FollowerStatus& msg, const std::string& from, const std::string& to);
+  bool endWithoutDetour(const Blockage& listed, const FollowerStatus& msg, const std::string& from,
+                        const std::string& to, const std::string& goal_name);
+  std::vector<Point2> wayBack(const std::string& from, const std::string& to, bool retracing);
+  void driveBack(const std::string& from, const std::string& edge, const std::vector<Point2>& back);
   /// A route of a navigate goal crosses a blocked edge: hold the goal for the relearn or refuse it (true), or
   /// drive it (false). `previous` is the drive the goal replaced (a drive back goes on while the goal waits).
   bool holdForBlocked(const std::string& goal, const PlannedRoute& route, const PlannerGoals::GoalEnd& end,

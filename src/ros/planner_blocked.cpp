@@ -65,7 +65,35 @@ bool DqnPlannerRos::onBlocked(const FollowerStatus& msg, const std::string& prev
                                                         : std::string();
   if (from.empty() || from == to || goal_name.empty())
     return false;
-  const TopoMap& drive_map = drive_.planner->map();
+  const Blockage* listed = recordBlockage(msg, from, to);
+  if (!listed)
+    return false;
+  const std::string edge = listed->label();
+  if (endWithoutDetour(*listed, msg, from, to, goal_name))
+    return true;
+  relearn_change_ = relearn_change_.empty() ? "blocked " + edge : relearn_change_ + ", blocked " + edge;
+  failed_fingerprint_.clear();
+
+  detour_ = Detour();
+  detour_.active = true;
+  detour_.goal = goal_name;
+  detour_.node = from;
+  detour_.edge = edge;
+  detour_.blocked_wall = ros::WallTime::now();
+  detour_.end = drive_.end;
+  driveBack(from, edge, wayBack(from, to, retracing));
+  startRelearn();
+  NavigateFeedback fb;
+  fb.current_node = prev;
+  fb.next_node = from;
+  fb.status = "blocked " + edge + " (" + msg.message + "); back to " + from + "; " + relearnStatus();
+  nav_server_->publishFeedback(fb);
+  return true;
+}
+
+const Blockage* DqnPlannerRos::recordBlockage(const FollowerStatus& msg, const std::string& from,
+                                              const std::string& to)
+{
   // The first blockage's base is the map served now (the drive may have begun on a model swapped out since, such
   // as the cut map before a reopen's relearn).
   if (!blockages_)
@@ -86,16 +114,22 @@ bool DqnPlannerRos::onBlocked(const FollowerStatus& msg, const std::string& prev
   {
     ROS_WARN("%s: blocked between %s and %s, not an edge of %s: %s", kNode, printable(from).c_str(),
              printable(to).c_str(), printable(blockages_->base().name()).c_str(), e.what());
-    return false;
+    return nullptr;
   }
-  const std::string edge = listed->label();
-  ROS_WARN("%s: blocked %s (obstacle %s m ahead, robot at %.2f, %.2f): %s", kNode, edge.c_str(),
+  ROS_WARN("%s: blocked %s (obstacle %s m ahead, robot at %.2f, %.2f): %s", kNode, listed->label().c_str(),
            fixedDecimal(b.range, 2).c_str(), b.x, b.y, listed->message.c_str());
   publishBlocked();
   publishMarkers();
-  if (listed->state == Blockage::State::NoDetour || listed->state == Blockage::State::Failed)
+  return listed;
+}
+
+bool DqnPlannerRos::endWithoutDetour(const Blockage& listed, const FollowerStatus& msg, const std::string& from,
+                                     const std::string& to, const std::string& goal_name)
+{
+  const std::string edge = listed.label();
+  if (listed.state == Blockage::State::NoDetour || listed.state == Blockage::State::Failed)
   {
-    endDrive(false, "blocked between " + from + " and " + to + " (" + msg.message + "); " + listed->message +
+    endDrive(false, "blocked between " + from + " and " + to + " (" + msg.message + "); " + listed.message +
                         ": the goal " + goal_name + " has no route around " + edge);
     return true;
   }
@@ -108,76 +142,48 @@ bool DqnPlannerRos::onBlocked(const FollowerStatus& msg, const std::string& prev
                         " is cut off from " + from + " without " + edge);
     return true;
   }
-  relearn_change_ = relearn_change_.empty() ? "blocked " + edge : relearn_change_ + ", blocked " + edge;
-  failed_fingerprint_.clear();
+  return false;
+}
 
-  detour_ = Detour();
-  detour_.active = true;
-  detour_.goal = goal_name;
-  detour_.node = from;
-  detour_.edge = edge;
-  detour_.blocked_wall = ros::WallTime::now();
-  detour_.end = drive_.end;
-  // The drive back: the way it came (retrace_), or on a drive back the rest of the corridor to the other node.
-  std::vector<Point2> back = retrace_;
-  if (retracing)
-  {
-    const int e = drive_map.edgeBetween(drive_map.find(from), drive_map.find(to));
-    double x = 0.0, y = 0.0;
-    back.clear();
-    if (e >= 0 && robotPose(x, y))
-    {
-      // The corridor's polyline towards `from`, from the end of the segment the robot is nearest to.
-      const std::vector<Point2> line = routePoses(drive_map, { drive_map.find(to), drive_map.find(from) });
-      size_t start = line.size() - 1;
-      double best = std::numeric_limits<double>::infinity();
-      for (size_t k = 1; k < line.size(); ++k)
-      {
-        const double dx = line[k].x - line[k - 1].x, dy = line[k].y - line[k - 1].y;
-        const double len2 = dx * dx + dy * dy;
-        const double t =
-            len2 > 0 ? std::max(0.0, std::min(1.0, ((x - line[k - 1].x) * dx + (y - line[k - 1].y) * dy) / len2)) : 0;
-        const double d = std::hypot(line[k - 1].x + t * dx - x, line[k - 1].y + t * dy - y);
-        if (d < best)
-        {
-          best = d;
-          start = k;
-        }
-      }
-      back.assign(line.begin() + static_cast<long>(start), line.end());
-    }
-  }
+std::vector<Point2> DqnPlannerRos::wayBack(const std::string& from, const std::string& to, bool retracing)
+{
+  // The way it came (retrace_), or on a drive back the rest of the corridor to the other node.
+  if (!retracing)
+    return retrace_;
+  const TopoMap& drive_map = drive_.planner->map();
+  const int e = drive_map.edgeBetween(drive_map.find(from), drive_map.find(to));
+  double x = 0.0, y = 0.0;
+  if (e < 0 || !robotPose(x, y))
+    return {};
+  // The corridor's polyline towards `from`, from the end of the segment the robot is nearest to.
+  return restOfPolyline(routePoses(drive_map, { drive_map.find(to), drive_map.find(from) }), Point2{ x, y });
+}
+
+void DqnPlannerRos::driveBack(const std::string& from, const std::string& edge, const std::vector<Point2>& back)
+{
   if (back.empty())
   {
     detour_.back = true;
     stopRobot();
     drive_.active = false;
+    return;
   }
-  else
-  {
-    PlannedRoute r;
-    r.success = true;
-    const int s = drive_map.find(from);
-    r.node_path = { s, s };
-    r.poses = back;
-    r.pose_leg.assign(back.size(), 1);
-    r.message = "back to " + from + " while the map without " + edge + " is learned";
-    drive_.route = r;
-    drive_.retracing = true;
-    drive_.status_seen = false;
-    drive_.target = 0;
-    drive_.path = toPath(drive_map, r, nextPathStamp());
-    drive_.sent = ros::Time::now();
-    drive_.sent_wall = ros::WallTime::now();
-    publishPath(drive_.path);
-  }
-  startRelearn();
-  NavigateFeedback fb;
-  fb.current_node = prev;
-  fb.next_node = from;
-  fb.status = "blocked " + edge + " (" + msg.message + "); back to " + from + "; " + relearnStatus();
-  nav_server_->publishFeedback(fb);
-  return true;
+  const TopoMap& drive_map = drive_.planner->map();
+  PlannedRoute r;
+  r.success = true;
+  const int s = drive_map.find(from);
+  r.node_path = { s, s };
+  r.poses = back;
+  r.pose_leg.assign(back.size(), 1);
+  r.message = "back to " + from + " while the map without " + edge + " is learned";
+  drive_.route = r;
+  drive_.retracing = true;
+  drive_.status_seen = false;
+  drive_.target = 0;
+  drive_.path = toPath(drive_map, r, nextPathStamp());
+  drive_.sent = ros::Time::now();
+  drive_.sent_wall = ros::WallTime::now();
+  publishPath(drive_.path);
 }
 
 bool DqnPlannerRos::holdForBlocked(const std::string& goal, const PlannedRoute& route,
