@@ -21,20 +21,38 @@ def _add_edge(G, a, b, path, res):
 
 
 def cleanup(G, field, R, spur=SPUR, tip=TIP, merge=MERGE, loop_keep=LOOP_KEEP, protected=()):
-    """Prune, contract and de-duplicate the skeleton graph in place (see the module doc, step 4)."""
-    res = field.res
-    protected = set(protected)
-    next_id = [max(G.nodes) + 1 if len(G) else 1]
+    """Prune, contract and de-duplicate the skeleton graph in place (see the package doc, step 4): the four passes
+    repeat, in this order, until none changes anything (at most 100 rounds)."""
+    edit = _GraphEdit(G, field, protected)
+    changed = True
+    rounds = 0
+    while changed and rounds < 100:
+        rounds += 1
+        changed = edit.prune_leaves(R, spur, tip)
+        changed = edit.reduce_loops(loop_keep) or changed  # every pass runs, whatever the ones before did
+        changed = edit.merge_short(merge) or changed
+        changed = edit.contract_pass_through(loop_keep) or changed
+    return G
 
-    def new_node(rc):
-        n = next_id[0]
-        next_id[0] += 1
+
+class _GraphEdit(object):
+    """The clean-up's passes over one graph; each returns whether it changed the graph."""
+
+    def __init__(self, G, field, protected):
+        self.G, self.field, self.res = G, field, field.res
+        self.protected = set(protected)
+        self.next_id = max(G.nodes) + 1 if len(G) else 1
+
+    def new_node(self, rc):
+        n = self.next_id
+        self.next_id += 1
         r, c = int(round(rc[0])), int(round(rc[1]))
-        G.add_node(n, rc=(float(rc[0]), float(rc[1])), F=float(field.F[r, c]))
+        self.G.add_node(n, rc=(float(rc[0]), float(rc[1])), F=float(self.field.F[r, c]))
         return n
 
-    def contract(u, v, k):
+    def contract(self, u, v, k):
         """Merge v into u (u keeps its pose); v's other edges get the u-v path prepended."""
+        G, res = self.G, self.res
         pv = _edge_path_from(G, u, v, k, u)  # u -> v
         G.remove_edge(u, v, k)
         for _, w, k2, d in list(G.edges(v, keys=True, data=True)):
@@ -44,13 +62,11 @@ def cleanup(G, field, R, spur=SPUR, tip=TIP, merge=MERGE, loop_keep=LOOP_KEEP, p
             _add_edge(G, u, target, pv + pw[1:] if target != u or w != v else pv + pw[1:] + pv[::-1][1:], res)
         G.remove_node(v)
 
-    changed = True
-    rounds = 0
-    while changed and rounds < 100:
+    def prune_leaves(self, R, spur, tip):
+        """1. Leaves whose edge is shorter than spur or whose tip clearance is below R + tip."""
+        G = self.G
         changed = False
-        rounds += 1
-        # 1. leaves
-        leaves = [n for n in G.nodes if G.degree(n) == 1 and n not in protected]
+        leaves = [n for n in G.nodes if G.degree(n) == 1 and n not in self.protected]
         for n in leaves:
             if n not in G or G.degree(n) != 1:
                 continue
@@ -60,39 +76,59 @@ def cleanup(G, field, R, spur=SPUR, tip=TIP, merge=MERGE, loop_keep=LOOP_KEEP, p
             if d["length"] < spur or G.nodes[n]["F"] < R + tip:
                 G.remove_node(n)
                 changed = True
-        # 2. self-loops and parallel edges
+        return changed
+
+    def reduce_loops(self, loop_keep):
+        """2. Self-loops and parallel edges: short loops lose an edge, longer ones are split by nodes."""
+        G = self.G
+        changed = False
         for u, v in list(set((min(a, b), max(a, b)) for a, b in G.edges())):
             if u not in G or v not in G or not G.has_edge(u, v):
                 continue
             keys = sorted(G[u][v], key=lambda k: G.edges[u, v, k]["length"])
             if u == v:
-                for k in keys:
-                    if G.edges[u, v, k]["length"] < loop_keep:
-                        G.remove_edge(u, v, k)
-                    else:
-                        p = _edge_path_from(G, u, v, k, u)
-                        G.remove_edge(u, v, k)
-                        i1, i2 = len(p) // 3, (2 * len(p)) // 3
-                        a, b = new_node(p[i1]), new_node(p[i2])
-                        _add_edge(G, u, a, p[:i1 + 1], res)
-                        _add_edge(G, a, b, p[i1:i2 + 1], res)
-                        _add_edge(G, b, u, p[i2:], res)
-                    changed = True
+                self._self_loops(u, keys, loop_keep)
+            elif len(keys) >= 2:
+                self._parallel(u, v, keys, loop_keep)
+            else:
                 continue
-            if len(keys) < 2:
-                continue
-            shortest = G.edges[u, v, keys[0]]["length"]
-            for k in keys[1:]:
-                if G.edges[u, v, k]["length"] + shortest < loop_keep:
-                    G.remove_edge(u, v, k)
-                else:
-                    p = _edge_path_from(G, u, v, k, u)
-                    G.remove_edge(u, v, k)
-                    m = new_node(p[len(p) // 2])
-                    _add_edge(G, u, m, p[:len(p) // 2 + 1], res)
-                    _add_edge(G, m, v, p[len(p) // 2:], res)
-                changed = True
-        # 3. short edges between nodes
+            changed = True  # keys is never empty: the edge u-v exists
+        return changed
+
+    def _self_loops(self, u, keys, loop_keep):
+        """A self-loop shorter than loop_keep goes; a longer one becomes a loop of three edges through two new nodes."""
+        G, res = self.G, self.res
+        for k in keys:
+            if G.edges[u, u, k]["length"] < loop_keep:
+                G.remove_edge(u, u, k)
+            else:
+                p = _edge_path_from(G, u, u, k, u)
+                G.remove_edge(u, u, k)
+                i1, i2 = len(p) // 3, (2 * len(p)) // 3
+                a, b = self.new_node(p[i1]), self.new_node(p[i2])
+                _add_edge(G, u, a, p[:i1 + 1], res)
+                _add_edge(G, a, b, p[i1:i2 + 1], res)
+                _add_edge(G, b, u, p[i2:], res)
+
+    def _parallel(self, u, v, keys, loop_keep):
+        """The shortest of parallel u-v edges stays; another goes when its loop with the shortest is shorter than
+        loop_keep, else it is split by a new node at its middle."""
+        G, res = self.G, self.res
+        shortest = G.edges[u, v, keys[0]]["length"]
+        for k in keys[1:]:
+            if G.edges[u, v, k]["length"] + shortest < loop_keep:
+                G.remove_edge(u, v, k)
+            else:
+                p = _edge_path_from(G, u, v, k, u)
+                G.remove_edge(u, v, k)
+                m = self.new_node(p[len(p) // 2])
+                _add_edge(G, u, m, p[:len(p) // 2 + 1], res)
+                _add_edge(G, m, v, p[len(p) // 2:], res)
+
+    def merge_short(self, merge):
+        """3. Short edges between nodes, shortest first: the roomier (or protected) end absorbs the other."""
+        G, protected = self.G, self.protected
+        changed = False
         for u, v, k in sorted(G.edges(keys=True), key=lambda e: G.edges[e]["length"]):
             if u == v or u not in G or v not in G or not G.has_edge(u, v, k):
                 continue
@@ -102,11 +138,16 @@ def cleanup(G, field, R, spur=SPUR, tip=TIP, merge=MERGE, loop_keep=LOOP_KEEP, p
                 continue
             keep, drop = (u, v) if (u in protected or (v not in protected and G.nodes[u]["F"] >= G.nodes[v]["F"])) \
                 else (v, u)
-            contract(keep, drop, k)
+            self.contract(keep, drop, k)
             changed = True
-        # 4. pass-through nodes
+        return changed
+
+    def contract_pass_through(self, loop_keep):
+        """4. Pass-through nodes: the two edges of a node of degree 2 become one."""
+        G, res = self.G, self.res
+        changed = False
         for n in list(G.nodes):
-            if n in protected or n not in G or G.degree(n) != 2:
+            if n in self.protected or n not in G or G.degree(n) != 2:
                 continue
             es = list(G.edges(n, keys=True))
             if len(es) != 2 or any(e[1] == n for e in es):
@@ -120,7 +161,7 @@ def cleanup(G, field, R, spur=SPUR, tip=TIP, merge=MERGE, loop_keep=LOOP_KEEP, p
             G.remove_node(n)
             _add_edge(G, a, b, pa + pb[1:], res)
             changed = True
-    return G
+        return changed
 
 
 def split_doorways(G, field, ratio=0.6, max_half=0.6, min_side=1.0):
