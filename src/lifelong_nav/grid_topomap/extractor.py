@@ -37,42 +37,13 @@ class Extractor(PlaceAttacher, ResultBuilder):
         return (float(x), float(y))
 
     def run(self, places=None, home=None, destinations=None, seed=0, places_source="places"):
-        from scipy import ndimage
+        """The pipeline (package doc, steps 2-7) on this grid: the TopoResult; GridError naming what it refuses."""
         g = self.grid
         self.log("grid %d x %d px at %.3g m, %d free / %d occupied / %d unknown"
                  % (g.W, g.H, g.res, g.free.sum(), g.occupied.sum(), g.unknown.sum()))
-        field = Field(g)
-        self.field = field
-        F = field.F
-        feas = F >= self.R
-        if not feas.any():
-            raise GridError("%s: no free space with %.3f m clearance for the robot (radius %.3f m + margin %.3f m)"
-                            % (g.source, self.R, self.r, self.margin))
-        lab, n_lab = ndimage.label(feas)  # 4-connected
-        sizes = np.bincount(lab.ravel())
-        sizes[0] = 0
-        places = [Place(*p) for p in (places or [])]
-        names = [p.name for p in places]
-        if home is not None and home not in names:
-            raise GridError("%s: --home %s is not one of its places (%s)" % (places_source, home, ", ".join(names)))
-        if home is None and "Home" in names:
-            home = "Home"
-        # Home's part
-        if home is not None:
-            hp = places[names.index(home)]
-            hrc = g.to_rc(hp.x, hp.y)
-            part = self._part_of(hrc, lab, hp, places_source)
-            home_place = hp
-        else:
-            big = int(np.argmax(sizes))
-            o = g.to_rc(0.0, 0.0)
-            near = _nearest_in(lab == big, o)
-            home_place = Place("Home", *self.xy(near))
-            home_place.rc, home_place.auto = (float(near[0]), float(near[1])), True
-            part = big
-            self.log("Home: the free point nearest the map origin in the largest free part, (%.3f, %.3f)"
-                     % (home_place.x, home_place.y))
-            places = [home_place] + places
+        self.field = Field(g)
+        lab, n_lab, sizes = self._free_parts()
+        places, home_place, part = self._home(places, home, lab, sizes, places_source)
         keep = lab == part
         self.keep = keep
         self.log("kept the free part holding Home: %d of %d parts, %.1f m^2"
@@ -81,19 +52,75 @@ class Extractor(PlaceAttacher, ResultBuilder):
         for p in places:
             if p is not home_place:
                 self._part_of(g.to_rc(p.x, p.y), lab, p, places_source, want=part)
-        # Topology: small obstacles (speckle, chair legs) do not make loops; their cells are left out of the
-        # clearance used for the skeleton and the clean-up, and the edges are routed round them afterwards.
+        tfield, tkeep = self._topology_space(keep)
+        G = self._topology_graph(tkeep, tfield, keep, home_place)
+        self._onto_free_space(G, keep)
+        self.G = G
+        self._attach_places(places, home_place, places_source)
+        self._finish(prune_leaves=len(places) > 1 and not destinations)
+        self._shortcuts()
+        self._limit_degree()
+        return self._result(places, home_place, destinations, seed)
+
+    def _free_parts(self):
+        """The 4-connected parts of the space where the robot's centre has clearance R: labels, count, sizes."""
+        from scipy import ndimage
+        g = self.grid
+        feas = self.field.F >= self.R
+        if not feas.any():
+            raise GridError("%s: no free space with %.3f m clearance for the robot (radius %.3f m + margin %.3f m)"
+                            % (g.source, self.R, self.r, self.margin))
+        lab, n_lab = ndimage.label(feas)  # 4-connected
+        sizes = np.bincount(lab.ravel())
+        sizes[0] = 0
+        return lab, n_lab, sizes
+
+    def _home(self, places, home, lab, sizes, places_source):
+        """(places, Home's place, its free part): Home is the place --home names or the place named Home, else a
+        place the tool makes at the free point nearest the map origin in the largest free part (put first)."""
+        g = self.grid
+        places = [Place(*p) for p in (places or [])]
+        names = [p.name for p in places]
+        if home is not None and home not in names:
+            raise GridError("%s: --home %s is not one of its places (%s)" % (places_source, home, ", ".join(names)))
+        if home is None and "Home" in names:
+            home = "Home"
+        if home is not None:
+            hp = places[names.index(home)]
+            hrc = g.to_rc(hp.x, hp.y)
+            return places, hp, self._part_of(hrc, lab, hp, places_source)
+        big = int(np.argmax(sizes))
+        o = g.to_rc(0.0, 0.0)
+        near = _nearest_in(lab == big, o)
+        home_place = Place("Home", *self.xy(near))
+        home_place.rc, home_place.auto = (float(near[0]), float(near[1])), True
+        self.log("Home: the free point nearest the map origin in the largest free part, (%.3f, %.3f)"
+                 % (home_place.x, home_place.y))
+        return [home_place] + places, home_place, big
+
+    def _topology_space(self, keep):
+        """Topology: small obstacles (speckle, chair legs) do not make loops; their cells are left out of the
+        clearance used for the skeleton and the clean-up, and the edges are routed round them afterwards.
+        Returns that clearance field and the part of its free space holding Home."""
+        from scipy import ndimage
         from skimage.morphology import remove_small_holes
+        g = self.grid
         filled = remove_small_holes(keep, area_threshold=max(1, int(HOLE / g.res ** 2))) & ~keep
         if filled.any():  # only holes round a few cells: a pillar or a table still makes its loop
             hl, nh = ndimage.label(filled)
             cells = ndimage.sum(~g.free, hl, index=np.arange(1, nh + 1))
             small = np.concatenate(([False], cells <= max(4.0, SPECK / g.res ** 2)))
             filled = small[hl]
-        tfield = Field(g, ~g.free & ~filled) if filled.any() else field
+        tfield = Field(g, ~g.free & ~filled) if filled.any() else self.field
         tlab, _ = ndimage.label(tfield.F >= self.R)
         hr, hc = np.argwhere(keep)[0]
         tkeep = tlab == tlab[hr, hc]
+        return tfield, tkeep
+
+    def _topology_graph(self, tkeep, tfield, keep, home_place):
+        """The skeleton graph of the topology's space, cleaned up and with its doorways (steps 3-5); one node near
+        Home when the space has no skeleton."""
+        g, F = self.grid, self.field.F
         G = skeleton_graph(tkeep, tfield)
         self.log("skeleton graph: %d nodes, %d edges" % (G.number_of_nodes(), G.number_of_edges()))
         if G.number_of_nodes() == 0:
@@ -102,7 +129,13 @@ class Extractor(PlaceAttacher, ResultBuilder):
         cleanup(G, tfield, self.R, spur=self.spur)
         n_doors = split_doorways(G, tfield)
         self.log("after clean-up: %d nodes, %d edges, %d doorways" % (G.number_of_nodes(), G.number_of_edges(), n_doors))
-        # nodes onto the real free space, edges round the small obstacles, then straightened
+        return G
+
+    def _onto_free_space(self, G, keep):
+        """Nodes onto the real free space, edges round the small obstacles, then straightened (step 6)."""
+        from scipy import ndimage
+        g, field = self.grid, self.field
+        F = field.F
         moved = set()
         near_r = near_c = None
         for n, d in G.nodes(data=True):
@@ -126,12 +159,6 @@ class Extractor(PlaceAttacher, ResultBuilder):
             d["path"] = p
             d["length"] = _polyline_length(d["poly"]) * g.res
         self.log("%d nodes moved off small obstacles, %d edges routed round them" % (len(moved), rerouted))
-        self.G = G
-        self._attach_places(places, home_place, places_source)
-        self._finish(prune_leaves=len(places) > 1 and not destinations)
-        self._shortcuts()
-        self._limit_degree()
-        return self._result(places, home_place, destinations, seed)
 
     def _route(self, path, keep):
         """Shortest path in the kept free space from path[0] to path[-1], near the given path (window around it)."""
