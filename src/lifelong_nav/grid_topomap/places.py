@@ -146,7 +146,9 @@ class PlaceAttacher(object):
         return None
 
     def _attach_places(self, places, home_place, source):
-        g, F, field = self.grid, self.field.F, self.field
+        """Join every place, Home first, to the graph: to the nearest node when the reached point of an edge is
+        near one of its ends, else to a new node splitting that edge there."""
+        g, field = self.grid, self.field
         G = self.G
         res = g.res
         next_id = max(G.nodes) + 1 if len(G) else 1
@@ -169,20 +171,7 @@ class PlaceAttacher(object):
             px_path, end, (u, v, k) = found
             d = G.edges[u, v, k]
             poly = np.asarray(d["poly"] if d["src"] == u else d["poly"][::-1])
-            # the closest point of the edge's polyline to the reached pixel
-            best = None
-            acc = 0.0
-            for i, (a, b) in enumerate(zip(poly[:-1], poly[1:])):
-                ab = b - a
-                L = float(np.hypot(*ab))
-                t = 0.0 if L == 0 else float(np.clip(np.dot(np.asarray(end) - a, ab) / (L * L), 0, 1))
-                q = a + t * ab
-                dist = float(np.hypot(*(q - np.asarray(end))))
-                if best is None or dist < best[0]:
-                    best = (dist, i, tuple(q), acc + t * L)
-                acc += L
-            _, seg_i, q, along = best
-            total = acc
+            seg_i, q, along, total = _closest_on(poly, end)
             near_u = along * res < max(0.3, 2 * self.R)
             near_v = (total - along) * res < max(0.3, 2 * self.R)
             if near_u or near_v:
@@ -242,3 +231,21 @@ class PlaceAttacher(object):
             self.place_nodes = {}
         self.place_nodes[p.name] = n
         p.node = n
+
+
+def _closest_on(poly, end):
+    """The closest point of a polyline (N x 2 pixels) to a pixel: (its segment's index, the point, the polyline's
+    length up to it, the polyline's length), lengths in pixels."""
+    best = None
+    acc = 0.0
+    for i, (a, b) in enumerate(zip(poly[:-1], poly[1:])):
+        ab = b - a
+        L = float(np.hypot(*ab))
+        t = 0.0 if L == 0 else float(np.clip(np.dot(np.asarray(end) - a, ab) / (L * L), 0, 1))
+        q = a + t * ab
+        dist = float(np.hypot(*(q - np.asarray(end))))
+        if best is None or dist < best[0]:
+            best = (dist, i, tuple(q), acc + t * L)
+        acc += L
+    _, seg_i, q, along = best
+    return seg_i, q, along, acc
