@@ -27,16 +27,6 @@ def wall_boxes(grid, keep=None, keep_reach=0.0):
     covered = np.zeros_like(occ)
     todo = occ.copy()
     rects = []
-
-    def run(line, i):
-        """[a, b) of the True run of a 1-D array that holds index i."""
-        a = i
-        left = np.flatnonzero(~line[:i])
-        a = int(left[-1]) + 1 if len(left) else 0
-        right = np.flatnonzero(~line[i:])
-        b = i + int(right[0]) if len(right) else len(line)
-        return a, b
-
     for r in range(H):
         while True:
             cols = np.flatnonzero(todo[r])
@@ -44,13 +34,13 @@ def wall_boxes(grid, keep=None, keep_reach=0.0):
                 break
             c = int(cols[0])
             # horizontal: the row's run, extended down while the whole span stays non-free
-            a, b = run(allowed[r], c)
+            a, b = _run_of(allowed[r], c)
             r1 = r + 1
             while r1 < H and allowed[r1, a:b].all():
                 r1 += 1
             h_rect = (r, a, r1, b)
             # vertical: the column's run from here down, extended sideways
-            r0_, rb = run(allowed[:, c], r)
+            r0_, rb = _run_of(allowed[:, c], r)
             rb = max(rb, r + 1)
             c0, c1 = c, c + 1
             while c0 > 0 and allowed[r:rb, c0 - 1].all():
@@ -75,6 +65,16 @@ def wall_boxes(grid, keep=None, keep_reach=0.0):
         else:
             out.append((float(x), float(y), w, h, _wrap(yaw)))
     return out
+
+
+def _run_of(line, i):
+    """[a, b) of the True run of a 1-D array that holds index i."""
+    a = i
+    left = np.flatnonzero(~line[:i])
+    a = int(left[-1]) + 1 if len(left) else 0
+    right = np.flatnonzero(~line[i:])
+    b = i + int(right[0]) if len(right) else len(line)
+    return a, b
 
 
 def _wrap(a):
