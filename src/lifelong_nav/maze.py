@@ -242,6 +242,35 @@ def extract(blocked, destinations, seed=0, cell_metres=1.5, source="<grid>", min
     if len(cells) < 2:
         raise MazeError("%s: fewer than two maze cells" % source)
     nbrs = {c: g.neighbours(c) for c in cells}
+    _check_tree(cells, nbrs, source)
+    dead_ends = [c for c in cells if len(nbrs[c]) == 1]
+    junctions = [c for c in cells if len(nbrs[c]) >= 3]
+    home = _pick_home(cells, nbrs, dead_ends)
+    goal_cells = _pick_goals(dead_ends, home, destinations, seed, source)
+
+    s = cell_metres / g.p  # metres per pixel
+
+    def pose(cell):
+        cx, cy = g.centre_px(cell)
+        return (round(cx * s, 4), round((g.H - cy) * s, 4))
+
+    records = _walk_tree(home, nbrs, pose, source)
+    nodes = _tree_nodes(records, goal_cells, pose)
+    world = _maze_world(blocked, g, s, pose(home), nodes, min_wall)
+    depth = {}
+    for i, (_, parent, _, _) in enumerate(records):
+        depth[i] = 0 if parent is None else depth[parent] + 1
+    stats = {
+        "pitch": g.p, "corridor_px": g.w, "wall_px": g.t,
+        "cells": len(cells), "cell_rows": len(g.rows), "cell_cols": len(g.cols),
+        "junctions": len(junctions), "dead_ends": len(dead_ends),
+        "home_cell": list(home), "depth": max(depth.values()),
+    }
+    return MazeTree(nodes, world, g, stats)
+
+
+def _check_tree(cells, nbrs, source):
+    """MazeError unless the cell graph is a tree: no loop (fewer passages than cells) and connected."""
     n_edges = sum(len(v) for v in nbrs.values()) // 2
     # Connectivity by BFS from the first cell.
     seen = {cells[0]}
@@ -260,24 +289,23 @@ def extract(blocked, destinations, seed=0, cell_metres=1.5, source="<grid>", min
         lone = next(c for c in cells if c not in seen)
         raise MazeError("%s: the maze is not connected: %s cannot be reached from %s"
                         % (source, _describe_cell(lone), _describe_cell(cells[0])))
-    dead_ends = [c for c in cells if len(nbrs[c]) == 1]
-    junctions = [c for c in cells if len(nbrs[c]) >= 3]
-    home = _pick_home(cells, nbrs, dead_ends)
+
+
+def _pick_goals(dead_ends, home, destinations, seed, source):
+    """The set of ``destinations`` dead ends other than Home, sampled with the seed."""
     if destinations < 1:
         raise MazeError("--destinations must be at least 1, got %d" % destinations)
     others = [c for c in dead_ends if c != home]
     if destinations > len(others):
         raise MazeError("%s: --destinations %d is more than the %d dead ends available besides Home"
                         % (source, destinations, len(others)))
-    goal_cells = set(random.Random(seed).sample(sorted(others), destinations))
+    return set(random.Random(seed).sample(sorted(others), destinations))
 
-    s = cell_metres / g.p  # metres per pixel
 
-    def pose(cell):
-        cx, cy = g.centre_px(cell)
-        return (round(cx * s, 4), round((g.H - cy) * s, 4))
-
-    # Walk the tree from Home. Each queue entry: (node cell, heading entering it, parent index).
+def _walk_tree(home, nbrs, pose, source):
+    """Breadth-first from Home over the node cells (junctions and dead ends), children left, forward, right:
+    records (cell, parent record index, branch, via corners) in state order."""
+    # Each queue entry: (node cell, heading entering it, parent index, branch, via).
     records = []  # (cell, parent_record, branch, via)
     home_dir = nbrs[home][0]
     queue = deque([(home, home_dir, None, None, [])])
@@ -292,18 +320,29 @@ def extract(blocked, destinations, seed=0, cell_metres=1.5, source="<grid>", min
         labelled = [(branch_of(heading, d), d) for d in outs]
         order = {"left": 0, "forward": 1, "right": 2}
         for lab, d in sorted(labelled, key=lambda t: order[t[0]]):
-            cur, step, corners = cell, d, []
-            while True:
-                cur = (cur[0] + step[0], cur[1] + step[1])
-                nd = nbrs[cur]
-                if len(nd) != 2:
-                    break
-                nxt = next(e for e in nd if e != (-step[0], -step[1]))
-                if nxt != step:
-                    corners.append(pose(cur))
-                step = nxt
+            cur, step, corners = _follow_corridor(cell, d, nbrs, pose)
             queue.append((cur, step, idx, lab, corners))
+    return records
 
+
+def _follow_corridor(cell, d, nbrs, pose):
+    """From ``cell`` in direction ``d`` along corridor cells to the next node cell: (that cell, the heading entering
+    it, the poses of the corners passed)."""
+    cur, step, corners = cell, d, []
+    while True:
+        cur = (cur[0] + step[0], cur[1] + step[1])
+        nd = nbrs[cur]
+        if len(nd) != 2:
+            break
+        nxt = next(e for e in nd if e != (-step[0], -step[1]))
+        if nxt != step:
+            corners.append(pose(cur))
+        step = nxt
+    return cur, step, corners
+
+
+def _tree_nodes(records, goal_cells, pose):
+    """The map's nodes in state order: Home, then V1.. (waypoints) and D1.. (destinations) as they come."""
     nodes = []
     nv = nd_ = 0
     names = []
@@ -319,26 +358,20 @@ def extract(blocked, destinations, seed=0, cell_metres=1.5, source="<grid>", min
         names.append(name)
         x, y = pose(cell)
         nodes.append(Node(name, kind, x, y, names[parent] if parent is not None else None, branch, via))
+    return nodes
 
-    # World: the blocked pixels, with a one-pixel frame outside the grid so that a truncated last
+
+def _maze_world(blocked, g, s, home_xy, nodes, min_wall):
+    """The world: the grid's walls as boxes, the robot at Home facing its child's first corner (or the child)."""
+    # The blocked pixels, with a one-pixel frame outside the grid so that a truncated last
     # row or column of cells is closed too. Row order flipped so that row 0 is the lowest y.
     framed = np.ones((g.H + 2, g.W + 2), dtype=bool)
     framed[1:-1, 1:-1] = blocked
     walls = boxes_from_grid(framed[::-1].tolist(), -s, -s, s, min_thickness=min_wall)
-    hx, hy = pose(home)
+    hx, hy = home_xy
     first = nodes[1] if len(nodes) > 1 else None
     tx, ty = (first.via[0] if first is not None and first.via else (first.x, first.y))
-    world = World("map", (hx, hy, round(math.atan2(ty - hy, tx - hx), 6)), walls, [])
-    depth = {}
-    for i, (_, parent, _, _) in enumerate(records):
-        depth[i] = 0 if parent is None else depth[parent] + 1
-    stats = {
-        "pitch": g.p, "corridor_px": g.w, "wall_px": g.t,
-        "cells": len(cells), "cell_rows": len(g.rows), "cell_cols": len(g.cols),
-        "junctions": len(junctions), "dead_ends": len(dead_ends),
-        "home_cell": list(home), "depth": max(depth.values()),
-    }
-    return MazeTree(nodes, world, g, stats)
+    return World("map", (hx, hy, round(math.atan2(ty - hy, tx - hx), 6)), walls, [])
 
 
 def _pick_home(cells, nbrs, dead_ends):
