@@ -32,7 +32,7 @@ Pipeline (docs/grid_topomap.md gives the numbers and why):
 Coordinates: pixel (row i, column j) has its centre at map point origin + R(yaw) * ((j + 0.5) res, (H - i - 0.5) res),
 row 0 being the top row of the image (map_server's convention).
 
-One job a module (each step above is in docs/grid_topomap.md):
+One job a module (step numbers as in the pipeline above):
   params     the tuned defaults and the map format's limits
   grid       reading: the map_server grid as a Grid (step 1) and the places file; GridError
   field      the clearance field F, straight-segment checks and the straightening (steps 2, 6)

@@ -1,6 +1,6 @@
-"""Cleaning the skeleton graph of SLAM noise (docs/grid_topomap.md, steps 4 and 5): spurs into laser spoke fans and
-room corners are pruned, clusters of junctions contracted, loops round small obstacles reduced to one edge (longer
-ones kept, split by a node), pass-through nodes contracted; then doorways get a node at their narrowing.
+"""Cleaning the skeleton graph of SLAM noise (docs/grid_topomap.md, Method, steps 4 and 5): spurs into laser spoke
+fans and room corners are pruned, clusters of junctions contracted, loops round small obstacles reduced to one edge
+(longer ones kept, split by a node), pass-through nodes contracted; then doorways get a node at their narrowing.
 """
 
 import numpy as np

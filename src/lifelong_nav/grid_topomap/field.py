@@ -1,6 +1,6 @@
-"""The clearance field of a grid and the straight-segment checks on it (docs/grid_topomap.md, steps 2 and 6): how far
-each pixel is from the nearest blocked cell, whether a straight segment keeps a clearance, the greedy straightening
-of a pixel path, and the small pixel-geometry helpers the other steps share.
+"""The clearance field of a grid and the straight-segment checks on it (docs/grid_topomap.md, Method, steps 1 and 6):
+how far each pixel is from the nearest blocked cell, whether a straight segment keeps a clearance, the greedy
+straightening of a pixel path, and the small pixel-geometry helpers the other steps share.
 """
 
 import math

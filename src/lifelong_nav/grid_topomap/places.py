@@ -1,7 +1,7 @@
-"""Places on the graph (docs/grid_topomap.md, step 7): each place is checked to lie in Home's free part (snapped by up
-to 0.05 m), then joined by the cheapest path through the free space to the nearest edge (split there) or node,
-straightened like the edges. PlaceAttacher holds these steps as methods of the Extractor (extractor.py), whose
-grid, clearance field and graph they use.
+"""Places on the graph (docs/grid_topomap.md, Input and Method, step 7): each place is checked to lie in Home's free
+part (snapped by up to 0.05 m), then joined by the cheapest path through the free space to the nearest edge (split
+there) or node, straightened like the edges. PlaceAttacher holds these steps as methods of the Extractor
+(extractor.py), whose grid, clearance field and graph they use.
 """
 
 import math

@@ -1,6 +1,6 @@
-"""The graph as a map (docs/grid_topomap.md, step 7, and docs/map_format.md): destinations picked at dead ends / room
-centres by seeded farthest-point sampling, nodes ordered breadth-first from Home and named, links with their via
-corners, the spawn pose, the world's walls and the figures of the report, gathered in a TopoResult.
+"""The graph as a map (docs/grid_topomap.md, Input and "Node names"; docs/map_format.md): destinations picked at dead
+ends / room centres by seeded farthest-point sampling, nodes ordered breadth-first from Home and named, links with
+their via corners, the spawn pose, the world's walls and the figures of the report, gathered in a TopoResult.
 """
 
 import math

@@ -1,5 +1,5 @@
-"""The skeleton (centre lines) of the kept free space as a graph (docs/grid_topomap.md, step 3): skeleton pixels with
-other than two neighbours are nodes (junctions, dead ends), the pixel chains between them edges.
+"""The skeleton (centre lines) of the kept free space as a graph (docs/grid_topomap.md, Method, step 3): skeleton pixels
+with other than two neighbours are nodes (junctions, dead ends), the pixel chains between them edges.
 """
 
 import numpy as np

@@ -1,5 +1,5 @@
-"""The simulator world's walls (docs/grid_topomap.md, step 8, and docs/world_format.md): boxes covering every occupied
-cell, merged greedily into large axis-aligned rectangles.
+"""The simulator world's walls (docs/grid_topomap.md, MAP_world.yaml, and docs/world_format.md): boxes covering every
+occupied cell, merged greedily into large axis-aligned rectangles.
 """
 
 import math
