@@ -7,6 +7,6 @@ string from_node      # the node the robot drove from
 string to_node        # the node it was driving to
 time stamp            # when the path follower reported BLOCKED
 geometry_msgs/Pose2D pose     # the robot's pose then, in the map frame (NaN: not known)
-float64 obstacle_range        # m from the base to the nearest scan return ahead then (NaN: not known)
+float64 obstacle_range        # m from the base to the nearest scan return ahead, as the follower last read it (NaN: not known)
 uint8 state
 string message

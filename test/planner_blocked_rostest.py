@@ -167,9 +167,9 @@ class PlannerBlocked(unittest.TestCase):
     def test_3_a_goal_sent_during_the_relearn_is_held_and_arrives(self):
         contacts = self.stack.collisions
         # A relearn of house_loop stops at 100 % optimal after about 600 episodes, 1-2 s of wall time: too short to be
-        # sure the second goal reaches the planner before the swap. This one runs a fixed 5000 episodes (the manager
+        # sure the second goal reaches the planner before the swap. This one runs a fixed 20000 episodes (the manager
         # reads ~change_options at every change); tearDown puts the rule back.
-        rospy.set_param(CHANGE_RULE[0], ["stop-when-optimal=0", "episodes=5000"])
+        rospy.set_param(CHANGE_RULE[0], ["stop-when-optimal=0", "episodes=20000"])
         rospy.set_param(CHANGE_RULE[1], 0)
         self.add_box(HALL_BOX)
         first, held = [], []

@@ -133,9 +133,10 @@ class PlannerNavigate(unittest.TestCase):
         click.pose.position.x = self.nodes["D5"]["x"] + 0.4  # near D5, not on it
         click.pose.position.y = self.nodes["D5"]["y"] - 0.3
         click.pose.orientation.w = 1.0  # facing +x
+        passed = len(self.stack.node_log)
         pub.publish(click)
         # current_node turns D5 within the node tolerance (0.3 m) on the way: the route ends at D5, the nearest node.
-        wait_until(lambda: self.stack.current_node == "D5", what="the robot at D5")
+        wait_until(lambda: "D5" in self.stack.node_log[passed:], what="the robot at D5")
 
         def at_the_pose():
             e = self.stack.odom_log[-1]

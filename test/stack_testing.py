@@ -64,7 +64,9 @@ class StackClient(object):
         rospy.Subscriber("/odom", Odometry, self._on_odom, queue_size=5)
         rospy.Subscriber("/path_follower/status", FollowerStatus, self._on_follower, queue_size=1000)
         rospy.Subscriber("/tb3_sim/collisions", UInt32, self._on_collisions, queue_size=1)
-        rospy.Subscriber("/dqn_planner/current_node", String, self._on_node, queue_size=1)
+        # Every name current_node takes, in order: the robot may pass a node in a few wall milliseconds in lockstep.
+        self.node_log = []
+        rospy.Subscriber("/dqn_planner/current_node", String, self._on_node, queue_size=1000)
         rospy.Subscriber("/dqn_planner/served_map", String, self._on_served, queue_size=1)
         self.nav = actionlib.SimpleActionClient("/dqn_planner/navigate", NavigateAction)
         self.train_client = actionlib.SimpleActionClient("/dqn_planner/train", TrainAction)
@@ -92,6 +94,7 @@ class StackClient(object):
 
     def _on_node(self, msg):
         self.current_node = msg.data
+        self.node_log.append(msg.data)
 
     def _on_served(self, msg):
         self.served_map = msg.data

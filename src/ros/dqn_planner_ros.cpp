@@ -331,6 +331,11 @@ void DqnPlannerRos::onFollowerStatus(const FollowerStatus::ConstPtr& msg)
     return;
   drive_.status_seen = true;
   drive_.target = msg->target_index;
+  if (!std::isnan(msg->obstacle_range))
+    drive_.obstacle_range = msg->obstacle_range;
+  // Also on each status (sim time), not only on the wall timer: in lockstep the robot can pass a node between two
+  // ticks of it.
+  updateCurrentNode();
   goals_->noteFollowerStatus(*msg);
   const TopoMap& map = drive_.planner->map();
   const PlannedRoute& route = drive_.route;

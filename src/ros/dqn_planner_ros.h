@@ -26,6 +26,7 @@
 #include <visualization_msgs/MarkerArray.h>
 
 #include <atomic>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -64,6 +65,9 @@ private:
     std::string detour;      ///< the detour's account for the result ("by the detour around blocked V1-V2 ...")
     size_t target = 0;       ///< the pose the follower last said it drives to
     PlannerGoals::GoalEnd end;  ///< how the goal ends beyond its node (a pose, a final yaw)
+    /// m, the follower's last obstacle range from a scan it read (its status says NaN when the scan is stale): what a
+    /// blockage found by "no progress" records as the range seen.
+    double obstacle_range = std::numeric_limits<double>::quiet_NaN();
   };
 
   /// A navigate goal held while the map without a blocked corridor is learned (planner_blocked.cpp): the robot
@@ -103,6 +107,12 @@ private:
 
   bool readParameters();
   bool loadOrTrain();
+  // loadOrTrain's steps (planner_train.cpp); what they throw ends the start-up with its message.
+  bool restoreServed();
+  std::shared_ptr<const TopoMap> loadLaunchMap() const;
+  bool launchModelNamed() const;
+  void loadLaunchModel(const std::shared_ptr<const TopoMap>& map);
+  void trainAtStart(const std::shared_ptr<const TopoMap>& map);
   void advertise();
 
   void onNavigateGoal();
@@ -132,6 +142,8 @@ private:
   void startRelearn();
   void finishRelearn();
   void continueDetour();
+  void reportWaiting();  ///< the feedback of a goal waiting at the node for the relearn: the training's progress
+  void driveDetour(const std::shared_ptr<const RoutePlanner>& planner, const PlannedRoute& route);
   void abortDetour(const std::string& message);
   void afterSwap();
   bool onReopen(Reopen::Request& req, Reopen::Response& res);

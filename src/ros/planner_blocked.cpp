@@ -102,7 +102,7 @@ const Blockage* DqnPlannerRos::recordBlockage(const FollowerStatus& msg, const s
   b.from = from;
   b.to = to;
   b.stamp = msg.header.stamp.toSec();
-  b.range = msg.obstacle_range;
+  b.range = std::isnan(msg.obstacle_range) ? drive_.obstacle_range : msg.obstacle_range;
   b.x = b.y = b.yaw = std::numeric_limits<double>::quiet_NaN();
   robotPose(b.x, b.y, &b.yaw);
   const Blockage* listed = nullptr;
@@ -366,15 +366,7 @@ void DqnPlannerRos::continueDetour()
   // not only once its record is written; a failed relearn aborts it (finishRelearn).
   if (blockages_ && blockages_->wantsRelearn(planner->map().fingerprint()))
   {
-    // While it waits at the node the follower says nothing: the feedback follows the training instead.
-    if (detour_.back && last_train_feedback_.episode != detour_.reported_episode)
-    {
-      detour_.reported_episode = last_train_feedback_.episode;
-      NavigateFeedback fb;
-      fb.current_node = fb.next_node = detour_.node;
-      fb.status = "blocked " + detour_.edge + "; waiting at " + detour_.node + "; " + relearnStatus();
-      nav_server_->publishFeedback(fb);
-    }
+    reportWaiting();
     return;
   }
   const TopoMap& map = planner->map();
@@ -400,16 +392,27 @@ void DqnPlannerRos::continueDetour()
   if (!detour_.back && drive_.active && drive_.retracing)
   {
     const std::vector<Point2>& way = drive_.route.poses;
-    std::vector<Point2> rest(way.begin() + static_cast<long>(std::min(drive_.target, way.size())), way.end());
-    PlannedRoute joined = route;
-    joined.node_path.insert(joined.node_path.begin(), route.node_path.front());
-    joined.poses = rest;
-    joined.poses.insert(joined.poses.end(), route.poses.begin(), route.poses.end());
-    joined.pose_leg.assign(rest.size(), 1);
-    for (const size_t leg : route.pose_leg)
-      joined.pose_leg.push_back(leg + 1);
-    route = joined;
+    prependLeadIn(route, std::vector<Point2>(way.begin() + static_cast<long>(std::min(drive_.target, way.size())),
+                                             way.end()));
   }
+  driveDetour(planner, route);
+}
+
+void DqnPlannerRos::reportWaiting()
+{
+  // While it waits at the node the follower says nothing: the feedback follows the training instead.
+  if (!detour_.back || last_train_feedback_.episode == detour_.reported_episode)
+    return;
+  detour_.reported_episode = last_train_feedback_.episode;
+  NavigateFeedback fb;
+  fb.current_node = fb.next_node = detour_.node;
+  fb.status = "blocked " + detour_.edge + "; waiting at " + detour_.node + "; " + relearnStatus();
+  nav_server_->publishFeedback(fb);
+}
+
+void DqnPlannerRos::driveDetour(const std::shared_ptr<const RoutePlanner>& planner, const PlannedRoute& route)
+{
+  const TopoMap& map = planner->map();
   const std::string edge = detour_.edge;
   const double latency = (ros::WallTime::now() - detour_.blocked_wall).toSec();
   const std::string names = namesOf(map, route.node_path);

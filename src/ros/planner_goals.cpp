@@ -237,105 +237,26 @@ PlannerGoals::GoalPlan PlannerGoals::plan(const NavigateGoal& goal, const RouteP
     out.route.message = why;
     return out;
   };
-  std::vector<Point2> points;
-  OccupancyGrid2D grid;
-  bool has_grid = false;
-  FreeSpaceView view;
-  std::string space_error;
-  bool have_space = freeSpace(points, grid, has_grid, view, space_error);
-
-  // The goal: a node by name, or a pose (transformed into the map frame) and the node nearest to it.
+  Space space;
+  space.known = freeSpace(space.points, space.grid, space.has_grid, space.view, space.error);
   RouteRequest req;
   req.goal = goal.goal;
   req.start = goal.start;
   req.from_robot = from_robot;
   PoseGoalNode pose_node;
-  Point2 pose_xy;
-  if (goal.use_pose)
-  {
-    double yaw = 0.0;
-    bool has_yaw = false;
-    std::string error;
-    if (!toGlobal(goal.pose, pose_xy, yaw, has_yaw, error))
-      return refuse("pose goal refused: " + error);
-    pose_node = poseGoalNode(map, pose_xy, view);
-    if (pose_node.node < 0)
-      return refuse("pose goal refused: map " + printable(map.name()) + " has no node");
-    req.goal = map.stateName(pose_node.node);
-    out.end.to_pose = pose_node.to_pose;
-    out.end.pose = pose_xy;
-    out.end.final_yaw = has_yaw;
-    out.end.yaw = yaw;
-  }
-  if (goal.use_yaw)
-  {
-    if (!std::isfinite(goal.yaw))
-      return refuse("the goal's yaw is not finite");
-    out.end.final_yaw = true;
-    out.end.yaw = goal.yaw;
-  }
-
-  // The start: the robot's node, the way back to the node it left, or the nearest node it can reach.
+  std::string refusal = goalEnd(goal, map, space, req, out, pose_node);
+  if (!refusal.empty())
+    return refuse(refusal);
   std::vector<Point2> lead_in;
   std::string lead_message;
   if (from_robot || goal.start.empty())
   {
     Point2 robot;
-    double age = 0.0;
-    std::string error;
-    // Just after start-up the transform chain may not have a common time yet: wait for it a moment (wall time,
-    // so that a stalled sim clock cannot hang the goal) before refusing.
-    const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(kPoseWait);
-    bool known = robotPose(robot, age, error);
-    while (!known && ros::ok() && ros::WallTime::now() < give_up)
-    {
-      ros::WallDuration(0.02).sleep();
-      known = robotPose(robot, age, error);
-    }
-    if (!known)
-      return refuse("the robot's pose is unknown (no transform " + global_frame_ + " -> " + base_frame_ + ": " +
-                    error + "), so is the node it is at: not driven");
-    req.robot_state = nearestNode(map, robot.x, robot.y, node_tolerance);
-    if (req.robot_state < 0)
-    {
-      const int last = map.find(last_node);
-      const bool last_ok = last >= 0 && last < map.numNodes();
-      if (last_ok && retraceUsable(retrace, { map.node(last).x, map.node(last).y }, stopped_at_, robot,
-                                   node_tolerance) && stopped_known_)
-      {
-        // Stopped mid-leg: the way it came is known to be free.
-        req.robot_state = last;
-        lead_in.push_back(robot);
-        lead_in.insert(lead_in.end(), retrace.begin(), retrace.end());
-        lead_message = "back to " + map.stateName(last) + ", which the robot had left, the way it came";
-        out.retracing = true;
-      }
-      else
-      {
-        // A planner just (re)started may not have its first scan yet: wait for one a moment (wall time).
-        const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(kPoseWait);
-        while (!have_space && ros::ok() && ros::WallTime::now() < give_up)
-        {
-          ros::WallDuration(0.02).sleep();
-          have_space = freeSpace(points, grid, has_grid, view, space_error);
-        }
-        if (!have_space)
-        {
-          const int nearest = nearestNode(map, robot.x, robot.y, 1e18);
-          return refuse("the robot is off the graph, " +
-                        fixedDecimal(std::hypot(map.node(nearest).x - robot.x, map.node(nearest).y - robot.y), 2) +
-                        " m from the nearest node " + printable(map.node(nearest).name) +
-                        ", and no straight drive to a node can be checked: " + space_error);
-        }
-        const GraphEntry entry = nearestReachableNode(map, robot, view);
-        if (entry.node < 0)
-          return refuse(entry.message + (has_grid ? "" : " (no occupancy grid on " + map_sub_.getTopic() +
-                                                             ": checked on the scan alone)"));
-        req.robot_state = entry.node;
-        lead_in.push_back(robot);
-        lead_message = entry.message;
-      }
-    }
+    refusal = waitForRobotPose(robot);
+    if (refusal.empty())
+      refusal = robotStart(map, robot, last_node, retrace, node_tolerance, space, req, out, lead_in, lead_message);
+    if (!refusal.empty())
+      return refuse(refusal);
   }
   out.route = planRoute(planner, req);
   PlannedRoute& route = out.route;
@@ -353,6 +274,103 @@ PlannerGoals::GoalPlan PlannerGoals::plan(const NavigateGoal& goal, const RouteP
     route.message += "; pose goal: " + pose_node.message;
   finishRoute(route, out.end);
   return out;
+}
+
+std::string PlannerGoals::goalEnd(const NavigateGoal& goal, const TopoMap& map, const Space& space, RouteRequest& req,
+                                  GoalPlan& out, PoseGoalNode& pose_node)
+{
+  // The goal: a node by name, or a pose (transformed into the map frame) and the node nearest to it.
+  if (goal.use_pose)
+  {
+    Point2 pose_xy;
+    double yaw = 0.0;
+    bool has_yaw = false;
+    std::string error;
+    if (!toGlobal(goal.pose, pose_xy, yaw, has_yaw, error))
+      return "pose goal refused: " + error;
+    pose_node = poseGoalNode(map, pose_xy, space.view);
+    if (pose_node.node < 0)
+      return "pose goal refused: map " + printable(map.name()) + " has no node";
+    req.goal = map.stateName(pose_node.node);
+    out.end.to_pose = pose_node.to_pose;
+    out.end.pose = pose_xy;
+    out.end.final_yaw = has_yaw;
+    out.end.yaw = yaw;
+  }
+  if (goal.use_yaw)
+  {
+    if (!std::isfinite(goal.yaw))
+      return "the goal's yaw is not finite";
+    out.end.final_yaw = true;
+    out.end.yaw = goal.yaw;
+  }
+  return "";
+}
+
+std::string PlannerGoals::waitForRobotPose(Point2& robot)
+{
+  double age = 0.0;
+  std::string error;
+  // Just after start-up the transform chain may not have a common time yet: wait for it a moment (wall time,
+  // so that a stalled sim clock cannot hang the goal) before refusing.
+  const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(kPoseWait);
+  bool known = robotPose(robot, age, error);
+  while (!known && ros::ok() && ros::WallTime::now() < give_up)
+  {
+    ros::WallDuration(0.02).sleep();
+    known = robotPose(robot, age, error);
+  }
+  if (known)
+    return "";
+  return "the robot's pose is unknown (no transform " + global_frame_ + " -> " + base_frame_ + ": " + error +
+         "), so is the node it is at: not driven";
+}
+
+std::string PlannerGoals::robotStart(const TopoMap& map, const Point2& robot, const std::string& last_node,
+                                     const std::vector<Point2>& retrace, double node_tolerance, Space& space,
+                                     RouteRequest& req, GoalPlan& out, std::vector<Point2>& lead_in,
+                                     std::string& lead_message)
+{
+  // The start: the robot's node, the way back to the node it left, or the nearest node it can reach.
+  req.robot_state = nearestNode(map, robot.x, robot.y, node_tolerance);
+  if (req.robot_state >= 0)
+    return "";
+  const int last = map.find(last_node);
+  const bool last_ok = last >= 0 && last < map.numNodes();
+  if (last_ok && retraceUsable(retrace, { map.node(last).x, map.node(last).y }, stopped_at_, robot, node_tolerance) &&
+      stopped_known_)
+  {
+    // Stopped mid-leg: the way it came is known to be free.
+    req.robot_state = last;
+    lead_in.push_back(robot);
+    lead_in.insert(lead_in.end(), retrace.begin(), retrace.end());
+    lead_message = "back to " + map.stateName(last) + ", which the robot had left, the way it came";
+    out.retracing = true;
+    return "";
+  }
+  // A planner just (re)started may not have its first scan yet: wait for one a moment (wall time).
+  const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(kPoseWait);
+  while (!space.known && ros::ok() && ros::WallTime::now() < give_up)
+  {
+    ros::WallDuration(0.02).sleep();
+    space.known = freeSpace(space.points, space.grid, space.has_grid, space.view, space.error);
+  }
+  if (!space.known)
+  {
+    const int nearest = nearestNode(map, robot.x, robot.y, 1e18);
+    return "the robot is off the graph, " +
+           fixedDecimal(std::hypot(map.node(nearest).x - robot.x, map.node(nearest).y - robot.y), 2) +
+           " m from the nearest node " + printable(map.node(nearest).name) +
+           ", and no straight drive to a node can be checked: " + space.error;
+  }
+  const GraphEntry entry = nearestReachableNode(map, robot, space.view);
+  if (entry.node < 0)
+    return entry.message +
+           (space.has_grid ? "" : " (no occupancy grid on " + map_sub_.getTopic() + ": checked on the scan alone)");
+  req.robot_state = entry.node;
+  lead_in.push_back(robot);
+  lead_message = entry.message;
+  return "";
 }
 
 void PlannerGoals::finishRoute(PlannedRoute& route, const GoalEnd& end)

@@ -111,6 +111,23 @@ private:
   /// scan or a transform for it.
   bool freeSpace(std::vector<Point2>& points, OccupancyGrid2D& grid, bool& has_grid, FreeSpaceView& view,
                  std::string& error);
+  /// freeSpace() for one goal, kept where its view points (not copied).
+  struct Space
+  {
+    std::vector<Point2> points;
+    OccupancyGrid2D grid;
+    bool has_grid = false;
+    FreeSpaceView view;
+    std::string error;
+    bool known = false;
+  };
+  // plan()'s steps; each returns the refusal ("" when it goes on).
+  std::string goalEnd(const NavigateGoal& goal, const TopoMap& map, const Space& space, RouteRequest& req,
+                      GoalPlan& out, PoseGoalNode& pose_node);
+  std::string waitForRobotPose(Point2& robot);
+  std::string robotStart(const TopoMap& map, const Point2& robot, const std::string& last_node,
+                         const std::vector<Point2>& retrace, double node_tolerance, Space& space, RouteRequest& req,
+                         GoalPlan& out, std::vector<Point2>& lead_in, std::string& lead_message);
 
   ros::NodeHandle nh_, pnh_;
   tf2_ros::Buffer& tf_;

@@ -28,82 +28,13 @@ bool DqnPlannerRos::loadOrTrain()
   launch_model_ = model_path_;
   try
   {
-    // A restart within the same launch (respawn) serves what was last swapped in; the restore rule
-    // (recordRestores) also asks for the same ~map and ~model, since a roslaunch against a running roscore keeps
-    // /run_id.
-    ServedRecord record;
-    if (readServedRecord(record_path_, record) && recordRestores(record, run_id_, map_path_, model_path_))
-    {
-      try
-      {
-        auto map = std::make_shared<const TopoMap>(TopoMap::load(record.map_path));
-        served_ = RoutePlanner::load(map, record.model_path);
-        ROS_INFO("%s: restored the served model %s on map %s (%s)", kNode, record.model_path.c_str(),
-                 map->name().c_str(), record_path_.c_str());
-        return true;
-      }
-      catch (const LifelongNavError& e)
-      {
-        ROS_WARN("%s: the served record %s cannot be restored (%s); starting from ~map and ~model", kNode,
-                 record_path_.c_str(), e.what());
-      }
-    }
-    std::shared_ptr<const TopoMap> map;
-    try
-    {
-      map = std::make_shared<const TopoMap>(TopoMap::load(map_path_));
-    }
-    catch (const LifelongNavError& e)
-    {
-      throw ArgumentError(std::string(e.what()) +
-                          " (set map:= to a topological map file, docs/map_format.md, e.g. maps/house.yaml)");
-    }
-    struct stat model_st;
-    const bool model_named = !model_path_.empty() && ::stat(model_path_.c_str(), &model_st) == 0;
-    if (model_named && !S_ISREG(model_st.st_mode))
-      throw ArgumentError("~model " + printable(model_path_) + " is " +
-                          (S_ISDIR(model_st.st_mode)    ? "a folder"
-                           : S_ISFIFO(model_st.st_mode) ? "a FIFO"
-                                                        : "not a regular file") +
-                          ", not a model file: set model:= to a model trained for this map, or leave it empty to "
-                          "train one");
-    if (model_named)
-    {
-      try
-      {
-        served_ = RoutePlanner::load(map, model_path_);
-      }
-      catch (const LifelongNavError& e)
-      {
-        throw ArgumentError(std::string(e.what()) + " (set model:= to a model trained for map " +
-                            printable(map_path_) + ", or leave it empty to train one)");
-      }
-      ROS_INFO("%s: serving model %s on map %s (%d states, %d destinations)", kNode, model_path_.c_str(),
-               map->name().c_str(), map->numStates(), map->numGoals());
-    }
+    if (restoreServed())
+      return true;
+    const auto map = loadLaunchMap();
+    if (launchModelNamed())
+      loadLaunchModel(map);
     else
-    {
-      if (!model_path_.empty())
-        ROS_WARN("%s: ~model %s does not exist: training one", kNode, model_path_.c_str());
-      const DqnConfig config = resolveConfig(profile_, *map);
-      if (model_out_.empty())
-        model_out_ = train_dir_ + "/" + map->name().substr(0, 200) + "_" + profile_.substr(0, 20) + "_s" +
-                     std::to_string(seed_) + ".model";  // within NAME_MAX for a 255-character map name
-      ROS_INFO("%s: training the %s profile on map %s (%d states, %d destinations, at most %d episodes) ...", kNode,
-               profile_.c_str(), map->name().c_str(), map->numStates(), map->numGoals(), config.episodes);
-      TrainingCallbacks cb;
-      cb.on_eval = [](const EvalRecord& e) {
-        ROS_INFO("%s: episode %d: test success %.3f, optimal %.3f (%.1f s)", kNode, e.episode, e.test_success_rate,
-                 e.optimal_path_rate, e.wall_s);
-      };
-      const TrainedModel t = trainModel(*map, config, static_cast<uint64_t>(seed_), cb);
-      saveModel(model_out_, t.model.info, t.model.network);
-      ROS_INFO("%s: trained in %.2f s (%d episodes): test success %.3f, optimal %.3f; model written to %s", kNode,
-               t.result.wall_s, t.result.episodes, t.evaluation.testSuccessRate(), t.evaluation.optimalPathRate(),
-               model_out_.c_str());
-      model_path_ = model_out_;
-      served_ = RoutePlanner::load(map, model_path_);
-    }
+      trainAtStart(map);
     if (!run_id_.empty())
       writeServedRecord(record_path_, { run_id_, served_->map().source(), model_path_, map_path_, launch_model_ });
     return true;
@@ -113,6 +44,96 @@ bool DqnPlannerRos::loadOrTrain()
     ROS_FATAL("%s: %s", kNode, printable(e.what(), 2000).c_str());
     return false;
   }
+}
+
+bool DqnPlannerRos::restoreServed()
+{
+  // A restart within the same launch (respawn) serves what was last swapped in; the restore rule
+  // (recordRestores) also asks for the same ~map and ~model, since a roslaunch against a running roscore keeps
+  // /run_id.
+  ServedRecord record;
+  if (!readServedRecord(record_path_, record) || !recordRestores(record, run_id_, map_path_, model_path_))
+    return false;
+  try
+  {
+    auto map = std::make_shared<const TopoMap>(TopoMap::load(record.map_path));
+    served_ = RoutePlanner::load(map, record.model_path);
+    ROS_INFO("%s: restored the served model %s on map %s (%s)", kNode, record.model_path.c_str(),
+             map->name().c_str(), record_path_.c_str());
+    return true;
+  }
+  catch (const LifelongNavError& e)
+  {
+    ROS_WARN("%s: the served record %s cannot be restored (%s); starting from ~map and ~model", kNode,
+             record_path_.c_str(), e.what());
+    return false;
+  }
+}
+
+std::shared_ptr<const TopoMap> DqnPlannerRos::loadLaunchMap() const
+{
+  try
+  {
+    return std::make_shared<const TopoMap>(TopoMap::load(map_path_));
+  }
+  catch (const LifelongNavError& e)
+  {
+    throw ArgumentError(std::string(e.what()) +
+                        " (set map:= to a topological map file, docs/map_format.md, e.g. maps/house.yaml)");
+  }
+}
+
+bool DqnPlannerRos::launchModelNamed() const
+{
+  struct stat model_st;
+  const bool model_named = !model_path_.empty() && ::stat(model_path_.c_str(), &model_st) == 0;
+  if (model_named && !S_ISREG(model_st.st_mode))
+    throw ArgumentError("~model " + printable(model_path_) + " is " +
+                        (S_ISDIR(model_st.st_mode)    ? "a folder"
+                         : S_ISFIFO(model_st.st_mode) ? "a FIFO"
+                                                      : "not a regular file") +
+                        ", not a model file: set model:= to a model trained for this map, or leave it empty to "
+                        "train one");
+  return model_named;
+}
+
+void DqnPlannerRos::loadLaunchModel(const std::shared_ptr<const TopoMap>& map)
+{
+  try
+  {
+    served_ = RoutePlanner::load(map, model_path_);
+  }
+  catch (const LifelongNavError& e)
+  {
+    throw ArgumentError(std::string(e.what()) + " (set model:= to a model trained for map " + printable(map_path_) +
+                        ", or leave it empty to train one)");
+  }
+  ROS_INFO("%s: serving model %s on map %s (%d states, %d destinations)", kNode, model_path_.c_str(),
+           map->name().c_str(), map->numStates(), map->numGoals());
+}
+
+void DqnPlannerRos::trainAtStart(const std::shared_ptr<const TopoMap>& map)
+{
+  if (!model_path_.empty())
+    ROS_WARN("%s: ~model %s does not exist: training one", kNode, model_path_.c_str());
+  const DqnConfig config = resolveConfig(profile_, *map);
+  if (model_out_.empty())
+    model_out_ = train_dir_ + "/" + map->name().substr(0, 200) + "_" + profile_.substr(0, 20) + "_s" +
+                 std::to_string(seed_) + ".model";  // within NAME_MAX for a 255-character map name
+  ROS_INFO("%s: training the %s profile on map %s (%d states, %d destinations, at most %d episodes) ...", kNode,
+           profile_.c_str(), map->name().c_str(), map->numStates(), map->numGoals(), config.episodes);
+  TrainingCallbacks cb;
+  cb.on_eval = [](const EvalRecord& e) {
+    ROS_INFO("%s: episode %d: test success %.3f, optimal %.3f (%.1f s)", kNode, e.episode, e.test_success_rate,
+             e.optimal_path_rate, e.wall_s);
+  };
+  const TrainedModel t = trainModel(*map, config, static_cast<uint64_t>(seed_), cb);
+  saveModel(model_out_, t.model.info, t.model.network);
+  ROS_INFO("%s: trained in %.2f s (%d episodes): test success %.3f, optimal %.3f; model written to %s", kNode,
+           t.result.wall_s, t.result.episodes, t.evaluation.testSuccessRate(), t.evaluation.optimalPathRate(),
+           model_out_.c_str());
+  model_path_ = model_out_;
+  served_ = RoutePlanner::load(map, model_path_);
 }
 
 // ---- train ----------------------------------------------------------------------------------------------------
