@@ -5,6 +5,7 @@ add_library(lifelong_nav_core
   src/core/text.cpp
   src/core/yaml_rules.cpp
   src/core/topo_map.cpp
+  src/core/topo_map_queries.cpp
   src/core/mdp.cpp
   src/core/evaluation.cpp
   src/core/route.cpp

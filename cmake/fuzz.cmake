@@ -11,7 +11,7 @@ endif()
 set(LN_FUZZ_DIR ${PROJECT_BINARY_DIR}/fuzz)
 set(LN_FUZZ_FLAGS -std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
                   -fno-omit-frame-pointer -I${PROJECT_SOURCE_DIR}/include)
-set(LN_FUZZ_CORE src/core/file_io.cpp src/core/text.cpp src/core/yaml_rules.cpp src/core/topo_map.cpp)
+set(LN_FUZZ_CORE src/core/file_io.cpp src/core/text.cpp src/core/yaml_rules.cpp src/core/topo_map.cpp src/core/topo_map_queries.cpp)
 file(GLOB LN_FUZZ_HEADERS ${PROJECT_SOURCE_DIR}/include/lifelong_nav/*.h ${PROJECT_SOURCE_DIR}/include/lifelong_nav/sim/*.h)
 
 # ln_add_fuzzer(name SOURCES ... LIBS ...): one clang++ command compiling the target and the loader sources.
