@@ -274,7 +274,7 @@ void FollowerController::hold(double now)
     held_since_ = now;
 }
 
-BodyVelocity FollowerController::update(const Pose2D& robot, double now, MotionLimit limit)
+double FollowerController::advanceClock(double now)
 {
   const double dt = last_update_time_ < 0.0 ? 0.0 : std::max(0.0, now - last_update_time_);
   last_update_time_ = now;
@@ -288,54 +288,41 @@ BodyVelocity FollowerController::update(const Pose2D& robot, double now, MotionL
     held_since_ = -1.0;
   }
   last_progress_time_ += not_failing;
-  if (state_ != FollowerState::Following)
-  {
+  return dt;
+}
+
+BodyVelocity FollowerController::turnToFinalHeading(const Pose2D& robot, double dist, double now, double dt,
+                                                    MotionLimit limit)
+{
+  const double yaw_error = final_heading_ ? wrapAngle(path_.back().yaw - robot.yaw) : 0.0;
+  if (std::fabs(yaw_error) <= params_.yaw_tolerance)
+    return stopAndHold(FollowerState::Arrived,
+                       "arrived within " + std::to_string(dist) + " m of the last pose" +
+                           (final_heading_ ? " and " + fixedDecimal(std::fabs(yaw_error), 3) + " rad of its heading"
+                                           : std::string()));
+  // At the last position: turn on the spot to the final heading (a turn never counts as blocked progress: the
+  // timeout still bounds it, as a robot that cannot turn must end).
+  turning_ = true;
+  message_ = "turning to the final heading";
+  if (now - last_progress_time_ > params_.blocked_timeout)
+    return stopAndHold(FollowerState::Blocked, "blocked: could not turn to the final heading within " +
+                                                   fixedDecimal(params_.blocked_timeout, 1) + " s");
+  BodyVelocity turn;
+  const double w_stop = std::sqrt(2.0 * params_.max_angular_acceleration * std::fabs(yaw_error));
+  turn.angular = std::copysign(
+      std::min({ params_.heading_gain * std::fabs(yaw_error), w_stop, params_.max_angular_speed }), yaw_error);
+  output_ = dt > 0.0 ? rampVelocity(limits_, output_, turn, dt) : turn;
+  output_.linear = 0.0;
+  BodyVelocity clamped;
+  clampCommand(limits_, output_, clamped);
+  output_ = clamped;
+  if (limit == MotionLimit::Stop)
     output_ = BodyVelocity();
-    return output_;
-  }
-  if (!std::isfinite(robot.x) || !std::isfinite(robot.y) || !std::isfinite(robot.yaw))
-    return stopAndHold(FollowerState::Following, "robot pose is not finite: holding");
+  return output_;
+}
 
-  const size_t last = path_.size() - 1;
-  // Pass every intermediate point already within tolerance (the first is usually where the robot stands).
-  while (target_ < last &&
-         std::hypot(path_[target_].x - robot.x, path_[target_].y - robot.y) < params_.waypoint_tolerance)
-    ++target_;
-
-  const Pose2D& t = path_[target_];
-  const double dx = t.x - robot.x, dy = t.y - robot.y;
-  const double dist = std::hypot(dx, dy);
-  remaining_ = remainingFrom(robot);
-
-  if (target_ == last && (dist < params_.goal_tolerance || turning_))
-  {
-    const double yaw_error = final_heading_ ? wrapAngle(path_[last].yaw - robot.yaw) : 0.0;
-    if (std::fabs(yaw_error) <= params_.yaw_tolerance)
-      return stopAndHold(FollowerState::Arrived,
-                         "arrived within " + std::to_string(dist) + " m of the last pose" +
-                             (final_heading_ ? " and " + fixedDecimal(std::fabs(yaw_error), 3) + " rad of its heading"
-                                             : std::string()));
-    // At the last position: turn on the spot to the final heading (a turn never counts as blocked progress: the
-    // timeout still bounds it, as a robot that cannot turn must end).
-    turning_ = true;
-    message_ = "turning to the final heading";
-    if (now - last_progress_time_ > params_.blocked_timeout)
-      return stopAndHold(FollowerState::Blocked, "blocked: could not turn to the final heading within " +
-                                                     fixedDecimal(params_.blocked_timeout, 1) + " s");
-    BodyVelocity turn;
-    const double w_stop = std::sqrt(2.0 * params_.max_angular_acceleration * std::fabs(yaw_error));
-    turn.angular = std::copysign(
-        std::min({ params_.heading_gain * std::fabs(yaw_error), w_stop, params_.max_angular_speed }), yaw_error);
-    output_ = dt > 0.0 ? rampVelocity(limits_, output_, turn, dt) : turn;
-    output_.linear = 0.0;
-    BodyVelocity clamped;
-    clampCommand(limits_, output_, clamped);
-    output_ = clamped;
-    if (limit == MotionLimit::Stop)
-      output_ = BodyVelocity();
-    return output_;
-  }
-
+bool FollowerController::blockedWithoutProgress(double now)
+{
   // Progress is a finite remaining distance that shrank by progress_epsilon. A remaining distance that is not
   // finite (a robot pose far out of the path's range) never counts as progress, so the blocked timeout still fires.
   const bool finite = std::isfinite(remaining_);
@@ -344,13 +331,15 @@ BodyVelocity FollowerController::update(const Pose2D& robot, double now, MotionL
     has_best_ = true;
     best_remaining_ = remaining_;
     last_progress_time_ = now;
+    return false;
   }
-  else if (now - last_progress_time_ > params_.blocked_timeout)
-  {
-    return stopAndHold(FollowerState::Blocked, "blocked: no progress for " + fixedDecimal(params_.blocked_timeout, 1) +
-                                                   " s, " + fixedDecimal(remaining_, 2) + " m from the goal");
-  }
+  return now - last_progress_time_ > params_.blocked_timeout;
+}
 
+BodyVelocity FollowerController::towardsTarget(const Pose2D& robot, double dx, double dy, double dist) const
+{
+  const size_t last = path_.size() - 1;
+  const Pose2D& t = path_[target_];
   const double error = wrapAngle(std::atan2(dy, dx) - robot.yaw);
   BodyVelocity target;
   // Turn towards the error but never faster than can be stopped within it at the angular acceleration.
@@ -376,6 +365,11 @@ BodyVelocity FollowerController::update(const Pose2D& robot, double now, MotionL
     }
     target.linear = std::max(0.0, v);
   }
+  return target;
+}
+
+BodyVelocity FollowerController::rampAndLimit(const BodyVelocity& target, double dt, MotionLimit limit)
+{
   output_ = dt > 0.0 ? rampVelocity(limits_, output_, target, dt) : target;
   BodyVelocity clamped;
   clampCommand(limits_, output_, clamped);
@@ -386,6 +380,36 @@ BodyVelocity FollowerController::update(const Pose2D& robot, double now, MotionL
   else if (limit == MotionLimit::NoForward)
     output_.linear = std::min(output_.linear, 0.0);
   return output_;
+}
+
+BodyVelocity FollowerController::update(const Pose2D& robot, double now, MotionLimit limit)
+{
+  const double dt = advanceClock(now);
+  if (state_ != FollowerState::Following)
+  {
+    output_ = BodyVelocity();
+    return output_;
+  }
+  if (!std::isfinite(robot.x) || !std::isfinite(robot.y) || !std::isfinite(robot.yaw))
+    return stopAndHold(FollowerState::Following, "robot pose is not finite: holding");
+
+  const size_t last = path_.size() - 1;
+  // Pass every intermediate point already within tolerance (the first is usually where the robot stands).
+  while (target_ < last &&
+         std::hypot(path_[target_].x - robot.x, path_[target_].y - robot.y) < params_.waypoint_tolerance)
+    ++target_;
+
+  const Pose2D& t = path_[target_];
+  const double dx = t.x - robot.x, dy = t.y - robot.y;
+  const double dist = std::hypot(dx, dy);
+  remaining_ = remainingFrom(robot);
+
+  if (target_ == last && (dist < params_.goal_tolerance || turning_))
+    return turnToFinalHeading(robot, dist, now, dt, limit);
+  if (blockedWithoutProgress(now))
+    return stopAndHold(FollowerState::Blocked, "blocked: no progress for " + fixedDecimal(params_.blocked_timeout, 1) +
+                                                   " s, " + fixedDecimal(remaining_, 2) + " m from the goal");
+  return rampAndLimit(towardsTarget(robot, dx, dy, dist), dt, limit);
 }
 }  // namespace sim
 }  // namespace lifelong_nav

@@ -105,6 +105,18 @@ public:
 private:
   double remainingFrom(const Pose2D& robot) const;
   BodyVelocity stopAndHold(FollowerState state, const std::string& message);
+  // The steps of update():
+  /// Seconds since the last update() (0 for the first); moves the progress clock past time that was not failing.
+  double advanceClock(double now);
+  /// At the last position (reached within goal_tolerance, or turning already; `dist` m off it): Arrived, or a turn on
+  /// the spot to the final heading.
+  BodyVelocity turnToFinalHeading(const Pose2D& robot, double dist, double now, double dt, MotionLimit limit);
+  /// Notes progress along the path; true once there was none for blocked_timeout.
+  bool blockedWithoutProgress(double now);
+  /// The velocity that heads for the target point, (dx, dy) and `dist` m from `robot`, before ramp and limits.
+  BodyVelocity towardsTarget(const Pose2D& robot, double dx, double dy, double dist) const;
+  /// `target` through the acceleration ramp (over `dt` s) and the velocity limits, then restricted by `limit`.
+  BodyVelocity rampAndLimit(const BodyVelocity& target, double dt, MotionLimit limit);
 
   FollowerParams params_;
   DiffDriveLimits limits_;
