@@ -127,6 +127,128 @@ private:
   std::string path_;
   std::map<std::string, std::string> kv_;
 };
+
+/// `what` follows the file's name: " is empty", ": bad version line".
+[[noreturn]] void failModel(const std::string& shown, const std::string& what)
+{
+  throw ModelError("model file " + shown + what);
+}
+
+/// Checks the first line, "LNDQN <version>"; returns the position of its newline.
+size_t checkMagicAndVersion(const std::string& data, const std::string& shown)
+{
+  if (data.empty())
+    failModel(shown, " is empty");
+  const size_t pos = data.find('\n');
+  if (pos == std::string::npos || data.compare(0, sizeof kMagic - 1, kMagic) != 0)
+    failModel(shown, " is not a lifelong_nav model (bad magic)");
+  const std::string first = data.substr(sizeof kMagic - 1, pos - (sizeof kMagic - 1));
+  if (first.size() < 2 || first[0] != ' ' || first.find_first_not_of("0123456789", 1) != std::string::npos ||
+      first.size() > 10)
+    failModel(shown, ": bad version line");
+  const int version = std::atoi(first.c_str() + 1);
+  if (version != kModelFileVersion)
+    failModel(shown, " has format version " + std::to_string(version) + ", this build reads version " +
+                     std::to_string(kModelFileVersion));
+  return pos;
+}
+
+/// Where the header's checksum line and its payload are.
+struct HeaderEnd
+{
+  size_t payload_start = 0;  ///< the byte after "end\n"
+  size_t checksum_line = std::string::npos;
+  std::string checksum;
+};
+
+/// Reads the header lines from `line_start` into `header`, up to "end".
+HeaderEnd readHeaderLines(const std::string& data, size_t line_start, Header& header, const std::string& shown)
+{
+  // Header lines up to "checksum=...", which must be the last one before "end": the checksum then covers the
+  // whole header (docs/cli.md).
+  HeaderEnd end;
+  bool ended = false;
+  while (line_start < data.size())
+  {
+    const size_t nl = data.find('\n', line_start);
+    if (nl == std::string::npos)
+      break;
+    const std::string line = data.substr(line_start, nl - line_start);
+    if (line == "end")
+    {
+      line_start = nl + 1;
+      ended = true;
+      break;
+    }
+    if (end.checksum_line != std::string::npos)
+      failModel(shown, ": header line " + quoted(line, 80) +
+                       " after the checksum (corrupted header; the checksum is the last line)");
+    const size_t eq = line.find('=');
+    if (eq == std::string::npos || line.size() > 4096)
+      failModel(shown, ": corrupted header line " + quoted(line, 80));
+    const std::string key = line.substr(0, eq);
+    if (key == "checksum")
+    {
+      end.checksum_line = line_start;
+      end.checksum = line.substr(eq + 1);
+    }
+    else
+      header.add(key, line.substr(eq + 1));
+    line_start = nl + 1;
+  }
+  if (!ended || end.checksum_line == std::string::npos)
+    failModel(shown, " is truncated (header incomplete)");
+  end.payload_start = line_start;
+  return end;
+}
+
+/// The header's values, each checked against its range.
+void readInfo(const Header& header, const std::string& shown, ModelInfo& info)
+{
+  info.map_name = header.text("map");
+  info.fingerprint = header.text("fingerprint");
+  info.profile = header.text("profile");
+  info.config = header.textOr("config", "");
+  info.num_states = static_cast<int>(header.integer("states", 2, static_cast<long long>(kMaxMapNodes) + 1));
+  info.num_goals = static_cast<int>(header.integer("goals", 1, info.num_states - 1));
+  info.shape.inputs = static_cast<int>(header.integer("inputs", 1, 1000000));
+  info.shape.hidden = static_cast<int>(header.integer("hidden", 1, 100000));
+  info.shape.outputs = static_cast<int>(header.integer("outputs", 1, 64));
+  info.fixed_goal = static_cast<int>(header.integer("fixed_goal", -1, info.num_states - 1));
+  info.seed = header.unsignedInteger("seed");
+  info.episodes = header.integer("episodes", 0, INT64_MAX);
+  info.env_steps = header.integer("env_steps", 0, INT64_MAX);
+  info.updates = header.integer("updates", 0, INT64_MAX);
+  info.test_success_rate = header.real("test_success_rate");
+  if (info.test_success_rate != -1.0 && !(info.test_success_rate >= 0.0 && info.test_success_rate <= 1.0))
+    failModel(shown, ": bad value for 'test_success_rate' (-1 or a rate in [0, 1] is expected)");
+}
+
+/// The network's parameters after the header, once their count, length and checksum are right.
+Mlp readPayload(const std::string& data, const HeaderEnd& end, const Header& header, const MlpShape& shape,
+                const std::string& shown)
+{
+  const size_t params = static_cast<size_t>(header.integer("params", 1, INT64_MAX));
+  const MlpLayout layout(shape);
+  if (layout.total != params)
+    failModel(shown, ": parameter count " + std::to_string(params) +
+                     " does not match the network shape (corrupted header)");
+  const size_t payload_bytes = params * sizeof(float);
+  const size_t have = data.size() - end.payload_start;
+  if (have < payload_bytes)
+    failModel(shown, " is truncated: " + std::to_string(have) + " of " + std::to_string(payload_bytes) +
+                     " parameter bytes");
+  if (have > payload_bytes)
+    failModel(shown, " is corrupted: " + std::to_string(have - payload_bytes) + " unexpected trailing bytes");
+  const uint64_t sum = fnv1a(data.data() + end.payload_start, payload_bytes, fnv1a(data.data(), end.checksum_line));
+  if (hex64(sum) != end.checksum)
+    failModel(shown, " is corrupted (checksum mismatch)");
+  if (!littleEndian())
+    failModel(shown, ": only little-endian hosts are supported");
+  Mlp net(shape);
+  std::memcpy(net.params().data(), data.data() + end.payload_start, payload_bytes);
+  return net;
+}
 }  // namespace
 
 ModelInfo makeModelInfo(const TopoMap& map, const Mlp& network)
@@ -194,97 +316,12 @@ Model loadModel(const std::string& path)
 Model modelFromBytes(const std::string& data, const std::string& source)
 {
   const std::string shown = printable(source, 4096);
-  const auto fail = [&](const std::string& what) -> void { throw ModelError("model file " + shown + what); };
-  if (data.empty())
-    fail(" is empty");
-  size_t pos = data.find('\n');
-  if (pos == std::string::npos || data.compare(0, sizeof kMagic - 1, kMagic) != 0)
-    fail(" is not a lifelong_nav model (bad magic)");
-  {
-    const std::string first = data.substr(sizeof kMagic - 1, pos - (sizeof kMagic - 1));
-    if (first.size() < 2 || first[0] != ' ' || first.find_first_not_of("0123456789", 1) != std::string::npos ||
-        first.size() > 10)
-      fail(": bad version line");
-    const int version = std::atoi(first.c_str() + 1);
-    if (version != kModelFileVersion)
-      fail(" has format version " + std::to_string(version) + ", this build reads version " +
-           std::to_string(kModelFileVersion));
-  }
-  // Header lines up to "checksum=...", which must be the last one before "end": the checksum then covers the
-  // whole header (docs/cli.md).
+  const size_t first_line_end = checkMagicAndVersion(data, shown);
   Header header(shown);
-  size_t line_start = pos + 1;
-  size_t checksum_line = std::string::npos;
-  std::string checksum;
-  bool ended = false;
-  while (line_start < data.size())
-  {
-    const size_t nl = data.find('\n', line_start);
-    if (nl == std::string::npos)
-      break;
-    const std::string line = data.substr(line_start, nl - line_start);
-    if (line == "end")
-    {
-      line_start = nl + 1;
-      ended = true;
-      break;
-    }
-    if (checksum_line != std::string::npos)
-      fail(": header line " + quoted(line, 80) +
-           " after the checksum (corrupted header; the checksum is the last line)");
-    const size_t eq = line.find('=');
-    if (eq == std::string::npos || line.size() > 4096)
-      fail(": corrupted header line " + quoted(line, 80));
-    const std::string key = line.substr(0, eq);
-    if (key == "checksum")
-    {
-      checksum_line = line_start;
-      checksum = line.substr(eq + 1);
-    }
-    else
-      header.add(key, line.substr(eq + 1));
-    line_start = nl + 1;
-  }
-  if (!ended || checksum_line == std::string::npos)
-    fail(" is truncated (header incomplete)");
-
+  const HeaderEnd end = readHeaderLines(data, first_line_end + 1, header, shown);
   Model model{ModelInfo(), Mlp(MlpShape{1, 1, 1})};
-  ModelInfo& info = model.info;
-  info.map_name = header.text("map");
-  info.fingerprint = header.text("fingerprint");
-  info.profile = header.text("profile");
-  info.config = header.textOr("config", "");
-  info.num_states = static_cast<int>(header.integer("states", 2, static_cast<long long>(kMaxMapNodes) + 1));
-  info.num_goals = static_cast<int>(header.integer("goals", 1, info.num_states - 1));
-  info.shape.inputs = static_cast<int>(header.integer("inputs", 1, 1000000));
-  info.shape.hidden = static_cast<int>(header.integer("hidden", 1, 100000));
-  info.shape.outputs = static_cast<int>(header.integer("outputs", 1, 64));
-  info.fixed_goal = static_cast<int>(header.integer("fixed_goal", -1, info.num_states - 1));
-  info.seed = header.unsignedInteger("seed");
-  info.episodes = header.integer("episodes", 0, INT64_MAX);
-  info.env_steps = header.integer("env_steps", 0, INT64_MAX);
-  info.updates = header.integer("updates", 0, INT64_MAX);
-  info.test_success_rate = header.real("test_success_rate");
-  if (info.test_success_rate != -1.0 && !(info.test_success_rate >= 0.0 && info.test_success_rate <= 1.0))
-    fail(": bad value for 'test_success_rate' (-1 or a rate in [0, 1] is expected)");
-  const size_t params = static_cast<size_t>(header.integer("params", 1, INT64_MAX));
-  const MlpLayout layout(info.shape);
-  if (layout.total != params)
-    fail(": parameter count " + std::to_string(params) + " does not match the network shape (corrupted header)");
-  const size_t payload_bytes = params * sizeof(float);
-  const size_t have = data.size() - line_start;
-  if (have < payload_bytes)
-    fail(" is truncated: " + std::to_string(have) + " of " + std::to_string(payload_bytes) + " parameter bytes");
-  if (have > payload_bytes)
-    fail(" is corrupted: " + std::to_string(have - payload_bytes) + " unexpected trailing bytes");
-  const uint64_t sum = fnv1a(data.data() + line_start, payload_bytes, fnv1a(data.data(), checksum_line));
-  if (hex64(sum) != checksum)
-    fail(" is corrupted (checksum mismatch)");
-  if (!littleEndian())
-    fail(": only little-endian hosts are supported");
-  Mlp net(info.shape);
-  std::memcpy(net.params().data(), data.data() + line_start, payload_bytes);
-  model.network = std::move(net);
+  readInfo(header, shown, model.info);
+  model.network = readPayload(data, end, header, model.info.shape, shown);
   return model;
 }
 
