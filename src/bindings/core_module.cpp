@@ -416,7 +416,7 @@ void bindModels(py::module_& m)
       .def("evaluate", &RoutePlanner::evaluate);
 }
 
-void bindTransfer(py::module_& m)
+void bindStateMatching(py::module_& m)
 {
   const MatchOptions match_defaults;
   py::class_<MatchOptions>(m, "MatchOptions")
@@ -446,12 +446,15 @@ void bindTransfer(py::module_& m)
         return sourceSuccessOnTarget(target, matching, source_policy.fn);
       },
       py::arg("target"), py::arg("matching"), py::arg("source_policy"));
+}
 
+void bindTransferMetrics(py::module_& m)
+{
   // Taylor & Stone metrics with the defaults of a transfer run (TransferConfig), None for "never reached".
   const TransferConfig defaults;
   m.attr("DEFAULT_THRESHOLD") = defaults.threshold;
   m.attr("DEFAULT_WINDOW") = defaults.window;
-  m.attr("DEFAULT_POSITION_TOLERANCE") = match_defaults.position_tolerance;
+  m.attr("DEFAULT_POSITION_TOLERANCE") = MatchOptions().position_tolerance;
   m.def(
       "jumpstart", [](const std::vector<int>& success, int window) { return reached(jumpstart(success, window)); },
       py::arg("success"), py::arg("window") = defaults.window);
@@ -498,6 +501,15 @@ void bindTransfer(py::module_& m)
       py::arg("success"), py::arg("window") = defaults.window,
       "MovingSuccess after every episode: entry k averages episodes max(0, k - window + 1) .. k.");
 }
+
+// The respawn backoff of the nodes (respawn_backoff.h), for the rospy transfer_manager.
+void bindRespawnBackoff(py::module_& m)
+{
+  m.def("record_start_failure", &recordStartFailure, py::arg("state_file"), py::arg("now_s"),
+        "Count one more failure to start in a row; the delay, s, to wait before exiting.");
+  m.def("clear_start_failures", &clearStartFailures, py::arg("state_file"));
+  m.def("backoff_state_file", &backoffStateFile, py::arg("node_name"));
+}
 }  // namespace
 
 PYBIND11_MODULE(_core, m)
@@ -509,10 +521,7 @@ PYBIND11_MODULE(_core, m)
   bindEvaluation(m);
   bindRoutes(m);
   bindModels(m);
-  bindTransfer(m);
-  // The respawn backoff of the nodes (respawn_backoff.h), for the rospy transfer_manager.
-  m.def("record_start_failure", &recordStartFailure, py::arg("state_file"), py::arg("now_s"),
-        "Count one more failure to start in a row; the delay, s, to wait before exiting.");
-  m.def("clear_start_failures", &clearStartFailures, py::arg("state_file"));
-  m.def("backoff_state_file", &backoffStateFile, py::arg("node_name"));
+  bindStateMatching(m);
+  bindTransferMetrics(m);
+  bindRespawnBackoff(m);
 }
