@@ -12,7 +12,8 @@ set(LN_FUZZ_DIR ${PROJECT_BINARY_DIR}/fuzz)
 set(LN_FUZZ_FLAGS -std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
                   -fno-omit-frame-pointer -I${PROJECT_SOURCE_DIR}/include)
 set(LN_FUZZ_CORE src/core/file_io.cpp src/core/text.cpp src/core/yaml_rules.cpp src/core/topo_map.cpp)
-file(GLOB LN_FUZZ_HEADERS ${PROJECT_SOURCE_DIR}/include/lifelong_nav/*.h ${PROJECT_SOURCE_DIR}/include/lifelong_nav/sim/*.h)
+file(GLOB LN_FUZZ_HEADERS ${PROJECT_SOURCE_DIR}/include/lifelong_nav/*.h ${PROJECT_SOURCE_DIR}/include/lifelong_nav/sim/*.h
+     ${PROJECT_SOURCE_DIR}/src/sim/*.h)
 
 # ln_add_fuzzer(name SOURCES ... LIBS ...): one clang++ command compiling the target and the loader sources.
 function(ln_add_fuzzer name)
@@ -33,7 +34,8 @@ endfunction()
 
 ln_add_fuzzer(fuzz_map SOURCES test/fuzz/fuzz_map.cpp ${LN_FUZZ_CORE} LIBS -lyaml-cpp)
 ln_add_fuzzer(fuzz_world
-  SOURCES test/fuzz/fuzz_world.cpp src/sim/world_file.cpp src/sim/world.cpp src/sim/diff_drive.cpp ${LN_FUZZ_CORE}
+  SOURCES test/fuzz/fuzz_world.cpp src/sim/world_file.cpp src/sim/world.cpp src/sim/world_lidar.cpp
+  src/sim/diff_drive.cpp ${LN_FUZZ_CORE}
   LIBS -I${BULLET_INCLUDE_DIRS} ${BULLET_LIBRARIES} -lyaml-cpp)
 # The network in its Eigen-only form (LN_DQN_KERNELS=0: no intrinsics), as the model loader builds one.
 ln_add_fuzzer(fuzz_model

@@ -7,6 +7,7 @@ add_library(lifelong_nav_sim
   src/sim/world_file.cpp
   src/sim/diff_drive.cpp
   src/sim/world.cpp
+  src/sim/world_lidar.cpp
   src/sim/follower_controller.cpp
   src/sim/occupancy.cpp
   src/sim/pacing.cpp)

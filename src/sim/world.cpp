@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "lifelong_nav/rng.h"
+#include "world_lidar.h"
 
 namespace lifelong_nav
 {
@@ -17,12 +18,6 @@ namespace sim
 {
 namespace
 {
-// Collision groups: static geometry, the robot, and lidar rays. Rays see only static geometry, so the
-// lidar (which sits inside the robot's cylinder) never hits its own body.
-constexpr int kStaticGroup = 1;
-constexpr int kRobotGroup = 2;
-constexpr int kRayGroup = 4;
-
 // Bullet rounds convex shapes by their margin; keep it small so walls are where the file says.
 constexpr double kMaxMargin = 0.004;
 // Overlap tolerance for spawning, teleporting and adding obstacles, m.
@@ -42,87 +37,6 @@ btTransform planarTransform(double x, double y, double z, double yaw)
   t.setRotation(btQuaternion(btVector3(0, 0, 1), yaw));
   return t;
 }
-
-// One lidar beam through Bullet's broadphase (the dynamic AABB tree culls the boxes), with an exact
-// slab test against each candidate box in its own frame. Bullet's generic convex ray cast gives the same
-// answer up to its margins but costs ~10x more, and the lidar is most of the simulator's time. The
-// walls are one compound body: the beam then walks the compound's own AABB tree to its boxes.
-struct BeamCallback : public btBroadphaseRayCallback
-{
-  btVector3 from, to;
-  double fraction = 1.0;  // of the beam length, closest hit so far
-  btAlignedObjectArray<const btDbvtNode*>& stack;
-
-  BeamCallback(const btVector3& f, const btVector3& t, btAlignedObjectArray<const btDbvtNode*>& s)
-    : from(f), to(t), stack(s)
-  {
-    btVector3 dir = to - from;
-    dir.normalize();
-    for (int i = 0; i < 3; ++i)
-    {
-      m_rayDirectionInverse[i] = dir[i] == btScalar(0) ? btScalar(BT_LARGE_FLOAT) : btScalar(1) / dir[i];
-      m_signs[i] = m_rayDirectionInverse[i] < 0.0;
-    }
-    m_lambda_max = dir.dot(to - from);
-  }
-
-  void hitBox(const btTransform& t, const btBoxShape& box)
-  {
-    const btTransform inv = t.inverse();
-    const btVector3 a = inv * from, b = inv * to, d = b - a;
-    const btVector3 half = box.getHalfExtentsWithMargin();
-    double t_in = 0.0, t_out = fraction;
-    for (int i = 0; i < 3 && t_in <= t_out; ++i)
-    {
-      if (std::fabs(d[i]) < 1e-12)
-      {
-        if (a[i] < -half[i] || a[i] > half[i])
-          return;
-        continue;
-      }
-      double t0 = (-half[i] - a[i]) / d[i], t1 = (half[i] - a[i]) / d[i];
-      if (t0 > t1)
-        std::swap(t0, t1);
-      t_in = std::max(t_in, t0);
-      t_out = std::min(t_out, t1);
-    }
-    if (t_in <= t_out && t_in < fraction)
-      fraction = t_in;
-  }
-
-  // Leaves of the compound's tree the beam passes; the compound body sits at the identity, so its
-  // children's transforms are world transforms and the beam needs no change of frame.
-  struct Children : public btDbvt::ICollide
-  {
-    BeamCallback& beam;
-    const btCompoundShape& compound;
-    Children(BeamCallback& b, const btCompoundShape& c) : beam(b), compound(c) {}
-    void Process(const btDbvtNode* leaf) override
-    {
-      const btCollisionShape* child = compound.getChildShape(leaf->dataAsInt);
-      if (child->getShapeType() == BOX_SHAPE_PROXYTYPE)
-        beam.hitBox(compound.getChildTransform(leaf->dataAsInt), *static_cast<const btBoxShape*>(child));
-    }
-  };
-
-  bool process(const btBroadphaseProxy* proxy) override
-  {
-    if ((proxy->m_collisionFilterGroup & kStaticGroup) == 0)
-      return true;
-    const auto* object = static_cast<const btCollisionObject*>(proxy->m_clientObject);
-    if (const auto* box = dynamic_cast<const btBoxShape*>(object->getCollisionShape()))
-      hitBox(object->getWorldTransform(), *box);
-    else if (const auto* compound = dynamic_cast<const btCompoundShape*>(object->getCollisionShape()))
-    {
-      Children children(*this, *compound);
-      const btVector3 zero(0, 0, 0);
-      compound->getDynamicAabbTree()->rayTestInternal(compound->getDynamicAabbTree()->m_root, from, to,
-                                                      m_rayDirectionInverse, m_signs, m_lambda_max, zero, zero,
-                                                      stack, children);
-    }
-    return true;
-  }
-};
 
 // The robot's cylinder, with its bounding box grown by Bullet's contact breaking threshold. Bullet drops
 // the contact manifold of a wall inside the compound as soon as the plain boxes stop overlapping, while a
@@ -479,31 +393,7 @@ BodyVelocity World::driveVelocity() const
 void World::scan(std::vector<float>& ranges)
 {
   Impl& w = *impl_;
-  const LidarConfig& lc = w.config.lidar;
-  ranges.resize(static_cast<size_t>(lc.beams));
-  const Pose2D p = w.pose();
-  const double c = std::cos(p.yaw), s = std::sin(p.yaw);
-  const btVector3 from(p.x + c * lc.x - s * lc.y, p.y + s * lc.x + c * lc.y, lc.z);
-  const double step = 2.0 * M_PI / lc.beams;
-  for (int i = 0; i < lc.beams; ++i)
-  {
-    const double a = p.yaw + i * step;
-    const btVector3 to = from + btVector3(std::cos(a), std::sin(a), 0) * lc.range_max;
-    BeamCallback cb(from, to, w.ray_stack);
-    w.broadphase->rayTest(from, to, cb);
-    float r = std::numeric_limits<float>::infinity();
-    if (cb.fraction < 1.0)
-    {
-      double d = cb.fraction * lc.range_max;
-      if (lc.noise_stddev > 0.0)
-        d += lc.noise_stddev * w.lidar_rng.normal();
-      if (d < lc.range_min)
-        r = -std::numeric_limits<float>::infinity();
-      else if (d <= lc.range_max)
-        r = static_cast<float>(d);
-    }
-    ranges[static_cast<size_t>(i)] = r;
-  }
+  castLidar(w.config.lidar, w.pose(), *w.broadphase, w.ray_stack, w.lidar_rng, ranges);
 }
 
 uint32_t World::contactCount() const
