@@ -90,6 +90,26 @@ struct DeepestContact : public btCollisionWorld::ContactResultCallback
     return 0;
   }
 };
+
+// Throws ArgumentError for a robot, lidar, wall height or contact setting the world cannot be built with.
+void validateConfig(const WorldConfig& config)
+{
+  config.robot.drive.validate();
+  const auto& rc = config.robot;
+  const auto& lc = config.lidar;
+  if (!(std::isfinite(rc.radius) && rc.radius > 0 && std::isfinite(rc.height) && rc.height > 0 &&
+        std::isfinite(rc.mass) && rc.mass > 0 && std::isfinite(rc.wheel_noise) && rc.wheel_noise >= 0))
+    throw ArgumentError("robot: radius, height and mass must be finite and > 0, wheel_noise >= 0");
+  if (!(lc.beams > 0 && std::isfinite(lc.range_min) && std::isfinite(lc.range_max) && lc.range_min >= 0 &&
+        lc.range_max > lc.range_min && std::isfinite(lc.noise_stddev) && lc.noise_stddev >= 0 && std::isfinite(lc.x) &&
+        std::isfinite(lc.y) && std::isfinite(lc.z)))
+    throw ArgumentError("lidar: need beams > 0, 0 <= range_min < range_max, finite mount pose, noise_stddev >= 0");
+  if (!(std::isfinite(config.wall_height) && config.wall_height > 0))
+    throw ArgumentError("wall_height must be finite and > 0");
+  if (!(config.contact.begin_distance >= 0 && config.contact.end_distance >= config.contact.begin_distance &&
+        std::isfinite(config.contact.end_distance)))
+    throw ArgumentError("contact: need 0 <= begin_distance <= end_distance");
+}
 }  // namespace
 
 struct World::Impl
@@ -185,6 +205,69 @@ struct World::Impl
     return {t.getOrigin().x(), t.getOrigin().y(), yawOf(t)};
   }
 
+  // The steps of the constructor, in this order (bodies enter the Bullet world in it).
+  void makeBulletWorld()
+  {
+    collision_config = std::make_unique<btDefaultCollisionConfiguration>();
+    dispatcher = std::make_unique<btCollisionDispatcher>(collision_config.get());
+    broadphase = std::make_unique<btDbvtBroadphase>();
+    solver = std::make_unique<btSequentialImpulseConstraintSolver>();
+    world = std::make_unique<btDiscreteDynamicsWorld>(dispatcher.get(), broadphase.get(), solver.get(),
+                                                      collision_config.get());
+    world->setGravity(btVector3(0, 0, 0));  // planar robot: the floor carries it, nothing falls
+    world->setForceUpdateAllAabbs(false);   // walls never move: only the robot's AABB needs updating
+  }
+
+  void addWalls()
+  {
+    if (spec.walls.empty())
+      return;
+    walls_shape = std::make_unique<btCompoundShape>(true, static_cast<int>(spec.walls.size()));
+    for (const auto& b : spec.walls)
+    {
+      wall_shapes.push_back(makeShape(b));
+      walls_shape->addChildShape(boxTransform(b), wall_shapes.back().get());
+    }
+    // Adding children one by one leaves an unbalanced tree; rebuild it once for the lidar's ray walks.
+    walls_shape->getDynamicAabbTree()->optimizeTopDown();
+    btRigidBody::btRigidBodyConstructionInfo info(0.0, nullptr, walls_shape.get());  // at the identity
+    info.m_friction = 0.0;
+    info.m_restitution = 0.0;
+    walls = std::make_unique<btRigidBody>(info);
+    world->addRigidBody(walls.get(), kStaticGroup, kRobotGroup | kRayGroup);
+  }
+
+  void addObstacles()
+  {
+    for (const auto& b : spec.obstacles)
+    {
+      validateObstacle(b, spec.source);
+      auto box = makeBox(b);
+      addStatic(*box);
+      obstacles[b.name] = std::move(box);
+    }
+  }
+
+  void addRobot()
+  {
+    const RobotConfig& rc = config.robot;
+    robot_shape = std::make_unique<RobotCylinder>(btVector3(rc.radius, rc.radius, 0.5 * rc.height));
+    robot_shape->setMargin(kMaxMargin);
+    btVector3 inertia(0, 0, 0);
+    robot_shape->calculateLocalInertia(rc.mass, inertia);
+    btRigidBody::btRigidBodyConstructionInfo info(rc.mass, nullptr, robot_shape.get(), inertia);
+    info.m_startWorldTransform = robotTransform(spec.robot);
+    info.m_friction = 0.0;  // the drive sets the velocity; friction would only add spin at a wall
+    info.m_restitution = 0.0;
+    robot = std::make_unique<btRigidBody>(info);
+    robot->setLinearFactor(btVector3(1, 1, 0));
+    // Contacts may push the robot (it slides along a wall) but never spin it: the wheels' grip sets the yaw
+    // rate. With a zero angular factor the solver cannot change the angular velocity the drive sets.
+    robot->setAngularFactor(btVector3(0, 0, 0));
+    robot->setActivationState(DISABLE_DEACTIVATION);
+    world->addRigidBody(robot.get(), kRobotGroup, kStaticGroup);
+  }
+
   // Deepest penetration of the robot, at its current transform, into static geometry.
   double robotClearance()
   {
@@ -242,73 +325,15 @@ World::World(const WorldSpec& spec, const WorldConfig& config) : impl_(std::make
   Impl& w = *impl_;
   w.spec = spec;
   w.config = config;
-  config.robot.drive.validate();
-  const auto& rc = config.robot;
-  const auto& lc = config.lidar;
-  if (!(std::isfinite(rc.radius) && rc.radius > 0 && std::isfinite(rc.height) && rc.height > 0 &&
-        std::isfinite(rc.mass) && rc.mass > 0 && std::isfinite(rc.wheel_noise) && rc.wheel_noise >= 0))
-    throw ArgumentError("robot: radius, height and mass must be finite and > 0, wheel_noise >= 0");
-  if (!(lc.beams > 0 && std::isfinite(lc.range_min) && std::isfinite(lc.range_max) && lc.range_min >= 0 &&
-        lc.range_max > lc.range_min && std::isfinite(lc.noise_stddev) && lc.noise_stddev >= 0 && std::isfinite(lc.x) &&
-        std::isfinite(lc.y) && std::isfinite(lc.z)))
-    throw ArgumentError("lidar: need beams > 0, 0 <= range_min < range_max, finite mount pose, noise_stddev >= 0");
-  if (!(std::isfinite(config.wall_height) && config.wall_height > 0))
-    throw ArgumentError("wall_height must be finite and > 0");
-  if (!(config.contact.begin_distance >= 0 && config.contact.end_distance >= config.contact.begin_distance &&
-        std::isfinite(config.contact.end_distance)))
-    throw ArgumentError("contact: need 0 <= begin_distance <= end_distance");
+  validateConfig(config);
   // Two independent streams, so turning lidar noise on does not change the trajectory.
   w.wheel_rng.reseed(config.seed * 2 + 1);
   w.lidar_rng.reseed(config.seed * 2 + 2);
 
-  w.collision_config = std::make_unique<btDefaultCollisionConfiguration>();
-  w.dispatcher = std::make_unique<btCollisionDispatcher>(w.collision_config.get());
-  w.broadphase = std::make_unique<btDbvtBroadphase>();
-  w.solver = std::make_unique<btSequentialImpulseConstraintSolver>();
-  w.world = std::make_unique<btDiscreteDynamicsWorld>(w.dispatcher.get(), w.broadphase.get(), w.solver.get(),
-                                                      w.collision_config.get());
-  w.world->setGravity(btVector3(0, 0, 0));  // planar robot: the floor carries it, nothing falls
-  w.world->setForceUpdateAllAabbs(false);   // walls never move: only the robot's AABB needs updating
-
-  if (!spec.walls.empty())
-  {
-    w.walls_shape = std::make_unique<btCompoundShape>(true, static_cast<int>(spec.walls.size()));
-    for (const auto& b : spec.walls)
-    {
-      w.wall_shapes.push_back(w.makeShape(b));
-      w.walls_shape->addChildShape(w.boxTransform(b), w.wall_shapes.back().get());
-    }
-    // Adding children one by one leaves an unbalanced tree; rebuild it once for the lidar's ray walks.
-    w.walls_shape->getDynamicAabbTree()->optimizeTopDown();
-    btRigidBody::btRigidBodyConstructionInfo info(0.0, nullptr, w.walls_shape.get());  // at the identity
-    info.m_friction = 0.0;
-    info.m_restitution = 0.0;
-    w.walls = std::make_unique<btRigidBody>(info);
-    w.world->addRigidBody(w.walls.get(), kStaticGroup, kRobotGroup | kRayGroup);
-  }
-  for (const auto& b : spec.obstacles)
-  {
-    validateObstacle(b, spec.source);
-    auto box = w.makeBox(b);
-    w.addStatic(*box);
-    w.obstacles[b.name] = std::move(box);
-  }
-
-  w.robot_shape = std::make_unique<RobotCylinder>(btVector3(rc.radius, rc.radius, 0.5 * rc.height));
-  w.robot_shape->setMargin(kMaxMargin);
-  btVector3 inertia(0, 0, 0);
-  w.robot_shape->calculateLocalInertia(rc.mass, inertia);
-  btRigidBody::btRigidBodyConstructionInfo info(rc.mass, nullptr, w.robot_shape.get(), inertia);
-  info.m_startWorldTransform = w.robotTransform(spec.robot);
-  info.m_friction = 0.0;  // the drive sets the velocity; friction would only add spin at a wall
-  info.m_restitution = 0.0;
-  w.robot = std::make_unique<btRigidBody>(info);
-  w.robot->setLinearFactor(btVector3(1, 1, 0));
-  // Contacts may push the robot (it slides along a wall) but never spin it: the wheels' grip sets the yaw
-  // rate. With a zero angular factor the solver cannot change the angular velocity the drive sets.
-  w.robot->setAngularFactor(btVector3(0, 0, 0));
-  w.robot->setActivationState(DISABLE_DEACTIVATION);
-  w.world->addRigidBody(w.robot.get(), kRobotGroup, kStaticGroup);
+  w.makeBulletWorld();
+  w.addWalls();
+  w.addObstacles();
+  w.addRobot();
 
   const double clearance = w.robotClearance();
   if (clearance < -kOverlapTolerance)
