@@ -29,12 +29,16 @@ int usage()
   std::fprintf(stderr, "usage: sim_bench [--physics-rate HZ] [--scan-rate HZ] [--seconds SIM_S] WORLD.yaml...\n");
   return 2;
 }
-}  // namespace
 
-int main(int argc, char** argv)
+struct Options
 {
   double physics_rate = 200.0, scan_rate = 5.0, sim_seconds = 600.0;
   std::vector<std::string> worlds;
+};
+
+// False on a bad command line (the caller prints the usage).
+bool parseOptions(int argc, char** argv, Options& o)
+{
   for (int i = 1; i < argc; ++i)
   {
     const std::string a = argv[i];
@@ -49,71 +53,88 @@ int main(int argc, char** argv)
     {
       double v = 0.0;
       if (!value(v))
-        return usage();
-      (a == "--physics-rate" ? physics_rate : a == "--scan-rate" ? scan_rate : sim_seconds) = v;
+        return false;
+      (a == "--physics-rate" ? o.physics_rate : a == "--scan-rate" ? o.scan_rate : o.sim_seconds) = v;
     }
     else if (!a.empty() && a[0] == '-')
-      return usage();
+      return false;
     else
-      worlds.push_back(a);
+      o.worlds.push_back(a);
   }
-  if (worlds.empty())
-    return usage();
+  return !o.worlds.empty();
+}
 
-  const double dt = 1.0 / physics_rate;
-  const long steps = std::lround(sim_seconds * physics_rate);
-  const long steps_per_scan = std::max(1L, std::lround(physics_rate / scan_rate));
-  for (const std::string& path : worlds)
+// Wander: nearest return within ±30° of the front decides between driving and turning.
+void wander(lifelong_nav::sim::World& world, const std::vector<float>& ranges, bool& turning)
+{
+  float front = INFINITY;
+  for (int k = -30; k <= 30; ++k)
+  {
+    const float r = ranges[static_cast<size_t>((k + 360) % 360)];
+    if (r < 0.0f)  // -inf: closer than range_min
+      front = 0.0f;
+    else
+      front = std::min(front, r);
+  }
+  turning = front < (turning ? 0.8f : 0.5f);
+  world.setCommand(turning ? 0.0 : 0.22, turning ? 1.5 : 0.0);
+}
+
+// One world's run: its JSON line on stdout.
+void benchWorld(const std::string& path, const Options& o)
+{
+  const double dt = 1.0 / o.physics_rate;
+  const long steps = std::lround(o.sim_seconds * o.physics_rate);
+  const long steps_per_scan = std::max(1L, std::lround(o.physics_rate / o.scan_rate));
+  const lifelong_nav::sim::WorldSpec spec = lifelong_nav::sim::loadWorldFile(path);
+  const auto t_build = Clock::now();
+  lifelong_nav::sim::World world(spec);
+  const double build_s = seconds(Clock::now() - t_build);
+  std::vector<float> ranges;
+  Clock::duration physics{}, lidar{};
+  long scans = 0;
+  bool turning = false;
+  world.scan(ranges);
+  const auto t0 = Clock::now();
+  for (long i = 0; i < steps; ++i)
+  {
+    const auto a = Clock::now();
+    world.step(dt);
+    const auto b = Clock::now();
+    physics += b - a;
+    if (i % steps_per_scan == 0)
+    {
+      world.scan(ranges);
+      lidar += Clock::now() - b;
+      ++scans;
+      wander(world, ranges, turning);
+    }
+  }
+  const double wall_s = seconds(Clock::now() - t0);
+  const auto pose = world.robot().pose;
+  std::printf(
+      "{\"world\": \"%s\", \"walls\": %zu, \"obstacles\": %zu, \"physics_rate_hz\": %g, "
+      "\"scan_rate_hz\": %g, \"beams\": %d, \"sim_s\": %.3f, \"wall_s\": %.4f, \"real_time_factor\": %.1f, "
+      "\"us_per_step\": %.3f, \"us_per_scan\": %.2f, \"steps\": %ld, \"scans\": %ld, \"contacts\": %u, "
+      "\"build_ms\": %.2f, \"final_pose\": [%.3f, %.3f, %.3f]}\n",
+      path.c_str(), spec.walls.size(), spec.obstacles.size(), o.physics_rate, o.scan_rate, world.config().lidar.beams,
+      world.time(), wall_s, world.time() / wall_s, 1e6 * seconds(physics) / static_cast<double>(steps),
+      1e6 * seconds(lidar) / static_cast<double>(std::max(1L, scans)), steps, scans, world.contactCount(),
+      1e3 * build_s, pose.x, pose.y, pose.yaw);
+  std::fflush(stdout);
+}
+}  // namespace
+
+int main(int argc, char** argv)
+{
+  Options options;
+  if (!parseOptions(argc, argv, options))
+    return usage();
+  for (const std::string& path : options.worlds)
   {
     try
     {
-      const lifelong_nav::sim::WorldSpec spec = lifelong_nav::sim::loadWorldFile(path);
-      const auto t_build = Clock::now();
-      lifelong_nav::sim::World world(spec);
-      const double build_s = seconds(Clock::now() - t_build);
-      std::vector<float> ranges;
-      Clock::duration physics{}, lidar{};
-      long scans = 0;
-      bool turning = false;
-      world.scan(ranges);
-      const auto t0 = Clock::now();
-      for (long i = 0; i < steps; ++i)
-      {
-        const auto a = Clock::now();
-        world.step(dt);
-        const auto b = Clock::now();
-        physics += b - a;
-        if (i % steps_per_scan == 0)
-        {
-          world.scan(ranges);
-          lidar += Clock::now() - b;
-          ++scans;
-          // Wander: nearest return within ±30° of the front decides between driving and turning.
-          float front = INFINITY;
-          for (int k = -30; k <= 30; ++k)
-          {
-            const float r = ranges[static_cast<size_t>((k + 360) % 360)];
-            if (r < 0.0f)  // -inf: closer than range_min
-              front = 0.0f;
-            else
-              front = std::min(front, r);
-          }
-          turning = front < (turning ? 0.8f : 0.5f);
-          world.setCommand(turning ? 0.0 : 0.22, turning ? 1.5 : 0.0);
-        }
-      }
-      const double wall_s = seconds(Clock::now() - t0);
-      const auto pose = world.robot().pose;
-      std::printf(
-          "{\"world\": \"%s\", \"walls\": %zu, \"obstacles\": %zu, \"physics_rate_hz\": %g, "
-          "\"scan_rate_hz\": %g, \"beams\": %d, \"sim_s\": %.3f, \"wall_s\": %.4f, \"real_time_factor\": %.1f, "
-          "\"us_per_step\": %.3f, \"us_per_scan\": %.2f, \"steps\": %ld, \"scans\": %ld, \"contacts\": %u, "
-          "\"build_ms\": %.2f, \"final_pose\": [%.3f, %.3f, %.3f]}\n",
-          path.c_str(), spec.walls.size(), spec.obstacles.size(), physics_rate, scan_rate, world.config().lidar.beams,
-          world.time(), wall_s, world.time() / wall_s, 1e6 * seconds(physics) / static_cast<double>(steps),
-          1e6 * seconds(lidar) / static_cast<double>(std::max(1L, scans)), steps, scans, world.contactCount(),
-          1e3 * build_s, pose.x, pose.y, pose.yaw);
-      std::fflush(stdout);
+      benchWorld(path, options);
     }
     catch (const std::exception& e)
     {
