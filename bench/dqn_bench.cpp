@@ -339,111 +339,168 @@ double loadAverage()
   return getloadavg(la, 1) == 1 ? la[0] : -1.0;
 }
 
-int main(int argc, char** argv)
+namespace
 {
-  const double load_start = loadAverage();
+struct Options
+{
   double seconds = 2.0;
   std::string rollout_map, rollout_model;
+};
+
+// False on a bad command line, once the usage is printed.
+bool parseOptions(int argc, char** argv, Options& o)
+{
   for (int i = 1; i < argc; ++i)
   {
     const std::string a = argv[i];
     if (a == "--rollout" && i + 2 < argc)
     {
-      rollout_map = argv[++i];
-      rollout_model = argv[++i];
+      o.rollout_map = argv[++i];
+      o.rollout_model = argv[++i];
     }
     else if (a.find_first_not_of("0123456789.") == std::string::npos)
-      seconds = std::atof(a.c_str());
+      o.seconds = std::atof(a.c_str());
     else
     {
       std::cerr << "usage: dqn_bench [SECONDS] [--rollout MAP MODEL]" << std::endl;
-      return 2;
+      return false;
     }
   }
-  const TopoMap map = TopoMap::fromYaml(syntheticMap(107, 18, 11), "synthetic maze-size map");
-  const NavMdp mdp(map);
-  DqnConfig paper_config = paperProfile(map);
-  paper_config.hidden = 190;
-  DqnConfig fast_config = fastProfile(map);
-  fast_config.hidden = 190;
-  DqnConfig fast32_config = fast_config;
-  fast32_config.batch_size = 32;
+  return true;
+}
 
-  // Paper rule: every compiled kernel, none (Eigen), and every kernel an update uses but one, in interleaved rounds
-  // (predict's kernel serves action selection and the planner; the rollout below measures it).
-  const unsigned compiled = compiledHandKernels();
-  std::vector<unsigned> settings{compiled};
-  std::vector<unsigned> single_bits;
-  if (compiled)
+// Both profiles on the maze-size network; the fast rule also at batch 32.
+struct Configs
+{
+  DqnConfig paper, fast, fast32;
+};
+
+Configs benchConfigs(const TopoMap& map)
+{
+  Configs c{paperProfile(map), fastProfile(map), DqnConfig()};
+  c.paper.hidden = 190;
+  c.fast.hidden = 190;
+  c.fast32 = c.fast;
+  c.fast32.batch_size = 32;
+  return c;
+}
+
+// Paper rule: every compiled kernel, none (Eigen), and every kernel an update uses but one, in interleaved rounds
+// (predict's kernel serves action selection and the planner; the rollout measures it).
+struct KernelSettings
+{
+  unsigned compiled = 0;
+  std::vector<unsigned> settings;     ///< compiled; with kernels also none, then compiled less each of single_bits
+  std::vector<unsigned> single_bits;  ///< the kernel settings[2 + i] leaves out
+};
+
+KernelSettings kernelSettings()
+{
+  KernelSettings k;
+  k.compiled = compiledHandKernels();
+  k.settings.push_back(k.compiled);
+  if (k.compiled)
   {
-    settings.push_back(0u);
-    for (unsigned bit = 1; bit <= compiled; bit <<= 1)
-      if ((compiled & bit) && bit != kKernelPredict)
+    k.settings.push_back(0u);
+    for (unsigned bit = 1; bit <= k.compiled; bit <<= 1)
+      if ((k.compiled & bit) && bit != kKernelPredict)
       {
-        single_bits.push_back(bit);
-        settings.push_back(compiled & ~bit);
+        k.single_bits.push_back(bit);
+        k.settings.push_back(k.compiled & ~bit);
       }
   }
-  const std::vector<Rate> paper = updateRates(mdp, paper_config, settings, seconds * 3.0);
-  const Rate fast32 = updateRate(mdp, fast32_config, seconds);
-  const Rate fast = updateRate(mdp, fast_config, seconds);
-  Rate sgemm_update, sgemm_square;
-  sgemmRates(190, 32, seconds, sgemm_update, sgemm_square);
-  const Rate dense = denseReferenceRate(mdp.inputSize(), 190, 32, seconds);
-  const Rate peak = packetPeakGflops(seconds);
-  double loop_updates = 0.0;
-  const double env = envStepRate(mdp, paper_config, loop_updates, 3000);
+  return k;
+}
+
+struct Measurements
+{
+  std::vector<Rate> paper;  ///< one per KernelSettings::settings
+  Rate fast32, fast, sgemm_update, sgemm_square, dense, peak;
+  double env_steps_per_s = 0.0, loop_updates_per_s = 0.0;
+};
+
+Measurements measure(const NavMdp& mdp, const Configs& c, const KernelSettings& k, double seconds)
+{
+  Measurements m;
+  m.paper = updateRates(mdp, c.paper, k.settings, seconds * 3.0);
+  m.fast32 = updateRate(mdp, c.fast32, seconds);
+  m.fast = updateRate(mdp, c.fast, seconds);
+  sgemmRates(190, 32, seconds, m.sgemm_update, m.sgemm_square);
+  m.dense = denseReferenceRate(mdp.inputSize(), 190, 32, seconds);
+  m.peak = packetPeakGflops(seconds);
+  m.env_steps_per_s = envStepRate(mdp, c.paper, m.loop_updates_per_s, 3000);
+  return m;
+}
+
+// The JSON line; `rollout` ("" without --rollout) is rolloutJson's object.
+std::string reportJson(const TopoMap& map, const Configs& c, const KernelSettings& k, const Measurements& m,
+                       const std::string& rollout, double load_start, double seconds)
+{
   // Flops of one paper update: 4 products of h×h×B (forward s and s', backward dW2 and dH1) dominate.
   const double flops_per_update = 4.0 * 2.0 * 190 * 190 * 32;
-
-  const std::string rollout = rollout_map.empty() ? "" : rolloutJson(rollout_map, rollout_model, seconds);
-
   JsonObject without_wall, without_cpu;
-  for (size_t i = 0; i < single_bits.size(); ++i)
+  for (size_t i = 0; i < k.single_bits.size(); ++i)
   {
-    without_wall.add(handKernelNames(single_bits[i]), paper[2 + i].wall);
-    without_cpu.add(handKernelNames(single_bits[i]), paper[2 + i].cpu);
+    without_wall.add(handKernelNames(k.single_bits[i]), m.paper[2 + i].wall);
+    without_cpu.add(handKernelNames(k.single_bits[i]), m.paper[2 + i].cpu);
   }
-  const Rate eigen_only = compiled ? paper[1] : paper[0];
+  const Rate eigen_only = k.compiled ? m.paper[1] : m.paper[0];
   // Each rate twice: `..._per_s` by the wall clock (the figure the targets are judged on), `..._per_cpu_s` by this
   // thread's CPU time (robust to other processes sharing the core).
   JsonObject j;
   j.add("build", dqnBuildDescription())
-      .add("hand_kernels", handKernelNames(compiled))
+      .add("hand_kernels", handKernelNames(k.compiled))
       .add("eigen_simd", eigenSimd())
       .add("network", "126-190-190-4")
       .add("states", map.numStates())
       .add("goals", map.numGoals())
       .add("batch", 32)
-      .add("paper_updates_per_s", paper[0].wall)
-      .add("paper_updates_per_cpu_s", paper[0].cpu)
+      .add("paper_updates_per_s", m.paper[0].wall)
+      .add("paper_updates_per_cpu_s", m.paper[0].cpu)
       .add("paper_updates_per_s_eigen_only", eigen_only.wall)
       .add("paper_updates_per_cpu_s_eigen_only", eigen_only.cpu)
       .raw("paper_updates_per_s_without_kernel", without_wall.str())
       .raw("paper_updates_per_cpu_s_without_kernel", without_cpu.str())
-      .add("fast_rule_batch32_updates_per_s", fast32.wall)
-      .add("fast_rule_batch32_updates_per_cpu_s", fast32.cpu)
-      .add("fast_updates_per_s", fast.wall)
-      .add("fast_updates_per_cpu_s", fast.cpu)
-      .add("fast_batch", fast_config.batch_size)
-      .add("dense_reference_updates_per_s", dense.wall)
-      .add("dense_reference_updates_per_cpu_s", dense.cpu)
-      .add("sgemm_update_shapes_gflops", sgemm_update.wall)
-      .add("sgemm_update_shapes_cpu_gflops", sgemm_update.cpu)
-      .add("sgemm_190x190x32_gflops", sgemm_square.wall)
-      .add("sgemm_190x190x32_cpu_gflops", sgemm_square.cpu)
-      .add("packet_peak_gflops", peak.wall)
-      .add("packet_peak_cpu_gflops", peak.cpu)
-      .add("paper_update_gflops", paper[0].wall * flops_per_update / 1e9)
-      .add("paper_update_cpu_gflops", paper[0].cpu * flops_per_update / 1e9)
-      .add("training_loop_env_steps_per_s", env)
-      .add("training_loop_updates_per_s", loop_updates)
+      .add("fast_rule_batch32_updates_per_s", m.fast32.wall)
+      .add("fast_rule_batch32_updates_per_cpu_s", m.fast32.cpu)
+      .add("fast_updates_per_s", m.fast.wall)
+      .add("fast_updates_per_cpu_s", m.fast.cpu)
+      .add("fast_batch", c.fast.batch_size)
+      .add("dense_reference_updates_per_s", m.dense.wall)
+      .add("dense_reference_updates_per_cpu_s", m.dense.cpu)
+      .add("sgemm_update_shapes_gflops", m.sgemm_update.wall)
+      .add("sgemm_update_shapes_cpu_gflops", m.sgemm_update.cpu)
+      .add("sgemm_190x190x32_gflops", m.sgemm_square.wall)
+      .add("sgemm_190x190x32_cpu_gflops", m.sgemm_square.cpu)
+      .add("packet_peak_gflops", m.peak.wall)
+      .add("packet_peak_cpu_gflops", m.peak.cpu)
+      .add("paper_update_gflops", m.paper[0].wall * flops_per_update / 1e9)
+      .add("paper_update_cpu_gflops", m.paper[0].cpu * flops_per_update / 1e9)
+      .add("training_loop_env_steps_per_s", m.env_steps_per_s)
+      .add("training_loop_updates_per_s", m.loop_updates_per_s)
       .add("load_average_start", load_start)
       .add("load_average_end", loadAverage())
       .add("seconds_per_measurement", seconds)
       .add("rate_statistic", "best 0.25 s window");
   if (!rollout.empty())
     j.raw("rollout", rollout);
-  std::cout << j.str() << std::endl;
+  return j.str();
+}
+}  // namespace
+
+int main(int argc, char** argv)
+{
+  const double load_start = loadAverage();
+  Options options;
+  if (!parseOptions(argc, argv, options))
+    return 2;
+  const TopoMap map = TopoMap::fromYaml(syntheticMap(107, 18, 11), "synthetic maze-size map");
+  const NavMdp mdp(map);
+  const Configs configs = benchConfigs(map);
+  const KernelSettings kernels = kernelSettings();
+  const Measurements measured = measure(mdp, configs, kernels, options.seconds);
+  const std::string rollout =
+      options.rollout_map.empty() ? "" : rolloutJson(options.rollout_map, options.rollout_model, options.seconds);
+  std::cout << reportJson(map, configs, kernels, measured, rollout, load_start, options.seconds) << std::endl;
   return 0;
 }
