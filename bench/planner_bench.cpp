@@ -55,6 +55,117 @@ struct CmdWatch
     }
   }
 };
+
+// The served map's start names (Home and every destination) and destination names.
+struct StateNames
+{
+  std::vector<std::string> starts, dests;
+};
+
+StateNames stateNames(const lifelong_nav::TopoMap& map)
+{
+  StateNames n;
+  n.starts.push_back(map.stateName(map.home()));
+  for (int g : map.goals())
+  {
+    n.starts.push_back(map.stateName(g));
+    n.dests.push_back(map.stateName(g));
+  }
+  return n;
+}
+
+// 1. plan round trips: `calls` timed ones (µs) after 50 that warm the connection and the caches.
+struct PlanTimes
+{
+  std::vector<double> us;
+  int failed = 0;
+};
+
+PlanTimes planRoundTrips(ros::NodeHandle& nh, const StateNames& names, int calls, std::mt19937& rng)
+{
+  ros::service::waitForService("/dqn_planner/plan", ros::Duration(120.0));
+  ros::ServiceClient plan = nh.serviceClient<lifelong_nav::Plan>("/dqn_planner/plan", true);
+  PlanTimes times;
+  for (int i = 0; i < calls + 50; ++i)
+  {
+    lifelong_nav::Plan srv;
+    srv.request.start = names.starts[rng() % names.starts.size()];
+    do
+      srv.request.goal = names.dests[rng() % names.dests.size()];
+    while (srv.request.goal == srv.request.start);
+    const auto t0 = Clock::now();
+    const bool ok = plan.call(srv);
+    const double dt = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+    if (i >= 50)  // the first calls warm the connection and the caches
+    {
+      times.us.push_back(dt);
+      times.failed += !(ok && srv.response.success);
+    }
+  }
+  return times;
+}
+
+// 2. goal accepted -> first non-zero cmd_vel, wall and sim ms, for the goals that moved the robot.
+struct MotionTimes
+{
+  std::vector<double> wall_ms, sim_ms;
+  int no_motion = 0;
+};
+
+using NavigateClient = actionlib::SimpleActionClient<lifelong_nav::NavigateAction>;
+
+// One goal: sent, timed until the robot moves (or 20 s pass, or the goal ends), then cancelled.
+void timeFirstMotion(NavigateClient& nav, CmdWatch& watch, const std::string& dest, MotionTimes& times)
+{
+  lifelong_nav::NavigateGoal goal;
+  goal.goal = dest;
+  std::atomic<bool> active{ false };
+  Clock::time_point accepted_wall;
+  ros::Time accepted_sim;
+  {
+    std::lock_guard<std::mutex> lock(watch.mutex);
+    watch.armed = true;
+    watch.seen = false;
+  }
+  accepted_wall = Clock::now();
+  accepted_sim = ros::Time::now();
+  nav.sendGoal(goal, NavigateClient::SimpleDoneCallback(), [&] { active = true; });
+  const auto deadline = Clock::now() + std::chrono::seconds(20);
+  bool moved = false;
+  while (Clock::now() < deadline && ros::ok())
+  {
+    {
+      std::lock_guard<std::mutex> lock(watch.mutex);
+      if (watch.seen && active)
+      {
+        times.wall_ms.push_back(std::chrono::duration<double, std::milli>(watch.wall - accepted_wall).count());
+        times.sim_ms.push_back((watch.sim - accepted_sim).toSec() * 1e3);
+        moved = true;
+        break;
+      }
+    }
+    if (nav.getState().isDone())
+      break;  // already there, or refused
+    ros::WallDuration(0.0005).sleep();
+  }
+  times.no_motion += !moved;
+  nav.cancelGoal();
+  nav.waitForResult(ros::Duration(10.0));
+  ros::WallDuration(0.3).sleep();
+}
+
+MotionTimes firstMotionTimes(ros::NodeHandle& nh, const StateNames& names, int goals, std::mt19937& rng)
+{
+  CmdWatch watch;
+  ros::Subscriber cmd = nh.subscribe("/cmd_vel", 10, &CmdWatch::onCmd, &watch,
+                                     ros::TransportHints().tcpNoDelay());
+  NavigateClient nav("/dqn_planner/navigate", false);
+  nav.waitForServer(ros::Duration(120.0));
+  MotionTimes times;
+  for (int i = 0; i < goals; ++i)
+    timeFirstMotion(nav, watch, names.dests[rng() % names.dests.size()], times);
+  return times;
+}
 }  // namespace
 
 int main(int argc, char** argv)
@@ -66,7 +177,6 @@ int main(int argc, char** argv)
   ros::AsyncSpinner spinner(2);
   spinner.start();
 
-  std::string map_path;
   const std_msgs::String::ConstPtr served =
       ros::topic::waitForMessage<std_msgs::String>("/dqn_planner/served_map", nh, ros::Duration(120.0));
   if (!served)
@@ -75,89 +185,17 @@ int main(int argc, char** argv)
     return 3;
   }
   const lifelong_nav::TopoMap map = lifelong_nav::TopoMap::load(served->data);
-  std::vector<std::string> starts{ map.stateName(map.home()) }, dests;
-  for (int g : map.goals())
-  {
-    starts.push_back(map.stateName(g));
-    dests.push_back(map.stateName(g));
-  }
-
-  // 1. plan round trips.
-  ros::service::waitForService("/dqn_planner/plan", ros::Duration(120.0));
-  ros::ServiceClient plan = nh.serviceClient<lifelong_nav::Plan>("/dqn_planner/plan", true);
+  const StateNames names = stateNames(map);
   std::mt19937 rng(1);
-  std::vector<double> us;
-  int failed = 0;
-  for (int i = 0; i < calls + 50; ++i)
-  {
-    lifelong_nav::Plan srv;
-    srv.request.start = starts[rng() % starts.size()];
-    do
-      srv.request.goal = dests[rng() % dests.size()];
-    while (srv.request.goal == srv.request.start);
-    const auto t0 = Clock::now();
-    const bool ok = plan.call(srv);
-    const double dt = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
-    if (i >= 50)  // the first calls warm the connection and the caches
-    {
-      us.push_back(dt);
-      failed += !(ok && srv.response.success);
-    }
-  }
-
-  // 2. goal accepted -> first non-zero cmd_vel.
-  CmdWatch watch;
-  ros::Subscriber cmd = nh.subscribe("/cmd_vel", 10, &CmdWatch::onCmd, &watch,
-                                     ros::TransportHints().tcpNoDelay());
-  actionlib::SimpleActionClient<lifelong_nav::NavigateAction> nav("/dqn_planner/navigate", false);
-  nav.waitForServer(ros::Duration(120.0));
-  std::vector<double> wall_ms, sim_ms;
-  int no_motion = 0;
-  for (int i = 0; i < goals; ++i)
-  {
-    lifelong_nav::NavigateGoal goal;
-    goal.goal = dests[rng() % dests.size()];
-    std::atomic<bool> active{ false };
-    Clock::time_point accepted_wall;
-    ros::Time accepted_sim;
-    {
-      std::lock_guard<std::mutex> lock(watch.mutex);
-      watch.armed = true;
-      watch.seen = false;
-    }
-    accepted_wall = Clock::now();
-    accepted_sim = ros::Time::now();
-    nav.sendGoal(goal, actionlib::SimpleActionClient<lifelong_nav::NavigateAction>::SimpleDoneCallback(),
-                 [&] { active = true; });
-    const auto deadline = Clock::now() + std::chrono::seconds(20);
-    bool moved = false;
-    while (Clock::now() < deadline && ros::ok())
-    {
-      {
-        std::lock_guard<std::mutex> lock(watch.mutex);
-        if (watch.seen && active)
-        {
-          wall_ms.push_back(std::chrono::duration<double, std::milli>(watch.wall - accepted_wall).count());
-          sim_ms.push_back((watch.sim - accepted_sim).toSec() * 1e3);
-          moved = true;
-          break;
-        }
-      }
-      if (nav.getState().isDone())
-        break;  // already there, or refused
-      ros::WallDuration(0.0005).sleep();
-    }
-    no_motion += !moved;
-    nav.cancelGoal();
-    nav.waitForResult(ros::Duration(10.0));
-    ros::WallDuration(0.3).sleep();
-  }
+  const PlanTimes plan = planRoundTrips(nh, names, calls, rng);
+  const MotionTimes motion = firstMotionTimes(nh, names, goals, rng);
+  const std::vector<double>& us = plan.us;
   std::printf("{\"map\":\"%s\",\"states\":%d,\"plan_calls\":%zu,\"plan_failed\":%d,\"plan_p50_us\":%.1f,"
               "\"plan_p99_us\":%.1f,\"plan_max_us\":%.1f,\"goals\":%zu,\"goals_without_motion\":%d,"
               "\"first_cmd_wall_ms_p50\":%.2f,\"first_cmd_wall_ms_max\":%.2f,\"first_cmd_sim_ms_p50\":%.2f,"
               "\"first_cmd_sim_ms_max\":%.2f}\n",
-              map.name().c_str(), map.numStates(), us.size(), failed, percentile(us, 0.5), percentile(us, 0.99),
-              percentile(us, 1.0), wall_ms.size(), no_motion, percentile(wall_ms, 0.5), percentile(wall_ms, 1.0),
-              percentile(sim_ms, 0.5), percentile(sim_ms, 1.0));
+              map.name().c_str(), map.numStates(), us.size(), plan.failed, percentile(us, 0.5), percentile(us, 0.99),
+              percentile(us, 1.0), motion.wall_ms.size(), motion.no_motion, percentile(motion.wall_ms, 0.5),
+              percentile(motion.wall_ms, 1.0), percentile(motion.sim_ms, 0.5), percentile(motion.sim_ms, 1.0));
   return 0;
 }
