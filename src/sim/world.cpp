@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "lifelong_nav/rng.h"
+#include "world_lidar.h"
 
 namespace lifelong_nav
 {
@@ -17,12 +18,6 @@ namespace sim
 {
 namespace
 {
-// Collision groups: static geometry, the robot, and lidar rays. Rays see only static geometry, so the
-// lidar (which sits inside the robot's cylinder) never hits its own body.
-constexpr int kStaticGroup = 1;
-constexpr int kRobotGroup = 2;
-constexpr int kRayGroup = 4;
-
 // Bullet rounds convex shapes by their margin; keep it small so walls are where the file says.
 constexpr double kMaxMargin = 0.004;
 // Overlap tolerance for spawning, teleporting and adding obstacles, m.
@@ -42,87 +37,6 @@ btTransform planarTransform(double x, double y, double z, double yaw)
   t.setRotation(btQuaternion(btVector3(0, 0, 1), yaw));
   return t;
 }
-
-// One lidar beam through Bullet's broadphase (the dynamic AABB tree culls the boxes), with an exact
-// slab test against each candidate box in its own frame. Bullet's generic convex ray cast gives the same
-// answer up to its margins but costs ~10x more, and the lidar is most of the simulator's time. The
-// walls are one compound body: the beam then walks the compound's own AABB tree to its boxes.
-struct BeamCallback : public btBroadphaseRayCallback
-{
-  btVector3 from, to;
-  double fraction = 1.0;  // of the beam length, closest hit so far
-  btAlignedObjectArray<const btDbvtNode*>& stack;
-
-  BeamCallback(const btVector3& f, const btVector3& t, btAlignedObjectArray<const btDbvtNode*>& s)
-    : from(f), to(t), stack(s)
-  {
-    btVector3 dir = to - from;
-    dir.normalize();
-    for (int i = 0; i < 3; ++i)
-    {
-      m_rayDirectionInverse[i] = dir[i] == btScalar(0) ? btScalar(BT_LARGE_FLOAT) : btScalar(1) / dir[i];
-      m_signs[i] = m_rayDirectionInverse[i] < 0.0;
-    }
-    m_lambda_max = dir.dot(to - from);
-  }
-
-  void hitBox(const btTransform& t, const btBoxShape& box)
-  {
-    const btTransform inv = t.inverse();
-    const btVector3 a = inv * from, b = inv * to, d = b - a;
-    const btVector3 half = box.getHalfExtentsWithMargin();
-    double t_in = 0.0, t_out = fraction;
-    for (int i = 0; i < 3 && t_in <= t_out; ++i)
-    {
-      if (std::fabs(d[i]) < 1e-12)
-      {
-        if (a[i] < -half[i] || a[i] > half[i])
-          return;
-        continue;
-      }
-      double t0 = (-half[i] - a[i]) / d[i], t1 = (half[i] - a[i]) / d[i];
-      if (t0 > t1)
-        std::swap(t0, t1);
-      t_in = std::max(t_in, t0);
-      t_out = std::min(t_out, t1);
-    }
-    if (t_in <= t_out && t_in < fraction)
-      fraction = t_in;
-  }
-
-  // Leaves of the compound's tree the beam passes; the compound body sits at the identity, so its
-  // children's transforms are world transforms and the beam needs no change of frame.
-  struct Children : public btDbvt::ICollide
-  {
-    BeamCallback& beam;
-    const btCompoundShape& compound;
-    Children(BeamCallback& b, const btCompoundShape& c) : beam(b), compound(c) {}
-    void Process(const btDbvtNode* leaf) override
-    {
-      const btCollisionShape* child = compound.getChildShape(leaf->dataAsInt);
-      if (child->getShapeType() == BOX_SHAPE_PROXYTYPE)
-        beam.hitBox(compound.getChildTransform(leaf->dataAsInt), *static_cast<const btBoxShape*>(child));
-    }
-  };
-
-  bool process(const btBroadphaseProxy* proxy) override
-  {
-    if ((proxy->m_collisionFilterGroup & kStaticGroup) == 0)
-      return true;
-    const auto* object = static_cast<const btCollisionObject*>(proxy->m_clientObject);
-    if (const auto* box = dynamic_cast<const btBoxShape*>(object->getCollisionShape()))
-      hitBox(object->getWorldTransform(), *box);
-    else if (const auto* compound = dynamic_cast<const btCompoundShape*>(object->getCollisionShape()))
-    {
-      Children children(*this, *compound);
-      const btVector3 zero(0, 0, 0);
-      compound->getDynamicAabbTree()->rayTestInternal(compound->getDynamicAabbTree()->m_root, from, to,
-                                                      m_rayDirectionInverse, m_signs, m_lambda_max, zero, zero,
-                                                      stack, children);
-    }
-    return true;
-  }
-};
 
 // The robot's cylinder, with its bounding box grown by Bullet's contact breaking threshold. Bullet drops
 // the contact manifold of a wall inside the compound as soon as the plain boxes stop overlapping, while a
@@ -176,6 +90,26 @@ struct DeepestContact : public btCollisionWorld::ContactResultCallback
     return 0;
   }
 };
+
+// Throws ArgumentError for a robot, lidar, wall height or contact setting the world cannot be built with.
+void validateConfig(const WorldConfig& config)
+{
+  config.robot.drive.validate();
+  const auto& rc = config.robot;
+  const auto& lc = config.lidar;
+  if (!(std::isfinite(rc.radius) && rc.radius > 0 && std::isfinite(rc.height) && rc.height > 0 &&
+        std::isfinite(rc.mass) && rc.mass > 0 && std::isfinite(rc.wheel_noise) && rc.wheel_noise >= 0))
+    throw ArgumentError("robot: radius, height and mass must be finite and > 0, wheel_noise >= 0");
+  if (!(lc.beams > 0 && std::isfinite(lc.range_min) && std::isfinite(lc.range_max) && lc.range_min >= 0 &&
+        lc.range_max > lc.range_min && std::isfinite(lc.noise_stddev) && lc.noise_stddev >= 0 && std::isfinite(lc.x) &&
+        std::isfinite(lc.y) && std::isfinite(lc.z)))
+    throw ArgumentError("lidar: need beams > 0, 0 <= range_min < range_max, finite mount pose, noise_stddev >= 0");
+  if (!(std::isfinite(config.wall_height) && config.wall_height > 0))
+    throw ArgumentError("wall_height must be finite and > 0");
+  if (!(config.contact.begin_distance >= 0 && config.contact.end_distance >= config.contact.begin_distance &&
+        std::isfinite(config.contact.end_distance)))
+    throw ArgumentError("contact: need 0 <= begin_distance <= end_distance");
+}
 }  // namespace
 
 struct World::Impl
@@ -271,6 +205,69 @@ struct World::Impl
     return {t.getOrigin().x(), t.getOrigin().y(), yawOf(t)};
   }
 
+  // The steps of the constructor, in this order (bodies enter the Bullet world in it).
+  void makeBulletWorld()
+  {
+    collision_config = std::make_unique<btDefaultCollisionConfiguration>();
+    dispatcher = std::make_unique<btCollisionDispatcher>(collision_config.get());
+    broadphase = std::make_unique<btDbvtBroadphase>();
+    solver = std::make_unique<btSequentialImpulseConstraintSolver>();
+    world = std::make_unique<btDiscreteDynamicsWorld>(dispatcher.get(), broadphase.get(), solver.get(),
+                                                      collision_config.get());
+    world->setGravity(btVector3(0, 0, 0));  // planar robot: the floor carries it, nothing falls
+    world->setForceUpdateAllAabbs(false);   // walls never move: only the robot's AABB needs updating
+  }
+
+  void addWalls()
+  {
+    if (spec.walls.empty())
+      return;
+    walls_shape = std::make_unique<btCompoundShape>(true, static_cast<int>(spec.walls.size()));
+    for (const auto& b : spec.walls)
+    {
+      wall_shapes.push_back(makeShape(b));
+      walls_shape->addChildShape(boxTransform(b), wall_shapes.back().get());
+    }
+    // Adding children one by one leaves an unbalanced tree; rebuild it once for the lidar's ray walks.
+    walls_shape->getDynamicAabbTree()->optimizeTopDown();
+    btRigidBody::btRigidBodyConstructionInfo info(0.0, nullptr, walls_shape.get());  // at the identity
+    info.m_friction = 0.0;
+    info.m_restitution = 0.0;
+    walls = std::make_unique<btRigidBody>(info);
+    world->addRigidBody(walls.get(), kStaticGroup, kRobotGroup | kRayGroup);
+  }
+
+  void addObstacles()
+  {
+    for (const auto& b : spec.obstacles)
+    {
+      validateObstacle(b, spec.source);
+      auto box = makeBox(b);
+      addStatic(*box);
+      obstacles[b.name] = std::move(box);
+    }
+  }
+
+  void addRobot()
+  {
+    const RobotConfig& rc = config.robot;
+    robot_shape = std::make_unique<RobotCylinder>(btVector3(rc.radius, rc.radius, 0.5 * rc.height));
+    robot_shape->setMargin(kMaxMargin);
+    btVector3 inertia(0, 0, 0);
+    robot_shape->calculateLocalInertia(rc.mass, inertia);
+    btRigidBody::btRigidBodyConstructionInfo info(rc.mass, nullptr, robot_shape.get(), inertia);
+    info.m_startWorldTransform = robotTransform(spec.robot);
+    info.m_friction = 0.0;  // the drive sets the velocity; friction would only add spin at a wall
+    info.m_restitution = 0.0;
+    robot = std::make_unique<btRigidBody>(info);
+    robot->setLinearFactor(btVector3(1, 1, 0));
+    // Contacts may push the robot (it slides along a wall) but never spin it: the wheels' grip sets the yaw
+    // rate. With a zero angular factor the solver cannot change the angular velocity the drive sets.
+    robot->setAngularFactor(btVector3(0, 0, 0));
+    robot->setActivationState(DISABLE_DEACTIVATION);
+    world->addRigidBody(robot.get(), kRobotGroup, kStaticGroup);
+  }
+
   // Deepest penetration of the robot, at its current transform, into static geometry.
   double robotClearance()
   {
@@ -328,73 +325,15 @@ World::World(const WorldSpec& spec, const WorldConfig& config) : impl_(std::make
   Impl& w = *impl_;
   w.spec = spec;
   w.config = config;
-  config.robot.drive.validate();
-  const auto& rc = config.robot;
-  const auto& lc = config.lidar;
-  if (!(std::isfinite(rc.radius) && rc.radius > 0 && std::isfinite(rc.height) && rc.height > 0 &&
-        std::isfinite(rc.mass) && rc.mass > 0 && std::isfinite(rc.wheel_noise) && rc.wheel_noise >= 0))
-    throw ArgumentError("robot: radius, height and mass must be finite and > 0, wheel_noise >= 0");
-  if (!(lc.beams > 0 && std::isfinite(lc.range_min) && std::isfinite(lc.range_max) && lc.range_min >= 0 &&
-        lc.range_max > lc.range_min && std::isfinite(lc.noise_stddev) && lc.noise_stddev >= 0 && std::isfinite(lc.x) &&
-        std::isfinite(lc.y) && std::isfinite(lc.z)))
-    throw ArgumentError("lidar: need beams > 0, 0 <= range_min < range_max, finite mount pose, noise_stddev >= 0");
-  if (!(std::isfinite(config.wall_height) && config.wall_height > 0))
-    throw ArgumentError("wall_height must be finite and > 0");
-  if (!(config.contact.begin_distance >= 0 && config.contact.end_distance >= config.contact.begin_distance &&
-        std::isfinite(config.contact.end_distance)))
-    throw ArgumentError("contact: need 0 <= begin_distance <= end_distance");
+  validateConfig(config);
   // Two independent streams, so turning lidar noise on does not change the trajectory.
   w.wheel_rng.reseed(config.seed * 2 + 1);
   w.lidar_rng.reseed(config.seed * 2 + 2);
 
-  w.collision_config = std::make_unique<btDefaultCollisionConfiguration>();
-  w.dispatcher = std::make_unique<btCollisionDispatcher>(w.collision_config.get());
-  w.broadphase = std::make_unique<btDbvtBroadphase>();
-  w.solver = std::make_unique<btSequentialImpulseConstraintSolver>();
-  w.world = std::make_unique<btDiscreteDynamicsWorld>(w.dispatcher.get(), w.broadphase.get(), w.solver.get(),
-                                                      w.collision_config.get());
-  w.world->setGravity(btVector3(0, 0, 0));  // planar robot: the floor carries it, nothing falls
-  w.world->setForceUpdateAllAabbs(false);   // walls never move: only the robot's AABB needs updating
-
-  if (!spec.walls.empty())
-  {
-    w.walls_shape = std::make_unique<btCompoundShape>(true, static_cast<int>(spec.walls.size()));
-    for (const auto& b : spec.walls)
-    {
-      w.wall_shapes.push_back(w.makeShape(b));
-      w.walls_shape->addChildShape(w.boxTransform(b), w.wall_shapes.back().get());
-    }
-    // Adding children one by one leaves an unbalanced tree; rebuild it once for the lidar's ray walks.
-    w.walls_shape->getDynamicAabbTree()->optimizeTopDown();
-    btRigidBody::btRigidBodyConstructionInfo info(0.0, nullptr, w.walls_shape.get());  // at the identity
-    info.m_friction = 0.0;
-    info.m_restitution = 0.0;
-    w.walls = std::make_unique<btRigidBody>(info);
-    w.world->addRigidBody(w.walls.get(), kStaticGroup, kRobotGroup | kRayGroup);
-  }
-  for (const auto& b : spec.obstacles)
-  {
-    validateObstacle(b, spec.source);
-    auto box = w.makeBox(b);
-    w.addStatic(*box);
-    w.obstacles[b.name] = std::move(box);
-  }
-
-  w.robot_shape = std::make_unique<RobotCylinder>(btVector3(rc.radius, rc.radius, 0.5 * rc.height));
-  w.robot_shape->setMargin(kMaxMargin);
-  btVector3 inertia(0, 0, 0);
-  w.robot_shape->calculateLocalInertia(rc.mass, inertia);
-  btRigidBody::btRigidBodyConstructionInfo info(rc.mass, nullptr, w.robot_shape.get(), inertia);
-  info.m_startWorldTransform = w.robotTransform(spec.robot);
-  info.m_friction = 0.0;  // the drive sets the velocity; friction would only add spin at a wall
-  info.m_restitution = 0.0;
-  w.robot = std::make_unique<btRigidBody>(info);
-  w.robot->setLinearFactor(btVector3(1, 1, 0));
-  // Contacts may push the robot (it slides along a wall) but never spin it: the wheels' grip sets the yaw
-  // rate. With a zero angular factor the solver cannot change the angular velocity the drive sets.
-  w.robot->setAngularFactor(btVector3(0, 0, 0));
-  w.robot->setActivationState(DISABLE_DEACTIVATION);
-  w.world->addRigidBody(w.robot.get(), kRobotGroup, kStaticGroup);
+  w.makeBulletWorld();
+  w.addWalls();
+  w.addObstacles();
+  w.addRobot();
 
   const double clearance = w.robotClearance();
   if (clearance < -kOverlapTolerance)
@@ -479,31 +418,7 @@ BodyVelocity World::driveVelocity() const
 void World::scan(std::vector<float>& ranges)
 {
   Impl& w = *impl_;
-  const LidarConfig& lc = w.config.lidar;
-  ranges.resize(static_cast<size_t>(lc.beams));
-  const Pose2D p = w.pose();
-  const double c = std::cos(p.yaw), s = std::sin(p.yaw);
-  const btVector3 from(p.x + c * lc.x - s * lc.y, p.y + s * lc.x + c * lc.y, lc.z);
-  const double step = 2.0 * M_PI / lc.beams;
-  for (int i = 0; i < lc.beams; ++i)
-  {
-    const double a = p.yaw + i * step;
-    const btVector3 to = from + btVector3(std::cos(a), std::sin(a), 0) * lc.range_max;
-    BeamCallback cb(from, to, w.ray_stack);
-    w.broadphase->rayTest(from, to, cb);
-    float r = std::numeric_limits<float>::infinity();
-    if (cb.fraction < 1.0)
-    {
-      double d = cb.fraction * lc.range_max;
-      if (lc.noise_stddev > 0.0)
-        d += lc.noise_stddev * w.lidar_rng.normal();
-      if (d < lc.range_min)
-        r = -std::numeric_limits<float>::infinity();
-      else if (d <= lc.range_max)
-        r = static_cast<float>(d);
-    }
-    ranges[static_cast<size_t>(i)] = r;
-  }
+  castLidar(w.config.lidar, w.pose(), *w.broadphase, w.ray_stack, w.lidar_rng, ranges);
 }
 
 uint32_t World::contactCount() const
