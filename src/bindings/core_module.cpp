@@ -19,6 +19,7 @@
 #include "lifelong_nav/model_file.h"
 #include "lifelong_nav/package_paths.h"
 #include "lifelong_nav/planner.h"
+#include "lifelong_nav/profiles.h"
 #include "lifelong_nav/respawn_backoff.h"
 #include "lifelong_nav/route.h"
 #include "lifelong_nav/sim/world_file.h"
@@ -375,6 +376,8 @@ void bindRoutes(py::module_& m)
 
 void bindModels(py::module_& m)
 {
+  m.attr("TOOL_PROFILE") = kToolProfile;      // what train and transfer use without --profile
+  m.attr("SERVED_PROFILE") = kServedProfile;  // what the planner node and the transfer manager use without ~profile
   py::class_<ModelInfo>(m, "ModelInfo", "The header of a model file (model_file.h).")
       .def_property_readonly("map_name", [](const ModelInfo& i) { return text(i.map_name); })
       .def_readonly("fingerprint", &ModelInfo::fingerprint)

@@ -44,7 +44,8 @@ class TransferManager(object):
         self.map_dir = os.path.expanduser(rospy.get_param("~map_dir", os.path.join(state_dir, "maps")))
         self.history_dir = os.path.expanduser(rospy.get_param("~history_dir", os.path.join(state_dir, "history")))
         self.planner = rospy.get_param("~planner", "/dqn_planner")
-        self.profile = rospy.get_param("~profile", "fast")
+        from lifelong_nav import _core
+        self.profile = rospy.get_param("~profile", _core.SERVED_PROFILE)
         self.variant = rospy.get_param("~variant", "beta-decay")
         self.episodes = int(rospy.get_param("~episodes", 0))
         self.seed = int(rospy.get_param("~seed", 0))
