@@ -13,7 +13,7 @@ from lifelong_nav.sweeps.cache import run_key
 from lifelong_nav.sweeps.spec import MAPS, load_sweep, select
 from lifelong_nav.sweeps.tools import ROOT, ToolInfo, build_id, project_libraries
 from lifelong_nav.sweeps.worker import execute_run
-from test_sweep_helpers import (FIXTURES, assert_same_as_tool, copy_map, private_tmp, read_bytes,  # noqa: F401
+from sweep_testing import (FIXTURES, assert_same_as_tool, copy_map, private_tmp, read_bytes,  # noqa: F401
                                 results_by_run, results_csv, run_sweep, run_tool, start, stop, wait_for, write)
 
 

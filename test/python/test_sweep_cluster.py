@@ -10,7 +10,7 @@ import psutil
 import pytest
 
 from lifelong_nav.sweeps.spec import MAPS
-from test_sweep_helpers import (assert_same_as_tool, copy_map, private_tmp, results_by_run, run_tool,  # noqa: F401
+from sweep_testing import (assert_same_as_tool, copy_map, private_tmp, results_by_run, run_tool,  # noqa: F401
                                 start, stop, wait_for, write, SWEEP)
 
 
