@@ -102,3 +102,47 @@ TEST(Blockages, ReopeningOneOrAllAndAFailedRelearn)
   EXPECT_TRUE(b.cutEdges().empty());
   EXPECT_FALSE(b.wantsRelearn(map.fingerprint()));
 }
+
+TEST(Blockages, ASecondBlockageDuringARelearnIsMergedIntoTheNextTarget)
+{
+  // willow (a SLAM map's graph) has several loops: two corridors on different ones each leave a detour.
+  const TopoMap map = TopoMap::load(kRoot + "/maps/willow.yaml");
+  ASSERT_TRUE(map.isGraph());
+  std::vector<std::pair<std::string, std::string>> loop_edges;
+  for (const TopoEdge& e : map.edges())
+  {
+    Blockages probe(map);
+    if (probe.add(at(map.stateName(e.a), map.stateName(e.b))).state == Blockage::State::Relearning)
+      loop_edges.emplace_back(map.stateName(e.a), map.stateName(e.b));
+  }
+  ASSERT_GE(loop_edges.size(), 2u);
+  Blockages b(map);
+  const Blockage& first = b.add(at(loop_edges[0].first, loop_edges[0].second));
+  ASSERT_EQ(first.state, Blockage::State::Relearning);
+  const std::string first_label = first.label();
+  const std::string only_first = b.targetFingerprint();
+  // Found while the first one is learned (not yet served): the next target lacks both.
+  Blockage::State second_state = Blockage::State::NoDetour;
+  std::string second_label;
+  for (size_t k = 1; k < loop_edges.size() && second_state != Blockage::State::Relearning; ++k)
+  {
+    const Blockage& second = b.add(at(loop_edges[k].first, loop_edges[k].second, 2.0));
+    second_state = second.state;
+    second_label = second.label();
+  }
+  ASSERT_EQ(second_state, Blockage::State::Relearning) << "no second corridor that leaves a detour";
+  const TopoMap both = TopoMap::fromYaml(b.targetYaml(), "both");
+  EXPECT_EQ(both.edges().size() + 2, map.edges().size());
+  EXPECT_NE(b.targetFingerprint(), only_first);
+  EXPECT_EQ(b.cutLabels().size(), 2u);
+  // The relearn that began with the first alone ends: it is cut, the second is still to learn, and the map served
+  // then (cut at the first only) still wants the merged relearn.
+  b.learned({ first_label });
+  EXPECT_EQ(b.list()[0].state, Blockage::State::Cut);
+  for (const Blockage& x : b.list())
+    if (x.label() == second_label)
+      EXPECT_EQ(x.state, Blockage::State::Relearning);
+  EXPECT_TRUE(b.wantsRelearn(only_first));
+  b.learned(b.cutLabels());
+  EXPECT_FALSE(b.wantsRelearn(both.fingerprint()));
+}
