@@ -2,6 +2,9 @@
 // detour, the map to learn, and reopening.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+
 #include "lifelong_nav/blockages.h"
 #include "lifelong_nav/map_edit.h"
 
@@ -145,4 +148,51 @@ TEST(Blockages, ASecondBlockageDuringARelearnIsMergedIntoTheNextTarget)
   EXPECT_TRUE(b.wantsRelearn(only_first));
   b.learned(b.cutLabels());
   EXPECT_FALSE(b.wantsRelearn(both.fingerprint()));
+}
+
+TEST(Blockages, ARecordReadBackHoldsTheSameListOnTheSameBase)
+{
+  const std::string path = kRoot + "/maps/house_loop.yaml";
+  Blockages b(TopoMap::load(path));
+  b.add(at("X1", "X4", 3.25));
+  b.learned({ "X1-X4" });
+  Blockage bridge = at("V2", "D3", 4.5);
+  bridge.x = 9.75;
+  bridge.range = std::numeric_limits<double>::quiet_NaN();  // unknown: null in the record
+  b.add(bridge);
+  const Blockages r = Blockages::fromYaml(b.toYaml(), "record");
+  EXPECT_EQ(r.base().fingerprint(), b.base().fingerprint());
+  ASSERT_EQ(r.list().size(), 2u);
+  for (size_t k = 0; k < 2; ++k)
+  {
+    EXPECT_EQ(r.list()[k].label(), b.list()[k].label());
+    EXPECT_EQ(r.list()[k].state, b.list()[k].state);
+    EXPECT_EQ(r.list()[k].message, b.list()[k].message);
+    EXPECT_EQ(r.list()[k].stamp, b.list()[k].stamp);
+  }
+  EXPECT_EQ(r.list()[0].state, Blockage::State::Cut);
+  EXPECT_EQ(r.list()[1].state, Blockage::State::NoDetour);
+  EXPECT_EQ(r.list()[1].x, 9.75);
+  EXPECT_TRUE(std::isnan(r.list()[1].range));
+  EXPECT_EQ(r.list()[1].y, 0.0);
+  EXPECT_EQ(r.targetFingerprint(), b.targetFingerprint());
+  EXPECT_FALSE(r.wantsRelearn(b.targetFingerprint()));
+  // Another base (same path, other contents), an edge the base lacks, an unknown state: refused, named.
+  std::string other = b.toYaml();
+  other.replace(other.find(b.base().fingerprint()), 16, "0000000000000000");
+  EXPECT_THROW(Blockages::fromYaml(other, "record"), MapError);
+  std::string no_edge = b.toYaml();
+  no_edge.replace(no_edge.find("\"D3\""), 4, "\"D4\"");
+  EXPECT_THROW(Blockages::fromYaml(no_edge, "record"), MapError);
+  std::string bad_state = b.toYaml();
+  bad_state.replace(bad_state.find("\"cut\""), 5, "\"gone\"");
+  try
+  {
+    Blockages::fromYaml(bad_state, "record");
+    ADD_FAILURE() << "an unknown state was read";
+  }
+  catch (const MapError& e)
+  {
+    EXPECT_NE(std::string(e.what()).find("gone"), std::string::npos) << e.what();
+  }
 }

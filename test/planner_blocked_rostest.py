@@ -3,15 +3,18 @@
 across the hall X1 - X4 while the robot drives there ends in one goal that arrives by the boot room (relearned by
 transfer, recorded in the history, no call from outside); reopening brings the short side back; a goal sent during
 a relearn is held and arrives; a box on the tree edge V2 - D3 aborts naming the edge and the goal, also on a drive
-back the way the robot came. Each test starts where the one before left the robot (unittest runs them by name)."""
+back the way the robot came; a respawned planner lists the blocked edges it had. Each test starts with no box, nothing
+blocked and the robot at Home (setUp)."""
 import glob
 import json
 import math
 import os
+import signal
 import sys
 import unittest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from planner_faults_rostest import pid_of  # noqa: E402
 from stack_testing import StackClient, load_nodes, result_of, state_name, wait_until  # noqa: E402
 
 import rospy  # noqa: E402
@@ -240,6 +243,27 @@ class PlannerBlocked(unittest.TestCase):
         self.assertIn("no detour", result.message)
         self.assertEqual(self.stack.collisions, contacts)
         self.remove_box("d3_near_box")
+
+    def test_6_a_respawned_planner_keeps_the_blocked_edges(self):
+        state, result, _ = self.block_the_hall_on_the_way_to_d3()
+        self.assertEqual(state, GoalStatus.SUCCEEDED, "%s: %s" % (state_name(state), result.message))
+        wait_until(lambda: ("X1", "X4") in self.edges() and self.edges()[("X1", "X4")].state == BlockedEdge.CUT, 30,
+                   "X1-X4 listed as cut")
+        pid = pid_of("/dqn_planner")
+        self.assertIsNotNone(pid)
+        seen = len(self.blocked)
+        os.kill(pid, signal.SIGKILL)
+        # The respawned planner serves the relearned model again (the served record) and lists X1-X4 as before.
+        wait_until(lambda: pid_of("/dqn_planner") not in (None, pid), 60, "dqn_planner to respawn")
+        wait_until(lambda: len(self.blocked) > seen, 60, "blocked_edges from the respawned planner")
+        edges = {(e.from_node, e.to_node): e for e in self.blocked[-1].edges}
+        self.assertIn(("X1", "X4"), edges, list(edges))
+        self.assertEqual(edges[("X1", "X4")].state, BlockedEdge.CUT)
+        rospy.wait_for_service("/dqn_planner/plan", 30.0)
+        plan = self.stack.plan("Home", "D3")
+        self.assertTrue(plan.success, plan.message)
+        self.assertFalse(crosses(list(plan.node_path), "X1", "X4"), list(plan.node_path))
+        self.remove_box("hall_box")
 
 
 if __name__ == "__main__":

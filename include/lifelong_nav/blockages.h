@@ -88,6 +88,13 @@ public:
   /// The first listed blockage a route of `map` (states) crosses, by node names; nullptr when it crosses none.
   const Blockage* crossed(const TopoMap& map, const std::vector<int>& node_path) const;
 
+  /// The list as a YAML record (docs/lifelong.md, "Across a restart"): the base map's file and fingerprint, then
+  /// each blockage with its state; unknown numbers are null.
+  std::string toYaml() const;
+  /// The list a record holds, on its base map loaded again from its file. MapError when the record is malformed,
+  /// the base cannot be loaded or is not the map the record was written on, or a blockage is not one of its edges.
+  static Blockages fromYaml(const std::string& text, const std::string& source);
+
 private:
   int edgeOf(const Blockage& b) const;
 

@@ -2,9 +2,15 @@
 /// The corridors found blocked and the map that takes them out (blockages.h).
 #include "lifelong_nav/blockages.h"
 
+#include <yaml-cpp/yaml.h>
+
 #include <algorithm>
+#include <cmath>
+#include <limits>
 
 #include "lifelong_nav/map_edit.h"
+#include "lifelong_nav/text.h"
+#include "lifelong_nav/yaml_rules.h"
 
 namespace lifelong_nav
 {
@@ -159,5 +165,97 @@ const Blockage* Blockages::crossed(const TopoMap& map, const std::vector<int>& n
         return &x;
   }
   return nullptr;
+}
+namespace
+{
+const Blockage::State kStates[] = { Blockage::State::Relearning, Blockage::State::Cut, Blockage::State::NoDetour,
+                                    Blockage::State::Failed };
+
+void emitNumber(YAML::Emitter& e, const char* key, double v)
+{
+  e << YAML::Key << key << YAML::Value;
+  if (std::isfinite(v))
+    e << v;
+  else
+    e << YAML::Null;
+}
+
+double readNumberOrNull(const YAML::Node& entry, const char* key, const yaml::Where& at)
+{
+  const YAML::Node v = entry[key];
+  if (!v || v.IsNull())
+    return std::numeric_limits<double>::quiet_NaN();
+  return yaml::number(v, quoted(key), at);
+}
+}  // namespace
+
+std::string Blockages::toYaml() const
+{
+  YAML::Emitter e;
+  e.SetDoublePrecision(17);
+  e << YAML::BeginMap << YAML::Key << "base" << YAML::Value << YAML::DoubleQuoted << base_.source() << YAML::Key
+    << "base_fingerprint" << YAML::Value << YAML::DoubleQuoted << base_.fingerprint() << YAML::Key << "blocked"
+    << YAML::Value << YAML::BeginSeq;
+  for (const Blockage& b : list_)
+  {
+    e << YAML::BeginMap << YAML::Key << "from" << YAML::Value << YAML::DoubleQuoted << b.from << YAML::Key << "to"
+      << YAML::Value << YAML::DoubleQuoted << b.to << YAML::Key << "state" << YAML::Value << YAML::DoubleQuoted
+      << toString(b.state) << YAML::Key << "message" << YAML::Value << YAML::DoubleQuoted << b.message;
+    emitNumber(e, "stamp", b.stamp);
+    emitNumber(e, "x", b.x);
+    emitNumber(e, "y", b.y);
+    emitNumber(e, "yaw", b.yaw);
+    emitNumber(e, "range", b.range);
+    e << YAML::EndMap;
+  }
+  e << YAML::EndSeq << YAML::EndMap;
+  return std::string("# the corridors dqn_planner found blocked (docs/lifelong.md)\n") + e.c_str() + "\n";
+}
+
+Blockages Blockages::fromYaml(const std::string& text, const std::string& source)
+{
+  const yaml::Where file(printable(source, 4096), &yaml::throwAs<MapError>);
+  const YAML::Node root = yaml::parseDocument(text, file);
+  if (!root.IsMap() || !root["blocked"] || !root["blocked"].IsSequence())
+    file.fail("a blocked record is a mapping with 'base', 'base_fingerprint' and a 'blocked' list");
+  yaml::checkKeys(root, { "base", "base_fingerprint", "blocked" }, file);
+  const std::string base_path = yaml::string(root["base"], "'base'", file, 4096);
+  Blockages out(TopoMap::load(base_path));
+  if (out.base_.fingerprint() != yaml::string(root["base_fingerprint"], "'base_fingerprint'", file, 64))
+    file.fail("the map " + printable(base_path) + " is not the one the record was written on (its fingerprint " +
+              out.base_.fingerprint() + " differs)");
+  size_t k = 0;
+  for (const YAML::Node& entry : root["blocked"])
+  {
+    const yaml::Where at = file / ("blocked[" + std::to_string(k++) + "]");
+    if (!entry.IsMap())
+      at.fail("a blockage is a mapping");
+    yaml::checkKeys(entry, { "from", "to", "state", "message", "stamp", "x", "y", "yaw", "range" }, at);
+    Blockage b;
+    b.from = yaml::name(entry["from"], "'from'", at);
+    b.to = yaml::name(entry["to"], "'to'", at);
+    const std::string state = yaml::string(entry["state"], "'state'", at, 32);
+    const auto known = std::find_if(std::begin(kStates), std::end(kStates),
+                                    [&](Blockage::State s) { return state == toString(s); });
+    if (known == std::end(kStates))
+      at.fail("unknown state " + quoted(state));
+    b.state = *known;
+    b.message = entry["message"] ? yaml::string(entry["message"], "'message'", at, 4096, true) : std::string();
+    b.stamp = readNumberOrNull(entry, "stamp", at);
+    b.x = readNumberOrNull(entry, "x", at);
+    b.y = readNumberOrNull(entry, "y", at);
+    b.yaw = readNumberOrNull(entry, "yaw", at);
+    b.range = readNumberOrNull(entry, "range", at);
+    try
+    {
+      out.edgeOf(b);
+    }
+    catch (const LifelongNavError& e)
+    {
+      at.fail(e.what());
+    }
+    out.list_.push_back(b);
+  }
+  return out;
 }
 }  // namespace lifelong_nav

@@ -103,6 +103,7 @@ bool DqnPlannerRos::readParameters()
     maps_dir_ = ros::package::getPath("lifelong_nav") + "/maps";
   if (record_path_.empty())
     record_path_ = train_dir_ + "/served.yaml";
+  blocked_record_ = train_dir_ + "/blocked.yaml";
   ros::param::param<std::string>("/run_id", run_id_, "");
   if (!makeDirectories(train_dir_))
   {
@@ -135,6 +136,7 @@ void DqnPlannerRos::advertise()
   self_client_ = std::make_unique<actionlib::SimpleActionClient<NavigateAction>>(pnh_, "navigate", false);
   diagnostics_ = std::make_unique<PlannerDiagnostics>(nh_, pnh_, [this] { return health(); }, tf_max_age_);
   timer_ = nh_.createWallTimer(ros::WallDuration(1.0 / timer_rate_), [this](const ros::WallTimerEvent&) { onTimer(); });
+  restoreBlocked();
   publishMarkers();
   publishServed();
   publishBlocked();
@@ -472,11 +474,7 @@ PlannerHealth DqnPlannerRos::health()
     for (const Blockage& b : blockages_->list())
     {
       ++h.blocked_count;
-      const char* state = b.state == Blockage::State::Relearning ? "relearning"
-                           : b.state == Blockage::State::Cut     ? "cut"
-                           : b.state == Blockage::State::NoDetour ? "no detour"
-                                                                  : "failed";
-      h.blocked_detail += (h.blocked_detail.empty() ? "" : ", ") + b.label() + " (" + state + ")";
+      h.blocked_detail += (h.blocked_detail.empty() ? "" : ", ") + b.label() + " (" + toString(b.state) + ")";
     }
   return h;
 }

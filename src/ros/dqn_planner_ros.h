@@ -142,6 +142,8 @@ private:
   void startRelearn();
   void finishRelearn();
   void continueDetour();
+  void restoreBlocked();  ///< at start-up after a respawn: the blocked edges of blocked_record_
+  void saveBlocked();     ///< blocked_record_ after each change of the list (removed when it is empty)
   void reportWaiting();  ///< the feedback of a goal waiting at the node for the relearn: the training's progress
   void driveDetour(const std::shared_ptr<const RoutePlanner>& planner, const PlannedRoute& route);
   void abortDetour(const std::string& message);
@@ -179,6 +181,8 @@ private:
   // Parameters (config/dqn_planner.yaml has every default with its unit).
   std::string launch_model_;  ///< ~model as launched (model_path_ becomes the start-up training's output)
   std::string map_path_, model_path_, model_out_, profile_, train_dir_, maps_dir_, record_path_, run_id_;
+  std::string blocked_record_;  ///< ~train_dir/blocked.yaml: the blocked edges, kept for a respawned planner
+  bool restored_ = false;       ///< the served model was restored from record_path_ (a respawn in the same launch)
   std::vector<std::string> extra_map_dirs_;
   std::string global_frame_ = "map", base_frame_ = "base_footprint", status_topic_;
   int seed_ = 0, train_feedback_every_ = 50, train_nice_ = 10;

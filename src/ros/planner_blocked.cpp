@@ -6,10 +6,16 @@
 /// latched ~blocked_edges lists what is blocked; ~reopen puts edges back and relearns.
 #include <lifelong_nav/UpdateMap.h>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "dqn_planner_ros.h"
+#include "lifelong_nav/file_io.h"
 #include "lifelong_nav/map_edit.h"
 #include "lifelong_nav/route.h"
 #include "lifelong_nav/text.h"
@@ -494,8 +500,47 @@ bool DqnPlannerRos::onReopen(Reopen::Request& req, Reopen::Response& res)
   return true;
 }
 
+void DqnPlannerRos::restoreBlocked()
+{
+  // Only a planner that restored the served model of this launch (a respawn) takes its blocked edges back: a new
+  // launch starts with none, and the first publishBlocked() replaces the old record.
+  struct stat st;
+  if (!restored_ || ::stat(blocked_record_.c_str(), &st) != 0)
+    return;
+  try
+  {
+    auto restored = std::make_unique<Blockages>(Blockages::fromYaml(
+        readInputFile<MapError>(blocked_record_, "blocked record", kMaxMapFileBytes), blocked_record_));
+    if (restored->empty())
+      return;
+    blockages_ = std::move(restored);
+    ROS_INFO("%s: restored %zu blocked edge(s) of %s from %s", kNode, blockages_->list().size(),
+             printable(blockages_->base().source()).c_str(), blocked_record_.c_str());
+  }
+  catch (const LifelongNavError& e)
+  {
+    ROS_WARN("%s: the blocked record %s is not restored: %s", kNode, blocked_record_.c_str(), e.what());
+  }
+}
+
+void DqnPlannerRos::saveBlocked()
+{
+  try
+  {
+    if (blockages_ && !blockages_->empty())
+      writeFileAtomically(blocked_record_, blockages_->toYaml(), "blocked record");
+    else if (::unlink(blocked_record_.c_str()) != 0 && errno != ENOENT)
+      throw FileError("cannot remove " + blocked_record_ + ": " + std::strerror(errno));
+  }
+  catch (const LifelongNavError& e)
+  {
+    ROS_WARN_THROTTLE(10.0, "%s: the blocked edges are not kept across a restart: %s", kNode, e.what());
+  }
+}
+
 void DqnPlannerRos::publishBlocked()
 {
+  saveBlocked();
   BlockedEdges msg;
   msg.header.stamp = ros::Time::now();
   msg.header.frame_id = served()->map().frameId();

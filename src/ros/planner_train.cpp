@@ -60,6 +60,7 @@ bool DqnPlannerRos::restoreServed()
     served_ = RoutePlanner::load(map, record.model_path);
     ROS_INFO("%s: restored the served model %s on map %s (%s)", kNode, record.model_path.c_str(),
              map->name().c_str(), record_path_.c_str());
+    restored_ = true;
     return true;
   }
   catch (const LifelongNavError& e)
