@@ -10,6 +10,8 @@ the spread, and the ratio transfer / scratch that the target (<= 10 %) is stated
 
   bench/blocked_transfer.py --map maps/house_loop.yaml --map M2.yaml --seeds 0-4 --out build/bench/blocked \\
       [--report docs/bench_blocked.md] [--episodes N]
+  bench/blocked_transfer.py --from-results build/bench/blocked/results.json --from-results R2.json \\
+      --report docs/bench_blocked.md       # one page from the results of several runs, without running
 
 Needs the devel space sourced (lifelong_nav._core) and the tools built (BUILD_DIR, default ./build).
 """
@@ -95,13 +97,30 @@ def fmt(values, digits=1):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--map", action="append", required=True)
+    ap.add_argument("--map", action="append", default=[])
     ap.add_argument("--seeds", default="0-4")
-    ap.add_argument("--out", required=True)
+    ap.add_argument("--out", help="folder of the runs and their results.json")
     ap.add_argument("--report", help="write this markdown report")
+    ap.add_argument("--from-results", action="append", default=[], metavar="RESULTS.json",
+                    help="report the rows of earlier runs' results.json (repeatable) instead of running")
     ap.add_argument("--episodes", type=int, default=0, help="episode cap of every run (0: the profile's)")
     ap.add_argument("--build-dir", default=os.environ.get("BUILD_DIR", os.path.join(ROOT, "build")))
     args = ap.parse_args()
+    if args.from_results:
+        rows = []
+        for path in args.from_results:
+            with open(path) as f:
+                rows += json.load(f)
+    elif args.map and args.out:
+        rows = run_maps(args)
+    else:
+        ap.error("give --map MAP ... --out DIR to run, or --from-results RESULTS.json to report earlier runs")
+    if args.report:
+        write_report(args.report, rows)
+
+
+def run_maps(args):
+    """Per map: the busiest loop edge cut out, then per seed the source, transfer and scratch runs (results.json)."""
     tools = os.path.join(args.build_dir, "devel", "lib", "lifelong_nav")
     cap = ["--episodes", str(args.episodes)] if args.episodes else []
     os.makedirs(args.out, exist_ok=True)
@@ -141,32 +160,38 @@ def main():
                      "edge": label, "routes_over_edge": uses, "options": " ".join(manager_options(cut_path)),
                      "runs": runs})
         write_atomic([(os.path.join(args.out, "results.json"), json.dumps(rows, indent=1) + "\n")])
-    if args.report:
-        lines = ["# Transfer at scale: one blocked corridor", "",
-                 "Written by `bench/blocked_transfer.py` (docs/lifelong.md, \"Blocked corridors\"): per map, the "
-                 "corridor the most test routes use among those with a detour is taken out; the cut map is learned "
-                 "by the transfer manager's transfer for a blocked corridor (beta-decay, `fast`, the options of "
-                 "config/transfer_manager.yaml for the map, in the table) from a `fast` model of the whole map, and from scratch, with the same seed. Figures over seeds: mean [95 % interval] "
-                 "(min–max). Target: transfer wall time ≤ 10 % of scratch, at 100 % optimal.", "",
-                 "Machine: %s, %d cores; %s." % (platform.platform(), os.cpu_count() or 0,
-                                                   time.strftime("%Y-%m-%d", time.gmtime())), "",
-                 "| map | states | cycles | cut | transfer options | seeds | transfer s | scratch s | "
-                 "transfer / scratch | transfer optimal | scratch optimal |", "|---|---|---|---|---|---|---|---|---|---|---|"]
-        for r in rows:
-            t = [x["transfer"] for x in r["runs"]]
-            s = [x["scratch"] for x in r["runs"]]
-            lines.append("| %s | %d | %d | %s | `%s` | %d | %s | %s | %s | %s | %s |" % (
-                r["name"], r["states"], r["cycles"], r["edge"], r["options"], len(r["runs"]),
-                fmt([x["wall_s"] for x in t]), fmt([x["wall_s"] for x in s]),
-                fmt([x["ratio"] for x in r["runs"]], 3),
-                fmt([x["optimal_path_rate"] for x in t], 3),
-                fmt([x["optimal_path_rate"] for x in s], 3)))
-        lines += ["", "Episodes (mean): " + "; ".join(
-            "%s transfer %.0f, scratch %.0f" % (r["name"], sum(x["transfer"]["episodes"] for x in r["runs"]) /
-                                               len(r["runs"]),
-                                               sum(x["scratch"]["episodes"] for x in r["runs"]) / len(r["runs"]))
-            for r in rows), ""]
-        write_atomic([(args.report, "\n".join(lines))])
+    return rows
+
+
+def write_report(path, rows):
+    """The markdown page of `rows` (docs/bench_blocked.md), nothing added by hand."""
+    lines = ["# Transfer at scale: one blocked corridor", "",
+             "Written by `bench/blocked_transfer.py` (docs/lifelong.md, \"Blocked corridors\"): per map, the "
+             "corridor the most test routes use among those with a detour is taken out; the cut map is learned "
+             "by the transfer manager's transfer for a blocked corridor (beta-decay, `fast`, the options of "
+             "config/transfer_manager.yaml for the map, in the table) from a `fast` model of the whole map, and from scratch, with the same seed. Figures over seeds: mean [95 % interval] "
+             "(min–max). Target: transfer wall time ≤ 10 % of scratch, at 100 % optimal.", "",
+             "Machine: %s, %d cores; %s." % (platform.platform(), os.cpu_count() or 0,
+                                               time.strftime("%Y-%m-%d", time.gmtime())) + (
+                 " Wall times vary with the load of the machine; episodes do not." if rows else ""), "",
+             "| map | states | cycles | cut | transfer options | seeds | served model optimal | transfer s | "
+             "scratch s | transfer / scratch | transfer optimal | scratch optimal |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        t = [x["transfer"] for x in r["runs"]]
+        s = [x["scratch"] for x in r["runs"]]
+        lines.append("| %s | %d | %d | %s | `%s` | %d | %s | %s | %s | %s | %s | %s |" % (
+            r["name"], r["states"], r["cycles"], r["edge"], r["options"], len(r["runs"]),
+            fmt([x["source"]["optimal_path_rate"] for x in r["runs"]], 3), fmt([x["wall_s"] for x in t]), fmt([x["wall_s"] for x in s]),
+            fmt([x["ratio"] for x in r["runs"]], 3),
+            fmt([x["optimal_path_rate"] for x in t], 3),
+            fmt([x["optimal_path_rate"] for x in s], 3)))
+    lines += ["", "Episodes (mean): " + "; ".join(
+        "%s transfer %.0f, scratch %.0f" % (r["name"], sum(x["transfer"]["episodes"] for x in r["runs"]) /
+                                           len(r["runs"]),
+                                           sum(x["scratch"]["episodes"] for x in r["runs"]) / len(r["runs"]))
+        for r in rows), ""]
+    write_atomic([(path, "\n".join(lines))])
 
 
 if __name__ == "__main__":

@@ -3,6 +3,7 @@
 cancelled at a seeded moment of its drive with an empty GoalID on dqn_planner/navigate/cancel, which is what
 `rostopic pub /dqn_planner/navigate/cancel actionlib_msgs/GoalID -- {}` and actionlib's cancel_all_goals send. The
 planner must live through every one (the same pid), each goal must end preempted, and the robot must come to rest.
+A third of the cancels come within 50 ms of the goal, and a third just after a second goal replaced the first.
 
 usage: cancel_all.py MAP.yaml [N] [SEED]; prints one JSON line (the counts, the planner pids seen, the failures)."""
 import json
@@ -30,8 +31,9 @@ def planner_pid():
         return None
 
 
-def one_goal(stack, cancel, goal, delay, k, failures):
-    """Drive to `goal`, cancel all `delay` s (wall) into the drive; whether it ended preempted and the robot rested."""
+def one_goal(stack, cancel, goal, delay, k, failures, replace=None):
+    """Drive to `goal`, cancel all `delay` s (wall) into the drive; whether it ended preempted and the robot rested.
+    With `replace`, a second goal replaces the first just before the cancel (the planner preempts one, then both go)."""
     stack.nav.send_goal(NavigateGoal(goal=goal))
     try:
         wait_until(lambda: stack.nav.get_state() == GoalStatus.ACTIVE, 30, "goal %d active" % k)
@@ -39,6 +41,8 @@ def one_goal(stack, cancel, goal, delay, k, failures):
         failures.append(str(e))
         return False
     time.sleep(delay)
+    if replace:
+        stack.nav.send_goal(NavigateGoal(goal=replace))
     cancel.publish(GoalID())
     try:
         wait_until(lambda: stack.nav.get_state() not in (GoalStatus.PENDING, GoalStatus.ACTIVE), 30,
@@ -48,7 +52,7 @@ def one_goal(stack, cancel, goal, delay, k, failures):
         failures.append(str(e))
         return False
     state = stack.nav.get_state()
-    if state not in (GoalStatus.PREEMPTED, GoalStatus.SUCCEEDED):
+    if state not in (GoalStatus.PREEMPTED, GoalStatus.RECALLED, GoalStatus.SUCCEEDED):
         failures.append("goal %d to %s ended %s" % (k, goal, state_name(state)))
         return False
     return True
@@ -69,7 +73,10 @@ def main():
     started = time.time()
     for k in range(n):
         goal = "Home" if k % 2 else rng.choice(destinations)
-        ended += one_goal(stack, cancel, goal, rng.uniform(0.05, 1.5), k, failures)
+        # A third of the cancels come at once (within 50 ms of the goal), a third replace the goal first.
+        delay = rng.uniform(0.0, 0.05) if k % 3 == 1 else rng.uniform(0.05, 1.5)
+        replace = rng.choice(destinations) if k % 3 == 2 else None
+        ended += one_goal(stack, cancel, goal, delay, k, failures, replace)
         pids.add(planner_pid())
         print("cancel_all: %d/%d, %d ended as they should, planner pids %s" % (k + 1, n, ended, sorted(
             p for p in pids if p)), file=sys.stderr, flush=True)
