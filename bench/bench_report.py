@@ -58,10 +58,11 @@ def trainer_section(builds):
     native = builds.get("native")
     lines = throughput_table(cols, native)
     if native and native["packet_peak_gflops"]:
-        lines += ["The machine's FMA peak is the native column's multiply-add peak (%s GFLOP/s: AVX-512 FMA on this "
-                  "CPU). It is a virtual machine on a shared host, and this figure has been seen anywhere from ≈ 125 "
-                  "to ≈ 220 GFLOP/s within one day; every rate scales with it. The baseline has no FMA instruction: "
-                  "its peak is a 4-lane multiply and add." % both(native, "packet_peak_gflops"), ""]
+        lines += ["The machine's FMA peak is the native column's multiply-add peak (%s GFLOP/s with %s, Eigen's "
+                  "widest packet on this CPU). On a virtual machine of a shared host this figure moves with the host "
+                  "(it has been seen anywhere from ≈ 125 to ≈ 220 GFLOP/s within one day on an AVX-512 host); every "
+                  "rate scales with it. The baseline has no FMA instruction: its peak is a 4-lane multiply and add."
+                  % (both(native, "packet_peak_gflops"), native.get("eigen_simd", "?")), ""]
     if native and native.get("paper_updates_per_s_without_kernel"):
         lines += kernel_section(native)
     with_rollout = [(label, t) for label, _, t in cols if "rollout" in t]

@@ -90,7 +90,7 @@ def test_update_rate_and_paper_targets_follow_the_figures(report):
     assert target_row(md, "x86-64 baseline build: ≥ 800 updates/s").endswith("| yes |")
     assert target_row(md, "paper: maze").endswith("| no |")
     assert "x86-64-v3" not in target_row(md, "native build")  # no v3 JSON: no v3 column or row
-    assert "(200 (201) GFLOP/s: AVX-512 FMA" in md
+    assert "(200 (201) GFLOP/s with AVX512 AVX2 FMA, Eigen's widest packet" in md  # the native JSON's eigen_simd
 
 
 def test_kernel_margins_and_rollout_follow_the_figures(report):
