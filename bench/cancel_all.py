@@ -36,7 +36,8 @@ def one_goal(stack, cancel, goal, delay, k, failures, replace=None):
     With `replace`, a second goal replaces the first just before the cancel (the planner preempts one, then both go)."""
     stack.nav.send_goal(NavigateGoal(goal=goal))
     try:
-        wait_until(lambda: stack.nav.get_state() == GoalStatus.ACTIVE, 30, "goal %d active" % k)
+        # A goal of the node the robot is at ends at once ("already at"): it may never be seen ACTIVE.
+        wait_until(lambda: stack.nav.get_state() != GoalStatus.PENDING, 30, "goal %d taken" % k)
     except AssertionError as e:
         failures.append(str(e))
         return False
