@@ -98,18 +98,24 @@ def _image_values(data, path, mode, negate):
     return p, unknown
 
 
-def load_grid(yaml_path):
-    """Read a map_server YAML and its image; GridError naming the file and the reason."""
+def _read_yaml(path, label):
+    """The YAML document of `path` (a file read within read_input's limits); GridError naming it and the reason."""
     import yaml
     from lifelong_nav.files import FileError, read_input
     try:
-        text = read_input(yaml_path, "grid YAML", GridError)
+        text = read_input(path, label, GridError)
     except FileError as exc:
         raise GridError(str(exc))
     try:
-        doc = yaml.safe_load(text)
+        return yaml.safe_load(text)
     except yaml.YAMLError as exc:
-        raise GridError("%s: not YAML (%s)" % (yaml_path, " ".join(str(exc).split())[:120]))
+        raise GridError("%s: not YAML (%s)" % (path, " ".join(str(exc).split())[:120]))
+
+
+def load_grid(yaml_path):
+    """Read a map_server YAML and its image; GridError naming the file and the reason."""
+    from lifelong_nav.files import FileError, read_input
+    doc = _read_yaml(yaml_path, "grid YAML")
     if not isinstance(doc, dict):
         raise GridError("%s: not a map_server map YAML (expected a mapping with image, resolution, origin)" % yaml_path)
     for key in ("image", "resolution", "origin"):
@@ -157,16 +163,7 @@ def load_grid(yaml_path):
 
 def load_places(path):
     """[(name, x, y)] of a places file ``places: [{name, x, y}, ...]``; GridError naming the file and the entry."""
-    import yaml
-    from lifelong_nav.files import FileError, read_input
-    try:
-        text = read_input(path, "places file", GridError)
-    except FileError as exc:
-        raise GridError(str(exc))
-    try:
-        doc = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise GridError("%s: not YAML (%s)" % (path, " ".join(str(exc).split())[:120]))
+    doc = _read_yaml(path, "places file")
     if not isinstance(doc, dict) or set(doc) != {"places"} or not isinstance(doc["places"], list):
         raise GridError("%s: a places file is one key 'places:' with a list of {name, x, y}" % path)
     if not doc["places"]:
