@@ -53,8 +53,9 @@ class TransferManager(object):
         # Added for a labelled change (the planner's blocked or reopened corridor) of a map of at least
         # ~change_options_min_states states: a small edit of a large served map is fine-tuned at a lower learning
         # rate (docs/lifelong.md, "Transfer at scale").
-        # Both are read again at every change, so `rosparam set` changes them on a running manager.
-        self.change_options, self.change_options_min_states = self._change_rule()
+        # Both are read again at every change, so `rosparam set` changes them on a running manager; read here too, so
+        # that a bad value stops the start.
+        self._change_rule()
         self.max_yaml_bytes = int(rospy.get_param("~max_yaml_bytes", 1048576))
         self.train_timeout = float(rospy.get_param("~train_timeout", 3600.0))
         for name, value in (("~episodes", self.episodes), ("~seed", self.seed)):
@@ -144,8 +145,8 @@ class TransferManager(object):
         from lifelong_nav.srv import UpdateMapResponse
         from lifelong_nav import transfer_metrics as tm
         beta0 = tm.beta0(source_map, path)
-        self.change_options, self.change_options_min_states = self._change_rule()
-        options = self.options + options_for_change(change, path, self.change_options, self.change_options_min_states)
+        change_options, min_states = self._change_rule()
+        options = self.options + options_for_change(change, path, change_options, min_states)
         self.status("%s%s: beta0 %.3f against %s; transferring (%s, %s%s)" % (
             name, " (%s)" % change if change else "", beta0, source_map, self.variant, self.profile,
             "".join(", " + o for o in options)))
