@@ -336,8 +336,10 @@ void DqnPlannerRos::onFollowerStatus(const FollowerStatus::ConstPtr& msg)
   if (!std::isnan(msg->obstacle_range))
     drive_.obstacle_range = msg->obstacle_range;
   // Also on each status (sim time), not only on the wall timer: in lockstep the robot can pass a node between two
-  // ticks of it.
-  updateCurrentNode();
+  // ticks of it. The one pose serves the feedback below too.
+  double x = 0.0, y = 0.0;
+  const bool pose_known = robotPose(x, y);
+  updateCurrentNode(pose_known, x, y);
   goals_->noteFollowerStatus(*msg);
   const TopoMap& map = drive_.planner->map();
   const PlannedRoute& route = drive_.route;
@@ -359,8 +361,7 @@ void DqnPlannerRos::onFollowerStatus(const FollowerStatus::ConstPtr& msg)
     case FollowerStatus::FOLLOWING:
     {
       NavigateFeedback fb;
-      double x, y;
-      const int at = robotPose(x, y) ? nearestNode(map, x, y, node_tolerance_) : -1;
+      const int at = pose_known ? nearestNode(map, x, y, node_tolerance_) : -1;
       fb.current_node = at >= 0 ? map.stateName(at) : prev;
       fb.next_node = next;
       const double total = pathLength(route.poses);
@@ -500,10 +501,16 @@ void DqnPlannerRos::onTimer()
 
 void DqnPlannerRos::updateCurrentNode()
 {
+  double x = 0.0, y = 0.0;
+  const bool known = robotPose(x, y);
+  updateCurrentNode(known, x, y);
+}
+
+void DqnPlannerRos::updateCurrentNode(bool pose_known, double x, double y)
+{
   const auto planner = served();
-  double x, y;
   std::string name = "none";
-  if (robotPose(x, y))
+  if (pose_known)
   {
     const int s = nearestNode(planner->map(), x, y, node_tolerance_);
     if (s >= 0)

@@ -169,6 +169,7 @@ private:
   /// What /diagnostics reports (planner_diagnostics.h).
   PlannerHealth health();
   void updateCurrentNode();
+  void updateCurrentNode(bool pose_known, double x, double y);  ///< with the robot's pose looked up already
 
   ros::NodeHandle nh_, pnh_;
   tf2_ros::Buffer tf_buffer_;
