@@ -368,7 +368,7 @@ void DqnPlannerRos::onFollowerStatus(const FollowerStatus::ConstPtr& msg)
       fb.progress = static_cast<float>(
           total > 0 ? std::min(1.0, std::max(0.0, 1.0 - msg->distance_remaining / total)) : 0.0);
       if (detour_.active)
-        fb.status = relearnStatus();
+        fb.status = detourStatus();
       else if (!msg->stop_reason.empty())
         fb.status = "the follower holds the robot: " + msg->stop_reason;
       nav_server_->publishFeedback(fb);

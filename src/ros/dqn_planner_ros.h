@@ -78,6 +78,7 @@ private:
     std::string goal;          ///< the goal's node name
     std::string node;          ///< the node the robot goes back to and routes from
     bool back = false;         ///< the robot is at `node` (the drive back has ended, or was not needed)
+    bool held = false;         ///< a goal sent during the relearn whose route crosses `edge` (holdForBlocked)
     std::string edge;          ///< the blocked edge's label, "V1-V2"
     ros::WallTime blocked_wall;  ///< when it was found (the detour's latency is logged from it)
     uint32_t reported_episode = 0;  ///< the training episode its feedback last named
@@ -152,6 +153,9 @@ private:
   void publishBlocked();
   void addBlockedMarkers(visualization_msgs::MarkerArray& array) const;
   std::string relearnStatus() const;
+  /// The status of every feedback of a detour: why the goal waits (held, or blocked on the way) and the relearn's.
+  /// Each feedback says it, so a client that missed the first still reads why its goal waits.
+  std::string detourStatus() const;
   ros::Time nextPathStamp();
 
   void startTrainJob(const TrainGoalConstPtr& goal);

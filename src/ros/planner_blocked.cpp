@@ -211,7 +211,7 @@ bool DqnPlannerRos::holdForBlocked(const std::string& goal, const PlannedRoute& 
   }
   // Relearning: the goal waits for the relearned model where the robot is (or where its drive back ends).
   detour_ = Detour();
-  detour_.active = true;
+  detour_.active = detour_.held = true;
   detour_.goal = goal;
   detour_.edge = crossed->label();
   detour_.blocked_wall = ros::WallTime::now();
@@ -236,9 +236,15 @@ bool DqnPlannerRos::holdForBlocked(const std::string& goal, const PlannedRoute& 
   NavigateFeedback fb;
   fb.current_node = detour_.node;
   fb.next_node = detour_.node;
-  fb.status = "held: the route crosses blocked " + detour_.edge + "; " + relearnStatus();
+  fb.status = detourStatus();
   nav_server_->publishFeedback(fb);
   return true;
+}
+
+std::string DqnPlannerRos::detourStatus() const
+{
+  const std::string wait = detour_.back ? "waiting at " + detour_.node + "; " : std::string();
+  return (detour_.held ? "held: the route crosses blocked " : "blocked ") + detour_.edge + "; " + wait + relearnStatus();
 }
 
 std::string DqnPlannerRos::relearnStatus() const
@@ -412,7 +418,7 @@ void DqnPlannerRos::reportWaiting()
   detour_.reported_episode = last_train_feedback_.episode;
   NavigateFeedback fb;
   fb.current_node = fb.next_node = detour_.node;
-  fb.status = "blocked " + detour_.edge + "; waiting at " + detour_.node + "; " + relearnStatus();
+  fb.status = detourStatus();
   nav_server_->publishFeedback(fb);
 }
 
