@@ -17,6 +17,7 @@ from lifelong_nav.grid_topomap.params import (HOLE, MARGIN, MAX_DEGREE, PLACE_SH
 from lifelong_nav.grid_topomap.places import Place, PlaceAttacher
 from lifelong_nav.grid_topomap.result import ResultBuilder
 from lifelong_nav.grid_topomap.skeleton import skeleton_graph
+from lifelong_nav.grid_topomap.tighten import tighten
 
 
 class Extractor(PlaceAttacher, ResultBuilder):
@@ -59,6 +60,7 @@ class Extractor(PlaceAttacher, ResultBuilder):
         self.G = G
         self._attach_places(places, home_place, places_source)
         self._finish(prune_leaves=len(places) > 1 and not destinations)
+        self._tighten()
         self._shortcuts()
         self._limit_degree()
         return self._result(places, home_place, destinations, seed)
@@ -206,6 +208,11 @@ class Extractor(PlaceAttacher, ResultBuilder):
             poly = field.pull(list(pa) + list(pb[1:]), thr)
             G.remove_node(n)
             G.add_edge(a, b, poly=poly, src=a, length=_polyline_length(poly) * res, path=poly)
+
+    def _tighten(self):
+        """Corners and junctions drawn toward shorter routes (tighten.py); places and Home stay."""
+        saved = tighten(self.G, self.field, self.R, self.r, getattr(self, "place_nodes", {}).values())
+        self.log("tightened: %.1f m of edges saved" % (saved * self.grid.res))
 
     def _shortcuts(self, ratio=SHORTCUT, max_len=12.0):
         """Join node pairs whose straight line has the clearance R and is much shorter than the graph route."""
