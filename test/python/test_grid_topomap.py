@@ -431,10 +431,29 @@ def test_a_pillar_keeps_its_loop(tmp_path, capsys):
                            "--home", "West"], capsys)
     assert code == 0, err
     G = check_map(tmp_path, img)
-    # a loop goes round the pillar: one side north of it, one side south
-    around = [c for c in nx.cycle_basis(G) if min(G.nodes[n]["y"] for n in c) < 3.2 and
-              max(G.nodes[n]["y"] for n in c) > 3.8]
+    # a loop goes round the pillar: its polygon (nodes and via corners) holds the pillar's centre
+    around = [c for c in nx.cycle_basis(G) if encloses(cycle_polygon(G, c), 5.0, 3.5)]
     assert around, nx.cycle_basis(G)
+
+
+def cycle_polygon(G, cycle):
+    """The closed polyline of a cycle of graph_of's graph: every edge's points, oriented along the cycle."""
+    poly = []
+    for a, b in zip(cycle, cycle[1:] + cycle[:1]):
+        pts = G.edges[a, b]["pts"]
+        if pts[0] != (G.nodes[a]["x"], G.nodes[a]["y"]):
+            pts = pts[::-1]
+        poly += pts[:-1]
+    return poly
+
+
+def encloses(poly, x, y):
+    """Whether the point is inside the closed polygon (ray casting)."""
+    inside = False
+    for (x0, y0), (x1, y1) in zip(poly, poly[1:] + poly[:1]):
+        if (y0 > y) != (y1 > y) and x < x0 + (y - y0) * (x1 - x0) / (y1 - y0):
+            inside = not inside
+    return inside
 
 
 def test_braided_maze_grid_keeps_its_loops(tmp_path, capsys):
