@@ -13,6 +13,7 @@ from lifelong_nav.grid_topomap.field import _polyline_length
 PASSES = 4  # rounds of (junctions, then corners)
 STEPS = (1.0, 0.5, 0.25, 0.125)  # the fractions of a move tried, largest first
 MIN_GAIN = 0.02  # pixels: a move that shortens less is not taken
+BISECT = 6  # halvings of a corner's move that its segments block
 
 
 def tighten(G, field, R, r, fixed, passes=PASSES):
@@ -83,7 +84,9 @@ class _Tightener(object):
         return moved
 
     def relax_corners(self):
-        """Each corner toward the straight line of its neighbours; corners whose neighbours see each other go."""
+        """Each corner moves as far as its segments keep the clearance toward the straight line of its neighbours,
+        or slides along either of its segments (a corner held by a wall slides along the tangent); corners whose
+        neighbours see each other go."""
         bent = 0
         for key in sorted(self.edges):
             pts, thr = self.edges[key]
@@ -97,18 +100,32 @@ class _Tightener(object):
                 ac = c - a
                 L2 = float(ac @ ac)
                 t = 0.0 if L2 == 0 else float(np.clip((p - a) @ ac / L2, 0.0, 1.0))
-                target = a + t * ac
                 here = np.hypot(*(p - a)) + np.hypot(*(c - p))
-                for s in STEPS:
-                    q = p + s * (target - p)
-                    if np.hypot(*(q - a)) + np.hypot(*(c - q)) > here - MIN_GAIN:
-                        continue
-                    if self.ok(a, q, thr) and self.ok(q, c, thr):
-                        pts[k] = q
-                        bent += 1
-                        break
+                best, best_len = None, here - MIN_GAIN
+                for target in (a + t * ac, a, c):
+                    q = self._farthest(p, target, lambda q: self.ok(a, q, thr) and self.ok(q, c, thr))
+                    if q is not None and np.hypot(*(q - a)) + np.hypot(*(c - q)) < best_len:
+                        best, best_len = q, np.hypot(*(q - a)) + np.hypot(*(c - q))
+                if best is not None:
+                    pts[k] = best
+                    bent += 1
                 k += 1
         return bent
+
+    @staticmethod
+    def _farthest(p, target, valid, steps=BISECT):
+        """The point farthest from p toward target (the whole way, else by bisection) that is valid, or None."""
+        d = target - p
+        if valid(p + d):
+            return p + d
+        lo, hi = 0.0, 1.0
+        for _ in range(steps):
+            mid = 0.5 * (lo + hi)
+            if valid(p + mid * d):
+                lo = mid
+            else:
+                hi = mid
+        return p + lo * d if lo > 0 else None
 
     def store(self):
         res = self.field.res
