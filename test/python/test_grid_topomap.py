@@ -480,3 +480,79 @@ def test_braided_maze_grid_keeps_its_loops(tmp_path, capsys):
     assert code == 0, err
     check_map(tmp_path, img)
     assert big <= res["cycles"] - res["shortcuts"] <= len(holes)
+
+
+# -- tightening (tighten.py) ---------------------------------------------------------------------------------------
+
+def test_an_l_corridor_route_cuts_the_inner_corner(tmp_path, capsys):
+    """A 2.4 m wide L corridor: the centre line turns at the middle of the corner (6 + 5.4 m); the route hugs the
+    inner corner instead, at the clearance kept, like the free-space geodesic (about 9.3 m)."""
+    img = canvas(12, 10)
+    rect(img, 1, 6, 9, 8.4)
+    rect(img, 6.6, 1, 9, 8.4)
+    walls_around_free(img)
+    places = write_places(tmp_path, [("West", 1.8, 7.2), ("South", 7.8, 1.8)])
+    code, res, err = tool([write_grid(tmp_path, img), "--out", tmp_path / "m.yaml", "--places", places,
+                           "--home", "West"], capsys)
+    assert code == 0, err
+    G = check_map(tmp_path, img)
+    route = nx.dijkstra_path_length(G, "West", "South", weight="length")
+    assert route < 11.4 - 1.5
+    # the shortest way keeping 0.18 m from the inner corner (6.6, 6): tangents to that circle and the arc between
+    c, rad = (6.6, 6.0), 0.18
+    taut = 0.0
+    angles = []
+    for end in ((1.8, 7.2), (7.8, 1.8)):
+        dist = math.dist(end, c)
+        taut += math.sqrt(dist ** 2 - rad ** 2)
+        angles.append(math.acos(rad / dist))
+    between = abs(math.atan2(1.2, -4.8) - math.atan2(-4.2, 1.2))  # 240 degrees: round the side away from the walls
+    taut += rad * (between - sum(angles))
+    assert taut - 0.01 <= route < taut + 0.05, (route, taut)
+    assert clearance_violations(G, img, 0.175) == []  # the clearance kept (0.185 m), less the field's sampling
+    assert res["min_clearance_m"] >= 0.175
+
+
+def test_tighten_moves_a_junction_and_a_corner(tmp_path):
+    """tighten() on a hand-made graph in a room with a wall piece: the free junction moves toward the middle of its
+    three fixed ends until the wall piece stops it, the corner of an edge over the wall piece slides down to the
+    wall's end, the fixed nodes stay, the total shrinks and every segment keeps the clearance (brute force)."""
+    import networkx as nx_
+    from lifelong_nav.grid_topomap import Field, grid_from_values
+    from lifelong_nav.grid_topomap.tighten import tighten
+    p = np.ones((160, 160))
+    p[20:140, 20:140] = 0.0  # a 6 x 6 m room (0.05 m cells), walls round it
+    p[70:140, 78:82] = 1.0  # a wall piece from the room's south wall up to row 70
+    field = Field(grid_from_values(p, 0.05))
+    R = 0.185
+    G = nx_.MultiGraph()
+    fixed = {1: (40.0, 40.0), 2: (40.0, 120.0), 3: (120.0, 40.0), 5: (130.0, 50.0), 6: (130.0, 110.0)}
+    for n, rc in list(fixed.items()) + [(4, (50.0, 110.0))]:
+        G.add_node(n, rc=rc, F=float(field.at([rc])[0]))
+    polys = [(1, 4, [(40.0, 40.0), (50.0, 110.0)]), (2, 4, [(40.0, 120.0), (50.0, 110.0)]),
+             (3, 4, [(120.0, 40.0), (55.0, 80.0), (50.0, 110.0)]), (5, 6, [(130.0, 50.0), (45.0, 80.0), (130.0, 110.0)])]
+    for u, v, pl in polys:
+        assert all(field.visible(a, b, R) for a, b in zip(pl[:-1], pl[1:]))
+        G.add_edge(u, v, poly=pl, src=u, length=0.0, path=pl)
+    before = sum(sum(math.dist(a, b) for a, b in zip(pl[:-1], pl[1:])) for _, _, pl in polys)
+    saved = tighten(G, field, R, 0.105, fixed=list(fixed))
+    after = sum(sum(math.dist(a, b) for a, b in zip(d["poly"][:-1], d["poly"][1:])) for _, _, d in G.edges(data=True))
+    assert saved > 40 and after == pytest.approx(before - saved)
+    assert all(G.nodes[n]["rc"] == rc for n, rc in fixed.items())
+    j = G.nodes[4]["rc"]  # from (50, 110) toward the middle of the three ends, stopped by the wall piece's end
+    assert j[1] < 85 and G.nodes[4]["F"] >= R
+    d = G.edges[5, 6, 0]
+    corners = (d["poly"] if d["src"] == 5 else d["poly"][::-1])[1:-1]
+    # from row 45 down to where both segments touch the wall piece's top corners (rows 69.5, 3.7 px round them)
+    assert len(corners) == 1 and 50 < corners[0][0] < 66 and abs(corners[0][1] - 80) < 3, corners
+    blocked = np.argwhere(p > 0.5)
+    for u, v, d in G.edges(data=True):
+        pl = d["poly"] if d["src"] == u else d["poly"][::-1]
+        assert pl[0] == G.nodes[u]["rc"] and pl[-1] == G.nodes[v]["rc"]
+        assert d["length"] == pytest.approx(sum(math.dist(a, b) for a, b in zip(pl[:-1], pl[1:])) * 0.05)
+        for a, b in zip(pl[:-1], pl[1:]):  # every 0.1 pixel to every blocked cell's square
+            for t in np.linspace(0, 1, int(math.dist(a, b) * 10) + 2):
+                r, c = a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])
+                dr = np.maximum(np.abs(blocked[:, 0] - r) - 0.5, 0)
+                dc = np.maximum(np.abs(blocked[:, 1] - c) - 0.5, 0)
+                assert np.hypot(dr, dc).min() * 0.05 >= R - 0.01, (u, v, r, c)
