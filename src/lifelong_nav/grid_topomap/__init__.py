@@ -22,7 +22,9 @@ Pipeline (docs/grid_topomap.md gives the numbers and why):
 5. Doorways: an edge whose clearance dips well below both of its sides gets a node at the narrowing.
 6. Geometry: every edge's chain is straightened greedily (the farthest chain point that a straight segment reaches
    while keeping F >= R everywhere, sampled every quarter pixel) -- the ``via`` corners; shortcuts then join nodes
-   whose straight line has the clearance and is much shorter than the graph route between them.
+   whose straight line has the clearance and is much shorter than the graph route between them; before them the
+   graph is tightened: junctions move toward the geometric median of their edges' first corners and corners toward
+   their neighbours' line or along their segments, only where that shortens and keeps the clearance.
 7. Places are joined by the cheapest path in the free space to the nearest edge (split there) or node, straightened
    the same way. Without places, Home is the free point nearest the map origin in the largest free part and
    destinations are dead ends / room centres picked by seeded farthest-point sampling.
@@ -39,6 +41,7 @@ One job a module (step numbers as in the pipeline above):
   skeleton   the skeleton of the kept free space as a graph (step 3)
   cleanup    pruning, contraction and loops (step 4), doorways (step 5)
   extractor  Extractor: the pipeline from a Grid to a TopoResult (steps 2-7), shortcuts, the degree limit
+  tighten    the tightening of the straightened graph before the shortcuts (step 6)
   places     the places snapped into Home's part and joined to the graph (step 7)
   result     destinations, node order and names, links, spawn: the TopoResult (step 7)
   walls      the world's boxes (step 8)

@@ -1,8 +1,8 @@
 """The extraction pipeline from a Grid to a TopoResult (docs/grid_topomap.md, Method): the free part holding Home
 (step 1), the topology without small obstacles (2), the skeleton graph and its clean-up (3-5: skeleton.py,
 cleanup.py), the nodes and edges brought back onto the real free space and straightened (2, 6), the places (7:
-places.py), the dead ends and pass-through nodes they leave (8), shortcuts (9), the degree limit (10) and the
-result (result.py).
+places.py), the dead ends and pass-through nodes they leave (8), the tightening (9: tighten.py), shortcuts (10),
+the degree limit (11) and the result (result.py).
 """
 
 import math

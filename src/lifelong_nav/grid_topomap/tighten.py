@@ -1,4 +1,4 @@
-"""Tightening the straightened graph (docs/grid_topomap.md, Method, step 9): the centre-line corners and junctions
+"""Tightening the straightened graph (docs/grid_topomap.md, Method, step 9; the package doc's step 6): the centre-line corners and junctions
 of step 6 lie in the middle of halls and corridor corners, so a route zig-zags through them while the free space
 allows a shorter way. Each edge's corners are drawn toward the straight line between their neighbours (an elastic
 band) and each junction moves toward the geometric median of its edges' first corners (a Weiszfeld step); a move
