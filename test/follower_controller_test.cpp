@@ -69,6 +69,8 @@ TEST(FollowerController, AFinalHeadingIsTurnedToOnTheSpotAtTheEnd)
   FollowerController follower;
   ASSERT_TRUE(follower.setPath({{0, 0, 0}, {2.0, 0, 0}, {2.0, 0, -M_PI / 2}}, world.time(), true));
   EXPECT_EQ(drive(world, follower, 30.0), FollowerState::Arrived);
+  for (int i = 0; i < 400; ++i)  // 2 s with the stop commanded: the base brakes within its limits and comes to rest
+    world.step(kDt);
   const Pose2D end = world.robot().pose;
   EXPECT_LT(distanceTo(world, {2.0, 0, 0}), follower.params().goal_tolerance + 0.01);  // turned on the spot
   EXPECT_LE(std::fabs(wrapAngle(end.yaw + M_PI / 2)), follower.params().yaw_tolerance + 0.02) << end.yaw;
@@ -82,6 +84,60 @@ TEST(FollowerController, AFinalHeadingIsTurnedToOnTheSpotAtTheEnd)
   // A non-finite final heading is refused.
   FollowerController bad;
   EXPECT_FALSE(bad.setPath({{0, 0, 0}, {1.0, 0, NAN}}, 0.0, true));
+}
+
+TEST(FollowerController, AFinalHeadingIsHeldWhenControlIsLateAndTheBaseCoasts)
+{
+  // Under lockstep, and on a busy machine, control steps come late (0.05-0.12 s of sim time apart in rostests) and
+  // the pose tf gives a step can be a few steps old, which path_follower_node moves on by the command it holds
+  // (advancePose); a base stopped from a turn decelerates within its limits. The robot must still come to rest
+  // within yaw_tolerance of the final heading after a half turn.
+  for (const int period : { kStepsPerControl, 24 })  // 0.05 s, 0.12 s
+    for (const double lag : { 0.0, 0.06, 0.2 })
+    {
+      World world(loadWorldFile(fixture("open_field.yaml")));
+      FollowerController follower;
+      ASSERT_TRUE(follower.setPath({ { 0, 0, 0 }, { 1.0, 0, 0 }, { 1.0, 0, M_PI } }, world.time(), true));
+      const size_t late = static_cast<size_t>(std::lround(lag / kDt));
+      std::vector<Pose2D> seen;  // the poses of the last steps, the oldest first
+      BodyVelocity command;
+      for (int i = 0; i < static_cast<int>(30.0 / kDt); ++i)
+      {
+        seen.push_back(world.robot().pose);
+        if (seen.size() > late + 1)
+          seen.erase(seen.begin());
+        if (i % period == 0 && follower.state() == FollowerState::Following)
+        {
+          command = follower.update(advancePose(seen.front(), command, lag), world.time());
+          world.setCommand(command.linear, command.angular);
+        }
+        world.step(kDt);
+      }
+      EXPECT_EQ(follower.state(), FollowerState::Arrived) << follower.message();
+      const double off = std::fabs(wrapAngle(world.robot().pose.yaw - M_PI));
+      // Within the tolerance plus what the base turns while it brakes from the last slow step (0.02, as above).
+      EXPECT_LE(off, follower.params().yaw_tolerance + 0.02)
+          << "at rest " << off << " rad off the final heading; control every " << period * kDt << " s, the pose "
+          << lag << " s late";
+    }
+}
+
+TEST(FollowerController, AdvancePoseFollowsTheArcOfACommand)
+{
+  const Pose2D straight = advancePose({ 1.0, 2.0, M_PI / 2 }, { 0.2, 0.0 }, 0.5);
+  EXPECT_NEAR(straight.x, 1.0, 1e-12);
+  EXPECT_NEAR(straight.y, 2.1, 1e-12);
+  EXPECT_NEAR(straight.yaw, M_PI / 2, 1e-12);
+  const Pose2D spin = advancePose({ 0.0, 0.0, 3.0 }, { 0.0, 1.0 }, 0.5);  // on the spot, across ±π
+  EXPECT_NEAR(spin.x, 0.0, 1e-12);
+  EXPECT_NEAR(spin.y, 0.0, 1e-12);
+  EXPECT_NEAR(spin.yaw, 3.5 - 2 * M_PI, 1e-12);
+  // A quarter circle of radius 1 to the left from the origin facing +x ends at (1, 1) facing +y.
+  const Pose2D arc = advancePose({ 0.0, 0.0, 0.0 }, { M_PI / 2, M_PI / 2 }, 1.0);
+  EXPECT_NEAR(arc.x, 1.0, 1e-12);
+  EXPECT_NEAR(arc.y, 1.0, 1e-12);
+  EXPECT_NEAR(arc.yaw, M_PI / 2, 1e-12);
+  EXPECT_EQ(advancePose({ 0.5, 0.5, 0.1 }, { 0.2, 0.3 }, 0.0).x, 0.5);
 }
 
 TEST(FollowerController, TurnsCornersInsideACorridor)

@@ -295,6 +295,7 @@ bool PathFollowerRos::lookupRobot(sim::Pose2D& pose)
       return false;
     }
     pose = poseOf(t);
+    pose_age_ = t.header.stamp.isZero() ? 0.0 : std::max(0.0, age);
     tf_problem_.clear();
     return true;
   }
@@ -340,6 +341,9 @@ void PathFollowerRos::onTimer(const ros::TimerEvent&)
     const sim::MotionLimit limit = safetyLimit();
     if (limit != sim::MotionLimit::None)
       ROS_WARN_THROTTLE(2.0, "%s: holding: %s", kNode, hold_reason_.c_str());
+    // tf's latest pose can be a few control steps old (a busy machine, lockstep): where the base is now, driving
+    // the last command since, is what the controller steers from (docs/sim.md, "Path follower").
+    robot = sim::advancePose(robot, last_command_, pose_age_);
     const sim::BodyVelocity v = controller_->update(robot, ros::Time::now().toSec(), limit);
     if (controller_->state() == sim::FollowerState::Following)
     {
@@ -347,6 +351,7 @@ void PathFollowerRos::onTimer(const ros::TimerEvent&)
       cmd.linear.x = v.linear;
       cmd.angular.z = v.angular;
       cmd_pub_.publish(cmd);
+      last_command_ = v;
       stopped_ = false;
     }
     else
@@ -370,6 +375,7 @@ void PathFollowerRos::onTimer(const ros::TimerEvent&)
 void PathFollowerRos::publishStop()
 {
   cmd_pub_.publish(geometry_msgs::Twist());
+  last_command_ = sim::BodyVelocity();
   stopped_ = true;
 }
 

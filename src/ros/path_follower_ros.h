@@ -82,6 +82,8 @@ private:
   std::string stop_reason_;  ///< why the last path was dropped by a fail-safe stop (empty: none)
   std::string scan_problem_;  ///< why the last scan received could not be used (empty: it was)
   bool stopped_ = true;
+  sim::BodyVelocity last_command_;  ///< what cmd_vel last said (a stale pose is moved on by it)
+  double pose_age_ = 0.0;          ///< sim s between the robot pose tf gave and now (lookupRobot)
   /// A zero command every cycle while idle too: with a simulator in lockstep (real_time_factor 0) the clock then
   /// always waits for this controller, and never runs ahead of a path that is about to arrive.
   bool command_when_idle_ = false;

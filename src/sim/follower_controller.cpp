@@ -19,6 +19,33 @@ double wrapAngle(double a)
   return a - M_PI;
 }
 
+Pose2D advancePose(const Pose2D& pose, const BodyVelocity& v, double dt)
+{
+  const double turn = v.angular * dt;
+  Pose2D out = pose;
+  if (std::fabs(turn) < 1e-9)
+  {
+    out.x += v.linear * dt * std::cos(pose.yaw);
+    out.y += v.linear * dt * std::sin(pose.yaw);
+    return out;
+  }
+  const double r = v.linear / v.angular;  // the arc's radius, signed
+  out.x += r * (std::sin(pose.yaw + turn) - std::sin(pose.yaw));
+  out.y -= r * (std::cos(pose.yaw + turn) - std::cos(pose.yaw));
+  out.yaw = wrapAngle(pose.yaw + turn);
+  return out;
+}
+
+namespace
+{
+/// The fastest turn that can still stop within `error` at angular acceleration `alpha` when the command holds for
+/// `tau` before braking starts: ω τ + ω² / 2α = |error|, so ω = α (√(τ² + 2|error|/α) − τ) (√(2α|error|) at τ = 0).
+double stoppingSpeed(double error, double alpha, double tau)
+{
+  return alpha * (std::sqrt(tau * tau + 2.0 * std::fabs(error) / alpha) - tau);
+}
+}  // namespace
+
 Pose2D compose(const Pose2D& parent, const Pose2D& child)
 {
   const double c = std::cos(parent.yaw), sn = std::sin(parent.yaw);
@@ -308,7 +335,11 @@ BodyVelocity FollowerController::turnToFinalHeading(const Pose2D& robot, double 
     return stopAndHold(FollowerState::Blocked, "blocked: could not turn to the final heading within " +
                                                    fixedDecimal(params_.blocked_timeout, 1) + " s");
   BodyVelocity turn;
-  const double w_stop = std::sqrt(2.0 * params_.max_angular_acceleration * std::fabs(yaw_error));
+  // No faster than can still stop at the heading when this command holds until the next control step, which can come
+  // late (lockstep, a busy machine; in rostests 0.05-0.12 s of sim time apart, some twice at one time): τ is the
+  // longest recent interval between steps, not only this one's.
+  step_interval_ = std::max(std::max(dt, 0.0), 0.9 * step_interval_);
+  const double w_stop = stoppingSpeed(yaw_error, params_.max_angular_acceleration, step_interval_);
   turn.angular = std::copysign(
       std::min({ params_.heading_gain * std::fabs(yaw_error), w_stop, params_.max_angular_speed }), yaw_error);
   output_ = dt > 0.0 ? rampVelocity(limits_, output_, turn, dt) : turn;
@@ -343,7 +374,7 @@ BodyVelocity FollowerController::towardsTarget(const Pose2D& robot, double dx, d
   const double error = wrapAngle(std::atan2(dy, dx) - robot.yaw);
   BodyVelocity target;
   // Turn towards the error but never faster than can be stopped within it at the angular acceleration.
-  const double w_stop = std::sqrt(2.0 * params_.max_angular_acceleration * std::fabs(error));
+  const double w_stop = stoppingSpeed(error, params_.max_angular_acceleration, 0.0);
   target.angular =
       std::copysign(std::min({params_.heading_gain * std::fabs(error), w_stop, params_.max_angular_speed}), error);
   if (std::fabs(error) < params_.rotate_in_place_angle)

@@ -125,6 +125,7 @@ private:
   size_t target_ = 0;
   bool final_heading_ = false;  ///< turn to path_.back().yaw at the end
   bool turning_ = false;        ///< the last position is reached: turning to the final heading
+  double step_interval_ = 0.0;  ///< the longest recent interval between control steps (decays by 0.9 a step)
   FollowerState state_ = FollowerState::Idle;
   std::string message_ = "no path";
   double remaining_ = 0.0;
@@ -139,6 +140,11 @@ private:
 
 /// Angle wrapped to (-π, π].
 double wrapAngle(double a);
+
+/// Where a base at `pose` is `dt` seconds later while it drives `v` (an arc; a straight line when it does not turn).
+/// path_follower_node moves a robot pose that tf gives late by the command the base has been driving since
+/// (docs/sim.md, "Path follower"): a stale pose seen at speed would otherwise stop a turn too late.
+Pose2D advancePose(const Pose2D& pose, const BodyVelocity& v, double dt);
 
 // ---- The safety stop's reading of the lidar (path_follower_node; rules in docs/ros_api.md) ------------------------
 
