@@ -1,307 +1,314 @@
 # Graph map made by grid_to_topomap from the occupancy grid willow.yaml (docs/grid_topomap.md):
 # robot radius 0.105 m, clearance kept 0.185 m (smallest measured 0.181 m), seed 0.
-# 127 nodes, 172 edges, 46 independent cycles, 13 destinations. World in willow_world.yaml.
+# 127 nodes, 179 edges, 53 independent cycles, 13 destinations. World in willow_world.yaml.
 name: willow
 frame_id: map
 world: willow_world.yaml
 nodes:
   - {name: Lobby, kind: home, x: 15.2, y: 25.4}
-  - {name: W1, kind: waypoint, x: 15.208, y: 25.35}
-  - {name: W2, kind: waypoint, x: 19.675, y: 24.325}
-  - {name: W3, kind: waypoint, x: 14.848, y: 28.317}
-  - {name: W4, kind: waypoint, x: 14.517, y: 24.949}
-  - {name: W5, kind: waypoint, x: 16.425, y: 25.125}
-  - {name: W6, kind: waypoint, x: 20.775, y: 24.275}
-  - {name: W7, kind: waypoint, x: 18.784, y: 25.433}
+  - {name: W1, kind: waypoint, x: 14.525, y: 24.91}
+  - {name: W2, kind: waypoint, x: 15.278, y: 25.0}
+  - {name: W3, kind: waypoint, x: 16.425, y: 25.125}
+  - {name: W4, kind: waypoint, x: 14.848, y: 28.317}
+  - {name: W5, kind: waypoint, x: 13.826, y: 18.5}
+  - {name: W6, kind: waypoint, x: 18.784, y: 25.433}
+  - {name: W7, kind: waypoint, x: 16.975, y: 27.225}
   - {name: W8, kind: waypoint, x: 17.153, y: 27.804}
-  - {name: W9, kind: waypoint, x: 13.825, y: 18.501}
-  - {name: W10, kind: waypoint, x: 16.975, y: 27.225}
-  - {name: W11, kind: waypoint, x: 21.016, y: 18.366}
-  - {name: W12, kind: waypoint, x: 22.475, y: 24.225}
-  - {name: W13, kind: waypoint, x: 20.625, y: 26.975}
-  - {name: W14, kind: waypoint, x: 19.575, y: 27.534}
-  - {name: W15, kind: waypoint, x: 11.775, y: 17.925}
-  - {name: W16, kind: waypoint, x: 16.222, y: 16.977}
-  - {name: W17, kind: waypoint, x: 18.574, y: 16.646}
-  - {name: W18, kind: waypoint, x: 39.53, y: 16.772}
-  - {name: Mail_Room, kind: destination, x: 23.2, y: 24.0}
-  - {name: W19, kind: waypoint, x: 28.125, y: 31.275}
-  - {name: W20, kind: waypoint, x: 9.525, y: 16.875}
-  - {name: W21, kind: waypoint, x: 16.275, y: 13.625}
-  - {name: W22, kind: waypoint, x: 17.1, y: 13.172}
-  - {name: W23, kind: waypoint, x: 39.345, y: 14.868}
-  - {name: W24, kind: waypoint, x: 42.455, y: 13.577}
-  - {name: W25, kind: waypoint, x: 41.975, y: 17.825}
-  - {name: W26, kind: waypoint, x: 32.431, y: 33.685}
-  - {name: W27, kind: waypoint, x: 27.208, y: 34.7}
-  - {name: W28, kind: waypoint, x: 9.429, y: 14.937}
-  - {name: W29, kind: waypoint, x: 17.675, y: 10.625}
-  - {name: W30, kind: waypoint, x: 38.829, y: 13.469}
-  - {name: W31, kind: waypoint, x: 39.814, y: 14.653}
-  - {name: W32, kind: waypoint, x: 39.79, y: 13.518}
-  - {name: W33, kind: waypoint, x: 42.496, y: 13.4}
-  - {name: W34, kind: waypoint, x: 43.725, y: 13.575}
-  - {name: W35, kind: waypoint, x: 45.17, y: 13.441}
-  - {name: W36, kind: waypoint, x: 46.436, y: 18.604}
-  - {name: W37, kind: waypoint, x: 42.885, y: 20.349}
-  - {name: W38, kind: waypoint, x: 34.703, y: 32.863}
-  - {name: W39, kind: waypoint, x: 27.291, y: 34.922}
-  - {name: Conference, kind: destination, x: 27.2, y: 34.7}
-  - {name: W40, kind: waypoint, x: 9.307, y: 11.972}
-  - {name: W41, kind: waypoint, x: 11.175, y: 10.575}
-  - {name: W42, kind: waypoint, x: 8.675, y: 15.825}
-  - {name: W43, kind: waypoint, x: 15.825, y: 8.375}
-  - {name: W44, kind: waypoint, x: 18.925, y: 6.525}
-  - {name: W45, kind: waypoint, x: 42.413, y: 11.879}
-  - {name: Lab_South, kind: destination, x: 42.5, y: 13.4}
-  - {name: W46, kind: waypoint, x: 46.182, y: 11.547}
-  - {name: W47, kind: waypoint, x: 47.475, y: 12.225}
-  - {name: W48, kind: waypoint, x: 47.901, y: 17.116}
-  - {name: W49, kind: waypoint, x: 46.441, y: 20.66}
-  - {name: W50, kind: waypoint, x: 45.075, y: 20.875}
-  - {name: W51, kind: waypoint, x: 46.275, y: 23.075}
-  - {name: W52, kind: waypoint, x: 35.025, y: 31.525}
-  - {name: W53, kind: waypoint, x: 45.442, y: 33.817}
-  - {name: W54, kind: waypoint, x: 24.328, y: 37.47}
-  - {name: W55, kind: waypoint, x: 7.839, y: 10.858}
+  - {name: W9, kind: waypoint, x: 11.775, y: 17.925}
+  - {name: W10, kind: waypoint, x: 16.222, y: 16.977}
+  - {name: W11, kind: waypoint, x: 19.675, y: 24.325}
+  - {name: W12, kind: waypoint, x: 19.575, y: 27.534}
+  - {name: W13, kind: waypoint, x: 9.525, y: 16.875}
+  - {name: W14, kind: waypoint, x: 16.275, y: 13.625}
+  - {name: W15, kind: waypoint, x: 18.574, y: 16.646}
+  - {name: W16, kind: waypoint, x: 20.775, y: 24.275}
+  - {name: W17, kind: waypoint, x: 20.625, y: 26.975}
+  - {name: W18, kind: waypoint, x: 28.125, y: 31.275}
+  - {name: W19, kind: waypoint, x: 9.441, y: 14.943}
+  - {name: W20, kind: waypoint, x: 17.1, y: 13.172}
+  - {name: W21, kind: waypoint, x: 21.016, y: 18.366}
+  - {name: W22, kind: waypoint, x: 22.475, y: 24.225}
+  - {name: W23, kind: waypoint, x: 32.659, y: 34.079}
+  - {name: W24, kind: waypoint, x: 27.323, y: 34.724}
+  - {name: W25, kind: waypoint, x: 9.175, y: 11.775}
   - {name: Kitchen, kind: destination, x: 9.4, y: 11.9}
-  - {name: W56, kind: waypoint, x: 7.575, y: 13.725}
-  - {name: W57, kind: waypoint, x: 7.883, y: 8.667}
-  - {name: W58, kind: waypoint, x: 6.67, y: 14.305}
-  - {name: W59, kind: waypoint, x: 16.245, y: 6.61}
-  - {name: W60, kind: waypoint, x: 26.552, y: 5.641}
-  - {name: W61, kind: waypoint, x: 45.675, y: 9.325}
-  - {name: W62, kind: waypoint, x: 47.375, y: 10.875}
-  - {name: W63, kind: waypoint, x: 50.159, y: 17.499}
-  - {name: W64, kind: waypoint, x: 37.067, y: 29.2}
-  - {name: W65, kind: waypoint, x: 46.447, y: 32.399}
-  - {name: W66, kind: waypoint, x: 46.705, y: 41.972}
-  - {name: W67, kind: waypoint, x: 24.475, y: 38.025}
-  - {name: W68, kind: waypoint, x: 23.225, y: 37.775}
-  - {name: W69, kind: waypoint, x: 4.725, y: 11.475}
-  - {name: W70, kind: waypoint, x: 3.025, y: 8.625}
-  - {name: W71, kind: waypoint, x: 5.275, y: 13.925}
-  - {name: W72, kind: waypoint, x: 11.925, y: 6.075}
-  - {name: W73, kind: waypoint, x: 26.525, y: 5.075}
-  - {name: W74, kind: waypoint, x: 27.813, y: 5.86}
-  - {name: W75, kind: waypoint, x: 48.457, y: 6.743}
-  - {name: W76, kind: waypoint, x: 51.661, y: 11.213}
-  - {name: W77, kind: waypoint, x: 51.408, y: 19.735}
-  - {name: W78, kind: waypoint, x: 37.425, y: 26.325}
-  - {name: W79, kind: waypoint, x: 38.407, y: 28.527}
-  - {name: W80, kind: waypoint, x: 44.975, y: 31.775}
+  - {name: W26, kind: waypoint, x: 11.175, y: 10.575}
+  - {name: W27, kind: waypoint, x: 8.675, y: 15.825}
+  - {name: W28, kind: waypoint, x: 17.675, y: 10.625}
+  - {name: W29, kind: waypoint, x: 39.508, y: 16.778}
+  - {name: Mail_Room, kind: destination, x: 23.2, y: 24.0}
+  - {name: W30, kind: waypoint, x: 34.703, y: 32.863}
+  - {name: W31, kind: waypoint, x: 27.189, y: 35.34}
+  - {name: Conference, kind: destination, x: 27.2, y: 34.7}
+  - {name: W32, kind: waypoint, x: 7.917, y: 10.829}
+  - {name: W33, kind: waypoint, x: 7.575, y: 13.725}
+  - {name: W34, kind: waypoint, x: 7.887, y: 8.666}
+  - {name: W35, kind: waypoint, x: 6.67, y: 14.305}
+  - {name: W36, kind: waypoint, x: 15.825, y: 8.375}
+  - {name: W37, kind: waypoint, x: 18.925, y: 6.525}
+  - {name: W38, kind: waypoint, x: 39.101, y: 14.964}
+  - {name: W39, kind: waypoint, x: 42.225, y: 14.025}
+  - {name: W40, kind: waypoint, x: 41.975, y: 17.825}
+  - {name: W41, kind: waypoint, x: 35.025, y: 31.525}
+  - {name: W42, kind: waypoint, x: 45.442, y: 33.817}
+  - {name: W43, kind: waypoint, x: 24.325, y: 37.374}
+  - {name: W44, kind: waypoint, x: 4.725, y: 11.475}
+  - {name: W45, kind: waypoint, x: 3.025, y: 8.625}
+  - {name: W46, kind: waypoint, x: 5.275, y: 13.925}
+  - {name: W47, kind: waypoint, x: 16.245, y: 6.61}
+  - {name: W48, kind: waypoint, x: 26.554, y: 5.681}
+  - {name: W49, kind: waypoint, x: 39.116, y: 13.419}
+  - {name: W50, kind: waypoint, x: 39.804, y: 14.659}
+  - {name: W51, kind: waypoint, x: 39.796, y: 13.531}
+  - {name: W52, kind: waypoint, x: 42.279, y: 13.425}
+  - {name: Lab_South, kind: destination, x: 42.5, y: 13.4}
+  - {name: W53, kind: waypoint, x: 43.725, y: 13.575}
+  - {name: W54, kind: waypoint, x: 45.17, y: 13.441}
+  - {name: W55, kind: waypoint, x: 46.432, y: 18.601}
+  - {name: W56, kind: waypoint, x: 42.885, y: 20.349}
+  - {name: W57, kind: waypoint, x: 37.067, y: 29.2}
+  - {name: W58, kind: waypoint, x: 46.447, y: 32.399}
+  - {name: W59, kind: waypoint, x: 46.705, y: 41.972}
+  - {name: W60, kind: waypoint, x: 24.475, y: 38.025}
+  - {name: W61, kind: waypoint, x: 23.225, y: 37.775}
+  - {name: W62, kind: waypoint, x: 3.125, y: 13.725}
+  - {name: W63, kind: waypoint, x: 4.347, y: 5.68}
+  - {name: W64, kind: waypoint, x: 11.925, y: 6.075}
+  - {name: W65, kind: waypoint, x: 26.525, y: 5.075}
+  - {name: W66, kind: waypoint, x: 27.813, y: 5.86}
+  - {name: W67, kind: waypoint, x: 42.401, y: 11.88}
+  - {name: W68, kind: waypoint, x: 46.182, y: 11.547}
+  - {name: W69, kind: waypoint, x: 47.475, y: 12.225}
+  - {name: W70, kind: waypoint, x: 47.883, y: 17.09}
+  - {name: W71, kind: waypoint, x: 46.441, y: 20.66}
+  - {name: W72, kind: waypoint, x: 45.075, y: 20.875}
+  - {name: W73, kind: waypoint, x: 46.275, y: 23.075}
+  - {name: W74, kind: waypoint, x: 37.425, y: 26.325}
+  - {name: W75, kind: waypoint, x: 38.407, y: 28.527}
+  - {name: W76, kind: waypoint, x: 44.975, y: 31.775}
+  - {name: W77, kind: waypoint, x: 51.275, y: 19.695}
   - {name: Office_NE, kind: destination, x: 47.7, y: 42.8}
-  - {name: W81, kind: waypoint, x: 33.388, y: 42.227}
-  - {name: W82, kind: waypoint, x: 25.782, y: 38.997}
+  - {name: W78, kind: waypoint, x: 33.388, y: 42.227}
+  - {name: W79, kind: waypoint, x: 25.782, y: 38.997}
   - {name: Server_Room, kind: destination, x: 24.5, y: 38.3}
-  - {name: W83, kind: waypoint, x: 22.059, y: 39.754}
-  - {name: W84, kind: waypoint, x: 3.125, y: 13.725}
-  - {name: W85, kind: waypoint, x: 4.349, y: 5.616}
-  - {name: W86, kind: waypoint, x: 25.625, y: 4.125}
-  - {name: W87, kind: waypoint, x: 27.925, y: 5.175}
-  - {name: W88, kind: waypoint, x: 33.975, y: 5.625}
-  - {name: W89, kind: waypoint, x: 48.475, y: 5.725}
-  - {name: W90, kind: waypoint, x: 52.025, y: 11.175}
+  - {name: W80, kind: waypoint, x: 22.059, y: 39.754}
+  - {name: W81, kind: waypoint, x: 4.325, y: 5.075}
+  - {name: W82, kind: waypoint, x: 25.625, y: 4.125}
+  - {name: W83, kind: waypoint, x: 27.925, y: 5.175}
+  - {name: W84, kind: waypoint, x: 33.975, y: 5.625}
+  - {name: W85, kind: waypoint, x: 45.675, y: 9.325}
+  - {name: W86, kind: waypoint, x: 47.375, y: 10.875}
+  - {name: W87, kind: waypoint, x: 50.176, y: 17.538}
+  - {name: W88, kind: waypoint, x: 38.225, y: 27.025}
+  - {name: W89, kind: waypoint, x: 39.623, y: 29.066}
+  - {name: W90, kind: waypoint, x: 43.717, y: 31.085}
   - {name: W91, kind: waypoint, x: 51.875, y: 19.725}
-  - {name: W92, kind: waypoint, x: 38.225, y: 27.025}
-  - {name: W93, kind: waypoint, x: 39.623, y: 29.066}
-  - {name: W94, kind: waypoint, x: 43.717, y: 31.085}
-  - {name: W95, kind: waypoint, x: 33.325, y: 42.925}
-  - {name: W96, kind: waypoint, x: 26.988, y: 38.66}
-  - {name: W97, kind: waypoint, x: 26.775, y: 40.525}
-  - {name: W98, kind: waypoint, x: 11.525, y: 41.075}
-  - {name: W99, kind: waypoint, x: 4.325, y: 5.075}
+  - {name: W92, kind: waypoint, x: 33.325, y: 42.925}
+  - {name: W93, kind: waypoint, x: 26.988, y: 38.66}
+  - {name: W94, kind: waypoint, x: 26.775, y: 40.525}
+  - {name: W95, kind: waypoint, x: 11.525, y: 41.075}
+  - {name: Office_SW, kind: destination, x: 4.9, y: 3.4}
   - {name: Office_S, kind: destination, x: 24.3, y: 4.0}
-  - {name: W100, kind: waypoint, x: 29.025, y: 4.875}
-  - {name: Office_SE, kind: destination, x: 47.6, y: 3.9}
-  - {name: W101, kind: waypoint, x: 53.055, y: 10.494}
-  - {name: Office_E, kind: destination, x: 53.6, y: 21.8}
-  - {name: W102, kind: waypoint, x: 41.58, y: 29.399}
-  - {name: W103, kind: waypoint, x: 41.743, y: 31.161}
+  - {name: W96, kind: waypoint, x: 29.025, y: 4.875}
+  - {name: W97, kind: waypoint, x: 48.439, y: 6.782}
+  - {name: W98, kind: waypoint, x: 51.419, y: 11.204}
+  - {name: W99, kind: waypoint, x: 41.636, y: 29.251}
+  - {name: W100, kind: waypoint, x: 41.743, y: 31.161}
+  - {name: W101, kind: waypoint, x: 43.115, y: 29.245}
   - {name: Lab_East, kind: destination, x: 43.3, y: 29.0}
-  - {name: W104, kind: waypoint, x: 43.803, y: 29.064}
-  - {name: W105, kind: waypoint, x: 44.925, y: 29.125}
-  - {name: W106, kind: waypoint, x: 42.725, y: 31.675}
+  - {name: W102, kind: waypoint, x: 43.792, y: 29.214}
+  - {name: W103, kind: waypoint, x: 44.925, y: 29.125}
+  - {name: W104, kind: waypoint, x: 42.725, y: 31.675}
+  - {name: Office_E, kind: destination, x: 53.6, y: 21.8}
   - {name: Office_N, kind: destination, x: 32.0, y: 44.0}
   - {name: Office_NW, kind: destination, x: 11.0, y: 42.9}
-  - {name: Office_SW, kind: destination, x: 4.9, y: 3.4}
-  - {name: W107, kind: waypoint, x: 53.346, y: 9.167}
-  - {name: W108, kind: waypoint, x: 55.575, y: 9.375}
-  - {name: W109, kind: waypoint, x: 43.3, y: 29.006}
-  - {name: W110, kind: waypoint, x: 41.625, y: 30.375}
-  - {name: W111, kind: waypoint, x: 44.125, y: 27.225}
+  - {name: W105, kind: waypoint, x: 48.475, y: 5.725}
+  - {name: W106, kind: waypoint, x: 52.025, y: 11.175}
+  - {name: W107, kind: waypoint, x: 41.625, y: 30.375}
+  - {name: W108, kind: waypoint, x: 44.125, y: 27.225}
+  - {name: Office_SE, kind: destination, x: 47.6, y: 3.9}
+  - {name: W109, kind: waypoint, x: 53.055, y: 10.494}
+  - {name: W110, kind: waypoint, x: 53.346, y: 9.167}
+  - {name: W111, kind: waypoint, x: 55.575, y: 9.375}
   - {name: W112, kind: waypoint, x: 54.825, y: 8.025}
   - {name: W113, kind: waypoint, x: 53.975, y: 9.175}
 links:
   - {from: Lobby, to: W1}
   - {from: Lobby, to: W2}
   - {from: Lobby, to: W3}
-  - {from: W1, to: W3}
+  - {from: Lobby, to: W4}
+  - {from: W1, to: W2}
   - {from: W1, to: W4}
   - {from: W1, to: W5}
-  - {from: W2, to: W6}
-  - {from: W2, to: W7}
+  - {from: W2, to: W3}
   - {from: W3, to: W4}
-  - {from: W3, to: W5}
-  - {from: W3, to: W8}
-  - {from: W4, to: W9}
-  - {from: W5, to: W7}
-  - {from: W5, to: W10, via: [[16.576, 26.231], [16.625, 26.375]]}
+  - {from: W3, to: W6}
+  - {from: W3, to: W7, via: [[16.576, 26.231], [16.625, 26.375]]}
+  - {from: W4, to: W8}
+  - {from: W5, to: W9}
+  - {from: W5, to: W10}
   - {from: W6, to: W11}
   - {from: W6, to: W12}
-  - {from: W6, to: W13}
-  - {from: W7, to: W14}
-  - {from: W8, to: W10, via: [[17.205, 27.455]]}
-  - {from: W8, to: W14}
-  - {from: W9, to: W15}
-  - {from: W9, to: W16}
-  - {from: W11, to: W17}
-  - {from: W11, to: W18}
-  - {from: W12, to: Mail_Room}
-  - {from: W13, to: W14}
-  - {from: W14, to: W19, via: [[21.615, 30.244], [26.156, 30.356]]}
+  - {from: W7, to: W8, via: [[17.205, 27.455]]}
+  - {from: W8, to: W12}
+  - {from: W9, to: W13}
+  - {from: W10, to: W14}
+  - {from: W10, to: W15}
+  - {from: W11, to: W16}
+  - {from: W12, to: W17}
+  - {from: W12, to: W18, via: [[21.615, 30.244], [26.156, 30.356]]}
+  - {from: W13, to: W19}
+  - {from: W14, to: W20}
   - {from: W15, to: W20}
+  - {from: W15, to: W21}
   - {from: W16, to: W17}
   - {from: W16, to: W21}
-  - {from: W17, to: W22}
-  - {from: W18, to: W23}
+  - {from: W16, to: W22}
+  - {from: W18, to: W23, via: [[31.39, 32.131]]}
   - {from: W18, to: W24}
-  - {from: W18, to: W25}
-  - {from: W19, to: W26, via: [[31.39, 32.131]]}
+  - {from: W19, to: W25}
+  - {from: W19, to: Kitchen}
+  - {from: W19, to: W26}
   - {from: W19, to: W27}
   - {from: W20, to: W28}
-  - {from: W21, to: W22}
-  - {from: W22, to: W29}
+  - {from: W21, to: W29}
+  - {from: W22, to: Mail_Room}
   - {from: W23, to: W30}
-  - {from: W23, to: W31}
-  - {from: W24, to: W25}
-  - {from: W24, to: W32, via: [[40.652, 13.194], [40.352, 13.139]]}
-  - {from: W24, to: W33}
-  - {from: W24, to: W34}
-  - {from: W25, to: W31, via: [[40.274, 15.117]]}
-  - {from: W25, to: W35, via: [[43.332, 16.63]]}
-  - {from: W25, to: W36}
-  - {from: W25, to: W37}
-  - {from: W26, to: W38}
-  - {from: W26, to: W39, via: [[30.989, 34.413]]}
-  - {from: W27, to: W39}
-  - {from: W27, to: Conference}
-  - {from: W28, to: W40}
-  - {from: W28, to: W41}
-  - {from: W28, to: W42}
-  - {from: W29, to: W43}
-  - {from: W29, to: W44}
-  - {from: W30, to: W32}
-  - {from: W30, to: W45, via: [[39.287, 11.416]]}
-  - {from: W31, to: W32, via: [[39.893, 13.904]]}
-  - {from: W33, to: W45}
-  - {from: W33, to: Lab_South}
-  - {from: W34, to: W35}
-  - {from: W34, to: Lab_South}
+  - {from: W23, to: W31, via: [[28.987, 34.877]]}
+  - {from: W24, to: W31}
+  - {from: W24, to: Conference}
+  - {from: W25, to: Kitchen}
+  - {from: W25, to: W26}
+  - {from: W25, to: W32}
+  - {from: W25, to: W33}
+  - {from: Kitchen, to: W26}
+  - {from: W26, to: W34, via: [[11.127, 10.139], [11.062, 10.062], [10.637, 9.784], [9.725, 8.825], [9.646, 8.77]]}
+  - {from: W27, to: W35, via: [[8.099, 15.783], [7.191, 15.05]]}
+  - {from: W28, to: W36}
+  - {from: W28, to: W37}
+  - {from: W29, to: W38}
+  - {from: W29, to: W39}
+  - {from: W29, to: W40}
+  - {from: W30, to: W41}
+  - {from: W30, to: W42}
+  - {from: W31, to: Conference}
+  - {from: W31, to: W43}
+  - {from: W32, to: W34}
+  - {from: W32, to: W44}
+  - {from: W33, to: W35}
+  - {from: W34, to: W45}
   - {from: W35, to: W46}
-  - {from: W35, to: W47}
-  - {from: W35, to: W48, via: [[47.578, 16.137]]}
-  - {from: W36, to: W48}
-  - {from: W36, to: W49}
-  - {from: W37, to: W50}
-  - {from: W37, to: W51, via: [[42.923, 21.802]]}
-  - {from: W38, to: W52}
-  - {from: W38, to: W53}
-  - {from: W39, to: W54}
-  - {from: W40, to: W41}
+  - {from: W36, to: W47}
+  - {from: W37, to: W47}
+  - {from: W37, to: W48}
+  - {from: W38, to: W49}
+  - {from: W38, to: W50}
+  - {from: W39, to: W40}
+  - {from: W39, to: W51, via: [[41.303, 13.35], [40.356, 13.132]]}
+  - {from: W39, to: W52}
+  - {from: W39, to: Lab_South}
+  - {from: W39, to: W53, via: [[43.41, 13.648]]}
+  - {from: W40, to: W50, via: [[40.307, 15.16]]}
+  - {from: W40, to: W54, via: [[43.332, 16.63]]}
   - {from: W40, to: W55}
-  - {from: W40, to: Kitchen}
   - {from: W40, to: W56}
-  - {from: W41, to: Kitchen}
-  - {from: W41, to: W57, via: [[11.127, 10.139], [11.062, 10.062], [10.637, 9.784], [9.725, 8.825], [9.646, 8.77]]}
-  - {from: W42, to: W58, via: [[8.099, 15.783], [7.191, 15.05]]}
-  - {from: W43, to: W59}
-  - {from: W44, to: W59}
-  - {from: W44, to: W60}
-  - {from: W45, to: W46, via: [[43.874, 11.804]]}
-  - {from: W46, to: W47}
-  - {from: W46, to: W61}
+  - {from: W41, to: W57}
+  - {from: W42, to: W58}
+  - {from: W42, to: W59}
+  - {from: W43, to: W60}
+  - {from: W43, to: W61}
+  - {from: W44, to: W62, via: [[2.522, 12.268]]}
+  - {from: W45, to: W63, via: [[2.562, 8.304], [2.102, 6.954]]}
   - {from: W46, to: W62}
-  - {from: W47, to: W62, via: [[47.905, 11.626]]}
-  - {from: W48, to: W63}
-  - {from: W49, to: W50}
-  - {from: W49, to: W51, via: [[46.801, 21.733]]}
-  - {from: W52, to: W64}
-  - {from: W53, to: W65}
-  - {from: W53, to: W66}
-  - {from: W54, to: W67}
+  - {from: W47, to: W64}
+  - {from: W48, to: W65}
+  - {from: W48, to: W66}
+  - {from: W49, to: W51}
+  - {from: W49, to: W67, via: [[39.177, 11.397]]}
+  - {from: W50, to: W51, via: [[39.894, 13.907]]}
+  - {from: W52, to: Lab_South}
+  - {from: W52, to: W53}
+  - {from: W52, to: W67}
+  - {from: Lab_South, to: W53}
+  - {from: Lab_South, to: W67}
+  - {from: W53, to: W54}
   - {from: W54, to: W68}
-  - {from: W55, to: W57}
-  - {from: W55, to: W69}
-  - {from: W56, to: W58}
-  - {from: W57, to: W70}
-  - {from: W58, to: W71}
-  - {from: W59, to: W72}
-  - {from: W60, to: W73}
-  - {from: W60, to: W74}
-  - {from: W61, to: W75, via: [[46.077, 8.82]]}
-  - {from: W63, to: W76}
-  - {from: W63, to: W77}
-  - {from: W64, to: W78, via: [[37.222, 26.454]]}
-  - {from: W64, to: W79}
-  - {from: W65, to: W77, via: [[50.062, 28.479]]}
-  - {from: W65, to: W80}
-  - {from: W66, to: Office_NE}
-  - {from: W66, to: W81}
-  - {from: W67, to: W82}
-  - {from: W67, to: Server_Room}
-  - {from: W68, to: W83}
-  - {from: W69, to: W84, via: [[2.522, 12.268]]}
-  - {from: W70, to: W85, via: [[2.566, 8.309], [2.11, 6.952]]}
-  - {from: W71, to: W84}
-  - {from: W72, to: W85}
-  - {from: W73, to: W86, via: [[26.233, 4.577]]}
-  - {from: W74, to: W87}
-  - {from: W74, to: W88, via: [[33.589, 5.835]]}
-  - {from: W75, to: W76, via: [[50.392, 9.084]]}
+  - {from: W54, to: W69}
+  - {from: W54, to: W70, via: [[47.578, 16.137]]}
+  - {from: W55, to: W70}
+  - {from: W55, to: W71}
+  - {from: W56, to: W72}
+  - {from: W56, to: W73, via: [[42.923, 21.802]]}
+  - {from: W57, to: W74, via: [[37.222, 26.454]]}
+  - {from: W57, to: W75}
+  - {from: W58, to: W76}
+  - {from: W58, to: W77, via: [[50.062, 28.479]]}
+  - {from: W59, to: Office_NE}
+  - {from: W59, to: W78}
+  - {from: W60, to: W79}
+  - {from: W60, to: Server_Room}
+  - {from: W61, to: W80}
+  - {from: W63, to: W64}
+  - {from: W63, to: W81}
+  - {from: W65, to: W82, via: [[26.233, 4.577]]}
+  - {from: W66, to: W83}
+  - {from: W66, to: W84, via: [[33.589, 5.835]]}
+  - {from: W67, to: W68, via: [[43.874, 11.804]]}
+  - {from: W68, to: W69}
+  - {from: W68, to: W85}
+  - {from: W68, to: W86}
+  - {from: W69, to: W86, via: [[47.905, 11.626]]}
+  - {from: W70, to: W87}
+  - {from: W71, to: W72}
+  - {from: W71, to: W73, via: [[46.801, 21.733]]}
+  - {from: W74, to: W88, via: [[37.587, 26.255], [38.17, 26.079]]}
+  - {from: W75, to: W88, via: [[38.275, 27.075]]}
   - {from: W75, to: W89}
   - {from: W76, to: W90}
+  - {from: W77, to: W87}
   - {from: W77, to: W91}
-  - {from: W78, to: W92, via: [[37.587, 26.255], [38.17, 26.079]]}
-  - {from: W79, to: W92, via: [[38.275, 27.075]]}
-  - {from: W79, to: W93}
-  - {from: W80, to: W94}
-  - {from: W81, to: W83, via: [[22.825, 41.025]]}
-  - {from: W81, to: W95}
-  - {from: W82, to: Server_Room}
-  - {from: W82, to: W96, via: [[26.464, 38.528]]}
-  - {from: W82, to: W97, via: [[26.42, 40.399]]}
-  - {from: W83, to: W98, via: [[14.335, 39.715], [11.989, 40.497]]}
-  - {from: W85, to: W99}
-  - {from: W86, to: Office_S}
-  - {from: W87, to: W100, via: [[28.172, 5.084]]}
-  - {from: W88, to: W100, via: [[33.755, 5.225]]}
-  - {from: W89, to: Office_SE, via: [[48.373, 5.194]]}
+  - {from: W78, to: W80, via: [[22.825, 41.025]]}
+  - {from: W78, to: W92}
+  - {from: W79, to: Server_Room}
+  - {from: W79, to: W93, via: [[26.464, 38.528]]}
+  - {from: W79, to: W94, via: [[26.42, 40.399]]}
+  - {from: W80, to: W95, via: [[14.335, 39.715], [11.989, 40.497]]}
+  - {from: W81, to: Office_SW}
+  - {from: W82, to: Office_S}
+  - {from: W83, to: W96, via: [[28.172, 5.084]]}
+  - {from: W84, to: W96, via: [[33.755, 5.225]]}
+  - {from: W85, to: W97, via: [[46.077, 8.82]]}
+  - {from: W87, to: W98}
+  - {from: W89, to: W99}
+  - {from: W89, to: W100, via: [[39.85, 29.822], [40.342, 30.928], [40.635, 31.456], [40.816, 31.502]]}
   - {from: W90, to: W101}
+  - {from: W90, to: Lab_East}
+  - {from: W90, to: W102}
+  - {from: W90, to: W103}
+  - {from: W90, to: W104}
   - {from: W91, to: Office_E}
-  - {from: W93, to: W102}
-  - {from: W93, to: W103, via: [[39.85, 29.822], [40.342, 30.928], [40.635, 31.456], [40.816, 31.502]]}
-  - {from: W94, to: Lab_East}
-  - {from: W94, to: W104}
-  - {from: W94, to: W105}
-  - {from: W94, to: W106}
-  - {from: W95, to: Office_N}
-  - {from: W96, to: W97, via: [[27.256, 39.823]]}
-  - {from: W98, to: Office_NW}
-  - {from: W99, to: Office_SW}
-  - {from: W101, to: W107}
-  - {from: W101, to: W108, via: [[55.424, 10.122], [55.528, 10.021]]}
-  - {from: W102, to: W109}
-  - {from: W102, to: W110, via: [[41.511, 29.715]]}
-  - {from: W103, to: W106}
-  - {from: W103, to: W110}
-  - {from: Lab_East, to: W109}
-  - {from: Lab_East, to: W111}
-  - {from: W104, to: W105}
-  - {from: W104, to: W109}
-  - {from: W104, to: W111}
-  - {from: W105, to: W111, via: [[45.584, 27.886], [45.084, 26.514], [44.433, 26.754]]}
-  - {from: W107, to: W112, via: [[53.564, 8.438]]}
-  - {from: W107, to: W113}
-  - {from: W108, to: W112, via: [[55.538, 8.794]]}
-  - {from: W108, to: W113}
+  - {from: W92, to: Office_N}
+  - {from: W93, to: W94, via: [[27.256, 39.823]]}
+  - {from: W95, to: Office_NW}
+  - {from: W97, to: W98, via: [[50.404, 9.107]]}
+  - {from: W97, to: W105}
+  - {from: W98, to: W106}
+  - {from: W99, to: W101}
+  - {from: W99, to: W107, via: [[41.511, 29.715]]}
+  - {from: W100, to: W104}
+  - {from: W100, to: W107}
+  - {from: W101, to: Lab_East}
+  - {from: W101, to: W102}
+  - {from: Lab_East, to: W102}
+  - {from: Lab_East, to: W108}
+  - {from: W102, to: W103}
+  - {from: W102, to: W108}
+  - {from: W103, to: W108, via: [[45.584, 27.886], [45.084, 26.514], [44.433, 26.754]]}
+  - {from: W105, to: Office_SE, via: [[48.373, 5.194]]}
+  - {from: W106, to: W109}
+  - {from: W109, to: W110}
+  - {from: W109, to: W111, via: [[55.424, 10.122], [55.528, 10.021]]}
+  - {from: W110, to: W112, via: [[53.564, 8.438]]}
+  - {from: W110, to: W113}
+  - {from: W111, to: W112, via: [[55.538, 8.794]]}
+  - {from: W111, to: W113}

@@ -1,6 +1,6 @@
 # World of willow.yaml, made by grid_to_topomap from willow.yaml: the occupied cells (with unknown space beside them) merged into 1653 boxes.
 frame_id: map
-robot: {x: 15.2, y: 25.4, yaw: -1.405}
+robot: {x: 15.2, y: 25.4, yaw: -2.5136}
 walls:
   - {x: 29.125, y: 46.575, length: 58.25, thickness: 1.35, yaw: 0.0}
   - {x: 29.225, y: 45.825, length: 0.65, thickness: 0.15, yaw: 0.0}

@@ -556,3 +556,29 @@ def test_tighten_moves_a_junction_and_a_corner(tmp_path):
                 dr = np.maximum(np.abs(blocked[:, 0] - r) - 0.5, 0)
                 dc = np.maximum(np.abs(blocked[:, 1] - c) - 0.5, 0)
                 assert np.hypot(dr, dc).min() * 0.05 >= R - 0.01, (u, v, r, c)
+
+
+def test_tighten_keeps_a_junction_off_its_neighbours():
+    """A junction whose geometric median lies on a neighbour (three ends, one of them close): Weiszfeld pulls it onto
+    that neighbour, which made edges of 4 mm on willow. With min_edge the junction stops that far from it, and
+    without it (the step unconstrained) it does reach the neighbour, so the check can fail."""
+    import networkx as nx_
+    from lifelong_nav.grid_topomap import Field, grid_from_values
+    from lifelong_nav.grid_topomap.tighten import tighten
+    p = np.ones((160, 160))
+    p[20:140, 20:140] = 0.0  # an empty 6 x 6 m room (0.05 m cells)
+    field = Field(grid_from_values(p, 0.05))
+
+    def shortest_edge(min_edge):
+        G = nx_.MultiGraph()
+        # the angle at end 3 between ends 1 and 2 is over 120 degrees: the geometric median of the three is end 3
+        ends = {1: (40.0, 40.0), 2: (40.0, 120.0), 3: (60.0, 80.0)}
+        for n, rc in list(ends.items()) + [(4, (90.0, 80.0))]:
+            G.add_node(n, rc=rc, F=float(field.at([rc])[0]))
+        for n, rc in ends.items():
+            G.add_edge(n, 4, poly=[rc, (90.0, 80.0)], src=n, length=0.0, path=[rc, (90.0, 80.0)])
+        tighten(G, field, 0.185, 0.105, fixed=list(ends), passes=30, min_edge=min_edge)
+        return min(math.dist(*(d["poly"][i] for i in (0, -1))) for _, _, d in G.edges(data=True))
+
+    assert shortest_edge(0.0) < 2.0  # pixels: onto a neighbour
+    assert shortest_edge(12.0) >= 12.0 - 1e-6  # 0.6 m, the contraction length (MERGE)

@@ -12,8 +12,8 @@ import numpy as np
 from lifelong_nav.grid_topomap.cleanup import cleanup, split_doorways
 from lifelong_nav.grid_topomap.field import Field, _nearest_in, _polyline_length
 from lifelong_nav.grid_topomap.grid import GridError, _finite_number
-from lifelong_nav.grid_topomap.params import (HOLE, MARGIN, MAX_DEGREE, PLACE_SHORTCUT, ROBOT_RADIUS, SHORTCUT,
-                                              SPECK, SPUR)
+from lifelong_nav.grid_topomap.params import (HOLE, MARGIN, MAX_DEGREE, MERGE, PLACE_SHORTCUT, ROBOT_RADIUS,
+                                              SHORTCUT, SPECK, SPUR)
 from lifelong_nav.grid_topomap.places import Place, PlaceAttacher
 from lifelong_nav.grid_topomap.result import ResultBuilder
 from lifelong_nav.grid_topomap.skeleton import skeleton_graph
@@ -211,7 +211,8 @@ class Extractor(PlaceAttacher, ResultBuilder):
 
     def _tighten(self):
         """Corners and junctions drawn toward shorter routes (tighten.py); places and Home stay."""
-        saved = tighten(self.G, self.field, self.R, self.r, getattr(self, "place_nodes", {}).values())
+        saved = tighten(self.G, self.field, self.R, self.r, getattr(self, "place_nodes", {}).values(),
+                        min_edge=MERGE / self.grid.res)
         self.log("tightened: %.1f m of edges saved" % (saved * self.grid.res))
 
     def _shortcuts(self, ratio=SHORTCUT, max_len=12.0):

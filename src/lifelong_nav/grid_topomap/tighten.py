@@ -16,9 +16,11 @@ MIN_GAIN = 0.02  # pixels: a move that shortens less is not taken
 BISECT = 6  # halvings of a corner's move that its segments block
 
 
-def tighten(G, field, R, r, fixed, passes=PASSES):
-    """Tighten G in place (module doc); ``fixed`` nodes never move. Returns the pixels of length saved."""
+def tighten(G, field, R, r, fixed, passes=PASSES, min_edge=0.0):
+    """Tighten G in place (module doc); ``fixed`` nodes never move, and a junction's move leaves each of its edges at
+    least ``min_edge`` pixels long (or as long as it was, when shorter). Returns the pixels of length saved."""
     t = _Tightener(G, field, R, r, set(fixed))
+    t.min_edge = min_edge
     before = t.total()
     for _ in range(passes):
         moved = t.move_nodes()
@@ -71,7 +73,7 @@ class _Tightener(object):
             for s in STEPS:
                 q = p + s * (w - p)
                 nd = np.hypot(*(A - q).T).sum()
-                if nd > cost - MIN_GAIN:
+                if nd > cost - MIN_GAIN or not self._long_enough(inc, n, p, q):
                     continue
                 if field.at([q])[0] < self.R or not all(self.ok(q, a, thr) for a, thr in anchors):
                     continue
@@ -82,6 +84,18 @@ class _Tightener(object):
                 moved += 1
                 break
         return moved
+
+    def _long_enough(self, inc, n, p, q):
+        """Whether moving node n from p to q leaves every edge of it at least min_edge long (or no shorter than it
+        was): the geometric median can lie on a neighbour, and a junction pulled onto it made edges of 4 mm."""
+        for e, ent in inc:
+            pts = ent[0]
+            length = _polyline_length(pts)
+            end = pts[1] if e[0] == n else pts[-2]
+            moved = length - np.hypot(*(end - p)) + np.hypot(*(end - q))
+            if moved < min(length, self.min_edge):
+                return False
+        return True
 
     def relax_corners(self):
         """Each corner moves as far as its segments keep the clearance toward the straight line of its neighbours,
