@@ -13,6 +13,7 @@
 #include "lifelong_nav/dqn.h"
 #include "lifelong_nav/exceptions.h"
 #include "lifelong_nav/profiles.h"
+#include "lifelong_nav/return_bound.h"
 
 using namespace lifelong_nav;
 
@@ -60,11 +61,12 @@ struct WalkStep
 // on (with or without shortcuts). After each episode the replay must hold its moves in order, each with its own
 // goal first and then every other goal; `check` gets the episode's walk, the move, the goal and the stored horizon.
 void walkTheHouseWithTheReturnBound(bool shortcuts,
-                                    const std::function<void(const std::vector<WalkStep>&, size_t, int, int)>& check)
+                                    const std::function<void(const std::vector<WalkStep>&, size_t, int, int)>& check,
+                                    const std::string& map_file = "house.yaml")
 {
-  const TopoMap map = TopoMap::load(kMaps + "house.yaml");
-  const NavMdp mdp(map);
+  const TopoMap map = TopoMap::load(kMaps + map_file);
   DqnConfig c = tinyConfig(1);
+  const NavMdp mdp(map, Rewards(), c.gamma);
   c.updates_per_step = 0;
   c.her_goals = -1;
   c.markov_rewards = true;
@@ -370,6 +372,82 @@ TEST(Dqn, ShortcutHorizonsAreTheFewestStepsThroughTheEpisodesLaterMoves)
     EXPECT_NE(std::string(e.what()).find("--return-bound"), std::string::npos) << e.what();
   }
   EXPECT_TRUE(fastWithFlagOn(map, "bound-shortcuts").bound_shortcuts);
+}
+
+TEST(Dqn, GraphHorizonsAreTheWalksLengthRoundedUpAndBoundItsReturn)
+{
+  // On a graph map a horizon counts length: kMetricHorizonUnits per mean edge, each move's duration rounded up,
+  // to the walk's first arrival at g (without shortcuts) or along the shortest way through the walk's later moves
+  // (with them; Bellman-Ford over those moves here). Its bound is at most the return the walk really got there,
+  // and within the rounding of it.
+  const TopoMap map = TopoMap::load(kMaps + "house_loop.yaml");
+  const DqnConfig c = tinyConfig(1);
+  const NavMdp mdp(map, Rewards(), c.gamma);
+  ASSERT_TRUE(mdp.metric());
+  const ReturnBound bound(mdp, c.gamma);
+  auto units = [&](const WalkStep& m) {
+    return static_cast<int>(std::ceil(mdp.duration(m.state, static_cast<Action>(m.action)) * kMetricHorizonUnits));
+  };
+  for (bool shortcuts : { false, true })
+  {
+    int checked = 0, shortened = 0;
+    walkTheHouseWithTheReturnBound(
+        shortcuts,
+        [&](const std::vector<WalkStep>& walk, size_t t, int g, int horizon) {
+          int walked = 0;  // units and return of the walk itself to its first arrival at g
+          double ret = 0.0, disc = 1.0;
+          size_t k = t;
+          for (; k < walk.size(); ++k)
+          {
+            const Action a = static_cast<Action>(walk[k].action);
+            walked += units(walk[k]);
+            ret += disc * (walk[k].next == g ? mdp.goalReward(walk[k].state, a) : mdp.stepReward(walk[k].state, a, false));
+            disc *= mdp.discount(walk[k].state, a);
+            if (walk[k].next == g)
+              break;
+          }
+          if (k == walk.size())
+            walked = 0;
+          int want = walked;
+          if (shortcuts)
+          {
+            std::vector<int> dist(static_cast<size_t>(map.numStates()), -1);
+            dist[static_cast<size_t>(g)] = 0;
+            for (bool changed = true; changed;)
+            {
+              changed = false;
+              for (size_t j = t + 1; j < walk.size(); ++j)
+              {
+                const int d = dist[static_cast<size_t>(walk[j].next)];
+                int& from = dist[static_cast<size_t>(walk[j].state)];
+                if (d >= 0 && (from < 0 || d + units(walk[j]) < from))
+                {
+                  from = d + units(walk[j]);
+                  changed = true;
+                }
+              }
+            }
+            const int via = walk[t].next == g ? 0 : dist[static_cast<size_t>(walk[t].next)];
+            want = via < 0 ? 0 : via + units(walk[t]);
+            shortened += want < walked;
+          }
+          EXPECT_EQ(horizon, want) << "step " << t << " goal " << g;
+          if (horizon > 0 && want == walked)
+          {
+            EXPECT_LE(bound.bound(static_cast<size_t>(horizon)), ret + 1e-4) << "step " << t << " goal " << g;
+            // Rounding each move up by under 1/units of a mean edge costs at most that times the return's slope.
+            const Rewards& R = mdp.rewards();
+            const double slope = -std::log(c.gamma) * (R.goal - R.step / (1.0 - c.gamma));
+            const double rounding = static_cast<double>(k - t + 1) / kMetricHorizonUnits * slope;
+            EXPECT_GE(bound.bound(static_cast<size_t>(horizon)), ret - rounding - 1e-4) << "step " << t << " goal " << g;
+            ++checked;
+          }
+        },
+        "house_loop.yaml");
+    EXPECT_GT(checked, 50);
+    if (shortcuts)
+      EXPECT_GT(shortened, 20) << "the walks should come back round the loop, so shortcuts should exist";
+  }
 }
 
 TEST(Dqn, ReturnBoundNeedsMarkovRewardsAndLearnsTheHouse)

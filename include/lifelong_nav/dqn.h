@@ -181,6 +181,7 @@ struct TrainingRun
   std::vector<EpisodeRecord> episodes_log;
   std::vector<EvalRecord> evals;
   int converged_episode = -1;  ///< first evaluation with 100 % success and optimal paths, -1 if none
+  int kept_episode = -1;       ///< keep_best: the evaluation whose network the run ended with, when not the last
   bool stopped = false;        ///< ended early by the stop condition
 };
 
@@ -249,6 +250,9 @@ private:
   void step(Episode& walk, StepContext& ctx, EpisodeRecord& rec);
   /// The periodic evaluation after episode `e` (0-based) of run(); returns whether the run should stop there.
   bool evaluateNow(int e, TrainingRun& res, const std::function<double()>& seconds);
+  /// keep_best: remember the network at an evaluation better than every earlier one, and put it back at the end.
+  void noteForKeepBest(const EvalRecord& er, bool first);
+  void restoreBest(TrainingRun& res);
   const NavMdp* mdp_;
   DqnAgent* agent_;
   ShortestPaths distances_;
@@ -265,6 +269,8 @@ private:
   double epsilon_ = 1.0;
   int episode_ = 0;
   int64_t env_steps_ = 0;
+  std::unique_ptr<Mlp> best_;  ///< keep_best: the network of the best evaluation so far
+  EvalRecord best_eval_, last_eval_;
 };
 
 /// Per-episode ε factor of eq. 5.

@@ -69,6 +69,9 @@ struct DqnConfig
   bool sparse_adam = false;        ///< lazy Adam for the W1 columns (moments of untouched columns not decayed)
   bool stop_when_optimal = false;  ///< stop at the first evaluation with 100 % success and optimal paths
   int eval_every = 0;              ///< evaluate the greedy policy every N episodes (0: never during training)
+  /// Keep the best (`--keep-best`): the run ends with the network of its best evaluation (most optimal routes, then
+  /// test success), where a later one was worse; the last when none was better (docs/dqn.md, "Graph maps").
+  bool keep_best = false;
 
   /// Single-goal network of Table 1 (input one-hot(s) only, n = |S|, every episode heads for this state). -1: off.
   int fixed_goal = -1;

@@ -58,9 +58,6 @@ void checkConfig(const NavMdp& mdp, const DqnConfig& c)
     throw ArgumentError("DQN: the MDP of graph map '" + mdp.map().name() + "' weighs its steps for gamma " +
                         std::to_string(mdp.gamma()) + " but the configuration has " + std::to_string(c.gamma) +
                         " (build NavMdp with the configuration's gamma)");
-  if (mdp.metric() && c.return_bound)
-    throw ArgumentError("DQN: the return bound (--return-bound) counts unit steps and does not hold on graph map '" +
-                        mdp.map().name() + "', whose steps last their edge's length (docs/mdp.md)");
   if (c.bound_shortcuts && !c.return_bound)
     throw ArgumentError("DQN: --bound-shortcuts shortens the return bound's horizons and needs --return-bound 1");
   if (c.return_bound && !c.markov_rewards)
@@ -402,6 +399,8 @@ bool Trainer::evaluateNow(int e, TrainingRun& res, const std::function<double()>
   er.wall_s = seconds();
   er.goals_reached = goalsReached();
   res.evals.push_back(er);
+  if (c.keep_best)
+    noteForKeepBest(er, res.evals.size() == 1);
   if (on_eval_)
     on_eval_(er, ev);
   if (ev.optimal != ev.pairs || ev.pairs == 0)
@@ -409,6 +408,27 @@ bool Trainer::evaluateNow(int e, TrainingRun& res, const std::function<double()>
   if (res.converged_episode < 0)
     res.converged_episode = episode_;
   return c.stop_when_optimal;
+}
+
+void Trainer::noteForKeepBest(const EvalRecord& er, bool first)
+{
+  // Better: more optimal routes, then more test successes. A tie keeps the earlier network.
+  last_eval_ = er;
+  if (first || er.optimal_path_rate > best_eval_.optimal_path_rate ||
+      (er.optimal_path_rate == best_eval_.optimal_path_rate && er.test_success_rate > best_eval_.test_success_rate))
+  {
+    best_eval_ = er;
+    best_.reset(new Mlp(agent_->network()));
+  }
+}
+
+void Trainer::restoreBest(TrainingRun& res)
+{
+  // Only where the last evaluation was worse: a run that ended at its best, or was stopped, keeps its network.
+  if (!best_ || res.stopped || best_eval_.episode == last_eval_.episode)
+    return;
+  agent_->network() = *best_;
+  res.kept_episode = best_eval_.episode;
 }
 
 TrainingRun Trainer::run()
@@ -419,6 +439,7 @@ TrainingRun Trainer::run()
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
   TrainingRun res;
+  best_.reset();
   const int64_t steps0 = env_steps_, updates0 = agent_->updates();
   for (int e = 0; e < c.episodes; ++e)
   {
@@ -434,6 +455,7 @@ TrainingRun Trainer::run()
       break;
     }
   }
+  restoreBest(res);
   res.episodes = static_cast<int>(res.episodes_log.size());
   res.env_steps = env_steps_ - steps0;
   res.updates = agent_->updates() - updates0;

@@ -190,6 +190,8 @@ std::vector<Rule> makeRules()
              &DqnConfig::return_bound),
     flagRule("bound-shortcuts", "0|1: the return bound takes the fewest steps through the episode's later moves",
              &DqnConfig::bound_shortcuts),
+    flagRule("keep-best", "0|1: end with the network of the best evaluation, not the last (most optimal, then success)",
+             &DqnConfig::keep_best),
     { { "fixed-goal", "NODE: the single-goal network of Table 1, every episode heads for this destination" },
       [](DqnConfig& c, const std::string& v, const TopoMap& map) {
         const int g = map.find(v);
@@ -366,8 +368,13 @@ std::string largeMapRecipe(const RecipeDoc& doc, const TopoMap& map, const Resol
     return "";  // resolving the chosen recipe's own bases (`--profile fast_large`)
   const bool large = map.numStates() >= states;
   std::ostringstream why;
-  // No '=' or ',': the reason goes into a model's header line and is one item of describeConfig().
-  why << map.numStates() << " states; " << (large ? "at least " : "fewer than ") << states;
+  // No '=' or ',': the reason goes into a model's header line and is one item of describeConfig(). After a switch
+  // (fast -> fast_graph) the reason goes on from that one's, which names the states already.
+  if (!r.switched.empty() && !c.recipe_reason.empty())
+    why << c.recipe_reason << "; ";
+  else
+    why << map.numStates() << " states; ";
+  why << (large ? "at least " : "fewer than ") << states;
   const yaml::Where file(doc.file, yaml::throwAs<ArgumentError>);
   c.recipe = large ? other : yaml::name(doc.root["name"], "'name'", file);
   c.recipe_reason = why.str();
@@ -520,6 +527,8 @@ std::string describeConfig(const DqnConfig& c)
     o << ",return_bound:" << c.return_bound;
   if (c.bound_shortcuts)
     o << ",bound_shortcuts:" << c.bound_shortcuts;
+  if (c.keep_best)
+    o << ",keep_best:1";
   for (const ExplorationEntry& e : explorationRules())
     if (!e.described_when_off && c.explores(e.key))
       o << "," << e.key << ":1";

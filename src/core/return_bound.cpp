@@ -2,13 +2,27 @@
 #include "lifelong_nav/return_bound.h"
 
 #include <algorithm>
+#include <cmath>
 
 namespace lifelong_nav
 {
 ReturnBound::ReturnBound(const NavMdp& mdp, double gamma)
 {
-  // bound_[1] = R_goal, bound_[n] = R_step + γ bound_[n - 1]: every step of the walk pays the step reward.
   const Rewards& R = mdp.rewards();
+  if (mdp.metric())
+  {
+    // bound_[h] = R_step (1 − γ^L) / (1 − γ) + γ^L R_goal at L = h / units (R_step L + R_goal when γ = 1).
+    first_ = 1;
+    bound_.assign(65536, 0.f);
+    for (size_t h = 1; h < bound_.size(); ++h)
+    {
+      const double L = static_cast<double>(h) / kMetricHorizonUnits, d = std::pow(gamma, L);
+      const double cost = gamma < 1.0 ? (1.0 - d) / (1.0 - gamma) : L;
+      bound_[h] = static_cast<float>(R.step * cost + d * R.goal);
+    }
+    return;
+  }
+  // bound_[1] = R_goal, bound_[n] = R_step + γ bound_[n - 1]: every step of the walk pays the step reward.
   bound_.assign(static_cast<size_t>(mdp.maxSteps()) + 1, 0.f);
   double b = R.goal;
   for (size_t n = 1; n < bound_.size(); ++n)
@@ -19,7 +33,15 @@ ReturnBound::ReturnBound(const NavMdp& mdp, double gamma)
 }
 
 WalkHorizons::WalkHorizons(const NavMdp& mdp, bool shortcuts) : mdp_(&mdp), shortcuts_(shortcuts)
-{}
+{
+  // A move's units: 1 on a tree map; on a graph map its duration rounded up, so a horizon never understates a length.
+  cost_.assign(static_cast<size_t>(mdp.numStates()) * static_cast<size_t>(mdp.numActions()), 1);
+  if (mdp.metric())
+    for (int s = 0; s < mdp.numStates(); ++s)
+      for (int a = 0; a < mdp.numActions(); ++a)
+        cost_[static_cast<size_t>(s * mdp.numActions() + a)] = static_cast<int32_t>(
+            std::ceil(mdp.duration(s, static_cast<Action>(a)) * kMetricHorizonUnits));
+}
 
 void WalkHorizons::compute(const std::vector<Transition>& walk)
 {
@@ -37,6 +59,7 @@ void WalkHorizons::compute(const std::vector<Transition>& walk)
     const Transition& m = walk[t];
     int32_t* h = &horizons_[t * G];
     const int arrived = map.goalIndex(m.next);
+    const int32_t cost = cost_[static_cast<size_t>(m.state * mdp_->numActions() + m.action)];
     for (size_t j = 0; j < G; ++j)
     {
       int32_t from_next = kNever;  // steps from s' to g_j through the moves after t
@@ -44,7 +67,7 @@ void WalkHorizons::compute(const std::vector<Transition>& walk)
         from_next = best_[static_cast<size_t>(m.next) * G + j];
       else if (t + 1 < T)  // move t + 1 leaves s'
         from_next = horizons_[(t + 1) * G + j];
-      h[j] = static_cast<int>(j) == arrived ? 1 : (from_next == kNever ? kNever : from_next + 1);
+      h[j] = static_cast<int>(j) == arrived ? cost : (from_next == kNever ? kNever : from_next + cost);
     }
     if (shortcuts_)
     {
@@ -66,6 +89,8 @@ uint16_t WalkHorizons::of(size_t step, int goal_state) const
   if (j < 0)
     return 0;
   const int h = horizons_[step * map.goals().size() + static_cast<size_t>(j)];
+  if (mdp_->metric() && h > 65535)
+    return 0;  // rounding a length down would overstate its return
   return static_cast<uint16_t>(std::min(h, 65535));
 }
 }  // namespace lifelong_nav

@@ -84,6 +84,8 @@ JsonObject report(const TopoMap& map, const cli::Args& args, const DqnConfig& c,
       .add("training_success_rate", res.episodes ? train_success / res.episodes : 0.0)
       .add("moving_training_success", window.rate())
       .add("converged_episode", res.converged_episode);
+  if (res.kept_episode >= 0)
+    json.add("kept_episode", res.kept_episode);
   if (c.fixed_goal >= 0)
     json.add("fixed_goal", map.stateName(c.fixed_goal));
   json.add("model", args.str("out")).raw("failures", cli::failuresJson(map, t.evaluation));
@@ -117,6 +119,9 @@ int main(int argc, char** argv)
     cli::Progress progress(1.0);
     const TrainedModel t =
         trainModel(map, c, seed, progressLines(c, map.numGoals(), window, progress, args.flag("quiet")));
+    if (t.result.kept_episode >= 0 && !args.flag("quiet"))
+      std::fprintf(stderr, "train: keeping the network of episode %d, the best evaluation (later ones were worse)\n",
+                   t.result.kept_episode);
 
     if (out.has("log"))
       out.write("log", episodeCsv(map, t.result.episodes_log));
