@@ -6,7 +6,10 @@ caps it), and the test success and metric-optimal rates, episodes and wall time 
 seeds: the mean, its 95 % interval and the spread.
 
   bench/graph_profiles.py --map maps/house_loop.yaml --map M2.yaml --seeds 0-4 --out build/bench/graph_profiles \\
-      [--profiles fast,paper] [--episodes paper=3000] [--report docs/bench_graph_profiles.md]
+      [--profiles fast,paper] [--episodes paper=3000] [--report docs/bench_graph_profiles.md] [--also OLD/graph_profiles.json]
+
+--also adds the runs of an earlier invocation (its --out's graph_profiles.json) to the table, e.g. a map run with
+one profile only.
 
 Needs the devel space sourced (lifelong_nav._core) and the tools built (BUILD_DIR, default ./build).
 """
@@ -70,13 +73,17 @@ def report(args, runs, caps, maps):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--map", action="append", required=True)
+    ap.add_argument("--map", action="append", default=[])
     ap.add_argument("--seeds", default="0-4")
     ap.add_argument("--profiles", default="fast,paper")
     ap.add_argument("--episodes", action="append", default=[], help="PROFILE=N: cap that profile's episodes")
     ap.add_argument("--out", required=True)
     ap.add_argument("--report")
+    ap.add_argument("--also", action="append", default=[],
+                    help="graph_profiles.json of an earlier run (its --out): its runs join the report's table")
     args = ap.parse_args()
+    if not args.map and not args.also:
+        ap.error("give --map (maps to train) or --also (an earlier run's results), or both")
     caps = {}
     for item in args.episodes:
         profile, _, n = item.partition("=")
@@ -87,6 +94,12 @@ def main():
     os.makedirs(args.out, exist_ok=True)
     runs = train_runs(args, tools, caps)
     maps = {c.name: c for c in (_core.TopoMap.load(m) for m in args.map)}
+    for path in args.also:  # an earlier run's table rows, with the maps its runs name
+        with open(path) as f:
+            for key, ds in json.load(f).items():
+                name, _, profile = key.rpartition("/")
+                runs.setdefault((name, profile), ds)
+                maps.setdefault(name, _core.TopoMap.load(ds[0]["map_file"]))
     text = report(args, runs, caps, maps)
     outputs = [(os.path.join(args.out, "graph_profiles.json"),
                 json.dumps({"%s/%s" % k: v for k, v in runs.items()}, indent=1) + "\n")]
