@@ -18,6 +18,8 @@ mkdir -p "$W"
 source "$ROOT/tools/stack_env.sh"
 stack_env "$BUILD_DIR" "$W" || exit 1
 trap stop_groups EXIT
+# Home by its name in the map (grid_to_topomap's --home names it after a place, willow's is Lobby).
+HOME_NODE="$(/usr/bin/python3 -c 'import sys; from lifelong_nav import _core; m = _core.TopoMap.load(sys.argv[1]); print(m.state_name(m.home))' "$MAP")" || exit 1
 GOAL="${2:-$(/usr/bin/python3 - "$MAP" <<'PY'
 import sys
 from lifelong_nav import _core
@@ -30,8 +32,13 @@ t0=$(date +%s)
 start_stack "$W/launch.log" map:="$MAP" state_dir:="$W/state"
 wait_services 3000 /transfer_manager/update_map /dqn_planner/plan /tb3_sim/add_obstacle || {
   tail -n 20 "$W/launch.log" >&2; exit 1; }
-# The planner trains the map at start-up; plan answers once it serves a model.
-until rosrun lifelong_nav stack_client plan Home "$GOAL" > "$W/plan_before.json" 2> /dev/null; do sleep 5; done
+# The planner trains the map at start-up; plan answers once it serves a model (at most 1200 s of wall time).
+until rosrun lifelong_nav stack_client plan "$HOME_NODE" "$GOAL" > "$W/plan_before.json" 2> /dev/null; do
+  if (( $(date +%s) - t0 > 1200 )); then
+    echo "run_blocked_check: no plan $HOME_NODE -> $GOAL after 1200 s: $(cat "$W/plan_before.json")" >&2; exit 1
+  fi
+  sleep 5
+done
 echo "run_blocked_check: stack up, map trained, after $(( $(date +%s) - t0 )) s (wall)"
 read -r A B X Y YAW < <(/usr/bin/python3 - "$MAP" "$W/plan_before.json" <<'PY'
 import json, math, sys
@@ -58,7 +65,7 @@ echo "run_blocked_check: a box across $A-$B at ($X, $Y), then one navigate goal 
 rosservice call /tb3_sim/add_obstacle "{name: check_box, x: $X, y: $Y, size_x: 0.3, size_y: 1.8, yaw: $YAW}" || exit 1
 rosrun lifelong_nav stack_client --wall-timeout 3000 navigate "$GOAL" --out "$W/navigate.json" > /dev/null
 rc=$?
-rosrun lifelong_nav stack_client plan Home "$GOAL" > "$W/plan_after.json" || exit 1
+rosrun lifelong_nav stack_client plan "$HOME_NODE" "$GOAL" > "$W/plan_after.json" || exit 1
 /usr/bin/python3 - "$W/navigate.json" "$W/plan_after.json" "$A" "$B" "$rc" <<'PY'
 import json, sys
 nav, plan = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
@@ -71,7 +78,7 @@ print("run_blocked_check: %s (%s); %d contacts, %.3f m from the goal, %.0f s wal
     nav["outcome"], nav["message"], nav["contacts"], nav["final_distance_m"], nav["wall_time_s"]))
 if blocked and detour:
     print("run_blocked_check: BLOCKED -> on by the detour %.1f s (wall)" % (detour[0]["wall_s"] - blocked[0]["wall_s"]))
-print("run_blocked_check: the next plan from Home: %s" % " ".join(route))
+print("run_blocked_check: the next plan from %s: %s" % (route[0], " ".join(route)))
 ok = rc == 0 and nav["arrived"] and nav["contacts"] == 0 and not crosses
 print("run_blocked_check: %s" % ("PASS" if ok else "FAIL"))
 sys.exit(0 if ok else 1)
