@@ -144,7 +144,9 @@ TEST(Blockages, ASecondBlockageDuringARelearnIsMergedIntoTheNextTarget)
   EXPECT_EQ(b.list()[0].state, Blockage::State::Cut);
   for (const Blockage& x : b.list())
     if (x.label() == second_label)
+    {
       EXPECT_EQ(x.state, Blockage::State::Relearning);
+    }
   EXPECT_TRUE(b.wantsRelearn(only_first));
   b.learned(b.cutLabels());
   EXPECT_FALSE(b.wantsRelearn(both.fingerprint()));

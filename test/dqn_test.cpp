@@ -446,7 +446,9 @@ TEST(Dqn, GraphHorizonsAreTheWalksLengthRoundedUpAndBoundItsReturn)
         "house_loop.yaml");
     EXPECT_GT(checked, 50);
     if (shortcuts)
+    {
       EXPECT_GT(shortened, 20) << "the walks should come back round the loop, so shortcuts should exist";
+    }
   }
 }
 
