@@ -221,6 +221,13 @@ void DqnPlannerRos::stopRobot()
 
 // ---- navigate -------------------------------------------------------------------------------------------------
 
+// The feedback status of a detour (planner_blocked.cpp): why the goal waits, and the relearn's progress.
+std::string DqnPlannerRos::detourStatus() const
+{
+  const std::string wait = detour_.back ? "waiting at " + detour_.node + "; " : std::string();
+  return (detour_.held ? "held: the route crosses blocked " : "blocked ") + detour_.edge + "; " + wait + relearnStatus();
+}
+
 void DqnPlannerRos::onNavigateGoal()
 {
   const bool was_driving = drive_.active;

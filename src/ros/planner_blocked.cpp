@@ -241,12 +241,6 @@ bool DqnPlannerRos::holdForBlocked(const std::string& goal, const PlannedRoute& 
   return true;
 }
 
-std::string DqnPlannerRos::detourStatus() const
-{
-  const std::string wait = detour_.back ? "waiting at " + detour_.node + "; " : std::string();
-  return (detour_.held ? "held: the route crosses blocked " : "blocked ") + detour_.edge + "; " + wait + relearnStatus();
-}
-
 std::string DqnPlannerRos::relearnStatus() const
 {
   if (!relearn_thread_.joinable())
