@@ -141,6 +141,16 @@ def check_map(tmp_path, img, radius=0.105):
     return G
 
 
+def extract_with_places(tmp_path, img, places, home, capsys, grid=None):
+    """grid_to_topomap on img (or the grid file given) with these places and Home, which must succeed: its JSON and
+    the map's graph, checked against img by check_map."""
+    args = [grid or write_grid(tmp_path, img), "--out", tmp_path / "m.yaml",
+            "--places", write_places(tmp_path, places), "--home", home]
+    code, res, err = tool(args, capsys)
+    assert code == 0, err
+    return res, check_map(tmp_path, img)
+
+
 # -- known graphs --------------------------------------------------------------------------------------------------
 
 def test_ring_corridor_is_one_cycle(tmp_path, capsys):
@@ -159,6 +169,9 @@ def test_ring_corridor_is_one_cycle(tmp_path, capsys):
     assert min(xs) < 2.0 and max(xs) > 10.0
 
 
+T_PLACES = [("West", 1.8, 6.7), ("East", 12.2, 6.7), ("South", 7.0, 1.8)]  # the T's three ends (t_grid)
+
+
 def t_grid():
     img = canvas(14, 9)
     rect(img, 1, 6, 13, 7.4)  # the bar of the T, 1.4 m wide
@@ -168,11 +181,7 @@ def t_grid():
 
 def test_t_junction(tmp_path, capsys):
     img = t_grid()
-    places = write_places(tmp_path, [("West", 1.8, 6.7), ("East", 12.2, 6.7), ("South", 7.0, 1.8)])
-    code, res, err = tool([write_grid(tmp_path, img), "--out", tmp_path / "m.yaml", "--places", places,
-                           "--home", "South"], capsys)
-    assert code == 0, err
-    G = check_map(tmp_path, img)
+    res, G = extract_with_places(tmp_path, img, T_PLACES, "South", capsys)
     assert res["cycles"] == 0
     leaves = sorted(n for n, d in G.degree() if d == 1)
     junctions = [n for n, d in G.degree() if d >= 3]
@@ -182,15 +191,15 @@ def test_t_junction(tmp_path, capsys):
     assert abs(j["x"] - 7.0) < 0.5 and abs(j["y"] - 6.7) < 0.5
     assert G.nodes["South"]["kind"] == "home" and G.nodes["West"]["kind"] == "destination"
     assert res["places"] == {"West": 0.0, "East": 0.0, "South": 0.0}
-    for name, x, y in (("West", 1.8, 6.7), ("East", 12.2, 6.7), ("South", 7.0, 1.8)):
+    for name, x, y in T_PLACES:
         assert math.dist((G.nodes[name]["x"], G.nodes[name]["y"]), (x, y)) <= 0.05
     # routes along the straight bar are straight: West-East route length = their distance
     assert nx.dijkstra_path_length(G, "West", "East", weight="length") < 1.02 * 10.4
     for f in ("m.yaml", "m_world.yaml", "m.png"):
         assert (tmp_path / f).is_file()
     # deterministic: the same input gives the same bytes
-    code, _, err = tool([tmp_path / "g.yaml", "--out", tmp_path / "again.yaml", "--places", places, "--home", "South"],
-                        capsys)
+    code, _, err = tool([tmp_path / "g.yaml", "--out", tmp_path / "again.yaml", "--places", tmp_path / "places.yaml",
+                         "--home", "South"], capsys)
     assert code == 0, err
     text = (tmp_path / "m.yaml").read_text().replace("name: m\n", "")
     assert (tmp_path / "again.yaml").read_text().replace("name: again\n", "").replace("again_world", "m_world") == text
@@ -226,11 +235,8 @@ def test_room_with_two_doors_is_a_loop(tmp_path, capsys):
     rect(img, 3.6, 2.4, 4.6, 4)  # west door, 1 m
     rect(img, 9.4, 2.4, 10.4, 4)  # east door
     walls_around_free(img)
-    places = write_places(tmp_path, [("Lobby", 1.8, 1.7), ("Room", 7, 7.5), ("End", 12.2, 1.7)])
-    code, res, err = tool([write_grid(tmp_path, img), "--out", tmp_path / "m.yaml", "--places", places,
-                           "--home", "Lobby"], capsys)
-    assert code == 0, err
-    G = check_map(tmp_path, img)
+    res, G = extract_with_places(tmp_path, img, [("Lobby", 1.8, 1.7), ("Room", 7, 7.5), ("End", 12.2, 1.7)], "Lobby",
+                                 capsys)
     assert res["cycles"] == 1
     cycle = nx.cycle_basis(G)[0]
     ys = [G.nodes[n]["y"] for n in cycle]
@@ -261,11 +267,7 @@ def test_spokes_make_no_spurs(tmp_path, capsys):
     rect(img, 1, 6, 13, 7.4)
     rect(img, 6.3, 1, 7.7, 7.4)
     spokes(img)
-    places = write_places(tmp_path, [("West", 1.8, 6.7), ("East", 12.2, 6.7), ("South", 7.0, 1.8)])
-    code, res, err = tool([write_grid(tmp_path, img), "--out", tmp_path / "m.yaml", "--places", places,
-                           "--home", "South"], capsys)
-    assert code == 0, err
-    G = check_map(tmp_path, img)
+    res, G = extract_with_places(tmp_path, img, T_PLACES, "South", capsys)
     assert sorted(n for n, d in G.degree() if d == 1) == ["East", "South", "West"]
     assert res["cycles"] == 0
     # every node stays in the T's corridors, none out on a spoke
@@ -295,10 +297,7 @@ def test_two_parts_keep_homes(tmp_path, capsys):
     rect(img, 7, 1, 15, 5)  # big room, not connected
     walls_around_free(img)
     grid = write_grid(tmp_path, img)
-    places = write_places(tmp_path, [("A", 2, 2), ("B", 4, 4)])
-    code, res, err = tool([grid, "--out", tmp_path / "m.yaml", "--places", places, "--home", "A"], capsys)
-    assert code == 0, err
-    G = check_map(tmp_path, img)
+    res, G = extract_with_places(tmp_path, img, [("A", 2, 2), ("B", 4, 4)], "A", capsys, grid=grid)
     assert all(d["x"] < 5 for _, d in G.nodes(data=True))
     # a place in the other part is refused, naming it and the nearest free point of Home's part
     places2 = write_places(tmp_path, [("A", 2, 2), ("Far", 11, 3)], "p2.yaml")
@@ -392,10 +391,7 @@ def test_png_grid_with_negate_and_scale(tmp_path, capsys):
     img = t_grid()
     neg = (255 - img.astype(int)).astype(np.uint8)
     grid = write_grid(tmp_path, neg, name="n", ext="png", extra={"negate": 1, "mode": "scale"})
-    places = write_places(tmp_path, [("West", 1.8, 6.7), ("East", 12.2, 6.7), ("South", 7.0, 1.8)])
-    code, res, err = tool([grid, "--out", tmp_path / "m.yaml", "--places", places, "--home", "South"], capsys)
-    assert code == 0, err
-    G = check_map(tmp_path, img)
+    res, G = extract_with_places(tmp_path, img, T_PLACES, "South", capsys, grid=grid)
     assert len([n for n, d in G.degree() if d >= 3]) == 1 and res["cycles"] == 0
 
 
@@ -426,11 +422,7 @@ def test_a_pillar_keeps_its_loop(tmp_path, capsys):
     rect(img, 1, 1, 9, 6)
     rect(img, 4.7, 3.2, 5.3, 3.8, OCC)  # a 0.6 m pillar in the middle of the hall
     walls_around_free(img)
-    places = write_places(tmp_path, [("West", 1.8, 3.5), ("East", 8.2, 3.5)])
-    code, res, err = tool([write_grid(tmp_path, img), "--out", tmp_path / "m.yaml", "--places", places,
-                           "--home", "West"], capsys)
-    assert code == 0, err
-    G = check_map(tmp_path, img)
+    res, G = extract_with_places(tmp_path, img, [("West", 1.8, 3.5), ("East", 8.2, 3.5)], "West", capsys)
     # a loop goes round the pillar: its polygon (nodes and via corners) holds the pillar's centre
     around = [c for c in nx.cycle_basis(G) if encloses(cycle_polygon(G, c), 5.0, 3.5)]
     assert around, nx.cycle_basis(G)
@@ -491,11 +483,7 @@ def test_an_l_corridor_route_cuts_the_inner_corner(tmp_path, capsys):
     rect(img, 1, 6, 9, 8.4)
     rect(img, 6.6, 1, 9, 8.4)
     walls_around_free(img)
-    places = write_places(tmp_path, [("West", 1.8, 7.2), ("South", 7.8, 1.8)])
-    code, res, err = tool([write_grid(tmp_path, img), "--out", tmp_path / "m.yaml", "--places", places,
-                           "--home", "West"], capsys)
-    assert code == 0, err
-    G = check_map(tmp_path, img)
+    res, G = extract_with_places(tmp_path, img, [("West", 1.8, 7.2), ("South", 7.8, 1.8)], "West", capsys)
     route = nx.dijkstra_path_length(G, "West", "South", weight="length")
     assert route < 11.4 - 1.5
     # the shortest way keeping 0.18 m from the inner corner (6.6, 6): tangents to that circle and the arc between
