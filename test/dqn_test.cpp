@@ -108,6 +108,30 @@ void walkTheHouseWithTheReturnBound(bool shortcuts,
   }
   EXPECT_EQ(offset, agent.replay().size());
 }
+
+// The cheapest way from every state to goal g through the moves the walk made after move t, each costing cost(move)
+// (Bellman-Ford over those moves); -1 where none reaches g.
+std::vector<int> costsThroughLaterMoves(const std::vector<WalkStep>& walk, size_t t, int g, int num_states,
+                                        const std::function<int(const WalkStep&)>& cost)
+{
+  std::vector<int> dist(static_cast<size_t>(num_states), -1);
+  dist[static_cast<size_t>(g)] = 0;
+  for (bool changed = true; changed;)
+  {
+    changed = false;
+    for (size_t k = t + 1; k < walk.size(); ++k)
+    {
+      const int d = dist[static_cast<size_t>(walk[k].next)];
+      int& from = dist[static_cast<size_t>(walk[k].state)];
+      if (d >= 0 && (from < 0 || d + cost(walk[k]) < from))
+      {
+        from = d + cost(walk[k]);
+        changed = true;
+      }
+    }
+  }
+  return dist;
+}
 }  // namespace
 
 TEST(Dqn, EpsilonDecayFollowsEquation5)
@@ -326,23 +350,8 @@ TEST(Dqn, ShortcutHorizonsAreTheFewestStepsThroughTheEpisodesLaterMoves)
   const ShortestPaths tree(map);
   int shortened = 0;
   walkTheHouseWithTheReturnBound(true, [&](const std::vector<WalkStep>& walk, size_t t, int g, int horizon) {
-    std::vector<int> dist(static_cast<size_t>(map.numStates()), -1);
-    dist[static_cast<size_t>(g)] = 0;
-    for (bool changed = true; changed;)
-    {
-      changed = false;
-      for (size_t k = t + 1; k < walk.size(); ++k)
-      {
-        const int d = dist[static_cast<size_t>(walk[k].next)];
-        int& from = dist[static_cast<size_t>(walk[k].state)];
-        if (d >= 0 && (from < 0 || d + 1 < from))
-        {
-          from = d + 1;
-          changed = true;
-        }
-      }
-    }
-    const int via = dist[static_cast<size_t>(walk[t].next)];
+    const int via = costsThroughLaterMoves(walk, t, g, map.numStates(), [](const WalkStep&) { return 1; })
+        [static_cast<size_t>(walk[t].next)];
     const int want = via < 0 ? 0 : via + 1;
     int walked = 0;  // the steps the walk itself took
     for (size_t k = t; k < walk.size() && walked == 0; ++k)
@@ -411,23 +420,8 @@ TEST(Dqn, GraphHorizonsAreTheWalksLengthRoundedUpAndBoundItsReturn)
           int want = walked;
           if (shortcuts)
           {
-            std::vector<int> dist(static_cast<size_t>(map.numStates()), -1);
-            dist[static_cast<size_t>(g)] = 0;
-            for (bool changed = true; changed;)
-            {
-              changed = false;
-              for (size_t j = t + 1; j < walk.size(); ++j)
-              {
-                const int d = dist[static_cast<size_t>(walk[j].next)];
-                int& from = dist[static_cast<size_t>(walk[j].state)];
-                if (d >= 0 && (from < 0 || d + units(walk[j]) < from))
-                {
-                  from = d + units(walk[j]);
-                  changed = true;
-                }
-              }
-            }
-            const int via = walk[t].next == g ? 0 : dist[static_cast<size_t>(walk[t].next)];
+            const int via =
+                costsThroughLaterMoves(walk, t, g, map.numStates(), units)[static_cast<size_t>(walk[t].next)];
             want = via < 0 ? 0 : via + units(walk[t]);
             shortened += want < walked;
           }
