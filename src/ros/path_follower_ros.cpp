@@ -294,8 +294,9 @@ bool PathFollowerRos::lookupRobot(sim::Pose2D& pose)
       tf_problem_ = "transform " + path_frame_ + " -> " + base_frame_ + " is " + fixedDecimal(age, 2) + " s old";
       return false;
     }
-    pose = poseOf(t);
-    pose_age_ = t.header.stamp.isZero() ? 0.0 : std::max(0.0, age);
+    // tf's latest pose can be a few control steps old (a busy machine, lockstep): where the base is now, driving
+    // the last command since, is what the controller steers from (docs/sim.md, "Path follower").
+    pose = sim::advancePose(poseOf(t), last_command_, t.header.stamp.isZero() ? 0.0 : std::max(0.0, age));
     tf_problem_.clear();
     return true;
   }
@@ -341,9 +342,6 @@ void PathFollowerRos::onTimer(const ros::TimerEvent&)
     const sim::MotionLimit limit = safetyLimit();
     if (limit != sim::MotionLimit::None)
       ROS_WARN_THROTTLE(2.0, "%s: holding: %s", kNode, hold_reason_.c_str());
-    // tf's latest pose can be a few control steps old (a busy machine, lockstep): where the base is now, driving
-    // the last command since, is what the controller steers from (docs/sim.md, "Path follower").
-    robot = sim::advancePose(robot, last_command_, pose_age_);
     const sim::BodyVelocity v = controller_->update(robot, ros::Time::now().toSec(), limit);
     if (controller_->state() == sim::FollowerState::Following)
     {

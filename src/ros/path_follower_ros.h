@@ -41,6 +41,7 @@ private:
   void onStatusUnsubscriber(const ros::SingleSubscriberPublisher& sub);
   /// The path being driven is dropped and the robot stopped (a fail-safe stop), `why` in ~status and the log.
   void failSafeStop(const std::string& why);
+  /// The robot in the path's frame now: tf's latest pose, moved on by the command held since its stamp.
   bool lookupRobot(sim::Pose2D& pose);
   /// What the safety stop allows this step, with the reason in hold_reason_ when it restricts.
   sim::MotionLimit safetyLimit();
@@ -83,7 +84,6 @@ private:
   std::string scan_problem_;  ///< why the last scan received could not be used (empty: it was)
   bool stopped_ = true;
   sim::BodyVelocity last_command_;  ///< what cmd_vel last said (a stale pose is moved on by it)
-  double pose_age_ = 0.0;          ///< sim s between the robot pose tf gave and now (lookupRobot)
   /// A zero command every cycle while idle too: with a simulator in lockstep (real_time_factor 0) the clock then
   /// always waits for this controller, and never runs ahead of a path that is about to arrive.
   bool command_when_idle_ = false;
