@@ -270,7 +270,7 @@ private:
   int episode_ = 0;
   int64_t env_steps_ = 0;
   std::unique_ptr<Mlp> best_;  ///< keep_best: the network of the best evaluation so far
-  EvalRecord best_eval_, last_eval_;
+  EvalRecord best_eval_;
 };
 
 /// Per-episode ε factor of eq. 5.

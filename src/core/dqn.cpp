@@ -413,7 +413,6 @@ bool Trainer::evaluateNow(int e, TrainingRun& res, const std::function<double()>
 void Trainer::noteForKeepBest(const EvalRecord& er, bool first)
 {
   // Better: more optimal routes, then more test successes. A tie keeps the earlier network.
-  last_eval_ = er;
   if (first || er.optimal_path_rate > best_eval_.optimal_path_rate ||
       (er.optimal_path_rate == best_eval_.optimal_path_rate && er.test_success_rate > best_eval_.test_success_rate))
   {
@@ -425,7 +424,7 @@ void Trainer::noteForKeepBest(const EvalRecord& er, bool first)
 void Trainer::restoreBest(TrainingRun& res)
 {
   // Only where the last evaluation was worse: a run that ended at its best, or was stopped, keeps its network.
-  if (!best_ || res.stopped || best_eval_.episode == last_eval_.episode)
+  if (!best_ || res.stopped || best_eval_.episode == res.evals.back().episode)
     return;
   agent_->network() = *best_;
   res.kept_episode = best_eval_.episode;
