@@ -249,7 +249,9 @@ TEST(GraphTransfer, ActionsMapByThePlaceTheyLeadTo)
   const std::vector<int>& slots = graph.slots(graph.find("Home"));
   for (size_t k = 0; k < slots.size(); ++k)
     if (graph.edges()[static_cast<size_t>(slots[k])].other(graph.find("Home")) == graph.find("D1"))
+    {
       EXPECT_FALSE(back(graph.find("Home"), static_cast<Action>(k), tree.find("Home"), &out));
+    }
 }
 
 TEST(GraphModel, AModelOfAGraphMapWithMoreThanFourActionsLoadsForItsMap)
