@@ -19,8 +19,7 @@ BISECT = 6  # halvings of a corner's move that its segments block
 def tighten(G, field, R, r, fixed, passes=PASSES, min_edge=0.0):
     """Tighten G in place (module doc); ``fixed`` nodes never move, and a junction's move leaves each of its edges at
     least ``min_edge`` pixels long (or as long as it was, when shorter). Returns the pixels of length saved."""
-    t = _Tightener(G, field, R, r, set(fixed))
-    t.min_edge = min_edge
+    t = _Tightener(G, field, R, r, set(fixed), min_edge)
     before = t.total()
     for _ in range(passes):
         moved = t.move_nodes()
@@ -34,9 +33,9 @@ def tighten(G, field, R, r, fixed, passes=PASSES, min_edge=0.0):
 class _Tightener(object):
     """Edges as corner lists from their lower-id end, each with the clearance it must keep."""
 
-    def __init__(self, G, field, R, r, fixed):
+    def __init__(self, G, field, R, r, fixed, min_edge):
         self.G, self.field, self.R, self.r = G, field, R, r
-        self.fixed = fixed
+        self.fixed, self.min_edge = fixed, min_edge
         self.edges = {}  # (u, v, k) -> [corner list from u to v, threshold]
         for u, v, k, d in G.edges(keys=True, data=True):
             if u == v:
